@@ -1,0 +1,59 @@
+"""The command line: ``bendmap SUBCOMMAND ...``.
+
+The subcommands live in :mod:`bendmap._cli`, one module per feature; each defines
+``register(subparsers)`` which adds its parsers and sets ``func`` (a callable taking the parsed
+namespace and returning an exit code). They are discovered here in name order, so a new feature
+adds a module and never edits this file.
+
+Errors that bendmap raises on purpose (:class:`~bendmap.errors.BendmapError`) end the program
+with exit code 2 and one line on stderr, without a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import pkgutil
+import sys
+from collections.abc import Sequence
+
+from bendmap import __version__
+from bendmap.errors import BendmapError
+
+__all__ = ["build_parser", "main"]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Build the argument parser with every subcommand registered."""
+    from bendmap import _cli
+
+    parser = argparse.ArgumentParser(
+        prog="bendmap",
+        description="Inverse statics, digital twin and path planning for tendon-driven "
+        "discrete continuum robots.",
+    )
+    parser.add_argument("--version", action="version", version=f"bendmap {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for info in sorted(pkgutil.iter_modules(_cli.__path__), key=lambda m: m.name):
+        if info.name.startswith("_"):
+            continue
+        module = importlib.import_module(f"bendmap._cli.{info.name}")
+        module.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the exit code (0 ok, 2 error)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help(sys.stderr)
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except BendmapError as exc:
+        print(f"bendmap {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"bendmap {args.command}: interrupted", file=sys.stderr)
+        return 130

@@ -1,0 +1,63 @@
+"""Unit names, directions and robot sizes: the vocabulary shared by every module.
+
+See ``docs/conventions.md``. Units are listed distal first, as in the paper's tables.
+"""
+
+from __future__ import annotations
+
+from bendmap.errors import DataError
+
+__all__ = ["DIRECTIONS", "unit_names", "check_n_units", "check_unit", "check_direction"]
+
+#: ``bend``: T_s rising; ``release``: T_s falling.
+DIRECTIONS: tuple[str, ...] = ("bend", "release")
+
+_NAMES = {
+    1: ("unit",),
+    2: ("distal", "proximal"),
+    3: ("distal", "middle", "proximal"),
+}
+
+MAX_UNITS = 12
+
+
+def unit_names(n_units: int) -> tuple[str, ...]:
+    """Names of the units of an ``n_units`` chain, distal first.
+
+    n = 1: ``unit``; n = 2: ``distal, proximal``; n = 3: ``distal, middle, proximal``;
+    n > 3: ``distal, middle1 ... middle{n-2}, proximal`` (middle1 next to the distal unit).
+    """
+    n = check_n_units(n_units)
+    if n in _NAMES:
+        return _NAMES[n]
+    return ("distal", *(f"middle{i}" for i in range(1, n - 1)), "proximal")
+
+
+def check_n_units(n_units: object) -> int:
+    """Validate a chain size and return it as ``int`` (1 .. MAX_UNITS)."""
+    try:
+        n = int(n_units)  # type: ignore[call-overload]
+    except (TypeError, ValueError):
+        raise DataError(f"n_units must be an integer in 1..{MAX_UNITS}, got {n_units!r}") from None
+    if n != n_units and not (isinstance(n_units, str) and n_units.strip() == str(n)):
+        raise DataError(f"n_units must be an integer in 1..{MAX_UNITS}, got {n_units!r}")
+    if not 1 <= n <= MAX_UNITS:
+        raise DataError(f"n_units must be an integer in 1..{MAX_UNITS}, got {n_units!r}")
+    return n
+
+
+def check_unit(n_units: int, unit: str) -> str:
+    """Validate a unit name for a chain of ``n_units`` and return it."""
+    names = unit_names(n_units)
+    if unit not in names:
+        raise DataError(
+            f"unknown unit {unit!r} for n_units={n_units}; valid: {', '.join(names)}"
+        )
+    return unit
+
+
+def check_direction(direction: str) -> str:
+    """Validate a sweep direction (``bend`` or ``release``) and return it."""
+    if direction not in DIRECTIONS:
+        raise DataError(f"unknown direction {direction!r}; valid: {', '.join(DIRECTIONS)}")
+    return direction

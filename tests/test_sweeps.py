@@ -1,0 +1,100 @@
+import numpy as np
+import pytest
+
+from bendmap.errors import DataError
+from bendmap.sweeps import read_sweeps, sweeps_from_columns, write_sweeps
+
+HEADER = "n_units,unit,direction,tl_g,ts_g,theta_deg,sweep_id,sample"
+
+
+def _rows(n=10, unit="unit", n_units=1, tl=200.0):
+    return [f"{n_units},{unit},bend,{tl},{tl + 10 * i},{0.5 * i},0,{i}" for i in range(n)]
+
+
+def _write(tmp_path, lines, name="s.csv"):
+    p = tmp_path / name
+    p.write_text("\n".join(lines) + "\n")
+    return p
+
+
+def test_round_trip(tmp_path):
+    p = _write(tmp_path, [HEADER, *_rows()])
+    s = read_sweeps(p)
+    assert len(s) == 10
+    out = tmp_path / "o.csv"
+    write_sweeps(out, s)
+    s2 = read_sweeps(out)
+    np.testing.assert_array_equal(s2.ts_g, s.ts_g)
+    np.testing.assert_array_equal(s2.unit, s.unit)
+    assert s2.keys() == s.keys()
+
+
+def test_arrays_are_read_only(tmp_path):
+    s = read_sweeps(_write(tmp_path, [HEADER, *_rows()]))
+    with pytest.raises(ValueError):
+        s.ts_g[0] = 1.0
+
+
+@pytest.mark.parametrize(
+    "mutate, match",
+    [
+        (lambda r: r.replace(",0.5,", ",x,"), r"s\.csv, line 3, column 'theta_deg': value 'x' is not a number"),
+        (lambda r: r.replace(",bend,", ",bent,"), r"line 3, column 'direction': value 'bent'.*valid: bend, release"),
+        (lambda r: r.replace(",unit,", ",distal,"), r"line 3, column 'unit': value 'distal'.*valid: unit"),
+        (lambda r: r.replace("1,unit,bend,200.0", "1,unit,bend,-5"), r"line 3, column 'tl_g': value -5.0 is negative"),
+        (lambda r: r.replace(",0.5,", ",30,"), r"line 3, column 'theta_deg': value 30.0 is outside -5..25 deg"),
+        (lambda r: r.replace(",0.5,", ",nan,"), r"line 3, column 'theta_deg'.*not finite"),
+        (lambda r: r.replace(",0.5,", ",inf,"), r"line 3, column 'theta_deg'.*not finite"),
+    ],
+)
+def test_bad_values_name_file_line_column(tmp_path, mutate, match):
+    rows = _rows()
+    rows[1] = mutate(rows[1])
+    with pytest.raises(DataError, match=match):
+        read_sweeps(_write(tmp_path, [HEADER, *rows]))
+
+
+def test_missing_and_extra_columns(tmp_path):
+    with pytest.raises(DataError, match="missing column.*sample"):
+        read_sweeps(_write(tmp_path, [HEADER.rsplit(",", 1)[0], "1,unit,bend,1,1,1,0"]))
+    with pytest.raises(DataError, match="unknown column.*bogus"):
+        read_sweeps(_write(tmp_path, [HEADER + ",bogus", *(r + ",1" for r in _rows())]))
+
+
+def test_too_few_samples_per_level(tmp_path):
+    with pytest.raises(DataError, match=r"T_l level 200 g .* has 5 samples; at least 8"):
+        read_sweeps(_write(tmp_path, [HEADER, *_rows(5)]))
+
+
+def test_wrong_field_count(tmp_path):
+    rows = _rows()
+    rows[4] += ",9"
+    with pytest.raises(DataError, match=r"line 6: 9 fields, expected 8"):
+        read_sweeps(_write(tmp_path, [HEADER, *rows]))
+
+
+def test_atomic_write_keeps_old_file_on_failure(tmp_path, monkeypatch):
+    p = _write(tmp_path, [HEADER, *_rows()])
+    before = p.read_bytes()
+    s = read_sweeps(p)
+    import os
+
+    def boom(*a, **k):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(os, "replace", boom)
+    with pytest.raises(OSError, match="disk full"):
+        write_sweeps(p, s)
+    assert p.read_bytes() == before
+    assert [f.name for f in tmp_path.iterdir()] == ["s.csv"]
+
+
+def test_curve_in_recorded_order():
+    cols = {
+        "n_units": [1] * 8, "unit": ["unit"] * 8, "direction": ["bend"] * 8,
+        "tl_g": [100.0] * 8, "ts_g": [float(v) for v in range(8, 0, -1)],
+        "theta_deg": [0.0] * 8, "sweep_id": [0] * 8, "sample": list(range(7, -1, -1)),
+    }
+    s = sweeps_from_columns(cols)
+    ts, _ = s.curve(s.keys()[0])
+    np.testing.assert_array_equal(ts, np.arange(1.0, 9.0))
