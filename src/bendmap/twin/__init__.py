@@ -1,0 +1,1 @@
+"""The digital twin of the paper's tendon-driven discrete continuum robot."""

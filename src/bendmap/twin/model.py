@@ -1,0 +1,229 @@
+"""The joint physics of the twin: Eq. 1 (friction regimes) and Eq. 2 (equilibrium), vectorised.
+
+One ball-socket joint carries the tendon moment ``M_t = a (T_s - T_l)`` and the normal force
+``N = T_s + T_l``. Its equilibrium (Eq. 2) is ``M_t = M_d(theta) + M_f`` with the rod moment
+``M_d`` (zero inside the rod-hole clearance, engaging gradually after it) and the friction
+moment ``M_f``. The joint sticks while ``|M_t - M_d| <= M_f,max = mu_s rho N + m_0`` (Eq. 1,
+static); when the limit is exceeded it slides (dynamic) with kinetic friction ``k M_f,max``
+and lands where the kinetic equilibrium (plus an optional dynamic overshoot) puts it; at
+``|theta| = theta_max`` the mechanical stop takes the excess.
+
+Every function works on arrays of joints (shape ``(J,)``) held in a :class:`JointSet`, so
+many joints of many simultaneous simulations are advanced together. Moments [N mm], forces
+[N], angles [deg], tensions [gf].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from bendmap.twin.params import N_PER_G, POSITIONS, TwinParams
+
+__all__ = ["JointSet", "REGIMES", "joint_set_from_params", "rod_moment_nmm", "rod_energy_nmm",
+           "theta_from_rod_moment", "joint_loads", "friction_limits_nmm", "settle",
+           "regimes_from_state"]
+
+#: Friction regime names (Eq. 1), plus the mechanical stop.
+REGIMES: tuple[str, ...] = ("static", "quasi-static", "sliding", "stop")
+_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class JointSet:
+    """Per-joint parameter arrays (each shape ``(J,)``, read-only).
+
+    ``fric_mm`` is the static friction arm ``mu_s * rho`` [mm], ``preload_nmm`` the static
+    preload moment [N mm], ``kinetic`` the kinetic/static ratio, ``clear_deg``/``engage_deg``
+    the rod clearance and engagement width [deg], ``rod_k`` the rod stiffness [N mm/deg],
+    ``depth`` the number of units between the joint and the proximal end (0 = proximal).
+    Scalars: ``arm_mm``, ``max_deg``, ``loss`` (per unit), ``overshoot``.
+    """
+
+    fric_mm: np.ndarray
+    preload_nmm: np.ndarray
+    kinetic: np.ndarray
+    clear_deg: np.ndarray
+    engage_deg: np.ndarray
+    rod_k: np.ndarray
+    depth: np.ndarray
+    arm_mm: float
+    max_deg: float
+    loss: float
+    overshoot: float
+
+    def __post_init__(self) -> None:
+        n = len(self.fric_mm)
+        for name in ("fric_mm", "preload_nmm", "kinetic", "clear_deg", "engage_deg", "rod_k",
+                     "depth"):
+            a = np.array(np.broadcast_to(np.asarray(getattr(self, name), float), (n,)))
+            a.setflags(write=False)
+            object.__setattr__(self, name, a)
+
+    def __len__(self) -> int:
+        return len(self.fric_mm)
+
+
+def positions_of_chain(n_units: int) -> list[str]:
+    """Chain position of each joint, distal first (``unit`` for a lone unit)."""
+    if n_units == 1:
+        return ["unit"]
+    return ["distal", *(["middle"] * (n_units - 2)), "proximal"]
+
+
+def joint_set_from_params(p: TwinParams, chains: list[int], *,
+                          friction_mult: np.ndarray | None = None,
+                          rod_mult: np.ndarray | None = None,
+                          clearance_mult: np.ndarray | None = None) -> JointSet:
+    """The joints of several chains, flattened chain by chain, distal first.
+
+    Parameters
+    ----------
+    p : TwinParams
+    chains : list of int
+        Number of units of each simulated chain.
+    friction_mult, rod_mult, clearance_mult : array (J,), optional
+        Trial-to-trial scatter multipliers per joint (:mod:`bendmap.twin.noise`).
+    """
+    pos: list[int] = []
+    depth: list[int] = []
+    for n in chains:
+        pos += [POSITIONS.index(name) for name in positions_of_chain(n)]
+        depth += list(range(n - 1, -1, -1))
+    idx = np.asarray(pos, dtype=int)
+    fs = np.asarray(p.friction_scale)[idx]
+    rs = np.asarray(p.rod_scale)[idx]
+    one = np.ones(len(idx))
+    fm = one if friction_mult is None else np.asarray(friction_mult, float)
+    rm = one if rod_mult is None else np.asarray(rod_mult, float)
+    cm = one if clearance_mult is None else np.asarray(clearance_mult, float)
+    return JointSet(
+        fric_mm=p.mu_static * p.friction_radius_mm * fs * fm,
+        preload_nmm=p.preload_nmm * fs * fm,
+        kinetic=p.kinetic_ratio * one,
+        clear_deg=p.clearance_deg * cm,
+        engage_deg=p.engage_deg * one,
+        rod_k=p.rod_k_nmm_per_deg * rs * rm,
+        depth=np.asarray(depth, float),
+        arm_mm=p.arm_mm, max_deg=p.max_bend_deg, loss=p.tension_loss_per_unit,
+        overshoot=p.overshoot,
+    )
+
+
+def rod_moment_nmm(js: JointSet, theta_deg: np.ndarray) -> np.ndarray:
+    """Rod moment ``M_d`` [N mm] at joint angles ``theta_deg`` (odd in theta)."""
+    th = np.asarray(theta_deg, float)
+    phi = np.maximum(np.abs(th) - js.clear_deg, 0.0)
+    w = js.engage_deg
+    ws = np.where(w > 0, w, 1.0)
+    m = np.where(phi < w, js.rod_k * phi**2 / (2 * ws), js.rod_k * (phi - w / 2))
+    return np.sign(th) * m
+
+
+def rod_energy_nmm(js: JointSet, theta_deg: np.ndarray) -> np.ndarray:
+    """Elastic energy of the rods, the integral of ``M_d`` from 0 to theta [N mm deg]."""
+    phi = np.maximum(np.abs(np.asarray(theta_deg, float)) - js.clear_deg, 0.0)
+    w = js.engage_deg
+    ws = np.where(w > 0, w, 1.0)
+    inner = js.rod_k * phi**3 / (6 * ws)
+    outer = js.rod_k * (w**2 / 6 + ((phi - w / 2) ** 2 - w**2 / 4) / 2)
+    return np.where(phi < w, inner, outer)
+
+
+def theta_from_rod_moment(js: JointSet, m_nmm: np.ndarray, theta_deg: np.ndarray) -> np.ndarray:
+    """The angle [deg] where the rod moment equals ``m_nmm`` (the inverse of ``M_d``).
+
+    Where ``m = 0`` any angle inside the clearance band balances; the joint stays at
+    ``theta_deg`` clipped into the band.
+    """
+    m = np.asarray(m_nmm, float)
+    am = np.abs(m)
+    w = js.engage_deg
+    knee = js.rod_k * w / 2
+    phi = np.where(am < knee, np.sqrt(2 * w * am / js.rod_k), am / js.rod_k + w / 2)
+    inside = np.clip(theta_deg, -js.clear_deg, js.clear_deg)
+    return np.where(m != 0, np.sign(m) * (js.clear_deg + phi), inside)
+
+
+def joint_loads(js: JointSet, tl_g: np.ndarray, ts_g: np.ndarray,
+                ts_rising: np.ndarray | bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """Tendon moment ``M_t`` [N mm] and normal force ``N`` [N] at every joint.
+
+    With tension loss, the pulled tendon loses a fraction per unit towards the distal end
+    and the held tendon gains it (the tendons slide), reversed when T_s falls.
+    """
+    tl = np.asarray(tl_g, float)
+    ts = np.asarray(ts_g, float)
+    if js.loss > 0:
+        f = (1.0 - js.loss) ** js.depth
+        f = np.where(ts_rising, f, 1.0 / f)
+        ts, tl = ts * f, tl / f
+    return js.arm_mm * (ts - tl) * N_PER_G, (ts + tl) * N_PER_G
+
+
+def friction_limits_nmm(js: JointSet, normal_n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Static limit ``M_f,max`` and kinetic friction moment [N mm] for a normal force [N]."""
+    mfs = js.fric_mm * normal_n + js.preload_nmm
+    return mfs, js.kinetic * mfs
+
+
+def _land(js: JointSet, theta: np.ndarray, m_t: np.ndarray, mfk: np.ndarray,
+          s: np.ndarray) -> np.ndarray:
+    """Where a joint sliding from ``theta`` in direction ``s`` comes to rest [deg]."""
+    eq = theta_from_rod_moment(js, m_t - s * mfk, theta)
+    if js.overshoot > 0:
+        drive = m_t - s * mfk
+        e0 = rod_energy_nmm(js, theta)
+        lo, hi = eq.copy(), eq + s * 4 * js.max_deg
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            work = drive * (mid - theta) - (rod_energy_nmm(js, mid) - e0)
+            ahead = work * s > 0  # still has kinetic energy: the root is further on
+            lo = np.where(ahead, mid, lo)
+            hi = np.where(ahead, hi, mid)
+        eq = eq + js.overshoot * (lo - eq)
+    return np.clip(eq, -js.max_deg, js.max_deg)
+
+
+def settle(js: JointSet, theta_deg: np.ndarray, m_t: np.ndarray, normal_n: np.ndarray,
+           *, max_iter: int = 60) -> tuple[np.ndarray, np.ndarray]:
+    """Resolve every slip under fixed loads; return ``(theta_deg, slipped)``.
+
+    A joint whose out-of-balance moment ``M_t - M_d`` exceeds the static limit (and is not
+    held by the stop) slides and lands (:func:`_land`); repeated until every joint sticks.
+    """
+    theta = np.array(theta_deg, float)
+    slipped = np.zeros(len(theta), bool)
+    mfs, mfk = friction_limits_nmm(js, normal_n)
+    for _ in range(max_iter):
+        d = m_t - rod_moment_nmm(js, theta)
+        s = np.sign(d)
+        at_stop = (np.abs(theta) >= js.max_deg - _TOL) & (s * theta > 0)
+        move = (np.abs(d) > mfs * (1 + _TOL) + _TOL) & ~at_stop
+        if not move.any():
+            break
+        new = _land(js, theta, m_t, mfk, s)
+        theta = np.where(move, new, theta)
+        slipped |= move
+    return theta, slipped
+
+
+def regimes_from_state(js: JointSet, theta_deg: np.ndarray, m_t: np.ndarray,
+                       normal_n: np.ndarray, slipped: np.ndarray) -> list[str]:
+    """Eq. 1 regime of each joint: ``stop``, ``sliding`` (slid in the last increment),
+    ``quasi-static`` (friction at its limit band, kinetic..static) or ``static``."""
+    theta = np.asarray(theta_deg, float)
+    d = m_t - rod_moment_nmm(js, theta)
+    _, mfk = friction_limits_nmm(js, normal_n)
+    out = []
+    for th, di, fk, sl in zip(theta, d, mfk, slipped, strict=True):
+        if abs(th) >= js.max_deg - 1e-6 and di * th > 0:
+            out.append("stop")
+        elif sl:
+            out.append("sliding")
+        elif abs(di) >= fk * (1 - 1e-6) and abs(di) > 0:
+            out.append("quasi-static")
+        else:
+            out.append("static")
+    return out
