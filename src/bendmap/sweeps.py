@@ -155,9 +155,11 @@ class Sweeps:
 
     def keys(self) -> list[SweepKey]:
         """Every (n_units, unit, direction, tl_g) group present, sorted."""
-        seen = set()
-        for n, u, d, t in zip(self.n_units, self.unit, self.direction, self.tl_g):
-            seen.add((int(n), str(u), str(d), float(t)))
+        if len(self) == 0:
+            return []
+        table = np.rec.fromarrays([self.n_units, self.unit, self.direction, self.tl_g],
+                                  names="n,u,d,t")
+        seen = {(int(r.n), str(r.u), str(r.d), float(r.t)) for r in np.unique(table)}
         order = {name: i for i, name in enumerate(("distal", "middle", "proximal", "unit"))}
         return [SweepKey(*k) for k in sorted(
             seen, key=lambda k: (k[0], order.get(k[1], 9), k[1], DIRECTIONS.index(k[2]), k[3]))]
