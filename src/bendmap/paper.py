@@ -42,7 +42,7 @@ _FILES = {
 
 
 def _read(name: str) -> dict[str, np.ndarray]:
-    text = resources.files("bendmap") / "data" / "paper" / name.read_text("utf-8")
+    text = (resources.files("bendmap") / "data" / "paper" / name).read_text("utf-8")
     rows = list(csv.DictReader(io.StringIO(text)))
     out: dict[str, np.ndarray] = {}
     for col in rows[0]:

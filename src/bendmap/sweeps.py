@@ -158,7 +158,7 @@ class Sweeps:
         if len(self) == 0:
             return []
         table = np.rec.fromarrays([self.n_units, self.unit, self.direction, self.tl_g],
-                                  names="n,u,d,t")
+                                  names="n,u,d,t")  # type: ignore[call-overload]
         seen = {(int(r.n), str(r.u), str(r.d), float(r.t)) for r in np.unique(table)}
         order = {name: i for i, name in enumerate(("distal", "middle", "proximal", "unit"))}
         return [SweepKey(*k) for k in sorted(
