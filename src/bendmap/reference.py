@@ -1,0 +1,34 @@
+"""The embedded reference dataset and the statics map built from it.
+
+The sweep file ships as package data (``bendmap/data/reference_sweeps.csv``). Until the digital
+twin writes a calibrated dataset there, it holds the placeholder written by
+``scripts/make_example_sweeps.py``. Nothing here depends on which of the two it is.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from importlib import resources
+
+from bendmap.statics import StaticsMap, map_from_sweeps
+from bendmap.sweeps import Sweeps, read_sweeps
+
+__all__ = ["REFERENCE_SWEEPS", "reference_sweeps", "reference_map"]
+
+#: Package-relative name of the embedded sweep file.
+REFERENCE_SWEEPS = "data/reference_sweeps.csv"
+
+
+@lru_cache(maxsize=1)
+def reference_sweeps() -> Sweeps:
+    """The embedded reference sweep table (validated; cached)."""
+    res = resources.files("bendmap").joinpath(REFERENCE_SWEEPS)
+    with resources.as_file(res) as path:
+        sweeps = read_sweeps(path)
+    return Sweeps(**sweeps.columns(), source=f"bendmap/{REFERENCE_SWEEPS}")
+
+
+@lru_cache(maxsize=1)
+def reference_map() -> StaticsMap:
+    """The statics map fitted (default settings) to :func:`reference_sweeps` (cached)."""
+    return map_from_sweeps(reference_sweeps())

@@ -1,0 +1,140 @@
+"""Tests of bendmap.statics: the interpolated map, feasibility, forward/inverse."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from bendmap.errors import DataError, InfeasibleError
+from bendmap.fitting import ts_from_curve
+from bendmap.reference import reference_map, reference_sweeps
+from bendmap.statics import REASONS, map_from_sweeps, sweeps_sha256
+from bendmap.units import unit_names
+
+UNITS = [(n, u) for n in (1, 2, 3) for u in unit_names(n)]
+
+
+@pytest.fixture(scope="module")
+def smap():
+    return reference_map()
+
+
+def test_reference_map_covers_every_unit_and_branch(smap):
+    assert smap.sizes() == (1, 2, 3)
+    for n, u in UNITS:
+        for d in ("bend", "release"):
+            um = smap.unit_map(n, u, d)
+            assert um.tl_g.tolist() == [100.0, 200.0, 300.0, 500.0, 700.0, 900.0, 1000.0]
+    assert smap.source_sha256 == sweeps_sha256(reference_sweeps())
+
+
+@pytest.mark.parametrize("n,unit", UNITS)
+def test_interpolation_reproduces_each_level_curve(smap, n, unit):
+    um = smap.unit_map(n, unit)
+    for tl, fit in zip(um.tl_g, um.curves, strict=True):
+        th = np.linspace(fit.theta_min_deg, fit.theta_max_deg, 41)
+        got = smap.ts_from_theta(th, np.full_like(th, tl), n_units=n, unit=unit)
+        np.testing.assert_allclose(got, ts_from_curve(fit, th), rtol=0, atol=1e-9)
+
+
+def test_between_levels_is_linear_in_tl(smap):
+    um = smap.unit_map(3, "middle")
+    th = 10.0
+    a, b = (ts_from_curve(c, th) for c in um.curves[2:4])  # 300 and 500 g
+    got = smap.ts_from_theta(th, 350.0, n_units=3, unit="middle")
+    assert got == pytest.approx(a + 0.25 * (b - a), abs=1e-9)
+
+
+def test_scalar_and_array_inverse_agree(smap):
+    th = np.array([6.0, 9.5, 14.0])
+    tl = np.array([150.0, 420.0, 990.0])
+    arr = smap.ts_from_theta(th, tl, n_units=2, unit="proximal")
+    sc = [smap.ts_from_theta(float(a), float(b), n_units=2, unit="proximal")
+          for a, b in zip(th, tl, strict=True)]
+    np.testing.assert_allclose(arr, sc, rtol=0, atol=1e-9)
+
+
+def _domain(smap, n, unit):
+    um = smap.unit_map(n, unit)
+    return um
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.sampled_from(UNITS), st.floats(0.0, 1.0), st.floats(0.0, 1.0))
+def test_forward_inverts_inverse(n_unit, a, b):
+    n, unit = n_unit
+    smap = reference_map()
+    um = smap.unit_map(n, unit)
+    tl = float(um.tl_g[0] + a * (um.tl_g[-1] - um.tl_g[0]))
+    lo = float(np.interp(tl, um.tl_g, um.theta_onset_deg))
+    hi = float(np.interp(tl, um.tl_g, um.theta_max_deg))
+    theta = lo + b * (hi - lo)
+    ts = smap.ts_from_theta(theta, tl, n_units=n, unit=unit)
+    back = smap.theta_from_ts(tl, ts, n_units=n)[unit]
+    assert abs(back - theta) <= 1e-6
+
+
+def test_forward_below_onset_is_straight_and_saturates_at_stop(smap):
+    um = smap.unit_map(1, "unit")
+    out = smap.theta_from_ts(np.array([500.0, 500.0]), np.array([500.0, 1e4]), n_units=1)
+    assert out["unit"][0] == 0.0
+    assert out["unit"][1] == pytest.approx(np.interp(500.0, um.tl_g, um.theta_max_deg))
+
+
+def test_feasibility_boundaries(smap):
+    um = smap.unit_map(3, "distal")
+    tl = 600.0
+    lo = float(np.interp(tl, um.tl_g, um.theta_onset_deg))
+    hi = float(np.interp(tl, um.tl_g, um.theta_max_deg))
+    th = np.array([lo - 1e-9, lo, hi, hi + 1e-9, 10.0, 10.0])
+    tls = np.array([tl, tl, tl, tl, 99.9, 1000.1])
+    codes = smap.feasibility(th, tls, n_units=3, unit="distal")
+    assert [REASONS[c] for c in codes] == ["below_onset", "ok", "ok", "above_max", "tl_range",
+                                           "tl_range"]
+    ts = smap.ts_from_theta(th, tls, n_units=3, unit="distal", errors="nan")
+    assert np.isnan(ts).tolist() == [True, False, False, True, True, True]
+
+
+def test_scalar_infeasible_raises_with_reason_and_closest(smap):
+    with pytest.raises(InfeasibleError, match=r"below the onset angle .* \(pre-bending") as ei:
+        smap.ts_from_theta(0.5, 400.0, n_units=1, unit="unit")
+    assert ei.value.reason == "below_onset"
+    um = smap.unit_map(1, "unit")
+    assert ei.value.closest["theta_deg"] == pytest.approx(np.interp(400.0, um.tl_g,
+                                                                     um.theta_onset_deg))
+    with pytest.raises(InfeasibleError, match=r"T_l=1200 g is outside the calibrated levels "
+                                              r"\[100, 1000\] g") as ei:
+        smap.ts_from_theta(10.0, 1200.0, n_units=1, unit="unit")
+    assert ei.value.reason == "tl_range" and ei.value.closest["tl_g"] == 1000.0
+    with pytest.raises(InfeasibleError, match="above the largest angle"):
+        smap.ts_from_theta(25.0, 400.0, n_units=1, unit="unit")
+    with pytest.raises(InfeasibleError, match=r"query 1; 1 of 2 infeasible"):
+        smap.ts_from_theta([10.0, 25.0], 400.0, n_units=1, unit="unit")
+
+
+def test_extrapolation_is_explicit(smap):
+    v = smap.ts_from_theta(10.0, 1100.0, n_units=1, unit="unit", extrapolate=True)
+    a = smap.ts_from_theta(10.0, 900.0, n_units=1, unit="unit")
+    b = smap.ts_from_theta(10.0, 1000.0, n_units=1, unit="unit")
+    assert v == pytest.approx(b + (b - a), abs=1e-9)
+
+
+def test_bad_arguments(smap):
+    with pytest.raises(DataError, match=r"unknown unit 'middle' for n_units=2; valid: distal, "
+                                        r"proximal"):
+        smap.ts_from_theta(10.0, 400.0, n_units=2, unit="middle")
+    with pytest.raises(DataError, match="errors must be one of raise, nan"):
+        smap.ts_from_theta(10.0, 400.0, n_units=1, unit="unit", errors="ignore")
+    with pytest.raises(DataError, match=r"map has no curves for n_units=4"):
+        smap.ts_from_theta(10.0, 400.0, n_units=4, unit="distal")
+    with pytest.raises(DataError, match=r"T_s must be >= 0 g"):
+        smap.theta_from_ts(400.0, -1.0, n_units=1)
+    with pytest.raises(InfeasibleError, match="outside the calibrated levels"):
+        smap.theta_from_ts(50.0, 400.0, n_units=1)
+
+
+def test_map_needs_two_levels():
+    sw = reference_sweeps()
+    one = sw.take((sw.n_units == 1) & (sw.tl_g == 500.0))
+    with pytest.raises(DataError, match=r"1 T_l level\(s\); the map needs at least 2"):
+        map_from_sweeps(one)
