@@ -1,0 +1,126 @@
+"""``bendmap plan``: path planning along a reference path, and scoring a given plan.
+
+Forms (the positional operands come together, before or after the options)::
+
+    bendmap plan [MAP.json] (--arc-radius MM [--arc-angle DEG] | --path PATH.csv) [options]
+    bendmap plan evaluate CONFIG.csv (--arc-radius MM [--arc-angle DEG] | --path PATH.csv)
+    bendmap plan --list-planners
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from bendmap._cli._common import print_json
+from bendmap.errors import DataError
+
+USAGE = """bendmap plan [MAP.json] (--arc-radius MM [--arc-angle DEG] | --path PATH.csv) [options]
+       bendmap plan evaluate CONFIG.csv (--arc-radius MM [--arc-angle DEG] | --path PATH.csv) [options]
+       bendmap plan --list-planners"""
+
+#: The paper's reference arc angle [deg] (Figure 11), the default of --arc-angle.
+PAPER_ARC_ANGLE_DEG = 82.3
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``plan`` parser."""
+    p = subparsers.add_parser(
+        "plan", usage=USAGE, help="plan tensions along a reference path (Algorithm 1 and others)",
+        description="Plan (T_l, T_s) per insertion step along a reference path, or score a given "
+        "plan (`plan evaluate CONFIG.csv`). Without MAP.json the map of the embedded reference "
+        "data is used.")
+    p.add_argument("operands", nargs="*", metavar="MAP.json | evaluate CONFIG.csv",
+                   help="a statics map (optional), or `evaluate` and a configuration file "
+                   "(columns step, theta_<unit>_deg)")
+    src = p.add_argument_group("reference path (one of)")
+    src.add_argument("--arc-radius", type=float, metavar="MM", help="arc radius [mm]")
+    src.add_argument("--arc-angle", type=float, metavar="DEG", default=PAPER_ARC_ANGLE_DEG,
+                     help=f"arc angle [deg] (default {PAPER_ARC_ANGLE_DEG})")
+    src.add_argument("--path", metavar="PATH.csv", help="points x_mm, y_mm from the insertion point")
+    src.add_argument("--path-kind", choices=("polyline", "spline"), default="polyline",
+                     help="how to join the points of --path (default polyline)")
+    p.add_argument("--planner", default="algorithm1", metavar="NAME",
+                   help="planner (default algorithm1; see --list-planners)")
+    p.add_argument("--list-planners", action="store_true", help="print the planner names and exit")
+    p.add_argument("--units", type=int, default=3, help="robot size (default 3)")
+    p.add_argument("--step-mm", type=float, default=None,
+                   help="insertion increment [mm] (default a quarter unit height, 4.375)")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.add_argument("-o", "--output", metavar="PLAN.csv", help="write the plan as CSV")
+    p.set_defaults(func=run)
+
+
+def _reference_path(args: argparse.Namespace) -> Any:
+    from bendmap.planning.paths import arc_path, read_path_csv
+
+    if (args.arc_radius is None) == (args.path is None):
+        raise DataError("give exactly one reference path: --arc-radius MM [--arc-angle DEG] or "
+                        "--path PATH.csv")
+    if args.path is not None:
+        return read_path_csv(args.path, kind=args.path_kind)
+    return arc_path(args.arc_radius, args.arc_angle)
+
+
+def _load_statics(map_path: str | None) -> Any:
+    from bendmap import statics
+
+    if map_path is None:
+        from bendmap.reference import reference_map
+
+        return reference_map()
+    return statics.read_map(map_path)
+
+
+def _emit(plan: Any, args: argparse.Namespace, *, evaluate: bool) -> None:
+    from bendmap.sweeps import atomic_write_text
+
+    if args.output:
+        atomic_write_text(args.output, plan.to_csv_text())
+    if args.json:
+        data = plan.to_dict()
+        if evaluate:
+            keep = ("step", "depth_mm", "n_outside", "theta_deg", "rss_mm", "mean_mm", "max_mm",
+                    "mean_pct", "max_pct")
+            data = {"steps": [{k: s[k] for k in keep} for s in data["steps"]],
+                    "summary": data["summary"]}
+        print_json(data)
+    else:
+        print(f"planner: {plan.planner}" if not evaluate else "evaluated configuration")
+        print(plan.format_table())
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``bendmap plan``."""
+    from bendmap.planning.registry import get_planner, planner_names
+
+    ops = list(args.operands)
+    if args.list_planners:
+        if ops:
+            raise DataError("--list-planners takes no MAP.json or evaluate operands")
+        print("\n".join(planner_names()))
+        return 0
+    if ops and ops[0] == "evaluate":
+        if len(ops) != 2:
+            raise DataError("usage: bendmap plan evaluate CONFIG.csv (--arc-radius MM | --path "
+                            "PATH.csv); give exactly one CONFIG.csv")
+        if args.planner != "algorithm1":
+            raise DataError("plan evaluate scores a given configuration; --planner does not apply")
+        from bendmap.geometry import PAPER_UNIT
+        from bendmap.planning.evaluate import plan_from_columns, read_config_csv
+
+        path = _reference_path(args)
+        config = read_config_csv(ops[1], n_units=args.units)
+        step_mm = PAPER_UNIT.height_mm / 4 if args.step_mm is None else args.step_mm
+        _emit(plan_from_columns(config, path, n_units=args.units, step_mm=step_mm), args,
+              evaluate=True)
+        return 0
+    if len(ops) > 1:
+        raise DataError(f"expected at most one MAP.json (or `evaluate CONFIG.csv`), got "
+                        f"{' '.join(ops)}")
+    planner = get_planner(args.planner)
+    path = _reference_path(args)
+    statics = _load_statics(ops[0] if ops else None)
+    plan = planner(path, statics, n_units=args.units, step_mm=args.step_mm)
+    _emit(plan, args, evaluate=False)
+    return 0

@@ -1,0 +1,65 @@
+import json
+import os
+import subprocess
+import sys
+from importlib import resources
+from pathlib import Path
+
+import pytest
+
+from bendmap.cli import main
+from bendmap.paper import path_plan_table
+
+TABLE7 = str(resources.files("bendmap").joinpath("data", "paper", "table7_path_plan_arc.csv"))
+
+
+def _env():
+    src = str(Path(__file__).resolve().parents[1] / "src")
+    return {**os.environ, "PYTHONPATH": src + os.pathsep + os.environ.get("PYTHONPATH", "")}
+
+
+def test_evaluate_table7_json(capsys):
+    assert main(["plan", "evaluate", TABLE7, "--arc-radius", "40", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    steps = data["steps"]
+    assert [s["step"] for s in steps] == list(range(4, 13))
+    paper = path_plan_table()["avg_position_difference_mm"]
+    for s, p in zip(steps, paper, strict=True):
+        assert abs(s["rss_mm"] - p) < 0.3
+        assert s["mean_mm"] <= s["max_mm"] <= s["rss_mm"] + 1e-12
+
+
+def test_evaluate_text_and_output(tmp_path, capsys):
+    out = tmp_path / "scored.csv"
+    assert main(["plan", "--arc-radius", "40", "evaluate", TABLE7, "-o", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "evaluated configuration" in text and "rss mean 6.24 mm" in text
+    rows = out.read_text().splitlines()
+    assert rows[0].split(",")[:3] == ["step", "depth_mm", "n_outside"] and len(rows) == 10
+
+
+def test_list_planners_subprocess():
+    out = subprocess.run([sys.executable, "-m", "bendmap", "plan", "--list-planners"],
+                         capture_output=True, text=True, check=True, env=_env())
+    names = out.stdout.split()
+    assert names[:2] == ["algorithm1", "actuator"]
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["plan", "evaluate", "--arc-radius", "40"], "give exactly one CONFIG.csv"),
+    (["plan", "evaluate", TABLE7], "give exactly one reference path"),
+    (["plan", "evaluate", TABLE7, "--arc-radius", "40", "--path", "p.csv"],
+     "give exactly one reference path"),
+    (["plan", "evaluate", TABLE7, "--arc-radius", "40", "--planner", "actuator"],
+     "--planner does not apply"),
+    (["plan", "evaluate", TABLE7, "--arc-radius", "-3"], "arc radius must be a finite number > 0"),
+    (["plan", "a.json", "b.json", "--arc-radius", "40"], "expected at most one MAP.json"),
+    (["plan", "--list-planners", "m.json"], "--list-planners takes no"),
+    (["plan", "--arc-radius", "40", "--planner", "zz"], "unknown planner 'zz'"),
+    (["plan", "evaluate", "missing.csv", "--arc-radius", "40"], "missing.csv: cannot read"),
+])
+def test_plan_errors_exit_2(argv, match, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("bendmap plan: error: ") and match in err
+    assert err.count("\n") == 1

@@ -1,0 +1,95 @@
+import numpy as np
+import pytest
+from _planning_fakes import FakeStatics
+
+from bendmap.errors import DataError
+from bendmap.planning import arc_path, s_curve_path
+from bendmap.planning.actuator import actuator_planner
+from bendmap.planning.algorithm1 import algorithm1
+from bendmap.planning.bound import free_joint_bound
+from bendmap.planning.registry import PLANNERS, get_planner, planner_names
+
+ARC = arc_path(40, 82.3)
+
+
+@pytest.fixture(scope="module")
+def plans():
+    fake = FakeStatics()
+    return {"algorithm1": algorithm1(ARC, fake), "actuator": actuator_planner(ARC, fake),
+            "bound": free_joint_bound(ARC)}
+
+
+def test_free_joint_bound_is_about_5p8_mm(plans):
+    bound = plans["bound"]
+    assert bound.summary(4)["rss_mean_mm"] == pytest.approx(5.82, abs=0.02)
+    assert all(np.isnan(s.tl_g) for s in bound.steps)
+
+
+def test_nothing_beats_the_free_joint_bound(plans):
+    for name in ("algorithm1", "actuator"):
+        for s, b in zip(plans[name].steps, plans["bound"].steps, strict=True):
+            assert s.rss_mm >= b.rss_mm - 1e-6
+
+
+def test_actuator_at_least_as_good_as_algorithm1_every_step(plans):
+    for a, b in zip(plans["actuator"].steps, plans["algorithm1"].steps, strict=True):
+        assert a.rss_mm <= b.rss_mm + 1e-9
+    assert plans["actuator"].summary(4)["rss_mean_mm"] < plans["algorithm1"].summary(4)["rss_mean_mm"] - 1
+
+
+def test_actuator_plan_is_what_the_forward_map_gives(plans):
+    fake = FakeStatics()
+    from bendmap.planning.insertion import theta_from_columns
+    from bendmap.units import unit_names
+
+    for s in plans["actuator"].steps[3:]:
+        fwd = fake.theta_from_ts(s.tl_g, s.ts_g, n_units=s.n_outside)
+        theta = theta_from_columns(s.theta_deg, s.n_outside)
+        for r, name in enumerate(unit_names(s.n_outside)):
+            assert theta[r] == pytest.approx(float(fwd[name]), abs=1e-9)
+        assert 100 <= s.tl_g <= 1000
+
+
+def test_smooth_bounds_hold():
+    plan = actuator_planner(ARC, FakeStatics(), max_dtl_g=50, max_dts_g=400)
+    acting = [s for s in plan.steps if s.n_outside]
+    for a, b in zip(acting[:-1], acting[1:], strict=True):
+        assert abs(b.tl_g - a.tl_g) <= 50 + 1e-6
+        assert abs(b.ts_g - a.ts_g) <= 400 + 1e-6
+
+
+def test_actuator_handles_s_curve_and_tight_arc():
+    fake = FakeStatics()
+    for path in (s_curve_path(40, 45), arc_path(9, 360)):
+        plan = actuator_planner(path, fake, refine=False)
+        assert len(plan.steps) == 12
+        assert plan.summary(4)["rss_mean_mm"] >= free_joint_bound(path).summary(4)["rss_mean_mm"] - 1e-6
+
+
+def test_registry():
+    assert planner_names()[:2] == ("algorithm1", "actuator")
+    assert "actuator-smooth" in PLANNERS
+    with pytest.raises(DataError, match="unknown planner 'nope'; valid: algorithm1, actuator"):
+        get_planner("nope")
+    plan = get_planner("algorithm1")(ARC, FakeStatics())
+    assert plan.planner == "algorithm1" and plan.info["theta_nominal_deg"] == pytest.approx(12.5335, abs=1e-4)
+
+
+def test_actuator_validation():
+    with pytest.raises(DataError, match="max_dts_g must be >= 0 gf"):
+        actuator_planner(ARC, FakeStatics(), max_dts_g=-1)
+    with pytest.raises(DataError, match="tl_points must be >= 2"):
+        actuator_planner(ARC, FakeStatics(), tl_points=1)
+
+
+def test_plan_csv_and_dict(plans):
+    plan = plans["algorithm1"]
+    text = plan.to_csv_text()
+    lines = text.splitlines()
+    assert lines[0].startswith("step,depth_mm,n_outside,theta_distal_deg,theta_middle_deg,"
+                               "theta_proximal_deg,tl_g,ts_g,rss_mm")
+    assert len(lines) == 13
+    d = plan.to_dict()
+    assert d["steps"][3]["theta_deg"]["proximal"] == pytest.approx(10.0335, abs=1e-4)
+    assert d["summary"]["rss_mean_mm"] == pytest.approx(
+        np.mean([s.rss_mm for s in plan.steps[3:]]))
