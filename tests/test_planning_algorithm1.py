@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
-from _planning_fakes import STOP_DEG, FakeStatics
 
+from _planning_fakes import STOP_DEG, FakeStatics
 from bendmap.errors import InfeasibleError
 from bendmap.planning import arc_path, polyline_path
 from bendmap.planning.algorithm1 import (

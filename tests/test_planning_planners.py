@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
-from _planning_fakes import FakeStatics
 
+from _planning_fakes import FakeStatics
 from bendmap.errors import DataError
 from bendmap.planning import arc_path, s_curve_path
 from bendmap.planning.actuator import actuator_planner

@@ -43,9 +43,9 @@ def free_joint_bound(path: ReferencePath, *, n_units: int = 3, step_mm: float | 
             flat = grid.reshape(-1, n_units)
             start = flat[int(np.argmin(rss_from_theta(flat, step, unit=unit)))]
 
-            def cost(x: np.ndarray, _step=step) -> float:
+            def cost(x: np.ndarray, _step=step, _n_out=n_out) -> float:
                 full = np.zeros(n_units)
-                full[:n_out] = x
+                full[:_n_out] = x
                 return float(rss_from_theta(full, _step, unit=unit))
 
             res = minimize(cost, start[:n_out], method="L-BFGS-B",
