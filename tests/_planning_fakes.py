@@ -53,3 +53,38 @@ class FakeStatics:
             theta = on + (ts - t0) / SLOPE_G_PER_DEG
             out[name] = np.where(ts < t0, 0.0, np.minimum(theta, STOP_DEG))
         return out
+
+
+class FakeRobot:
+    """A Robot whose angles are the fake map's forward statics, minus ``bias_deg`` when bent;
+    it records every call (to check the verification protocol)."""
+
+    def __init__(self, n_units, bias_deg=0.0, log=None):
+        self._n = n_units
+        self._tl = self._ts = 0.0
+        self.bias_deg = bias_deg
+        self.log = [] if log is None else log
+
+    @property
+    def n_units(self):
+        return self._n
+
+    @property
+    def unit_names(self):
+        return unit_names(self._n)
+
+    @property
+    def tensions_g(self):
+        return (self._tl, self._ts)
+
+    def relax(self):
+        self.log.append((self._n, "relax"))
+        self._tl = self._ts = 100.0
+
+    def apply(self, tl_g, ts_g):
+        self.log.append((self._n, "apply", tl_g, ts_g))
+        self._tl, self._ts = tl_g, ts_g
+
+    def measure_theta_deg(self, n_samples=1):
+        fwd = FakeStatics().theta_from_ts(self._tl, self._ts, n_units=self._n)
+        return {k: float(np.where(v > 0, v - self.bias_deg, 0.0)) for k, v in fwd.items()}

@@ -1,0 +1,63 @@
+import numpy as np
+import pytest
+
+from _planning_fakes import FakeRobot, FakeStatics
+from bendmap.errors import DataError
+from bendmap.planning import arc_path
+from bendmap.planning.algorithm1 import algorithm1
+from bendmap.planning.evaluate import plan_from_columns, read_config_csv
+from bendmap.planning.verify import verify_plan
+from bendmap.robot import Robot
+
+ARC = arc_path(40, 82.3)
+
+
+def test_fake_robot_is_a_robot():
+    assert isinstance(FakeRobot(2), Robot)
+
+
+def test_ideal_robot_reaches_the_plan():
+    plan = algorithm1(ARC, FakeStatics())
+    v = verify_plan(plan, ARC, FakeRobot)
+    for s in v.steps:
+        np.testing.assert_allclose(s.reached.theta_deg, s.theta_deg, atol=1e-9)
+        assert s.reached.rss_mm == pytest.approx(s.rss_mm, abs=1e-9)
+    summ = v.summary(4)
+    assert summ["reached_rss_mean_mm"] == pytest.approx(summ["rss_mean_mm"])
+    assert "reached" in v.to_dict()["steps"][5]
+    assert v.to_csv_text().splitlines()[0].endswith("reached_mean_pct,reached_max_pct")
+
+
+def test_biased_robot_scores_what_it_reached(tmp_path):
+    plan = algorithm1(ARC, FakeStatics())
+    v = verify_plan(plan, ARC, lambda n: FakeRobot(n, bias_deg=2.0))
+    s4 = v.steps[3]
+    assert s4.reached.theta_deg[2] == pytest.approx(s4.theta_deg[2] - 2.0)
+    # the reached angles, scored by plan evaluation, give the same figures
+    cfg = tmp_path / "reached.csv"
+    cfg.write_text("step,theta_distal_deg,theta_middle_deg,theta_proximal_deg\n" + "\n".join(
+        f"{s.step},{s.reached.theta_deg[0]!r},{s.reached.theta_deg[1]!r},{s.reached.theta_deg[2]!r}"
+        for s in v.steps) + "\n")
+    scored = plan_from_columns(read_config_csv(cfg), ARC)
+    for a, b in zip(scored.steps, v.steps, strict=True):
+        assert a.rss_mm == pytest.approx(b.reached.rss_mm, abs=1e-9)
+
+
+def test_history_protocol_on_unit_transitions():
+    log = []
+    plan = algorithm1(ARC, FakeStatics())
+    verify_plan(plan, ARC, lambda n: FakeRobot(n, log=log))
+    sizes = [e[0] for e in log if e[1] == "relax"]
+    assert sizes == [1, 2, 3]
+    i = log.index((2, "relax"))
+    s7, s8 = plan.steps[6], plan.steps[7]
+    assert log[i + 1] == (2, "apply", s7.tl_g, s7.ts_g)  # previous tensions first
+    assert log[i + 2] == (2, "apply", s8.tl_g, s8.ts_g)
+
+
+def test_plan_without_tensions_rejected(tmp_path):
+    cfg = tmp_path / "c.csv"
+    cfg.write_text("step,theta_distal_deg,theta_middle_deg,theta_proximal_deg\n4,0,0,10\n")
+    plan = plan_from_columns(read_config_csv(cfg), ARC)
+    with pytest.raises(DataError, match="plan 'evaluate' step 4 has no tensions to apply"):
+        verify_plan(plan, ARC, FakeRobot)
