@@ -63,3 +63,10 @@ def test_plan_errors_exit_2(argv, match, capsys):
     err = capsys.readouterr().err
     assert err.startswith("bendmap plan: error: ") and match in err
     assert err.count("\n") == 1
+
+
+def test_evaluate_figure(tmp_path, capsys):
+    fig = tmp_path / "fig11.png"
+    assert main(["plan", "evaluate", TABLE7, "--arc-radius", "40", "--figure", str(fig)]) == 0
+    assert fig.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["fig11.png"]

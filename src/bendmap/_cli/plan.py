@@ -48,6 +48,7 @@ def register(subparsers: Any) -> None:
                    help="insertion increment [mm] (default a quarter unit height, 4.375)")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.add_argument("-o", "--output", metavar="PLAN.csv", help="write the plan as CSV")
+    p.add_argument("--figure", metavar="FIG.png", help="draw the insertion steps (Figure 11)")
     p.set_defaults(func=run)
 
 
@@ -72,11 +73,40 @@ def _load_statics(map_path: str | None) -> Any:
     return statics.read_map(map_path)
 
 
-def _emit(plan: Any, args: argparse.Namespace, *, evaluate: bool) -> None:
+def _save_figure(plan: Any, path: Any, fig_path: str) -> None:
+    import os
+    import tempfile
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from bendmap.planning.figure import plot_insertion
+
+    ax = plot_insertion(plan, path)
+    folder = os.path.dirname(os.path.abspath(fig_path))
+    suffix = os.path.splitext(fig_path)[1] or ".png"
+    fd, tmp = tempfile.mkstemp(prefix=".fig.", suffix=suffix, dir=folder)
+    os.close(fd)
+    try:
+        ax.figure.savefig(tmp, dpi=150, bbox_inches="tight")
+        os.replace(tmp, fig_path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    finally:
+        plt.close(ax.figure)
+
+
+def _emit(plan: Any, args: argparse.Namespace, path: Any, *, evaluate: bool) -> None:
     from bendmap.sweeps import atomic_write_text
 
     if args.output:
         atomic_write_text(args.output, plan.to_csv_text())
+    if args.figure:
+        _save_figure(plan, path, args.figure)
     if args.json:
         data = plan.to_dict()
         if evaluate:
@@ -112,7 +142,7 @@ def run(args: argparse.Namespace) -> int:
         path = _reference_path(args)
         config = read_config_csv(ops[1], n_units=args.units)
         step_mm = PAPER_UNIT.height_mm / 4 if args.step_mm is None else args.step_mm
-        _emit(plan_from_columns(config, path, n_units=args.units, step_mm=step_mm), args,
+        _emit(plan_from_columns(config, path, n_units=args.units, step_mm=step_mm), args, path,
               evaluate=True)
         return 0
     if len(ops) > 1:
@@ -122,5 +152,5 @@ def run(args: argparse.Namespace) -> int:
     path = _reference_path(args)
     statics = _load_statics(ops[0] if ops else None)
     plan = planner(path, statics, n_units=args.units, step_mm=args.step_mm)
-    _emit(plan, args, evaluate=False)
+    _emit(plan, args, path, evaluate=False)
     return 0
