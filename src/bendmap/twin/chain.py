@@ -10,14 +10,14 @@ stick-slip history. The loading history is followed in increments no larger than
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from bendmap.errors import DataError
 from bendmap.twin.model import JointSet, joint_loads, settle
 
-__all__ = ["StepResult", "step_joints", "theta_from_history"]
+__all__ = ["StepResult", "step_joints", "theta_from_history", "step_load_theta_deg"]
 
 
 @dataclass(frozen=True)
@@ -78,3 +78,17 @@ def theta_from_history(js: JointSet, history: np.ndarray, *, theta0_deg: np.ndar
             ts = np.full(len(js), ts0 + f * (ts1 - ts0))
             res = step_joints(js, res.theta_deg, tl, ts, rising)
     return res
+
+
+def step_load_theta_deg(js: JointSet, tl_g: float, ts_g: float, *,
+                        overshoot: float = 1.0) -> StepResult:
+    """Joint angles after a step load, as in the paper's Ansys Motion runs (Section 3.2).
+
+    The chain rests straight under ``T_s = T_l``; then ``T_s`` jumps to ``ts_g`` at once.
+    A joint that breaks away slides with kinetic friction and, with no damping
+    (``overshoot = 1``), runs on until the work of the net moment is spent (energy balance)
+    before it sticks: it overshoots the quasi-static equilibrium.
+    """
+    dyn = replace(js, overshoot=float(overshoot))
+    start = step_joints(dyn, np.zeros(len(js)), np.full(len(js), tl_g), np.full(len(js), tl_g))
+    return step_joints(dyn, start.theta_deg, np.full(len(js), tl_g), np.full(len(js), ts_g))

@@ -179,7 +179,7 @@ def _land(js: JointSet, theta: np.ndarray, m_t: np.ndarray, mfk: np.ndarray,
         for _ in range(40):
             mid = 0.5 * (lo + hi)
             work = drive * (mid - theta) - (rod_energy_nmm(js, mid) - e0)
-            ahead = work * s > 0  # still has kinetic energy: the root is further on
+            ahead = work > 0  # kinetic energy left: the joint runs on past mid
             lo = np.where(ahead, mid, lo)
             hi = np.where(ahead, hi, mid)
         eq = eq + js.overshoot * (lo - eq)

@@ -1,0 +1,107 @@
+"""Calibration: the objective, model selection, and the shipped report."""
+
+import json
+from importlib import resources
+
+import numpy as np
+import pytest
+
+from bendmap.errors import InfeasibleError
+from bendmap.twin.branch import bend_events, ts_at_theta_from_events
+from bendmap.twin.calibrate import (
+    VARIANTS,
+    FitResult,
+    error_table,
+    params_from_vector,
+    residuals_from_params,
+    select_model,
+)
+from bendmap.twin.chain import theta_from_history
+from bendmap.twin.model import joint_set_from_params
+from bendmap.twin.params import TwinParams, shipped_twin_params
+from bendmap.twin.robot import TwinRobot
+from bendmap.twin.targets import paper_targets
+
+P = shipped_twin_params()
+
+
+def _shipped_doc():
+    return json.loads(resources.files("bendmap").joinpath("data", "twin_params.json")
+                      .read_text("utf-8"))
+
+
+def test_shipped_calibration_reproduces_its_report():
+    doc = _shipped_doc()
+    assert error_table(P) == doc["error_table"]
+    report = resources.files("bendmap").joinpath("data", "twin_calibration.md").read_text("utf-8")
+    for row in doc["error_table"]:
+        assert f"| {row['table']} | {row['n_units']} | {row['n_rows']} | " \
+               f"{row['ts_rel_rms_pct']:.2f} |" in report
+    chosen = [s for s in doc["selection"] if s["variant"] == P.variant]
+    assert len(chosen) == 1
+    assert f"{P.variant} **(selected)**" in report
+
+
+def test_targets_cover_tables_1_to_6():
+    t = paper_targets()
+    counts = {k: int((t.table == k).sum()) for k in range(1, 7)}
+    assert counts == {1: 6, 2: 13, 3: 18, 4: 9, 5: 18, 6: 27}
+    r = residuals_from_params(P, t)
+    assert r.shape == (len(t) + 37,)
+    assert np.isfinite(r).all()
+
+
+def test_event_branch_matches_the_stepped_simulation():
+    js = joint_set_from_params(P, [1, 1, 1])
+    tl = np.array([150.0, 400.0, 800.0])
+    ev = bend_events(js, tl)
+    for j in range(3):
+        one = joint_set_from_params(P, [1])
+        hist = np.array([[tl[j], tl[j]], [tl[j], ev.onset_ts_g[j] - 1.0]])
+        assert theta_from_history(one, hist).theta_deg[0] == 0.0
+        hist = np.array([[tl[j], tl[j]], [tl[j], ev.onset_ts_g[j] + 1.0]])
+        th = theta_from_history(one, hist).theta_deg[0]
+        assert th == pytest.approx(ev.theta_after_deg[j], abs=0.05)
+    # T_s at 12 deg from the events vs the first T_s where a 1 g ramp passes 12 deg
+    ts12 = ts_at_theta_from_events(ev, np.full(3, 12.0))
+    for j in range(3):
+        robot = TwinRobot(1, P)
+        robot.apply(tl[j], tl[j])
+        robot.relax()
+        ts, th = tl[j], 0.0
+        while th < 12.0:
+            ts += 2.0
+            robot.apply(tl[j], ts)
+            th = robot.true_theta_deg()["unit"]
+        # the staircase mid-line lies within one stick-slip step of the first crossing
+        assert abs(ts - ts12[j]) < 40.0
+
+
+def test_branch_below_the_first_landing_is_infeasible():
+    js = joint_set_from_params(P, [1])
+    ev = bend_events(js, np.array([500.0]))
+    with pytest.raises(InfeasibleError, match="outside the bending branch"):
+        ts_at_theta_from_events(ev, np.array([0.5]))
+    assert np.isnan(ts_at_theta_from_events(ev, np.array([0.5]), extrapolate=True)[0])
+
+
+def _fake(variant, bic):
+    return FitResult(variant, TwinParams(), 1.0, 100, bic, 1)
+
+
+def test_model_selection_keeps_the_simplest_adequate_variant():
+    v = VARIANTS
+    picked = select_model([_fake(v[0], -100.0), _fake(v[2], -150.0), _fake(v[5], -151.5)])
+    assert picked.variant.name == v[2].name
+    picked = select_model([_fake(v[0], -100.0), _fake(v[2], -150.0), _fake(v[5], -160.0)])
+    assert picked.variant.name == v[5].name
+
+
+def test_params_from_vector_sets_position_factors():
+    v = [x for x in VARIANTS if "fs_middle" in x.free][0]
+    x = np.ones(len(v.free))
+    x[v.free.index("friction_radius_mm")] = 4.0
+    x[v.free.index("fs_middle")] = 0.8
+    p = params_from_vector(v, x, P)
+    assert p.friction_radius_mm == 4.0 and p.variant == v.name
+    assert p.friction_scale == (1.0, 1.0, 0.8, 1.0)

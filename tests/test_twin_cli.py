@@ -1,0 +1,63 @@
+"""``bendmap simulate`` and ``bendmap twin``."""
+
+import json
+
+import pytest
+
+from bendmap.cli import main
+from bendmap.sweeps import read_sweeps
+
+
+def _json(capsys, argv):
+    assert main(argv) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_twin_json_angles_and_regimes(capsys):
+    out = _json(capsys, ["twin", "--units", "3", "--tl", "200", "--ts", "1500", "--json"])
+    assert set(out["theta_deg"]) == {"distal", "middle", "proximal"}
+    assert all(5.0 < v < 19.1 for v in out["theta_deg"].values())
+    assert set(out["regime"].values()) <= {"static", "quasi-static", "sliding", "stop"}
+    low = _json(capsys, ["twin", "--units", "1", "--tl", "500", "--ts", "510", "--json"])
+    assert low["theta_deg"] == {"unit": 0.0} and low["regime"] == {"unit": "static"}
+    top = _json(capsys, ["twin", "--units", "2", "--tl", "100", "--ts", "6000", "--json"])
+    assert top["regime"] == {"distal": "stop", "proximal": "stop"}
+
+
+def test_twin_history_shows_hysteresis(capsys):
+    up = _json(capsys, ["twin", "--units", "1", "--tl", "500", "--ts", "1500", "--json"])
+    back = _json(capsys, ["twin", "--units", "1", "--history", "500:3000,500:1500", "--json"])
+    assert back["theta_deg"]["unit"] > up["theta_deg"]["unit"] + 1.0
+
+
+def test_twin_step_load_differs_from_slow_ramp(capsys):
+    slow = _json(capsys, ["twin", "--units", "1", "--tl", "200", "--ts", "330", "--json"])
+    step = _json(capsys, ["twin", "--units", "1", "--tl", "200", "--ts", "330", "--step-load",
+                          "--json"])
+    assert step["loading"] == "step" and step["theta_deg"]["unit"] > slow["theta_deg"]["unit"]
+
+
+def test_twin_text_and_errors(capsys):
+    assert main(["twin", "--units", "1", "--tl", "300", "--ts", "900"]) == 0
+    assert "unit" in capsys.readouterr().out
+    assert main(["twin", "--units", "1", "--tl", "300"]) == 2
+    assert "give both --tl and --ts" in capsys.readouterr().err
+    assert main(["twin", "--units", "1", "--history", "300-900"]) == 2
+    assert "point '300-900' is not TL:TS" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("noise", ["none", "default"])
+def test_simulate_writes_valid_sweeps(tmp_path, capsys, noise):
+    out = tmp_path / "s.csv"
+    assert main(["simulate", "-o", str(out), "--units", "1,2", "--tl", "200,700",
+                 "--seed", "4", "--noise", noise]) == 0
+    assert "wrote" in capsys.readouterr().out
+    sw = read_sweeps(out)
+    assert sw.sizes() == (1, 2)
+    assert list(sw.levels(2)) == [200.0, 700.0]
+    assert (sw.theta_deg[sw.direction == "bend"] < 0).any() == (noise == "default")
+
+
+def test_simulate_rejects_bad_units(tmp_path, capsys):
+    assert main(["simulate", "-o", str(tmp_path / "x.csv"), "--units", "1,a"]) == 2
+    assert "--units: expected comma-separated numbers" in capsys.readouterr().err

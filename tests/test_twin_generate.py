@@ -1,0 +1,55 @@
+"""The sweep generator and the shipped reference dataset."""
+
+from importlib import resources
+
+import numpy as np
+import pytest
+
+from bendmap.errors import DataError
+from bendmap.sweeps import read_sweeps
+from bendmap.twin.generate import reference_sweeps_text, sweeps_from_twin
+from bendmap.twin.noise import NOISE_FREE
+
+
+def _shipped_path():
+    return resources.files("bendmap").joinpath("data", "reference_sweeps.csv")
+
+
+def test_same_seed_same_dataset_other_seed_differs():
+    a = sweeps_from_twin(sizes=(2,), tl_levels_g=(300.0, 700.0), seed=11)
+    b = sweeps_from_twin(sizes=(2,), tl_levels_g=(300.0, 700.0), seed=11)
+    c = sweeps_from_twin(sizes=(2,), tl_levels_g=(300.0, 700.0), seed=12)
+    for name, col in a.columns().items():
+        np.testing.assert_array_equal(col, b.columns()[name])
+    assert not np.array_equal(a.theta_deg, c.theta_deg)
+
+
+def test_every_sweep_bends_to_the_stop_then_releases_to_tl():
+    sw = sweeps_from_twin(sizes=(1, 3), tl_levels_g=(100.0, 1000.0), noise=NOISE_FREE)
+    assert {(k.n_units, k.direction) for k in sw.keys()} == {(1, "bend"), (1, "release"),
+                                                            (3, "bend"), (3, "release")}
+    for key, ts, th in sw.groups():
+        if key.direction == "bend":
+            assert ts[0] == key.tl_g and th[0] == 0.0
+            assert np.all(np.diff(ts) > 0)
+            assert th[-1] == pytest.approx(19.1)
+        else:
+            assert np.all(np.diff(ts) < 0)
+            assert ts[-1] == key.tl_g
+            assert th[-1] < 19.1
+
+
+def test_reference_dataset_is_valid_small_and_reproducible_byte_for_byte():
+    path = _shipped_path()
+    with resources.as_file(path) as p:
+        sw = read_sweeps(p)
+        size = p.stat().st_size
+    assert size < 3_000_000
+    assert sw.sizes() == (1, 2, 3)
+    assert list(sw.levels(3)) == [100.0, 200.0, 300.0, 500.0, 700.0, 900.0, 1000.0]
+    assert path.read_text("utf-8") == reference_sweeps_text()
+
+
+def test_generator_rejects_bad_sampling():
+    with pytest.raises(DataError, match="need 0 < step_g <= record_every_g"):
+        sweeps_from_twin(sizes=(1,), record_every_g=0.5, step_g=1.0)

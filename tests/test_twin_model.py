@@ -1,0 +1,128 @@
+"""Joint physics of the twin: Eq. 1 regimes, Eq. 2 equilibrium, clearance, stop, slips."""
+
+import numpy as np
+import pytest
+
+from bendmap.twin.chain import step_joints, step_load_theta_deg, theta_from_history
+from bendmap.twin.model import (
+    friction_limits_nmm,
+    joint_loads,
+    joint_set_from_params,
+    regimes_from_state,
+    rod_energy_nmm,
+    rod_moment_nmm,
+    settle,
+    theta_from_rod_moment,
+)
+from bendmap.twin.noise import DEFAULT_NOISE, scatter_from_noise
+from bendmap.twin.params import TwinParams, shipped_twin_params
+
+P = shipped_twin_params()
+
+
+def _equilibrium_ok(js, theta, m_t, normal, tol=1e-6):
+    """Eq. 2 holds with the friction moment inside its static limit, or the stop holds."""
+    m_f = m_t - rod_moment_nmm(js, theta)  # Eq. 2: M_t = M_d + M_f
+    mfs, _ = friction_limits_nmm(js, normal)
+    inside = np.abs(m_f) <= mfs * (1 + tol) + tol
+    at_stop = (np.abs(theta) >= js.max_deg - 1e-9) & (m_f * theta > 0)
+    return inside | at_stop
+
+
+def test_rod_moment_zero_in_clearance_and_inverse_roundtrip():
+    js = joint_set_from_params(P, [1] * 5)
+    th = np.array([0.0, 0.5 * P.clearance_deg, P.clearance_deg, -3.0, 12.0])
+    m = rod_moment_nmm(js, th)
+    assert np.all(m[:3] == 0.0)
+    assert m[3] < 0 < m[4]
+    back = theta_from_rod_moment(js, m, np.full(5, 0.3))
+    np.testing.assert_allclose(back[3:], th[3:], atol=1e-9)
+    assert back[0] == 0.3  # balanced anywhere inside the clearance: stays put
+
+
+def test_rod_energy_is_the_integral_of_the_moment():
+    js = joint_set_from_params(P, [1])
+    th = np.linspace(-18, 18, 721)
+    e = np.array([rod_energy_nmm(js, np.array([t]))[0] for t in th])
+    m = np.array([rod_moment_nmm(js, np.array([t]))[0] for t in th])
+    np.testing.assert_allclose(np.gradient(e, th), m, atol=0.05 * np.abs(m).max() / 10)
+
+
+def test_rod_engages_gradually():
+    p = P.with_values(engage_deg=4.0)
+    js = joint_set_from_params(p, [1])
+    th = np.linspace(p.clearance_deg, p.clearance_deg + 8, 81)
+    k = np.gradient(np.array([rod_moment_nmm(js, np.array([t]))[0] for t in th]), th)
+    assert k[1] < 0.2 * p.rod_k_nmm_per_deg  # soft right after the clearance
+    assert np.all(np.diff(k[:35]) > 0)  # stiffening while engaging
+    assert k[-1] == pytest.approx(p.rod_k_nmm_per_deg, rel=1e-3)
+
+
+def test_below_breakaway_a_joint_does_not_move():
+    js = joint_set_from_params(P, [3])
+    tl = 400.0
+    m_t, n = joint_loads(js, tl, np.full(3, tl))
+    mfs, _ = friction_limits_nmm(js, n)
+    # the T_s at which a[T_s - T_l] equals the static limit (straight joint)
+    ts_break = tl * (P.arm_mm + js.fric_mm[0]) / (P.arm_mm - js.fric_mm[0])
+    res = theta_from_history(js, np.array([[tl, tl], [tl, ts_break * 0.995]]))
+    assert np.all(res.theta_deg == 0.0)
+    assert regimes_from_state(js, res.theta_deg, res.m_t, res.normal_n, res.slipped) == [
+        "quasi-static"] * 3
+    res = theta_from_history(js, np.array([[tl, tl], [tl, ts_break * 1.01]]))
+    assert np.all(res.theta_deg > P.clearance_deg)
+
+
+def test_static_regime_well_below_the_limit():
+    js = joint_set_from_params(P, [1])
+    res = theta_from_history(js, np.array([[300.0, 300.0], [300.0, 320.0]]))
+    assert regimes_from_state(js, res.theta_deg, res.m_t, res.normal_n, res.slipped) == ["static"]
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_equilibrium_holds_at_every_state_of_random_histories(seed):
+    rng = np.random.default_rng(seed)
+    sc = scatter_from_noise(DEFAULT_NOISE, rng, 3)
+    js = joint_set_from_params(P, [3], friction_mult=sc.friction, rod_mult=sc.rod,
+                               clearance_mult=sc.clearance)
+    theta = np.zeros(3)
+    tl = 300.0
+    for _ in range(150):
+        tl = float(np.clip(tl + rng.normal(0, 40), 50, 1200))
+        ts = float(rng.uniform(0, 3500))
+        res = step_joints(js, theta, np.full(3, tl), np.full(3, ts), bool(rng.integers(2)))
+        theta = res.theta_deg
+        assert _equilibrium_ok(js, theta, res.m_t, res.normal_n).all()
+        assert np.all(np.abs(theta) <= P.max_bend_deg + 1e-12)
+
+
+def test_stop_holds_under_any_load():
+    js = joint_set_from_params(P, [2])
+    res = theta_from_history(js, np.array([[100.0, 100.0], [100.0, 9000.0]]), step_g=20.0)
+    assert np.all(res.theta_deg == P.max_bend_deg)
+    assert regimes_from_state(js, res.theta_deg, res.m_t, res.normal_n, res.slipped) == ["stop"] * 2
+
+
+def test_settle_is_idempotent():
+    js = joint_set_from_params(P, [1] * 4)
+    m_t, n = joint_loads(js, np.full(4, 500.0), np.array([600.0, 900.0, 1500.0, 2500.0]))
+    th, slipped = settle(js, np.zeros(4), m_t, n)
+    assert slipped[1:].all()
+    th2, slipped2 = settle(js, th, m_t, n)
+    np.testing.assert_array_equal(th, th2)
+    assert not slipped2.any()
+
+
+def test_step_load_overshoots_the_slow_ramp():
+    js = joint_set_from_params(P, [1])
+    tl, ts = 200.0, 330.0
+    slow = theta_from_history(js, np.array([[tl, tl], [tl, ts]])).theta_deg[0]
+    step = step_load_theta_deg(js, tl, ts).theta_deg[0]
+    damped = step_load_theta_deg(js, tl, ts, overshoot=0.0).theta_deg[0]
+    assert step > slow + 1.0
+    assert damped == pytest.approx(slow, abs=0.3)
+
+
+def test_params_reject_friction_arm_beyond_tendon_arm():
+    with pytest.raises(ValueError, match="must be below the tendon arm"):
+        TwinParams(friction_radius_mm=19.0, mu_static=0.5, arm_mm=8.5)

@@ -1,0 +1,42 @@
+"""TwinParams: validation and JSON round trip."""
+
+import json
+
+import pytest
+
+from bendmap.errors import DataError
+from bendmap.twin.params import (
+    TwinParams,
+    load_twin_params,
+    save_twin_params,
+    shipped_twin_params,
+    twin_params_from_dict,
+)
+
+
+def test_json_round_trip(tmp_path):
+    p = TwinParams(kinetic_ratio=0.7, friction_scale=(1.0, 1.1, 0.9, 1.0), variant="x")
+    save_twin_params(tmp_path / "p.json", p, extra={"note": 1})
+    assert load_twin_params(tmp_path / "p.json") == p
+
+
+def test_shipped_params_are_the_selected_variant():
+    p = shipped_twin_params()
+    assert p.mu_static == 0.28 and p.max_bend_deg == 19.1
+    assert p.variant != "default"
+
+
+def test_errors(tmp_path):
+    with pytest.raises(DataError, match="unknown twin parameter.*bogus"):
+        twin_params_from_dict({"bogus": 1})
+    with pytest.raises(DataError, match=r"kinetic_ratio=1.5 is outside 0.05..1"):
+        TwinParams(kinetic_ratio=1.5)
+    with pytest.raises(DataError, match="friction_scale=.* must be 4 factors"):
+        TwinParams(friction_scale=(1.0, 1.0))
+    bad = tmp_path / "bad.json"
+    bad.write_text("{\n oops")
+    with pytest.raises(DataError, match=r"bad.json, line 2: not valid JSON"):
+        load_twin_params(bad)
+    bad.write_text(json.dumps({"schema": "other"}))
+    with pytest.raises(DataError, match="not a twin parameter file"):
+        load_twin_params(bad)
