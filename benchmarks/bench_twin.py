@@ -11,8 +11,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
-from bendmap.twin.generate import reference_sweeps_text, sweeps_from_twin  # noqa: E402
 from bendmap.twin.calibrate import error_table  # noqa: E402
+from bendmap.twin.generate import reference_sweeps_text, sweeps_from_twin  # noqa: E402
 from bendmap.twin.params import shipped_twin_params  # noqa: E402
 
 
