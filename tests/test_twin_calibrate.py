@@ -15,6 +15,7 @@ from bendmap.twin.calibrate import (
     params_from_vector,
     residuals_from_params,
     select_model,
+    vector_from_params,
 )
 from bendmap.twin.chain import theta_from_history
 from bendmap.twin.model import joint_set_from_params
@@ -35,17 +36,21 @@ def test_shipped_calibration_reproduces_its_report():
     assert error_table(P) == doc["error_table"]
     report = resources.files("bendmap").joinpath("data", "twin_calibration.md").read_text("utf-8")
     for row in doc["error_table"]:
-        assert f"| {row['table']} | {row['n_units']} | {row['n_rows']} | " \
+        assert f"| {row['table']} | {row['n_units'] or '1-3'} | {row['n_rows']} | " \
                f"{row['ts_rel_rms_pct']:.2f} |" in report
     chosen = [s for s in doc["selection"] if s["variant"] == P.variant]
     assert len(chosen) == 1
     assert f"{P.variant} **(selected)**" in report
 
 
-def test_targets_cover_tables_1_to_6():
+def test_targets_cover_tables_1_to_7():
     t = paper_targets()
-    counts = {k: int((t.table == k).sum()) for k in range(1, 7)}
-    assert counts == {1: 6, 2: 13, 3: 18, 4: 9, 5: 18, 6: 27}
+    counts = {k: int((t.table == k).sum()) for k in range(1, 8)}
+    assert counts == {1: 6, 2: 13, 3: 18, 4: 9, 5: 18, 6: 27, 7: 10}
+    # Table 7's step 12 has three bent units: a 3-unit point
+    m = (t.table == 7) & (t.n_units == 3)
+    assert list(t.unit[m]) == ["distal", "middle", "proximal"]
+    np.testing.assert_array_equal(t.theta_deg[m], [17.76, 15.44, 17.53])
     r = residuals_from_params(P, t)
     assert r.shape == (len(t) + 37,)
     assert np.isfinite(r).all()
@@ -85,23 +90,32 @@ def test_branch_below_the_first_landing_is_infeasible():
     assert np.isnan(ts_at_theta_from_events(ev, np.array([0.5]), extrapolate=True)[0])
 
 
-def _fake(variant, bic):
-    return FitResult(variant, TwinParams(), 1.0, 100, bic, 1)
+def _fake(variant, aicc, adequate=True):
+    return FitResult(variant, TwinParams(), 1.0, 100, aicc, aicc, adequate, 1)
 
 
 def test_model_selection_keeps_the_simplest_adequate_variant():
     v = VARIANTS
-    picked = select_model([_fake(v[0], -100.0), _fake(v[2], -150.0), _fake(v[5], -151.5)])
+    # within the tolerance of the best criterion: the simpler one wins
+    picked = select_model([_fake(v[0], -100.0), _fake(v[2], -150.0), _fake(v[-1], -151.5)])
     assert picked.variant.name == v[2].name
-    picked = select_model([_fake(v[0], -100.0), _fake(v[2], -150.0), _fake(v[5], -160.0)])
-    assert picked.variant.name == v[5].name
+    # clearly better: the richer one wins
+    picked = select_model([_fake(v[0], -100.0), _fake(v[2], -150.0), _fake(v[-1], -160.0)])
+    assert picked.variant.name == v[-1].name
+    # an inadequate variant is not kept while an adequate one exists
+    picked = select_model([_fake(v[2], -170.0, adequate=False), _fake(v[-1], -160.0)])
+    assert picked.variant.name == v[-1].name
+    # none adequate: the criterion alone decides
+    picked = select_model([_fake(v[2], -170.0, False), _fake(v[-1], -160.0, False)])
+    assert picked.variant.name == v[2].name
 
 
 def test_params_from_vector_sets_position_factors():
-    v = [x for x in VARIANTS if "fs_middle" in x.free][0]
+    v = [x for x in VARIANTS if "fs_middle_3" in x.free][0]
     x = np.ones(len(v.free))
     x[v.free.index("friction_radius_mm")] = 4.0
-    x[v.free.index("fs_middle")] = 0.8
+    x[v.free.index("fs_middle_3")] = 0.8
     p = params_from_vector(v, x, P)
     assert p.friction_radius_mm == 4.0 and p.variant == v.name
-    assert p.friction_scale == (1.0, 1.0, 0.8, 1.0)
+    assert p.friction_scale == (1.0, 1.0, 1.0, 1.0, 0.8, 1.0)
+    np.testing.assert_array_equal(vector_from_params(v, p), x)

@@ -12,6 +12,7 @@ from bendmap.twin.model import (
     rod_energy_nmm,
     rod_moment_nmm,
     settle,
+    static_limit_nmm,
     theta_from_rod_moment,
 )
 from bendmap.twin.noise import DEFAULT_NOISE, scatter_from_noise
@@ -24,7 +25,8 @@ def _equilibrium_ok(js, theta, m_t, normal, tol=1e-6):
     """Eq. 2 holds with the friction moment inside its static limit, or the stop holds."""
     m_f = m_t - rod_moment_nmm(js, theta)  # Eq. 2: M_t = M_d + M_f
     mfs, _ = friction_limits_nmm(js, normal)
-    inside = np.abs(m_f) <= mfs * (1 + tol) + tol
+    limit = static_limit_nmm(js, theta, mfs, np.sign(m_f))  # + rod wedging against bending
+    inside = np.abs(m_f) <= limit * (1 + tol) + tol
     at_stop = (np.abs(theta) >= js.max_deg - 1e-9) & (m_f * theta > 0)
     return inside | at_stop
 
@@ -63,13 +65,17 @@ def test_below_breakaway_a_joint_does_not_move():
     tl = 400.0
     m_t, n = joint_loads(js, tl, np.full(3, tl))
     mfs, _ = friction_limits_nmm(js, n)
-    # the T_s at which a[T_s - T_l] equals the static limit (straight joint)
-    ts_break = tl * (P.arm_mm + js.fric_mm[0]) / (P.arm_mm - js.fric_mm[0])
-    res = theta_from_history(js, np.array([[tl, tl], [tl, ts_break * 0.995]]))
+    # the T_s at which a (T_s - T_l) equals each joint's static limit (straight joint)
+    f = js.fric_mm
+    ts_break = (tl * (P.arm_mm + f) + js.preload_nmm / 9.80665e-3) / (P.arm_mm - f)
+    res = theta_from_history(js, np.array([[tl, tl], [tl, ts_break.min() * 0.995]]))
     assert np.all(res.theta_deg == 0.0)
-    assert regimes_from_state(js, res.theta_deg, res.m_t, res.normal_n, res.slipped) == [
-        "quasi-static"] * 3
-    res = theta_from_history(js, np.array([[tl, tl], [tl, ts_break * 1.01]]))
+    res = theta_from_history(js, np.array([[tl, tl], [tl, ts_break.max() * 0.995]]))
+    moved = res.theta_deg > 0
+    np.testing.assert_array_equal(moved, ts_break < ts_break.max() * 0.995)
+    reg = regimes_from_state(js, res.theta_deg, res.m_t, res.normal_n, res.slipped)
+    assert reg[int(np.argmax(ts_break))] == "quasi-static"  # at its limit band, not moving
+    res = theta_from_history(js, np.array([[tl, tl], [tl, ts_break.max() * 1.01]]))
     assert np.all(res.theta_deg > P.clearance_deg)
 
 
@@ -115,7 +121,8 @@ def test_settle_is_idempotent():
 
 def test_step_load_overshoots_the_slow_ramp():
     js = joint_set_from_params(P, [1])
-    tl, ts = 200.0, 330.0
+    tl = 200.0
+    ts = 1.03 * tl * (P.arm_mm + js.fric_mm[0]) / (P.arm_mm - js.fric_mm[0])  # just past onset
     slow = theta_from_history(js, np.array([[tl, tl], [tl, ts]])).theta_deg[0]
     step = step_load_theta_deg(js, tl, ts).theta_deg[0]
     damped = step_load_theta_deg(js, tl, ts, overshoot=0.0).theta_deg[0]

@@ -15,7 +15,7 @@ from bendmap.twin.params import (
 
 
 def test_json_round_trip(tmp_path):
-    p = TwinParams(kinetic_ratio=0.7, friction_scale=(1.0, 1.1, 0.9, 1.0), variant="x")
+    p = TwinParams(kinetic_ratio=0.7, friction_scale=(1.0, 1.1, 0.9, 1.0, 1.0, 1.2), variant="x")
     save_twin_params(tmp_path / "p.json", p, extra={"note": 1})
     assert load_twin_params(tmp_path / "p.json") == p
 
@@ -31,7 +31,7 @@ def test_errors(tmp_path):
         twin_params_from_dict({"bogus": 1})
     with pytest.raises(DataError, match=r"kinetic_ratio=1.5 is outside 0.05..1"):
         TwinParams(kinetic_ratio=1.5)
-    with pytest.raises(DataError, match="friction_scale=.* must be 4 factors"):
+    with pytest.raises(DataError, match="friction_scale=.* must be 6 factors"):
         TwinParams(friction_scale=(1.0, 1.0))
     bad = tmp_path / "bad.json"
     bad.write_text("{\n oops")

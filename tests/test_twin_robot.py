@@ -39,22 +39,23 @@ def _loop(robot, tl, top, step=10.0):
 
 def test_bending_then_releasing_is_a_hysteresis_loop_with_a_linear_release_branch():
     r = TwinRobot(1)
-    ts_b, th_b, ts_r, th_r = _loop(r, 500.0, 3000.0)
+    ts_b, th_b, ts_r, th_r = _loop(r, 200.0, 2600.0)
     assert th_b[-1] == pytest.approx(r.params.max_bend_deg)
     # at the same T_s the releasing branch lies above the bending branch (hysteresis)
-    mid = (ts_b > 1200) & (ts_b < 2000)
+    mid = (ts_b > 900) & (ts_b < 1700)
     rel_at = np.interp(ts_b[mid], ts_r[::-1], th_r[::-1])
     assert np.all(rel_at > th_b[mid] + 1.0)
     # the release first sticks at the stop (dead band), then falls near linearly
     stuck = th_r >= r.params.max_bend_deg - 1e-9
     assert stuck[:5].all()
-    moving = ~stuck & (th_r > 8.0)
+    moving = ~stuck & (th_r > 3.0)
     x, y = ts_r[moving], th_r[moving]
     fit = np.polyval(np.polyfit(x, y, 1), x)
     r2 = 1 - np.sum((y - fit) ** 2) / np.sum((y - y.mean()) ** 2)
     assert r2 > 0.98
-    # the bending branch is not linear over the same angles (gradual rod engagement)
-    assert moving.sum() > 20
+    assert moving.sum() > 50
+    # the release ends bent: friction holds a residual angle at T_s = T_l
+    assert 0.5 < th_r[-1] < 5.0
 
 
 def test_same_seed_same_readings_and_new_trial_on_relax():

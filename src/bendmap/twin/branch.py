@@ -22,7 +22,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from bendmap.errors import InfeasibleError
-from bendmap.twin.model import JointSet, _land, friction_limits_nmm, joint_loads, rod_moment_nmm
+from bendmap.twin.model import (
+    JointSet,
+    _land,
+    friction_limits_nmm,
+    joint_loads,
+    rod_moment_nmm,
+    wedge_moment_nmm,
+)
 from bendmap.twin.params import N_PER_G
 
 __all__ = ["BendEvents", "bend_events", "ts_at_theta_from_events"]
@@ -53,7 +60,7 @@ class BendEvents:
 def _breakaway_ts(js: JointSet, theta: np.ndarray, tl: np.ndarray) -> np.ndarray:
     """T_s [gf] at which a joint stuck at ``theta`` reaches its static limit (ramp up)."""
     f = (1.0 - js.loss) ** js.depth
-    md = rod_moment_nmm(js, theta)
+    md = rod_moment_nmm(js, theta) + wedge_moment_nmm(js, theta)
     num = md + js.preload_nmm + N_PER_G * tl / f * (js.arm_mm + js.fric_mm)
     return num / (N_PER_G * f * (js.arm_mm - js.fric_mm))
 

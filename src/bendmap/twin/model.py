@@ -6,7 +6,9 @@ One ball-socket joint carries the tendon moment ``M_t = a (T_s - T_l)`` and the 
 moment ``M_f``. The joint sticks while ``|M_t - M_d| <= M_f,max = mu_s rho N + m_0`` (Eq. 1,
 static); when the limit is exceeded it slides (dynamic) with kinetic friction ``k M_f,max``
 and lands where the kinetic equilibrium (plus an optional dynamic overshoot) puts it; at
-``|theta| = theta_max`` the mechanical stop takes the excess.
+``|theta| = theta_max`` the mechanical stop takes the excess. Past ``wedge_phi`` the rods
+wedge in their holes: a rod-hole friction moment ``M_w(theta)`` adds to the limit against
+bending further (outward), not against turning back.
 
 Every function works on arrays of joints (shape ``(J,)``) held in a :class:`JointSet`, so
 many joints of many simultaneous simulations are advanced together. Moments [N mm], forces
@@ -22,8 +24,8 @@ import numpy as np
 from bendmap.twin.params import N_PER_G, POSITIONS, TwinParams
 
 __all__ = ["JointSet", "REGIMES", "joint_set_from_params", "rod_moment_nmm", "rod_energy_nmm",
-           "theta_from_rod_moment", "joint_loads", "friction_limits_nmm", "settle",
-           "regimes_from_state"]
+           "wedge_moment_nmm", "theta_from_rod_moment", "joint_loads", "friction_limits_nmm",
+           "static_limit_nmm", "settle", "regimes_from_state"]
 
 #: Friction regime names (Eq. 1), plus the mechanical stop.
 REGIMES: tuple[str, ...] = ("static", "quasi-static", "sliding", "stop")
@@ -37,6 +39,8 @@ class JointSet:
     ``fric_mm`` is the static friction arm ``mu_s * rho`` [mm], ``preload_nmm`` the static
     preload moment [N mm], ``kinetic`` the kinetic/static ratio, ``clear_deg``/``engage_deg``
     the rod clearance and engagement width [deg], ``rod_k`` the rod stiffness [N mm/deg],
+    ``wedge_phi`` the angle past the clearance where the rods start to wedge [deg] and
+    ``wedge_k`` the growth of the wedging moment [N mm/deg],
     ``depth`` the number of units between the joint and the proximal end (0 = proximal).
     Scalars: ``arm_mm``, ``max_deg``, ``loss`` (per unit), ``overshoot``.
     """
@@ -47,6 +51,8 @@ class JointSet:
     clear_deg: np.ndarray
     engage_deg: np.ndarray
     rod_k: np.ndarray
+    wedge_phi: np.ndarray
+    wedge_k: np.ndarray
     depth: np.ndarray
     arm_mm: float
     max_deg: float
@@ -56,7 +62,7 @@ class JointSet:
     def __post_init__(self) -> None:
         n = len(self.fric_mm)
         for name in ("fric_mm", "preload_nmm", "kinetic", "clear_deg", "engage_deg", "rod_k",
-                     "depth"):
+                     "wedge_phi", "wedge_k", "depth"):
             a = np.array(np.broadcast_to(np.asarray(getattr(self, name), float), (n,)))
             a.setflags(write=False)
             object.__setattr__(self, name, a)
@@ -66,10 +72,12 @@ class JointSet:
 
 
 def positions_of_chain(n_units: int) -> list[str]:
-    """Chain position of each joint, distal first (``unit`` for a lone unit)."""
+    """The :data:`~bendmap.twin.params.POSITIONS` key of each joint, distal first."""
     if n_units == 1:
         return ["unit"]
-    return ["distal", *(["middle"] * (n_units - 2)), "proximal"]
+    if n_units == 2:
+        return ["distal_2", "proximal_2"]
+    return ["distal_3", *(["middle_3"] * (n_units - 2)), "proximal_3"]
 
 
 def joint_set_from_params(p: TwinParams, chains: list[int], *,
@@ -94,6 +102,7 @@ def joint_set_from_params(p: TwinParams, chains: list[int], *,
     idx = np.asarray(pos, dtype=int)
     fs = np.asarray(p.friction_scale)[idx]
     rs = np.asarray(p.rod_scale)[idx]
+    ss = np.asarray(p.wedge_scale)[idx]
     one = np.ones(len(idx))
     fm = one if friction_mult is None else np.asarray(friction_mult, float)
     rm = one if rod_mult is None else np.asarray(rod_mult, float)
@@ -105,6 +114,8 @@ def joint_set_from_params(p: TwinParams, chains: list[int], *,
         clear_deg=p.clearance_deg * cm,
         engage_deg=p.engage_deg * one,
         rod_k=p.rod_k_nmm_per_deg * rs * rm,
+        wedge_phi=(p.engage_deg + p.wedge_deg) * one,
+        wedge_k=p.wedge_k_nmm_per_deg * ss * rs * rm,
         depth=np.asarray(depth, float),
         arm_mm=p.arm_mm, max_deg=p.max_bend_deg, loss=p.tension_loss_per_unit,
         overshoot=p.overshoot,
@@ -121,18 +132,27 @@ def rod_moment_nmm(js: JointSet, theta_deg: np.ndarray) -> np.ndarray:
     return np.sign(th) * m
 
 
-def rod_energy_nmm(js: JointSet, theta_deg: np.ndarray) -> np.ndarray:
-    """Elastic energy of the rods, the integral of ``M_d`` from 0 to theta [N mm deg]."""
+def wedge_moment_nmm(js: JointSet, theta_deg: np.ndarray) -> np.ndarray:
+    """Rod-hole friction moment ``M_w >= 0`` resisting further bending [N mm]."""
+    phi = np.maximum(np.abs(np.asarray(theta_deg, float)) - js.clear_deg, 0.0)
+    return js.wedge_k * np.maximum(phi - js.wedge_phi, 0.0)
+
+
+def rod_energy_nmm(js: JointSet, theta_deg: np.ndarray, wedge: np.ndarray | bool = False
+                   ) -> np.ndarray:
+    """Integral of ``M_d`` (plus ``M_w`` where ``wedge``) from 0 to theta [N mm deg]."""
     phi = np.maximum(np.abs(np.asarray(theta_deg, float)) - js.clear_deg, 0.0)
     w = js.engage_deg
     ws = np.where(w > 0, w, 1.0)
     inner = js.rod_k * phi**3 / (6 * ws)
     outer = js.rod_k * (w**2 / 6 + ((phi - w / 2) ** 2 - w**2 / 4) / 2)
-    return np.where(phi < w, inner, outer)
+    second = np.where(wedge, js.wedge_k * np.maximum(phi - js.wedge_phi, 0.0) ** 2 / 2, 0.0)
+    return np.where(phi < w, inner, outer) + second
 
 
-def theta_from_rod_moment(js: JointSet, m_nmm: np.ndarray, theta_deg: np.ndarray) -> np.ndarray:
-    """The angle [deg] where the rod moment equals ``m_nmm`` (the inverse of ``M_d``).
+def theta_from_rod_moment(js: JointSet, m_nmm: np.ndarray, theta_deg: np.ndarray,
+                          wedge: np.ndarray | bool = False) -> np.ndarray:
+    """The angle [deg] where ``M_d`` (plus ``M_w`` where ``wedge``) equals ``m_nmm``.
 
     Where ``m = 0`` any angle inside the clearance band balances; the joint stays at
     ``theta_deg`` clipped into the band.
@@ -142,6 +162,9 @@ def theta_from_rod_moment(js: JointSet, m_nmm: np.ndarray, theta_deg: np.ndarray
     w = js.engage_deg
     knee = js.rod_k * w / 2
     phi = np.where(am < knee, np.sqrt(2 * w * am / js.rod_k), am / js.rod_k + w / 2)
+    m2 = js.rod_k * (js.wedge_phi - w / 2)
+    past = np.asarray(wedge) & (am > m2)
+    phi = np.where(past, js.wedge_phi + (am - m2) / (js.rod_k + js.wedge_k), phi)
     inside = np.clip(theta_deg, -js.clear_deg, js.clear_deg)
     return np.where(m != 0, np.sign(m) * (js.clear_deg + phi), inside)
 
@@ -170,20 +193,36 @@ def friction_limits_nmm(js: JointSet, normal_n: np.ndarray) -> tuple[np.ndarray,
 
 def _land(js: JointSet, theta: np.ndarray, m_t: np.ndarray, mfk: np.ndarray,
           s: np.ndarray) -> np.ndarray:
-    """Where a joint sliding from ``theta`` in direction ``s`` comes to rest [deg]."""
-    eq = theta_from_rod_moment(js, m_t - s * mfk, theta)
+    """Where a joint sliding from ``theta`` in direction ``s`` comes to rest [deg].
+
+    Bending further (outward) the rods wedge; turning back they do not, unless the joint
+    crosses straight and bends the other way.
+    """
+    out = s * theta >= 0
+    eq = theta_from_rod_moment(js, m_t - s * mfk, theta, out)
+    crossed = ~out & (eq * theta < 0)
+    eq = np.where(crossed, theta_from_rod_moment(js, m_t - s * mfk, theta, True), eq)
+    out = out | crossed
     if js.overshoot > 0:
         drive = m_t - s * mfk
-        e0 = rod_energy_nmm(js, theta)
+        e0 = rod_energy_nmm(js, theta, out)
         lo, hi = eq.copy(), eq + s * 4 * js.max_deg
         for _ in range(40):
             mid = 0.5 * (lo + hi)
-            work = drive * (mid - theta) - (rod_energy_nmm(js, mid) - e0)
+            work = drive * (mid - theta) - (rod_energy_nmm(js, mid, out) - e0)
             ahead = work > 0  # kinetic energy left: the joint runs on past mid
             lo = np.where(ahead, mid, lo)
             hi = np.where(ahead, hi, mid)
         eq = eq + js.overshoot * (lo - eq)
     return np.clip(eq, -js.max_deg, js.max_deg)
+
+
+def static_limit_nmm(js: JointSet, theta_deg: np.ndarray, mfs: np.ndarray,
+                     direction: np.ndarray) -> np.ndarray:
+    """The static limit against motion in ``direction`` (+1/-1): ``M_f,max``, plus the
+    wedging moment when that motion bends the joint further [N mm]."""
+    outward = np.asarray(direction) * np.asarray(theta_deg) > 0
+    return mfs + np.where(outward, wedge_moment_nmm(js, theta_deg), 0.0)
 
 
 def settle(js: JointSet, theta_deg: np.ndarray, m_t: np.ndarray, normal_n: np.ndarray,
@@ -200,7 +239,8 @@ def settle(js: JointSet, theta_deg: np.ndarray, m_t: np.ndarray, normal_n: np.nd
         d = m_t - rod_moment_nmm(js, theta)
         s = np.sign(d)
         at_stop = (np.abs(theta) >= js.max_deg - _TOL) & (s * theta > 0)
-        move = (np.abs(d) > mfs * (1 + _TOL) + _TOL) & ~at_stop
+        limit = static_limit_nmm(js, theta, mfs, s)
+        move = (np.abs(d) > limit * (1 + _TOL) + _TOL) & ~at_stop
         if not move.any():
             break
         new = _land(js, theta, m_t, mfk, s)
@@ -215,9 +255,10 @@ def regimes_from_state(js: JointSet, theta_deg: np.ndarray, m_t: np.ndarray,
     ``quasi-static`` (friction at its limit band, kinetic..static) or ``static``."""
     theta = np.asarray(theta_deg, float)
     d = m_t - rod_moment_nmm(js, theta)
-    _, mfk = friction_limits_nmm(js, normal_n)
+    mfs, mfk = friction_limits_nmm(js, normal_n)
+    fk_dir = static_limit_nmm(js, theta, mfs, np.sign(d)) - (mfs - mfk)
     out = []
-    for th, di, fk, sl in zip(theta, d, mfk, slipped, strict=True):
+    for th, di, fk, sl in zip(theta, d, fk_dir, slipped, strict=True):
         if abs(th) >= js.max_deg - 1e-6 and di * th > 0:
             out.append("stop")
         elif sl:

@@ -21,11 +21,14 @@ __all__ = ["N_PER_G", "POSITIONS", "TwinParams", "check_twin_params", "load_twin
 
 #: Newtons per gram-force.
 N_PER_G = 9.80665e-3
-#: Chain positions that may carry their own joint factors: a lone unit, and the distal,
-#: middle and proximal joints of a chain of two or more units.
-POSITIONS: tuple[str, ...] = ("unit", "distal", "middle", "proximal")
+#: Joints that carry their own as-built factors: the lone unit, the two joints of the
+#: 2-unit robot and the three of the 3-unit robot (the paper's three assemblies). Longer
+#: chains use the 3-unit factors (distal, every middle joint, proximal).
+POSITIONS: tuple[str, ...] = ("unit", "distal_2", "proximal_2", "distal_3", "middle_3",
+                              "proximal_3")
 
 _SCHEMA = "bendmap.twin_params/1"
+_FACTORS = ("friction_scale", "rod_scale", "wedge_scale")
 
 
 @dataclass(frozen=True)
@@ -56,6 +59,13 @@ class TwinParams:
         linearly from 0 to ``rod_k_nmm_per_deg`` over it [deg]; 0 is a hard engagement.
     rod_k_nmm_per_deg : float
         Bending stiffness of the two rods once engaged [N mm / deg].
+    wedge_deg : float
+        Angle beyond the end of the engagement past which the deflected rods bear on the hole
+        walls near the joint and wedge [deg]: rod-hole friction then resists further bending
+        (only bending: the rods spring off the walls when the joint turns back).
+    wedge_k_nmm_per_deg : float
+        Growth of that resisting moment with the angle past ``wedge_deg`` [N mm / deg];
+        0 disables it.
     max_bend_deg : float
         Mechanical stop of the joint [deg] (paper: 19.1).
     tension_loss_per_unit : float
@@ -64,9 +74,9 @@ class TwinParams:
         Dynamic overshoot of a slip event, 0 (lands at the kinetic equilibrium, heavily
         damped) .. 1 (undamped: kinetic energy balance, as a frictionless-wire rigid-body
         simulation would give) [-].
-    friction_scale, rod_scale : tuple of 4 floats
-        Multipliers of the friction and of the rod stiffness per chain position, in the
-        order of :data:`POSITIONS` [-].
+    friction_scale, rod_scale, wedge_scale : tuple of 6 floats
+        As-built multipliers of the joint friction, of the rod stiffness and of the rod-hole
+        wedging per joint, in the order of :data:`POSITIONS` [-].
     variant : str
         Name of the model variant these values were calibrated for (model selection).
     """
@@ -79,15 +89,18 @@ class TwinParams:
     clearance_deg: float = 2.0
     engage_deg: float = 1.0
     rod_k_nmm_per_deg: float = 8.0
+    wedge_deg: float = 30.0
+    wedge_k_nmm_per_deg: float = 0.0
     max_bend_deg: float = 19.1
     tension_loss_per_unit: float = 0.0
     overshoot: float = 0.0
-    friction_scale: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
-    rod_scale: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
+    friction_scale: tuple[float, ...] = (1.0,) * 6
+    rod_scale: tuple[float, ...] = (1.0,) * 6
+    wedge_scale: tuple[float, ...] = (1.0,) * 6
     variant: str = "default"
 
     def __post_init__(self) -> None:
-        for name in ("friction_scale", "rod_scale"):
+        for name in _FACTORS:
             object.__setattr__(self, name, tuple(float(v) for v in getattr(self, name)))
         check_twin_params(self)
 
@@ -105,6 +118,8 @@ _RANGES: dict[str, tuple[float, float]] = {
     "clearance_deg": (0.0, 10.0),
     "engage_deg": (0.0, 15.0),
     "rod_k_nmm_per_deg": (0.01, 200.0),
+    "wedge_deg": (0.0, 30.0),
+    "wedge_k_nmm_per_deg": (0.0, 500.0),
     "max_bend_deg": (1.0, 45.0),
     "tension_loss_per_unit": (0.0, 0.5),
     "overshoot": (0.0, 1.0),
@@ -117,11 +132,11 @@ def check_twin_params(p: TwinParams) -> TwinParams:
         v = getattr(p, name)
         if not isinstance(v, (int, float)) or not lo <= float(v) <= hi:
             raise DataError(f"twin parameter {name}={v!r} is outside {lo:g}..{hi:g}")
-    for name in ("friction_scale", "rod_scale"):
+    for name in _FACTORS:
         v = getattr(p, name)
-        if len(v) != len(POSITIONS) or not all(0.1 <= x <= 10.0 for x in v):
+        if len(v) != len(POSITIONS) or not all(0.0 <= x <= 10.0 for x in v):
             raise DataError(f"twin parameter {name}={v!r} must be {len(POSITIONS)} factors "
-                            f"in 0.1..10 (order: {', '.join(POSITIONS)})")
+                            f"in 0..10 (order: {', '.join(POSITIONS)})")
     if p.mu_static * p.friction_radius_mm * max(p.friction_scale) >= p.arm_mm:
         raise DataError("twin parameters: friction moment arm mu_static*friction_radius_mm "
                         f"= {p.mu_static * p.friction_radius_mm:.3g} mm must be below the "

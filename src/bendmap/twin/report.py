@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import os
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 from bendmap.sweeps import atomic_write_text
 from bendmap.twin.calibrate import (
-    BIC_TOLERANCE,
+    IC_TOLERANCE,
     THETA_SCALE_DEG,
     VARIANTS,
     FitResult,
@@ -21,13 +21,27 @@ from bendmap.twin.params import TwinParams, save_twin_params
 __all__ = ["CALIBRATION_STARTS", "run_calibration", "report_markdown", "write_calibration"]
 
 #: Starts per variant of the shipped calibration.
-CALIBRATION_STARTS = 6
+CALIBRATION_STARTS = 3
 
 
 def run_calibration(n_starts: int = CALIBRATION_STARTS) -> tuple[list[FitResult], FitResult]:
     """Fit every variant of :data:`~bendmap.twin.calibrate.VARIANTS`; return all and the
     selected one."""
-    results = [fit_variant(v, n_starts=n_starts) for v in VARIANTS]
+    results: list[FitResult] = []
+    for v in VARIANTS:
+        nested = [r for r in results if set(r.variant.free) <= set(v.free)
+                  and set(r.variant.fixed) <= set(v.fixed) | {(k, 0.0) for k in v.free}]
+        warm = min(nested, key=lambda r: r.rss).params if nested else None
+        results.append(fit_variant(v, n_starts=n_starts, warm=warm))
+    # second pass: every variant also starts from the overall best fit, projected onto it
+    # (ingredients it lacks switched off), so a simpler variant is not judged by a worse basin
+    best = min(results, key=lambda r: r.rss)
+    for i, r in enumerate(results):
+        if r is best:
+            continue
+        again = fit_variant(r.variant, n_starts=0, warm=best.params)
+        if again.rss < r.rss:
+            results[i] = replace(again, n_starts=r.n_starts + 1)
     return results, select_model(results)
 
 
@@ -37,7 +51,8 @@ def _table_md(rows: list[dict]) -> list[str]:
     for r in rows:
         w = r["worst"]
         th = r.get("theta_after_rms_deg")
-        out.append(f"| {r['table']} | {r['n_units']} | {r['n_rows']} | {r['ts_rel_rms_pct']:.2f} "
+        n = r["n_units"] or "1-3"
+        out.append(f"| {r['table']} | {n} | {r['n_rows']} | {r['ts_rel_rms_pct']:.2f} "
                    f"| {w['unit']}, {w['tl_g']:g} g, {w['theta_deg']:g} deg: "
                    f"{w['ts_paper_g']:g} -> {w['ts_twin_g']:g} g | {w['rel_error_pct']:+.2f} "
                    f"| {'' if th is None else f'{th:.3f}'} |")
@@ -48,16 +63,21 @@ def report_markdown(results: list[FitResult], chosen: FitResult) -> str:
     """The calibration report (Markdown)."""
     lines = ["# Twin calibration report", "",
              "Regenerate with `python3 scripts/calibrate_twin.py` (deterministic).", "",
-             "Objective: relative T_s error of every row of Tables 1-6, plus theta after "
-             f"bending (Tables 1-3) divided by {THETA_SCALE_DEG:g} deg; least squares from "
-             f"{chosen.n_starts} Halton starts per variant. Model selection by BIC; the "
-             f"simplest variant within {BIC_TOLERANCE:g} of the lowest BIC is kept.", "",
+             "Objective: relative T_s error of every row of Tables 1-6 and of the Table 7 "
+             "points (the paper's map near the stop, reported as table 7, not a target), plus "
+             f"theta after bending (Tables 1-3) divided by {THETA_SCALE_DEG:g} deg; least "
+             "squares from "
+             f"{chosen.n_starts} Halton starts per variant, every table weighted alike. Model "
+             "selection: among the variants meeting the targets in every table (adequate), the "
+             f"simplest within {IC_TOLERANCE:g} of the lowest AICc is kept.", "",
              "## Model selection", "",
-             "| variant | adds | free params | RSS | BIC |", "|---|---|---|---|---|"]
+             "| variant | adds | free params | RSS | AICc | BIC | adequate |",
+             "|---|---|---|---|---|---|---|"]
     for r in results:
         mark = " **(selected)**" if r.variant.name == chosen.variant.name else ""
         lines.append(f"| {r.variant.name}{mark} | {r.variant.adds} | {len(r.variant.free)} "
-                     f"| {r.rss:.4f} | {r.bic:.1f} |")
+                     f"| {r.rss:.4f} | {r.aicc:.1f} | {r.bic:.1f} | "
+                     f"{'yes' if r.adequate else 'no'} |")
     lines += ["", f"## Errors of the selected variant ({chosen.variant.name})", ""]
     lines += _table_md(error_table(chosen.params))
     lines += ["", "## Parameters", ""]
@@ -73,7 +93,8 @@ def write_calibration(results: list[FitResult], chosen: FitResult,
     save_twin_params(pj, chosen.params, extra={
         "error_table": error_table(chosen.params),
         "selection": [{"variant": r.variant.name, "free": list(r.variant.free),
-                       "rss": round(r.rss, 6), "bic": round(r.bic, 3)} for r in results]})
+                       "rss": round(r.rss, 6), "aicc": round(r.aicc, 3), "bic": round(r.bic, 3),
+                       "adequate": r.adequate} for r in results]})
     atomic_write_text(md, report_markdown(results, chosen))
     return pj, md
 

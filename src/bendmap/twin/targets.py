@@ -5,7 +5,11 @@ Targets (``bendmap.paper``):
 - Tables 1-3: per (n_units, unit, T_l), the onset T_s and the angle after bending;
 - Tables 4-6: per (n_units, unit, theta, T_l), the T_s the paper's map gives; for the twin,
   the bending-branch T_s at which the unit reaches theta under a slow ramp from T_l
-  (:func:`bendmap.twin.branch.ts_at_theta_from_events`).
+  (:func:`bendmap.twin.branch.ts_at_theta_from_events`);
+- Table 7 (table number 7 here): the paper's map evaluated by its planner at large angles
+  (10-18.8 deg), per distinct step: the units outside the channel are the robot the map of
+  that size describes (1, 2 or 3 non-zero angles). They keep the twin's upper range (near the
+  stop) where the paper's robot is; they are reported but not part of the targets.
 """
 
 from __future__ import annotations
@@ -22,9 +26,10 @@ from bendmap.units import unit_names
 
 __all__ = ["Targets", "Prediction", "paper_targets", "prediction_from_params", "TABLES"]
 
-#: Table number -> (kind, n_units).
+#: Table number -> (kind, n_units); Table 7 mixes sizes (n_units 0).
 TABLES: dict[int, tuple[str, int]] = {1: ("onset", 1), 2: ("onset", 2), 3: ("onset", 3),
-                                      4: ("inverse", 1), 5: ("inverse", 2), 6: ("inverse", 3)}
+                                      4: ("inverse", 1), 5: ("inverse", 2), 6: ("inverse", 3),
+                                      7: ("plan", 0)}
 
 
 @dataclass(frozen=True)
@@ -63,6 +68,8 @@ def paper_targets() -> Targets:
     cols: dict[str, list] = {k: [] for k in ("table", "n_units", "unit", "tl_g", "ts_g",
                                              "theta_deg")}
     for table, (kind, n) in TABLES.items():
+        if kind == "plan":
+            continue
         t = paper.onset_table(n) if kind == "onset" else paper.inverse_statics_table(n)
         ts = t["ts_onset_g"] if kind == "onset" else t["ts_g"]
         th = t["theta_after_deg"] if kind == "onset" else t["theta_target_deg"]
@@ -75,11 +82,29 @@ def paper_targets() -> Targets:
             cols["tl_g"].append(float(t["tl_g"][i]))
             cols["ts_g"].append(float(ts[i]))
             cols["theta_deg"].append(float(th[i]))
+    plan = paper.path_plan_table()
+    seen = set()
+    for i in range(len(plan["step"])):
+        angles = [float(plan[f"theta_{u}_deg"][i]) for u in ("distal", "middle", "proximal")]
+        key = (float(plan["tl_g"][i]), float(plan["ts_g"][i]))
+        bent = [a for a in angles if a != 0.0]
+        if key in seen or not bent:
+            continue
+        seen.add(key)
+        for unit, theta in zip(unit_names(len(bent)), bent, strict=True):
+            cols["table"].append(7)
+            cols["n_units"].append(len(bent))
+            cols["unit"].append(unit)
+            cols["tl_g"].append(key[0])
+            cols["ts_g"].append(key[1])
+            cols["theta_deg"].append(theta)
     return Targets(*(np.asarray(cols[k]) for k in cols))
 
 
-def prediction_from_params(p: TwinParams, targets: Targets) -> Prediction:
-    """Noise-free twin values at every target row (one event run per chain size and T_l)."""
+def prediction_from_params(p: TwinParams, targets: Targets, *,
+                           min_step_g: float = 4.0) -> Prediction:
+    """Noise-free twin values at every target row (one event run per chain size and T_l;
+    ``min_step_g`` is the T_s resolution of the evaluated ramp [gf])."""
     ts_pred = np.full(len(targets), np.nan)
     th_pred = np.full(len(targets), np.nan)
     for n in np.unique(targets.n_units):
@@ -89,7 +114,7 @@ def prediction_from_params(p: TwinParams, targets: Targets) -> Prediction:
         js = joint_set_from_params(p, [n] * len(levels))
         tl = np.repeat(levels, n)
         top = float(np.max(targets.theta_deg[rows])) + 0.5
-        ev = bend_events(js, tl, theta_max_deg=top)
+        ev = bend_events(js, tl, theta_max_deg=top, min_step_g=min_step_g)
         names = unit_names(n)
         for i in rows:
             j = int(np.searchsorted(levels, targets.tl_g[i])) * n + names.index(targets.unit[i])

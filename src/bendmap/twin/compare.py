@@ -1,0 +1,88 @@
+"""The twin next to the paper: Tables 1-3 analogues and the Ansys check of Section 3.2."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bendmap import paper
+from bendmap.twin.chain import step_load_theta_deg, theta_from_history
+from bendmap.twin.model import joint_set_from_params
+from bendmap.twin.params import TwinParams, shipped_twin_params
+
+__all__ = ["ANSYS_CASES", "ansys_check", "onset_comparison", "onset_comparison_text"]
+
+#: Section 3.2: (T_l [gf], T_s [gf], experiment theta [deg], Ansys Motion theta [deg]).
+ANSYS_CASES: tuple[tuple[float, float, float, float], ...] = (
+    (200.0, 273.0, 2.5, 3.49),
+    (300.0, 405.0, 2.5, 3.93),
+)
+
+
+def ansys_check(params: TwinParams | None = None, *, above_onset: float = 0.02) -> list[dict]:
+    """The twin's angle of one unit in the two Ansys cases, slow ramp vs step load.
+
+    Besides the published (T_l, T_s), each case is also run at the twin's own onset T_s
+    times ``1 + above_onset``: the published T_s is the measured onset, i.e. the load at
+    which the real unit just broke away, which the calibrated twin may place a little
+    higher.
+    """
+    p = shipped_twin_params() if params is None else params
+    js = joint_set_from_params(p, [1])
+    onset = (p.arm_mm + js.fric_mm[0]) / (p.arm_mm - js.fric_mm[0])  # T_s/T_l at breakaway
+    rows = []
+    for tl, ts, exp_deg, fem_deg in ANSYS_CASES:
+        ts_twin = float(tl * onset * (1 + above_onset) + js.preload_nmm[0] / 9.80665e-3
+                        / (p.arm_mm - js.fric_mm[0]))
+        row = {"tl_g": tl, "ts_g": ts, "experiment_deg": exp_deg, "ansys_deg": fem_deg,
+               "twin_onset_ts_g": round(float(ts_twin / (1 + above_onset)), 1)}
+        for label, t in (("", ts), ("_above_onset", ts_twin)):
+            slow = theta_from_history(js, np.array([[tl, tl], [tl, t]])).theta_deg[0]
+            step = step_load_theta_deg(js, tl, t).theta_deg[0]
+            row[f"slow{label}_deg"] = round(float(slow), 3)
+            row[f"step{label}_deg"] = round(float(step), 3)
+        rows.append(row)
+    return rows
+
+
+def onset_comparison(sweeps, n_units: int) -> list[dict]:
+    """Onsets detected in ``sweeps`` (:func:`bendmap.onset.onset_table`) beside Tables 1-3.
+
+    One row per published row: ``tl_g, unit, ts_paper_g, ts_data_g, theta_paper_deg,
+    theta_data_deg`` (NaN where either side has no value).
+    """
+    from bendmap.onset import onset_table as detect
+
+    pub = paper.onset_table(n_units)
+    got = detect(sweeps, n_units)
+    index = {(float(t), str(u)): i for i, (t, u) in enumerate(zip(got["tl_g"], got["unit"],
+                                                                   strict=True))}
+    rows = []
+    for i in range(len(pub["tl_g"])):
+        key = (float(pub["tl_g"][i]), str(pub["unit"][i]))
+        j = index.get(key)
+        rows.append({
+            "tl_g": key[0], "unit": key[1],
+            "ts_paper_g": float(pub["ts_onset_g"][i]),
+            "ts_data_g": float(got["ts_onset_g"][j]) if j is not None else float("nan"),
+            "theta_paper_deg": float(pub["theta_after_deg"][i]),
+            "theta_data_deg": float(got["theta_after_deg"][j]) if j is not None else float("nan"),
+        })
+    return rows
+
+
+def onset_comparison_text(sweeps, n_units: int) -> str:
+    """:func:`onset_comparison` as a text table (Table 1, 2 or 3 analogue)."""
+    lines = [f"Table {n_units} analogue ({n_units} unit{'s' if n_units > 1 else ''}): onset "
+             "T_s and theta after bending, paper vs data",
+             f"{'T_l [g]':>8} {'unit':>9} {'T_s paper':>10} {'T_s data':>9} {'err %':>7} "
+             f"{'th paper':>9} {'th data':>8}"]
+    for r in onset_comparison(sweeps, n_units):
+        err = 100 * (r["ts_data_g"] / r["ts_paper_g"] - 1)
+
+        def f(v: float, width: int, fmt: str) -> str:
+            return format(v, fmt).rjust(width) if np.isfinite(v) else "-".rjust(width)
+
+        lines.append(f"{r['tl_g']:8g} {r['unit']:>9} {f(r['ts_paper_g'], 10, '.0f')} "
+                     f"{f(r['ts_data_g'], 9, '.0f')} {f(err, 7, '+.1f')} "
+                     f"{f(r['theta_paper_deg'], 9, '.1f')} {f(r['theta_data_deg'], 8, '.2f')}")
+    return "\n".join(lines)
