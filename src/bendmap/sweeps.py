@@ -53,6 +53,7 @@ __all__ = [
     "sha256_of_file",
     "concat_sweeps",
     "atomic_write_text",
+    "atomic_write_bytes",
 ]
 
 REQUIRED_COLUMNS: tuple[str, ...] = (
@@ -386,12 +387,17 @@ def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
 
     A failure at any point leaves an existing file at ``path`` untouched.
     """
+    atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically (see :func:`atomic_write_text`)."""
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
