@@ -7,7 +7,8 @@ dropped silently. The sections themselves are built by :mod:`bendmap.report_sect
 :func:`write_report` is the entry point (``bendmap report``, ``bendmap demo``).
 
 The HTML page embeds every figure as a base64 PNG and needs no network; a small script sets
-``data-figures-rendered`` on ``<body>`` once every image has decoded (used by the browser test).
+``data-figures-rendered`` on ``<body>`` once every image has decoded, and ``data-errors`` to the
+number of script or resource errors seen (used by the browser test).
 """
 
 from __future__ import annotations
@@ -132,11 +133,21 @@ figcaption{font-size:0.9em;color:#444}.notcomputed{background:#fff4e0;border-lef
 padding:0.5em 1em}.note{font-size:0.88em;color:#555}nav li{margin:0.1em 0}
 """
 
+_HEAD_SCRIPT = """
+window.bendmapErrors = [];
+window.addEventListener('error', function (e) {
+  window.bendmapErrors.push(e.message || ('failed to load ' + (e.target && e.target.tagName)));
+}, true);
+"""
+
 _SCRIPT = """
 window.addEventListener('load', function () {
   var imgs = Array.prototype.slice.call(document.images);
   var ok = imgs.every(function (i) { return i.complete && i.naturalWidth > 0; });
   document.body.setAttribute('data-figures-rendered', ok ? String(imgs.length) : 'failed');
+  document.body.setAttribute('data-errors', String(window.bendmapErrors.length));
+  if (window.bendmapErrors.length) { document.body.setAttribute('data-error-list',
+    window.bendmapErrors.join(' | ')); }
 });
 """
 
@@ -161,7 +172,8 @@ def render_html(sections: Sequence[Section], *, title: str = "bendmap report",
                 intro: Sequence[str] = ()) -> str:
     """The report as one self-contained HTML page (no external resources)."""
     parts = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
-             f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>",
+             f"<title>{html.escape(title)}</title><style>{_CSS}</style>",
+             f"<script>{_HEAD_SCRIPT}</script></head><body>",
              f"<h1>{html.escape(title)}</h1>"]
     parts += [f"<p>{html.escape(p)}</p>" for p in intro]
     parts.append("<nav><ul>" + "".join(

@@ -1,0 +1,45 @@
+"""``bendmap plot validation|plan|shape``: figures of results (kept apart from viz.py)."""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from typing import Any
+
+from bendmap.errors import DataError
+
+_MODULES = {"validation": "validation", "plan": "planning", "shape": "geometry"}
+
+
+def plot_result(args: argparse.Namespace, load: Callable[..., tuple[Any, Any]],
+                floats: Callable[[str, str], list[float]]) -> Any:
+    """Draw the result figure ``args.kind``; return one of its axes."""
+    from bendmap.report_sections import module_available
+
+    module = _MODULES[args.kind]
+    if not module_available(module):
+        raise DataError(f"plot {args.kind}: module bendmap.{module} is not part of this "
+                        "installation")
+    _, statics_map = load(args, need_sweeps=False, need_map=True)
+    from bendmap import plots_data
+
+    if args.kind == "validation":
+        from bendmap.plots_results import plot_validation_grid
+        from bendmap.units import unit_names
+
+        results = plots_data.validation_results(statics_map, args.units, seed=args.seed)
+        return plot_validation_grid(results, unit_names(args.units))[0]
+    if args.kind == "plan":
+        from bendmap.plots_results import plot_plan_grid
+
+        path_xy, planned, reached = plots_data.plan_points(
+            statics_map, arc_radius_mm=args.arc_radius, arc_angle_deg=args.arc_angle,
+            planner=args.planner)
+        return plot_plan_grid(path_xy, planned, reached=reached)[0]
+    from bendmap.plots_results import plot_shape
+
+    tl = floats(args.tl, "tl")
+    if len(tl) != 1 or not args.ts:
+        raise DataError("plot shape: give one --tl G and one or more --ts G (comma separated)")
+    shapes = plots_data.shapes_from_tensions(statics_map, args.units, tl[0], floats(args.ts, "ts"))
+    return plot_shape(shapes, title=f"{args.units}-unit robot at $T_l$ = {tl[0]:g} g")

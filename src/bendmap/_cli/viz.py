@@ -1,0 +1,131 @@
+"""``bendmap plot`` and ``bendmap report``: figures and the report."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from bendmap.errors import DataError
+
+PLOT_KINDS = ("sweeps", "loops", "validation", "plan", "shape")
+
+
+def register(sub: Any) -> None:
+    """Add the ``plot`` and ``report`` subcommands."""
+    p = sub.add_parser("plot", help="draw a figure to a PNG or SVG file",
+                       description="Draw a figure. KIND: sweeps (T_s vs theta per T_l level, "
+                       "Figures 3-5), loops (bending-releasing, Figures 6-8), validation "
+                       "(target vs measured angle), plan (insertion steps, Figure 11), shape "
+                       "(the robot's shape for given tensions).")
+    p.add_argument("kind", choices=PLOT_KINDS, metavar="KIND", help=", ".join(PLOT_KINDS))
+    p.add_argument("--sweeps", type=Path, help="sweep CSV (default: embedded reference sweeps)")
+    p.add_argument("--map", type=Path, dest="map_path",
+                   help="statics map JSON (default: built from the sweeps)")
+    p.add_argument("--units", type=int, default=1, help="robot size n (default 1)")
+    p.add_argument("--unit", help="one unit only (sweeps; default: every unit)")
+    p.add_argument("--direction", default="bend", choices=("bend", "release"))
+    p.add_argument("--no-fits", action="store_true", help="sweeps: do not overlay fits/onsets")
+    p.add_argument("--tl", default="100,500,1000",
+                   help="T_l levels [gf], comma separated (loops; shape: one value)")
+    p.add_argument("--ts", help="shape: T_s [gf], comma separated for several shapes")
+    p.add_argument("--arc-radius", type=float, default=40.0, help="plan: arc radius [mm]")
+    p.add_argument("--arc-angle", type=float, default=82.3, help="plan: arc angle [deg]")
+    p.add_argument("--planner", default="algorithm1", help="plan: planner name")
+    p.add_argument("--seed", type=int, default=0, help="validation: twin seed")
+    p.add_argument("-o", "--output", type=Path, required=True, help="FILE.png or FILE.svg")
+    p.set_defaults(func=_plot)
+
+    r = sub.add_parser("report", help="write the HTML + Markdown report",
+                       description="Write report.html (self-contained), report.md and "
+                       "figures/*.png, from the embedded reference data or the given sweeps.")
+    r.add_argument("--sweeps", type=Path, help="sweep CSV (default: embedded reference sweeps)")
+    r.add_argument("--map", type=Path, dest="map_path", help="statics map JSON")
+    r.add_argument("-o", "--out", type=Path, default=Path("bendmap-report"),
+                   help="output folder (default bendmap-report)")
+    r.set_defaults(func=_report)
+
+
+def _floats(text: str, name: str) -> list[float]:
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise DataError(f"--{name}: expected comma-separated numbers, got {text!r}") from None
+
+
+def _load(args: argparse.Namespace, *, need_sweeps: bool = True,
+          need_map: bool = False) -> tuple[Any, Any]:
+    """The sweeps (``--sweeps`` or the embedded ones) and the map (``--map`` or built)."""
+    from bendmap.report_gather import map_or_reason, sweeps_or_reason
+    from bendmap.sweeps import read_sweeps
+
+    sweeps = read_sweeps(args.sweeps) if getattr(args, "sweeps", None) else None
+    statics_map = None
+    if getattr(args, "map_path", None):
+        from bendmap.statics import StaticsMap
+
+        statics_map = StaticsMap.load(args.map_path)
+    if need_sweeps or statics_map is None:
+        sweeps, reason = sweeps_or_reason(sweeps)
+        if sweeps is None:
+            raise DataError(f"no sweeps: give --sweeps FILE.csv ({reason})")
+    if need_map:
+        statics_map, reason = map_or_reason(statics_map, sweeps, "")
+        if statics_map is None:
+            raise DataError(f"no statics map: {reason}")
+    return sweeps, statics_map
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from bendmap import plots
+
+    suffix = args.output.suffix.lower()
+    if suffix not in (".png", ".svg"):
+        raise DataError(f"{args.output}: unknown figure file type {suffix!r}; valid: .png, .svg")
+    if args.kind == "sweeps":
+        from bendmap.report_sections import module_available
+
+        with_fits = not args.no_fits and (args.map_path or module_available("statics"))
+        sweeps, statics_map = _load(args, need_map=bool(with_fits))
+        fits = onsets = None
+        if statics_map is not None:
+            from bendmap.plots_data import fits_from_map, onsets_from_map
+
+            fits = fits_from_map(statics_map, direction=args.direction).get(args.units)
+            onsets = onsets_from_map(statics_map).get(args.units) if args.direction == "bend" \
+                else None
+        if args.unit:
+            ax = plots.plot_sweeps(sweeps, args.units, args.unit, direction=args.direction,
+                                   fits=(fits or {}).get(args.unit),
+                                   onsets=(onsets or {}).get(args.unit))
+        else:
+            ax = plots.plot_sweeps_grid(sweeps, args.units, direction=args.direction,
+                                        fits=fits, onsets=onsets)[0]
+    elif args.kind == "loops":
+        sweeps, _ = _load(args)
+        ax = plots.plot_loops_grid(sweeps, args.units,
+                                   tl_levels_g=_floats(args.tl, "tl"))[0]
+    else:
+        from bendmap._cli._viz_results import plot_result
+
+        ax = plot_result(args, _load, _floats)
+    plots.save_figure(ax.figure, args.output)
+    print(f"wrote {args.output}")
+    return 0
+
+
+def _report(args: argparse.Namespace) -> int:
+    from bendmap.report import write_report
+    from bendmap.sweeps import read_sweeps
+
+    data: dict[str, Any] = {}
+    if args.sweeps:
+        data["sweeps"] = read_sweeps(args.sweeps)
+    if args.map_path:
+        from bendmap.statics import StaticsMap
+
+        data["statics_map"] = StaticsMap.load(args.map_path)
+    paths = write_report(args.out, **data)
+    print(f"wrote {paths.html}")
+    print(f"wrote {paths.markdown} and {len(paths.figures)} figure(s) in {paths.html.parent / 'figures'}")
+    return 0

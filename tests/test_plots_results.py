@@ -1,0 +1,85 @@
+"""What the validation, plan and shape figures draw."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bendmap.errors import DataError
+from bendmap.plots_results import (
+    plot_plan,
+    plot_plan_grid,
+    plot_shape,
+    plot_validation,
+    plot_validation_grid,
+)
+
+
+def _results():
+    th = np.array([8.0, 8.0, 12.0, 12.0])
+    tl = np.array([150.0, 400.0, 150.0, 400.0])
+    unit = np.array(["distal", "distal", "distal", "proximal"])
+    return {"paper": {"unit": unit, "theta_target_deg": th, "tl_g": tl,
+                      "theta_measured_deg": th + 0.5},
+            "bendmap": {"unit": unit, "theta_target_deg": th, "tl_g": tl,
+                        "theta_measured_deg": th - 0.1}}
+
+
+def test_validation_one_series_per_method_and_level():
+    ax = plot_validation(_results(), "distal")
+    labels = [ln.get_label() for ln in ax.lines]
+    assert labels == ["paper, $T_l$ = 150 g", "paper, $T_l$ = 400 g",
+                      "bendmap, $T_l$ = 150 g", "bendmap, $T_l$ = 400 g", "_ideal"]
+    np.testing.assert_allclose(ax.lines[0].get_ydata(), [8.5, 12.5])
+    np.testing.assert_allclose(ax.lines[0].get_xdata(), [7.875, 11.875])  # offset per T_l
+    assert ax.lines[0].get_marker() != ax.lines[2].get_marker()
+    assert "[deg]" in ax.get_xlabel() and "[deg]" in ax.get_ylabel()
+
+
+def test_validation_grid_and_errors():
+    axes = plot_validation_grid(_results(), ["distal", "proximal"])
+    assert len(axes[1].lines) == 3  # one point per method + ideal line
+    with pytest.raises(DataError, match="no rows for unit 'middle'"):
+        plot_validation(_results(), "middle")
+    bad = {"m": {"unit": np.array(["distal"])}}
+    with pytest.raises(DataError, match="'m': missing column.*theta_target_deg"):
+        plot_validation(bad, "distal")
+
+
+def _plan():
+    s = np.linspace(0, 40, 50)
+    path = np.column_stack([s, 0.01 * s**2])
+    planned = {k: np.column_stack([np.linspace(-10, k * 4.375, 8), np.zeros(8)])
+               for k in range(1, 13)}
+    reached = {k: v + [0.0, 0.5] for k, v in planned.items()}
+    return path, planned, reached
+
+
+def test_plan_draws_path_planned_and_reached():
+    path, planned, reached = _plan()
+    ax = plot_plan(path, planned, reached=reached, steps=[1, 2])
+    labels = [ln.get_label() for ln in ax.lines]
+    assert labels == ["reference path", "step 1", "_reached 1", "step 2", "_reached 2"]
+    np.testing.assert_allclose(ax.lines[0].get_xydata(), path)
+    np.testing.assert_allclose(ax.lines[4].get_xydata(), reached[2])
+    assert ax.get_xlabel() == "x [mm]" and ax.get_ylabel() == "y [mm]"
+    with pytest.raises(DataError, match=r"no planned points for step\(s\) \[13\]"):
+        plot_plan(path, planned, steps=[13])
+
+
+def test_plan_grid_groups_steps_like_figure_11():
+    path, planned, _ = _plan()
+    axes = plot_plan_grid(path, planned)
+    assert [[ln.get_label() for ln in a.lines][1:] for a in axes] == [
+        [f"step {k}" for k in g] for g in ((1, 2, 3, 4), (5, 6, 7, 8), (9, 10, 11, 12))]
+
+
+def test_shape_lines_and_bad_points():
+    pts = np.array([[0.0, 0.0], [17.5, 0.0], [34.0, 5.0]])
+    ax = plot_shape({"T_s = 500 g": pts})
+    assert ax.lines[0].get_label() == "T_s = 500 g"
+    np.testing.assert_allclose(ax.lines[0].get_xydata(), pts)
+    with pytest.raises(DataError, match=r"expected an \(n, 2\) array.*shape \(3,\)"):
+        plot_shape({"x": np.zeros(3)})
+    with pytest.raises(DataError, match="no shapes given"):
+        plot_shape({})

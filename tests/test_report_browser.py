@@ -1,0 +1,75 @@
+"""The report in a real headless browser (Debian's chromium): loads without errors, every
+figure decodes, a screenshot is taken. Skipped, with the reason, when chromium is absent."""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+from matplotlib.image import imread
+
+from _viz_synth import synthetic_sweeps
+from bendmap import paper
+from bendmap.report import not_computed, write_report
+from bendmap.report_sections import loops_section, onset_section, sweeps_section
+
+BROWSER = next((b for b in ("chromium", "chromium-browser") if shutil.which(b)), None)
+pytestmark = pytest.mark.skipif(
+    BROWSER is None, reason="chromium not installed (apt-get install -y chromium); "
+    "the browser test needs a headless browser")
+
+FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync",
+         "--virtual-time-budget=10000", "--hide-scrollbars")
+
+
+def _chromium(tmp_path, *args):
+    profile = tmp_path / "profile"
+    cmd = [BROWSER, *FLAGS, f"--user-data-dir={profile}", *args]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=120, check=True,
+                          cwd=tmp_path)
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    sweeps = synthetic_sweeps(sizes=(1, 2), n_samples=20)
+    sections = [sweeps_section(sweeps), onset_section({1: paper.onset_table(1)}),
+                loops_section(sweeps), not_computed("Plans", "no planner in this test")]
+    return write_report(out, sections)
+
+
+def test_page_loads_without_errors_and_every_figure_renders(report, tmp_path):
+    dom = _chromium(tmp_path, "--dump-dom", report.html.resolve().as_uri()).stdout
+    body = re.search(r"<body[^>]*>", dom).group(0)
+    assert f'data-figures-rendered="{len(report.figures)}"' in body, body
+    assert 'data-errors="0"' in body, body
+    assert len(report.figures) == 4
+    assert "Table 1 analogue: bending onset" in dom
+    assert "Not computed: no planner in this test" in dom
+
+
+def test_screenshot_is_not_blank(report, tmp_path):
+    shot = tmp_path / "shot.png"
+    _chromium(tmp_path, f"--screenshot={shot}", "--window-size=1280,2400",
+              report.html.resolve().as_uri())
+    img = imread(shot)
+    assert img.shape[:2] == (2400, 1280)
+    rgb = img[..., :3]
+    assert rgb.std() > 0.05  # text, tables and figures, not a blank page
+    # the figures draw coloured curves: some clearly red and blue pixels exist
+    red = (rgb[..., 0] > 0.8) & (rgb[..., 1] < 0.3) & (rgb[..., 2] < 0.3)
+    blue = (rgb[..., 2] > 0.8) & (rgb[..., 0] < 0.3) & (rgb[..., 1] < 0.3)
+    assert np.count_nonzero(red) > 50 and np.count_nonzero(blue) > 50
+
+
+def test_the_page_markers_catch_a_broken_figure(report, tmp_path):
+    page = report.html.read_text().replace(
+        "</section>", '<img alt="broken" src="data:image/png;base64,AAAA"></section>', 1)
+    bad = tmp_path / "bad.html"
+    bad.write_text(page)
+    body = re.search(r"<body[^>]*>", _chromium(tmp_path, "--dump-dom", bad.as_uri()).stdout).group(0)
+    assert 'data-figures-rendered="failed"' in body and 'data-errors="1"' in body, body
