@@ -13,7 +13,7 @@ from bendmap.sweeps import write_sweeps
 @pytest.fixture(scope="module")
 def sweeps_csv(tmp_path_factory):
     p = tmp_path_factory.mktemp("cli") / "sweeps.csv"
-    write_sweeps(p, synthetic_sweeps(sizes=(1, 2), n_samples=16))
+    write_sweeps(p, synthetic_sweeps(sizes=(1, 2), n_samples=20, noise_deg=0.05))
     return p
 
 

@@ -139,9 +139,7 @@ def plot_plan(path_xy: np.ndarray, planned: Mapping[int, np.ndarray], *,
                     label=f"_reached {k}")
             all_pts.append(r)
     pts = np.vstack(all_pts)
-    ymin, ymax = pts[:, 1].min() - 3.0, pts[:, 1].max() + 3.0
     ax.axvspan(min(pts[:, 0].min() - 3.0, -3.0), 0.0, color="0.9", zorder=0, label="_channel")
-    ax.set_ylim(ymin, ymax)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")

@@ -96,16 +96,24 @@ def result_sections(statics_map: Any, map_reason: str, *, validation: Any = None
     out = []
     if validation is None and not module_available("validation"):
         out.append(not_computed(TITLE_VALIDATION, _absent("validation")))
+    elif not module_available("report_validation"):
+        out.append(not_computed(TITLE_VALIDATION, "bendmap.validation exists but the report's "
+                                "adapter (bendmap.report_validation) is not part of this "
+                                "installation"))
     elif validation is None and statics_map is None:
         out.append(not_computed(TITLE_VALIDATION, f"no statics map ({map_reason})"))
     else:
-        from bendmap.report_results import validation_section
+        from bendmap.report_validation import validation_section
 
         out.append(validation_section(validation, statics_map))
     if plans is None and not module_available("planning"):
         out.append(not_computed(TITLE_PLAN, _absent("planning")))
     elif plans is None and statics_map is None:
         out.append(not_computed(TITLE_PLAN, f"no statics map ({map_reason})"))
+    elif plans is None and 3 not in statics_map.sizes():
+        out.append(not_computed(TITLE_PLAN, "the statics map has no 3-unit curves; the plan of "
+                                "the paper's 3-unit robot needs them (sizes in the map: "
+                                f"{', '.join(map(str, statics_map.sizes()))})"))
     else:
         from bendmap.report_results import plan_section
 

@@ -1,0 +1,104 @@
+"""Report section of path plans (Table 7 analogues, Figure 11 analogues).
+
+``plans`` given to :func:`plan_section` is a mapping planner name -> ``(Plan, ReferencePath)``;
+when left out, the registered planners run on the paper's R = 40 mm, 82.3 deg arc with the
+given statics map, and are verified on the digital twin when :mod:`bendmap.twin` exists.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from bendmap import paper
+from bendmap.plots import figure_bytes
+from bendmap.plots_data import plan_points
+from bendmap.plots_results import plot_plan_grid
+from bendmap.report import ReportFigure, Section, Table
+from bendmap.report_sections import TITLE_PLAN, module_available
+
+__all__ = ["ARC_RADIUS_MM", "ARC_ANGLE_DEG", "default_plans", "plan_section"]
+
+ARC_RADIUS_MM = 40.0
+ARC_ANGLE_DEG = 82.3
+_REPORT_PLANNERS = ("algorithm1", "actuator")
+
+
+def _twin_robot_factory() -> Any:
+    """``robot_for(n)`` giving a fresh noise-free twin of n units, or None without the twin."""
+    if not module_available("twin"):
+        return None
+    from bendmap import twin
+
+    return lambda n: twin.TwinRobot(n)
+
+
+def default_plans(statics_map: Any) -> tuple[dict[str, tuple[Any, Any]], str]:
+    """Plans of the report's planners on the paper's arc, verified on the twin when present.
+
+    Returns the plans and a note saying whether they were verified.
+    """
+    from bendmap.planning import arc_path
+    from bendmap.planning.registry import get_planner
+
+    path = arc_path(ARC_RADIUS_MM, ARC_ANGLE_DEG)
+    robot_for = _twin_robot_factory()
+    out = {}
+    for name in _REPORT_PLANNERS:
+        plan = get_planner(name)(path, statics_map, n_units=3)
+        if robot_for is not None:
+            from bendmap.planning.verify import verify_plan
+
+            plan = verify_plan(plan, path, robot_for)
+        out[name] = (plan, path)
+    note = ("Verified on the digital twin (noise-free, with history)." if robot_for is not None
+            else "Not verified on a robot: module bendmap.twin is not part of this installation.")
+    return out, note
+
+
+def plan_section(plans: Mapping[str, tuple[Any, Any]] | None, statics_map: Any) -> Section:
+    """Table 7 analogues per planner beside the published values, a summary and Figure 11."""
+    note = "Plans given by the caller."
+    if plans is None:
+        plans, note = default_plans(statics_map)
+    pub = paper.path_plan_table()
+    pub_rss = {int(s): float(v) for s, v in zip(pub["step"], pub["avg_position_difference_mm"],
+                                                strict=True)}
+    tables, figures, summary = [], [], []
+    for name, (plan, path) in plans.items():
+        rows = []
+        for s in plan.steps:
+            if s.n_outside == 0:
+                continue
+            r = s.reached
+            rows.append((s.step, *s.theta_deg, s.tl_g, s.ts_g, s.rss_mm,
+                         pub_rss.get(s.step, math.nan), s.mean_mm, s.max_mm,
+                         r.rss_mm if r else math.nan))
+        names = plan.unit_names
+        tables.append(Table(
+            f"Table 7 analogue, planner {name}",
+            ("step", *(f"θ {u} [deg]" for u in names), "T_l [gf]", "T_s [gf]", "rss [mm]",
+             "published rss [mm]", "mean [mm]", "max [mm]", "reached rss [mm]"), tuple(rows),
+            note="rss: root-sum-square of the point distances (the paper's 'average position "
+                 "difference'); reached: the angles the twin reached with the planned tensions."))
+        sm = plan.summary(plan.first_scored_step())
+        summary.append((name, sm["rss_mean_mm"], sm["rss_max_mm"], sm["mean_mean_mm"],
+                        sm.get("reached_rss_mean_mm", math.nan),
+                        sm.get("reached_rss_max_mm", math.nan), paper.PUBLISHED_PLAN_MEAN_MM))
+        path_xy, planned, reached = plan_points(plan, path)
+        axes = plot_plan_grid(path_xy, planned, reached=reached)
+        figures.append(ReportFigure(
+            stem=f"plan_{name}".replace("-", "_"),
+            caption=f"Insertion steps of planner {name} on the R = {ARC_RADIUS_MM:g} mm arc "
+                    "(Figure 11 analogue): solid as planned"
+                    + (", dashed as reached on the twin." if reached else "."),
+            png=figure_bytes(np.asarray(axes).ravel()[0].figure)))
+    t_sum = Table("Plan summary over the steps with a unit outside",
+                  ("planner", "rss mean [mm]", "rss max [mm]", "point distance mean [mm]",
+                   "reached rss mean [mm]", "reached rss max [mm]", "published rss mean [mm]"),
+                  tuple(summary))
+    return Section(TITLE_PLAN, paragraphs=(note,), tables=(t_sum, *tables),
+                   figures=tuple(figures))
