@@ -49,3 +49,30 @@ def test_report_command_writes_html_and_markdown(sweeps_csv, tmp_path, capsys):
     assert page.count("data:image/png;base64,") == len(list((out / "figures").glob("*.png"))) >= 4
     assert "## Sweeps: T_s vs theta (Figures 3-5)" in md
     assert "wrote" in capsys.readouterr().out
+
+
+def test_export_command_writes_c_and_table(tmp_path, capsys):
+    out = tmp_path / "c"
+    assert main(["export", "--c", str(out), "--table", "--table-points", "64",
+                 "--prefix", "tdcr"]) == 0
+    printed = capsys.readouterr().out
+    assert sorted(p.name for p in out.iterdir()) == ["tdcr_map.c", "tdcr_map.h", "tdcr_table.c"]
+    bound = float(printed.split("interpolation error bound ")[1].split(" g")[0])
+    assert bound > 0 and "64 angles per level" in printed
+    assert f"{bound:.4g} gf over all maps" in (out / "tdcr_table.c").read_text()
+    assert main(["export", "--c", str(out), "--prefix", "9x"]) == 2
+    assert "prefix '9x' must be a C identifier" in capsys.readouterr().err
+    assert main(["export", str(tmp_path / "missing.json"), "--c", str(out)]) == 2
+    assert "missing.json" in capsys.readouterr().err
+
+
+def test_plot_plan_and_shape(tmp_path, capsys):
+    assert main(["plot", "plan", "--planner", "algorithm1", "-o", str(tmp_path / "p.png")]) == 0
+    img = imread(tmp_path / "p.png")
+    assert img.shape[1] > 2.5 * img.shape[0]  # three panels, Figure 11 a-c
+    assert main(["plot", "shape", "--units", "3", "--tl", "300", "--ts", "500,3000",
+                 "-o", str(tmp_path / "s.svg")]) == 0
+    assert (tmp_path / "s.svg").read_text().startswith("<?xml")
+    assert main(["plot", "shape", "--units", "3", "--tl", "300,400", "--ts", "500",
+                 "-o", str(tmp_path / "s.png")]) == 2
+    assert "give one --tl G and one or more --ts G" in capsys.readouterr().err

@@ -20,14 +20,14 @@ from bendmap.plots_results import plot_plan_grid
 from bendmap.report import ReportFigure, Section, Table
 from bendmap.report_sections import TITLE_PLAN, module_available
 
-__all__ = ["ARC_RADIUS_MM", "ARC_ANGLE_DEG", "default_plans", "plan_section"]
+__all__ = ["ARC_RADIUS_MM", "ARC_ANGLE_DEG", "twin_robot_factory", "default_plans", "plan_section"]
 
 ARC_RADIUS_MM = 40.0
 ARC_ANGLE_DEG = 82.3
 _REPORT_PLANNERS = ("algorithm1", "actuator")
 
 
-def _twin_robot_factory() -> Any:
+def twin_robot_factory() -> Any:
     """``robot_for(n)`` giving a fresh noise-free twin of n units, or None without the twin."""
     if not module_available("twin"):
         return None
@@ -45,7 +45,7 @@ def default_plans(statics_map: Any) -> tuple[dict[str, tuple[Any, Any]], str]:
     from bendmap.planning.registry import get_planner
 
     path = arc_path(ARC_RADIUS_MM, ARC_ANGLE_DEG)
-    robot_for = _twin_robot_factory()
+    robot_for = twin_robot_factory()
     out = {}
     for name in _REPORT_PLANNERS:
         plan = get_planner(name)(path, statics_map, n_units=3)

@@ -8,7 +8,7 @@ from typing import Any
 
 from bendmap.errors import DataError
 
-_MODULES = {"validation": "validation", "plan": "planning", "shape": "geometry"}
+_MODULES = {"validation": "report_validation", "plan": "planning", "shape": "geometry"}
 
 
 def plot_result(args: argparse.Namespace, load: Callable[..., tuple[Any, Any]],
@@ -25,16 +25,25 @@ def plot_result(args: argparse.Namespace, load: Callable[..., tuple[Any, Any]],
 
     if args.kind == "validation":
         from bendmap.plots_results import plot_validation_grid
+        from bendmap.report_validation import validation_results
         from bendmap.units import unit_names
 
-        results = plots_data.validation_results(statics_map, args.units, seed=args.seed)
+        results = validation_results(statics_map, args.units, seed=args.seed)
         return plot_validation_grid(results, unit_names(args.units))[0]
     if args.kind == "plan":
+        from bendmap.planning import arc_path
+        from bendmap.planning.registry import get_planner
         from bendmap.plots_results import plot_plan_grid
+        from bendmap.report_results import twin_robot_factory
 
-        path_xy, planned, reached = plots_data.plan_points(
-            statics_map, arc_radius_mm=args.arc_radius, arc_angle_deg=args.arc_angle,
-            planner=args.planner)
+        path = arc_path(args.arc_radius, args.arc_angle)
+        plan = get_planner(args.planner)(path, statics_map, n_units=3)
+        robot_for = twin_robot_factory()
+        if robot_for is not None:
+            from bendmap.planning.verify import verify_plan
+
+            plan = verify_plan(plan, path, robot_for)
+        path_xy, planned, reached = plots_data.plan_points(plan, path)
         return plot_plan_grid(path_xy, planned, reached=reached)[0]
     from bendmap.plots_results import plot_shape
 

@@ -1,4 +1,5 @@
-"""``bendmap plot`` and ``bendmap report``: figures and the report."""
+"""``bendmap plot``, ``bendmap report`` and ``bendmap export``: figures, the report and the
+embedded C export."""
 
 from __future__ import annotations
 
@@ -6,13 +7,14 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from bendmap._cli._viz_export import load_map_file
 from bendmap.errors import DataError
 
 PLOT_KINDS = ("sweeps", "loops", "validation", "plan", "shape")
 
 
 def register(sub: Any) -> None:
-    """Add the ``plot`` and ``report`` subcommands."""
+    """Add the ``plot``, ``report`` and ``export`` subcommands."""
     p = sub.add_parser("plot", help="draw a figure to a PNG or SVG file",
                        description="Draw a figure. KIND: sweeps (T_s vs theta per T_l level, "
                        "Figures 3-5), loops (bending-releasing, Figures 6-8), validation "
@@ -45,6 +47,10 @@ def register(sub: Any) -> None:
                    help="output folder (default bendmap-report)")
     r.set_defaults(func=_report)
 
+    from bendmap._cli._viz_export import register_export
+
+    register_export(sub)
+
 
 def _floats(text: str, name: str) -> list[float]:
     try:
@@ -62,9 +68,7 @@ def _load(args: argparse.Namespace, *, need_sweeps: bool = True,
     sweeps = read_sweeps(args.sweeps) if getattr(args, "sweeps", None) else None
     statics_map = None
     if getattr(args, "map_path", None):
-        from bendmap.statics import StaticsMap
-
-        statics_map = StaticsMap.load(args.map_path)
+        statics_map = load_map_file(args.map_path)
     if need_sweeps or statics_map is None:
         sweeps, reason = sweeps_or_reason(sweeps)
         if sweeps is None:
@@ -122,9 +126,7 @@ def _report(args: argparse.Namespace) -> int:
     if args.sweeps:
         data["sweeps"] = read_sweeps(args.sweeps)
     if args.map_path:
-        from bendmap.statics import StaticsMap
-
-        data["statics_map"] = StaticsMap.load(args.map_path)
+        data["statics_map"] = load_map_file(args.map_path)
     paths = write_report(args.out, **data)
     print(f"wrote {paths.html}")
     print(f"wrote {paths.markdown} and {len(paths.figures)} figure(s) in {paths.html.parent / 'figures'}")

@@ -1,0 +1,55 @@
+"""``bendmap export [MAP.json] --c DIR [--table]``: the statics map as C99 source."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from bendmap.errors import DataError
+
+
+def load_map_file(path: Any) -> Any:
+    """A statics map from its JSON file (``bendmap.mapio``), with a clear error if absent."""
+    from bendmap.report_sections import module_available
+
+    if not module_available("mapio"):
+        raise DataError(f"{path}: reading a map file needs bendmap.mapio, which is not part of "
+                        "this installation")
+    from bendmap.mapio import load_map
+
+    return load_map(path)
+
+
+def register_export(sub: Any) -> None:
+    """Add the ``export`` subcommand."""
+    p = sub.add_parser("export", help="write the statics map as C99 source for a controller",
+                       description="Write <prefix>_map.h and <prefix>_map.c (inverse, forward, "
+                       "feasibility; static tables, no dynamic memory) and, with --table, "
+                       "<prefix>_table.c (dense lookup table of the inverse with its error bound). "
+                       "Without MAP.json the map of the embedded reference data is used.")
+    p.add_argument("map", nargs="?", metavar="MAP.json", help="statics map JSON")
+    p.add_argument("--c", dest="c_dir", required=True, metavar="DIR", help="output folder")
+    p.add_argument("--table", action="store_true", help="also write the dense lookup table")
+    p.add_argument("--table-points", type=int, default=1024,
+                   help="angles per T_l level in the table (default 1024)")
+    p.add_argument("--prefix", default="bendmap", help="C identifier prefix (default bendmap)")
+    p.set_defaults(func=_export)
+
+
+def _export(args: argparse.Namespace) -> int:
+    from bendmap.export import write_c
+
+    if args.map:
+        smap = load_map_file(args.map)
+    else:
+        from bendmap.reference import reference_map
+
+        smap = reference_map()
+    paths = write_c(smap, args.c_dir, prefix=args.prefix, table=args.table,
+                    table_points=args.table_points)
+    print(f"wrote {paths.header}")
+    print(f"wrote {paths.source}")
+    if paths.table is not None and paths.table_bound_g is not None:
+        print(f"wrote {paths.table}: interpolation error bound {max(paths.table_bound_g):.4g} g "
+              f"({args.table_points} angles per level)")
+    return 0
