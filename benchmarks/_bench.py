@@ -1,0 +1,60 @@
+"""Helpers shared by the benchmark scripts: timing and the result rows that run_all.py collects.
+
+A benchmark script calls :func:`emit` with its rows; run as a script it prints them as a table,
+and under ``run_all.py`` (environment variable ``BENDMAP_BENCH_JSON`` set to a file) it also
+appends them there as JSON lines, so that one combined table can be printed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+if str(SRC) not in sys.path:
+    sys.path.insert(0, str(SRC))
+
+
+def best_time_s(fn: Callable[[], object], *, repeat: int = 5, number: int = 1) -> float:
+    """Best wall time of ``number`` calls of ``fn`` over ``repeat`` rounds, per call [s]."""
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            fn()
+        best = min(best, (time.perf_counter() - t0) / number)
+    return best
+
+
+def row(benchmark: str, case: str, value: float, unit: str, *, ratio: float | None = None,
+        ratio_to: str = "") -> dict[str, object]:
+    """One result: ``value`` in ``unit``; ``ratio`` = this / reference (named ``ratio_to``)."""
+    return {"benchmark": benchmark, "case": case, "value": value, "unit": unit,
+            "ratio": ratio, "ratio_to": ratio_to}
+
+
+def format_rows(rows: list[dict[str, object]]) -> str:
+    """Rows as an aligned text table."""
+    head = ("benchmark", "case", "value", "unit", "ratio")
+    cells = [head]
+    for r in rows:
+        ratio = "" if r["ratio"] is None else f"{r['ratio']:.2f}x {r['ratio_to']}"
+        cells.append((str(r["benchmark"]), str(r["case"]), f"{r['value']:.4g}", str(r["unit"]),
+                      ratio))
+    widths = [max(len(c[i]) for c in cells) for i in range(len(head))]
+    return "\n".join("  ".join(c[i].ljust(widths[i]) for i in range(len(head))).rstrip()
+                     for c in cells)
+
+
+def emit(rows: list[dict[str, object]]) -> None:
+    """Print the rows; append them to ``$BENDMAP_BENCH_JSON`` when set (run_all.py)."""
+    print(format_rows(rows))
+    target = os.environ.get("BENDMAP_BENCH_JSON")
+    if target:
+        with open(target, "a", encoding="utf-8") as fh:
+            for r in rows:
+                fh.write(json.dumps(r) + "\n")
