@@ -79,8 +79,8 @@ def test_plan_section_matches_the_planner(sections, smap):
 
 def test_validation_section_status(sections):
     sec = sections["Validation"]
-    if not module_available("validation"):
-        assert sec.status == "not computed" and "bendmap.validation" in sec.reason
+    if not module_available("validation_setup"):
+        assert sec.status == "not computed" and "bendmap.validation_setup" in sec.reason
     else:
         assert sec.status == "ok" and sec.tables
 

@@ -94,14 +94,9 @@ def result_sections(statics_map: Any, map_reason: str, *, validation: Any = None
                     plans: Any = None) -> list[Section]:
     """The validation and planning sections (computed on the twin when not given)."""
     out = []
-    if validation is None and not module_available("validation"):
-        out.append(not_computed(TITLE_VALIDATION, _absent("validation")))
-    elif not module_available("report_validation"):
-        out.append(not_computed(TITLE_VALIDATION, "bendmap.validation exists but the report's "
-                                "adapter (bendmap.report_validation) is not part of this "
-                                "installation"))
-    elif validation is None and statics_map is None:
-        out.append(not_computed(TITLE_VALIDATION, f"no statics map ({map_reason})"))
+    if validation is None and not module_available("validation_setup"):
+        out.append(not_computed(TITLE_VALIDATION, _absent("validation_setup")
+                                + " (the validation protocol on the twin)"))
     else:
         from bendmap.report_validation import validation_section
 

@@ -8,7 +8,7 @@ from typing import Any
 
 from bendmap.errors import DataError
 
-_MODULES = {"validation": "report_validation", "plan": "planning", "shape": "geometry"}
+_MODULES = {"validation": "validation_setup", "plan": "planning", "shape": "geometry"}
 
 
 def plot_result(args: argparse.Namespace, load: Callable[..., tuple[Any, Any]],

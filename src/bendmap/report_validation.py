@@ -1,0 +1,92 @@
+"""Report section and figure data of the validation protocol (Tables 4-6, both methods).
+
+``validation`` given to :func:`validation_section` is a sequence of
+:class:`bendmap.validation.ValidationResult`; when left out, the paper's protocol runs on the
+digital twin (seeded scatter and sensor noise) for 1, 2 and 3 units, bending and mixed
+approaches, with the paper's method and bendmap's (:func:`bendmap.validation_setup.
+demo_validation`; both methods built from the embedded reference data).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from bendmap import paper
+from bendmap.plots import figure_bytes
+from bendmap.plots_results import plot_validation_grid
+from bendmap.report import ReportFigure, Section, Table
+from bendmap.report_sections import TITLE_VALIDATION
+from bendmap.units import unit_names
+
+__all__ = ["DEMO_SEED", "results_table", "validation_results", "validation_section"]
+
+#: Seed of the twin in the report's validation runs.
+DEMO_SEED = 0
+
+
+def results_table(result: Any) -> dict[str, np.ndarray]:
+    """The rows of one ValidationResult as columns (for :func:`plot_validation`)."""
+    ok = [r for r in result.rows if r.status == "ok"]
+    return {"unit": np.array([r.unit for r in ok]),
+            "theta_target_deg": np.array([r.theta_target_deg for r in ok]),
+            "theta_measured_deg": np.array([r.theta_measured_deg for r in ok]),
+            "tl_g": np.array([r.tl_g for r in ok])}
+
+
+def _run(sizes: Sequence[int], approaches: Sequence[str], seed: int) -> list[Any]:
+    from bendmap.validation_setup import demo_validation
+
+    return demo_validation(seed=seed, sizes=tuple(sizes), approaches=tuple(approaches))
+
+
+def validation_results(statics_map: Any, n_units: int, *, seed: int = DEMO_SEED
+                       ) -> dict[str, dict[str, np.ndarray]]:
+    """Method name -> target/measured columns of the bending protocol on the twin.
+
+    The methods are built from the embedded reference data (``statics_map`` is not used; it
+    is accepted so every figure adapter has the same signature).
+    """
+    return {r.method: results_table(r) for r in _run((n_units,), ("bend",), seed)}
+
+
+def validation_section(validation: Sequence[Any] | None, statics_map: Any) -> Section:
+    """Summary per (size, approach, method) beside the published averages, and figures."""
+    note = "Results given by the caller."
+    if validation is None:
+        validation = _run((1, 2, 3), ("bend", "mixed"), DEMO_SEED)
+        note = (f"The paper's protocol on the digital twin (seed {DEMO_SEED}, scatter and sensor "
+                "noise on), both methods built from the embedded reference data; mixed: each "
+                "target also approached by releasing from a larger angle.")
+    rows = []
+    for r in validation:
+        s = r.summary()
+        pub = paper.PUBLISHED_VALIDATION.get(r.n_units, {})
+        bend = r.settings.approach == "bend"
+        rows.append((r.n_units, r.settings.approach, r.method, s["n_points"],
+                     s["n_not_commanded"], s["mean_abs_error_deg"], s["std_abs_error_deg"],
+                     s["mean_pct_error"], s["std_pct_error"], s["max_abs_error_deg"],
+                     pub.get("mean_abs_error_deg", np.nan) if bend else np.nan,
+                     pub.get("mean_pct_error", np.nan) if bend else np.nan))
+    table = Table("Validation errors per robot size, approach and method",
+                  ("n_units", "approach", "method", "points", "not commanded",
+                   "mean |error| [deg]", "std |error| [deg]", "mean error [%]", "std error [%]",
+                   "max |error| [deg]", "published mean |error| [deg]",
+                   "published mean error [%]"), tuple(rows),
+                  note="Published averages (bending approach): 0.3 / 0.7 / 0.6 deg and "
+                       "2.7 / 6.6 / 5.3 % for 1 / 2 / 3 units.")
+    figures = []
+    for n in sorted({r.n_units for r in validation}):
+        results = {r.method: results_table(r) for r in validation
+                   if r.n_units == n and r.settings.approach == "bend"}
+        if not results:
+            continue
+        axes = plot_validation_grid(results, unit_names(n))
+        figures.append(ReportFigure(
+            stem=f"validation_{n}units",
+            caption=f"Measured vs target angle, {n} unit(s), bending approach, both methods "
+                    "(the T_l levels 150 / 400 / 800 g side by side at each target).",
+            png=figure_bytes(np.asarray(axes).ravel()[0].figure)))
+    return Section(TITLE_VALIDATION, paragraphs=(note,), tables=(table,), figures=tuple(figures))
