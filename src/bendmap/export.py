@@ -101,7 +101,8 @@ def _num(v: float) -> str:
 
 
 def _list(values: Any, per_line: int = 6) -> str:
-    items = [_num(v) if isinstance(v, (float, np.floating)) else str(int(v)) for v in values]
+    items = [_num(float(v)) if isinstance(v, (float, np.floating)) else str(int(v))
+             for v in values]
     lines = [", ".join(items[i:i + per_line]) for i in range(0, len(items), per_line)]
     return "\n    " + ",\n    ".join(lines) + "\n"
 
@@ -257,12 +258,13 @@ def write_c(statics_map: Any, out_dir: str | os.PathLike[str], *, prefix: str = 
         dcoef=_rows(t.dcoef))
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    paths = {"header": out / f"{prefix}_map.h", "source": out / f"{prefix}_map.c"}
-    atomic_write_text(paths["header"], header)
-    atomic_write_text(paths["source"], source)
+    header_path, source_path = out / f"{prefix}_map.h", out / f"{prefix}_map.c"
+    atomic_write_text(header_path, header)
+    atomic_write_text(source_path, source)
     if not table:
-        return ExportPaths(**paths)
+        return ExportPaths(header_path, source_path)
     text, bounds = _table_source(t, fmt, int(table_points))
     table_path = out / f"{prefix}_table.c"
     atomic_write_text(table_path, text)
-    return ExportPaths(**paths, table=table_path, table_bound_g=tuple(float(b) for b in bounds))
+    return ExportPaths(header_path, source_path, table=table_path,
+                       table_bound_g=tuple(float(b) for b in bounds))

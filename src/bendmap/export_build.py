@@ -12,6 +12,7 @@ import shutil
 import subprocess
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -67,6 +68,7 @@ class CExport:
     def __init__(self, library: str | os.PathLike[str], prefix: str = "bendmap") -> None:
         self._lib = ctypes.CDLL(str(Path(library).resolve()))
         self.prefix = prefix
+        self._c: dict[str, Any] = {}
         f = self._fn
         f("map_index", ctypes.c_int, [ctypes.c_int] * 3)
         f("feasibility", ctypes.c_int, [ctypes.c_int, ctypes.c_double, ctypes.c_double])
@@ -85,13 +87,13 @@ class CExport:
         fn = getattr(self._lib, f"{self.prefix}_{name}")
         fn.restype = restype
         fn.argtypes = argtypes
-        setattr(self, f"_c_{name}", fn)
+        self._c[name] = fn
 
     def map_index(self, n_units: int, unit: int, direction: int) -> int:
         """The C map index of (n_units, unit index, direction index), or -1."""
-        return int(self._c_map_index(n_units, unit, direction))
+        return int(self._c["map_index"](n_units, unit, direction))
 
-    def _batch(self, fn: object, m: int, a: np.ndarray, b: np.ndarray
+    def _batch(self, fn: Any, m: int, a: np.ndarray, b: np.ndarray
                ) -> tuple[np.ndarray, np.ndarray]:
         a = np.ascontiguousarray(a, dtype=float)
         b = np.ascontiguousarray(b, dtype=float)
@@ -100,28 +102,28 @@ class CExport:
                             f"{b.shape}")
         out = np.empty_like(a)
         status = np.empty(a.shape, dtype=np.intc)
-        fn(m, a.size, _ptr(a, _D), _ptr(b, _D), _ptr(out, _D), _ptr(status, _I))  # type: ignore[operator]
+        fn(m, a.size, _ptr(a, _D), _ptr(b, _D), _ptr(out, _D), _ptr(status, _I))
         return out, status
 
     def ts_from_theta(self, m: int, theta_deg: np.ndarray, tl_g: np.ndarray
                       ) -> tuple[np.ndarray, np.ndarray]:
         """Inverse statics of map ``m``: ``(ts_g, status)`` arrays (NaN where not OK)."""
-        return self._batch(self._c_ts_from_theta_batch, m, theta_deg, tl_g)
+        return self._batch(self._c["ts_from_theta_batch"], m, theta_deg, tl_g)
 
     def theta_from_ts(self, m: int, tl_g: np.ndarray, ts_g: np.ndarray
                       ) -> tuple[np.ndarray, np.ndarray]:
         """Forward statics of map ``m``: ``(theta_deg, status)`` arrays."""
-        return self._batch(self._c_theta_from_ts_batch, m, tl_g, ts_g)
+        return self._batch(self._c["theta_from_ts_batch"], m, tl_g, ts_g)
 
     def feasibility(self, m: int, theta_deg: float, tl_g: float) -> int:
         """Feasibility code of one inverse query."""
-        return int(self._c_feasibility(m, theta_deg, tl_g))
+        return int(self._c["feasibility"](m, theta_deg, tl_g))
 
     def chain_theta_from_ts(self, n_units: int, direction: int, tl_g: float, ts_g: float
                             ) -> tuple[int, np.ndarray]:
         """Forward statics of a whole chain: ``(status, theta_deg per unit, distal first)``."""
         out = np.full(n_units, np.nan)
-        code = self._c_chain_theta_from_ts(n_units, direction, tl_g, ts_g, _ptr(out, _D))
+        code = self._c["chain_theta_from_ts"](n_units, direction, tl_g, ts_g, _ptr(out, _D))
         return int(code), out
 
     def ts_from_theta_table(self, m: int, theta_deg: float, tl_g: float) -> tuple[int, float]:
@@ -129,9 +131,9 @@ class CExport:
         if not self.has_table:
             raise DataError("this export has no table (write it with table=True / --table)")
         out = ctypes.c_double()
-        code = self._c_ts_from_theta_table(m, theta_deg, tl_g, ctypes.byref(out))
+        code = self._c["ts_from_theta_table"](m, theta_deg, tl_g, ctypes.byref(out))
         return int(code), float(out.value)
 
     def table_bound_g(self, m: int) -> float:
         """The table's interpolation error bound for map ``m`` [gf]."""
-        return float(self._c_table_bound_g(m))
+        return float(self._c["table_bound_g"](m))

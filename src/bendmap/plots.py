@@ -16,6 +16,7 @@ from __future__ import annotations
 import io
 import os
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -75,7 +76,8 @@ def colour_for_tl(tl_g: float) -> str | tuple[float, float, float, float]:
         return TL_COLOURS[key]
     from matplotlib import colormaps
 
-    return tuple(colormaps["viridis"](float(np.clip(key / 1200.0, 0.0, 1.0))))
+    r, g, b, a = colormaps["viridis"](float(np.clip(key / 1200.0, 0.0, 1.0)))
+    return (float(r), float(g), float(b), float(a))
 
 
 def new_axes(ax: Axes | None = None, *, size: tuple[float, float] = (6.4, 4.8)) -> Axes:
@@ -182,8 +184,10 @@ def plot_loop(sweeps: Sweeps, n_units: int, tl_g: float, *, ax: Axes | None = No
     ax = new_axes(ax)
     drawn = 0
     for name in unit_names(n):
-        for direction, style in (("bend", {"marker": "o", "mfc": UNIT_COLOURS.get(name, "C0")}),
-                                 ("release", {"marker": "o", "mfc": "none"})):
+        styles: tuple[tuple[str, dict[str, Any]], ...] = (
+            ("bend", {"marker": "o", "mfc": UNIT_COLOURS.get(name, "C0")}),
+            ("release", {"marker": "o", "mfc": "none"}))
+        for direction, style in styles:
             key = SweepKey(n, name, direction, float(tl_g))
             ts, th = sweeps.curve(key)
             if len(ts) == 0:

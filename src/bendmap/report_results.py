@@ -31,9 +31,9 @@ def twin_robot_factory() -> Any:
     """``robot_for(n)`` giving a fresh noise-free twin of n units, or None without the twin."""
     if not module_available("twin"):
         return None
-    from bendmap import twin
+    from bendmap.twin.robot import TwinRobot
 
-    return lambda n: twin.TwinRobot(n)
+    return lambda n: TwinRobot(n)
 
 
 def default_plans(statics_map: Any) -> tuple[dict[str, tuple[Any, Any]], str]:

@@ -113,7 +113,8 @@ def _plot(args: argparse.Namespace) -> int:
         from bendmap._cli._viz_results import plot_result
 
         ax = plot_result(args, _load, _floats)
-    plots.save_figure(ax.figure, args.output)
+    fig: Any = ax.figure
+    plots.save_figure(fig, args.output)
     print(f"wrote {args.output}")
     return 0
 
