@@ -66,9 +66,10 @@ def test_forward_inverts_inverse(n_unit, a, b):
     smap = reference_map()
     um = smap.unit_map(n, unit)
     tl = float(um.tl_g[0] + a * (um.tl_g[-1] - um.tl_g[0]))
-    lo = float(np.interp(tl, um.tl_g, um.theta_onset_deg))
-    hi = float(np.interp(tl, um.tl_g, um.theta_max_deg))
-    theta = lo + b * (hi - lo)
+    lo, hi = um.theta_range(tl)
+    assert lo == pytest.approx(np.interp(tl, um.tl_g, um.theta_onset_deg), abs=1e-12)
+    assert hi == pytest.approx(np.interp(tl, um.tl_g, um.theta_max_deg), abs=1e-12)
+    theta = min(max(lo + b * (hi - lo), lo), hi)
     ts = smap.ts_from_theta(theta, tl, n_units=n, unit=unit)
     back = smap.theta_from_ts(tl, ts, n_units=n)[unit]
     assert abs(back - theta) <= 1e-6
@@ -84,8 +85,7 @@ def test_forward_below_onset_is_straight_and_saturates_at_stop(smap):
 def test_feasibility_boundaries(smap):
     um = smap.unit_map(3, "distal")
     tl = 600.0
-    lo = float(np.interp(tl, um.tl_g, um.theta_onset_deg))
-    hi = float(np.interp(tl, um.tl_g, um.theta_max_deg))
+    lo, hi = um.theta_range(tl)
     th = np.array([lo - 1e-9, lo, hi, hi + 1e-9, 10.0, 10.0])
     tls = np.array([tl, tl, tl, tl, 99.9, 1000.1])
     codes = smap.feasibility(th, tls, n_units=3, unit="distal")

@@ -20,7 +20,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import optimize, stats
 
 from bendmap.errors import DataError
 
@@ -215,9 +214,40 @@ def _score(rss, n, k, criterion):
 
 
 def _lstsq(x, y):
-    beta, *_ = np.linalg.lstsq(x, y, rcond=None)
+    """Least squares by the normal equations (columns are scaled to [-1, 1], so they are well
+    conditioned); falls back to an SVD solve when the system is singular."""
+    try:
+        beta = np.linalg.solve(x.T @ x, x.T @ y)
+    except np.linalg.LinAlgError:
+        beta = np.linalg.lstsq(x, y, rcond=None)[0]
     r = y - x @ beta
     return beta, float(r @ r)
+
+
+def _golden_min(f, a: float, b: float, tol: float) -> tuple[float, float]:
+    """Minimise a unimodal f on [a, b] by golden-section search; returns (x, f(x))."""
+    g = (math.sqrt(5.0) - 1.0) / 2.0
+    c, d = b - g * (b - a), a + g * (b - a)
+    fc, fd = f(c), f(d)
+    while b - a > tol:
+        if fc < fd:
+            b, d, fd = d, c, fc
+            c = b - g * (b - a)
+            fc = f(c)
+        else:
+            a, c, fc = c, d, fd
+            d = a + g * (b - a)
+            fd = f(d)
+    return (c, fc) if fc < fd else (d, fd)
+
+
+def _f_sf(f: float, d1: int, d2: int) -> float:
+    """Survival function of the F distribution (p-value of the F-test)."""
+    from scipy.special import betainc
+
+    if f <= 0:
+        return 1.0
+    return float(betainc(d2 / 2.0, d1 / 2.0, d2 / (d2 + d1 * f)))
 
 
 def _cv_error(x, y, folds):
@@ -334,7 +364,7 @@ def fit_curve(theta_deg, ts_g, settings: FitSettings | None = None, *,
             rss2, k2 = cand[1], cand[4] + 1  # + the breakpoint
             if k2 > k1 and n - k2 > 0 and rss2 > 0:
                 f = ((rss1 - rss2) / (k2 - k1)) / (rss2 / (n - k2))
-                p_value = float(stats.f.sf(max(f, 0.0), k2 - k1, n - k2))
+                p_value = _f_sf(f, k2 - k1, n - k2)
                 gain = 1.0 - math.sqrt(rss2 / rss1) if rss1 > 0 else 0.0
                 if p_value < st.piecewise_alpha and gain >= st.piecewise_min_gain and (
                         cand[5] or not best[5]):
@@ -368,20 +398,21 @@ def _two_piece(th, ts, lo, hi, st, score):
     if not b_hi > b_lo:
         return None
 
-    def rss_at(b, pl=pmax, pr=pmax):
-        return _lstsq(_design_two(th, lo, b, hi, pl, pr), ts)[1]
+    def rss_at(b):
+        return _lstsq(_design_two(th, lo, b, hi, pmax, pmax), ts)[1]
 
     grid = np.linspace(b_lo, b_hi, st.n_breakpoints)
     vals = [rss_at(b) for b in grid]
     i = int(np.argmin(vals))
     a, c = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
-    res = optimize.minimize_scalar(rss_at, bounds=(a, c), method="bounded",
-                                   options={"xatol": 1e-3})
-    b = float(res.x) if res.fun < vals[i] else float(grid[i])
+    xb, fb = _golden_min(rss_at, float(a), float(c), 1e-3)
+    b = xb if fb < vals[i] else float(grid[i])
+    full = _design_two(th, lo, b, hi, pmax, pmax)
     out = []
     for pl in st.orders:
         for pr in st.orders:
-            x = _design_two(th, lo, b, hi, pl, pr)
+            cols = list(range(pl)) + list(range(pmax, pmax + pr + 1))
+            x = full[:, cols]
             beta, rss = _lstsq(x, ts)
             out.append((score(x, rss), rss, _pieces_two(beta, lo, b, hi, pl, pr), b, x.shape[1]))
     return out

@@ -26,6 +26,8 @@ from bendmap.fitting import CurveFit, dts_dtheta_from_curve, ts_from_curve
 __all__ = ["LevelKernel"]
 
 _NC = 8  # coefficients per piece (orders up to 7)
+_GRID = 1025  # theta grid of the forward solver's start table
+_STEPS = 10  # bisection steps over that grid
 
 
 def _pieces_of(fit: CurveFit):
@@ -84,8 +86,19 @@ class LevelKernel:
         self.dcoef = np.ascontiguousarray(dcoef[: max(order, 1)])
         for a in (self.tl, self.cen, self.scl, self.brk, self.coef, self.dcoef):
             a.setflags(write=False)
+        self._inv_dtl = 1.0 / np.diff(tl)
+        # a coarse table of every level on a common theta grid, to start the forward solve
+        env_lo = min(c.theta_min_deg for c in curves)
+        env_hi = max(c.theta_max_deg for c in curves)
+        self.grid_theta = np.linspace(env_lo, env_hi, _GRID)
+        self._grid_h = (env_hi - env_lo) / (_GRID - 1)
+        tab = np.stack([self.level_ts(np.full(_GRID, j), self.grid_theta)
+                        for j in range(tl.size)])
+        self._tab = tab.ravel()
+        self._dtab = np.concatenate([tab[1:] - tab[:-1], np.zeros((1, _GRID))]).ravel()
         # plain-Python copies for the scalar path
         self._tl = tl.tolist()
+        self._inv_dtl_list = self._inv_dtl.tolist()
         self._brk = [tuple(r) for r in self.brk.tolist()]
         self._cen = self.cen.tolist()
         self._scl = self.scl.tolist()
@@ -93,11 +106,19 @@ class LevelKernel:
 
     # ----- vectorised -----------------------------------------------------------------
     def interval(self, tl_g: np.ndarray):
-        """Index ``j`` of the lower neighbouring level and weight ``w`` of the upper one."""
-        j = np.searchsorted(self.tl, tl_g, side="right") - 1
-        np.clip(j, 0, self.n_levels - 2, out=j)
+        """Index ``j`` of the lower neighbouring level and weight ``w`` of the upper one.
+
+        Outside the levels, ``j`` is the first or last interval and ``w`` < 0 or > 1.
+        """
+        if self.n_levels <= 16:  # a few comparisons beat a binary search
+            j = np.zeros(tl_g.shape, dtype=np.intp)
+            for t in self._tl[1:-1]:
+                j += tl_g >= t
+        else:
+            j = np.searchsorted(self.tl, tl_g, side="right") - 1
+            np.clip(j, 0, self.n_levels - 2, out=j)
         t0 = self.tl[j]
-        w = (tl_g - t0) / (self.tl[j + 1] - t0)
+        w = (tl_g - t0) * self._inv_dtl[j]
         return j, w
 
     def _piece(self, j: np.ndarray, theta: np.ndarray) -> np.ndarray:
@@ -151,8 +172,7 @@ class LevelKernel:
     def interval_scalar(self, tl: float) -> tuple[int, float]:
         j = bisect.bisect_right(self._tl, tl) - 1
         j = min(max(j, 0), self.n_levels - 2)
-        t0 = self._tl[j]
-        return j, (tl - t0) / (self._tl[j + 1] - t0)
+        return j, (tl - self._tl[j]) * self._inv_dtl_list[j]
 
     def level_ts_scalar(self, j: int, theta: float) -> float:
         b0, b1, b2 = self._brk[j]
@@ -167,30 +187,73 @@ class LevelKernel:
         a = self.level_ts_scalar(j, theta)
         return a + w * (self.level_ts_scalar(j + 1, theta) - a)
 
-    def solve_theta(self, j, w, ts, lo, hi, *, tol_deg: float = 1e-10, max_iter: int = 60):
-        """Theta in [lo, hi] with blend_ts(j, w, theta) = ts (safeguarded Newton; arrays).
+    def start_theta(self, j, w, ts):
+        """Start of the forward solve: bisection over the grid table, then a linear step.
 
-        Requires blend_ts(lo) <= ts <= blend_ts(hi); keeps a bracket and bisects whenever a
-        Newton step leaves it.
+        Returns ``(theta, cell_lo, cell_hi)``: the start and the grid cell that brackets the
+        root when the blended curve is monotone.
         """
-        lo = np.array(lo, dtype=float)
-        hi = np.array(hi, dtype=float)
-        f_lo = self.blend_ts(j, w, lo) - ts
-        f_hi = self.blend_ts(j, w, hi) - ts
-        span = np.where(f_hi > f_lo, f_hi - f_lo, 1.0)
-        x = lo + (hi - lo) * np.clip(-f_lo / span, 0.0, 1.0)
+        g = self.grid_theta.size
+        base = j * g
+        a = np.zeros(ts.shape, dtype=np.intp)
+        step = (g - 1) // 2
+        tab, dtab = self._tab, self._dtab
+        for _ in range(_STEPS):
+            m = a + step
+            idx = base + m
+            f = tab[idx] + w * dtab[idx]
+            a = np.where(f <= ts, m, a)
+            step = max(step // 2, 1)
+        idx = base + a
+        fa = tab[idx] + w * dtab[idx]
+        fb = tab[idx + 1] + w * dtab[idx + 1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.clip((ts - fa) / (fb - fa), 0.0, 1.0)
+        t = np.where(np.isfinite(t), t, 0.5)
+        cell_lo = self.grid_theta[0] + a * self._grid_h
+        return cell_lo + t * self._grid_h, cell_lo, cell_lo + self._grid_h
+
+    def newton_theta(self, j, w, ts, lo, hi):
+        """Fast path of the forward solve: grid start, two Newton steps.
+
+        Returns ``(theta, ok)``; ``ok`` marks results whose second step was below 1e-7 deg
+        (quadratic convergence leaves an error far below 1e-10 deg) and inside [lo, hi].
+        The others need :meth:`solve_theta_safe`.
+        """
+        x = np.clip(self.start_theta(j, w, ts)[0], lo, hi)
+        step = x
+        for _ in range(2):
+            f, df = self.blend_ts_dts(j, w, x)
+            f -= ts
+            with np.errstate(divide="ignore", invalid="ignore"):
+                step = f / df
+            x = x - step
+        ok = (np.abs(step) <= 1e-7) & (x >= lo) & (x <= hi)
+        return x, ok
+
+    def solve_theta_safe(self, j, w, ts, lo, hi, *, tol_deg: float = 1e-10,
+                         max_iter: int = 100) -> np.ndarray:
+        """Theta in [lo, hi] with blend_ts(j, w, theta) = ts: safeguarded Newton (arrays).
+
+        Requires blend_ts(lo) <= ts <= blend_ts(hi). Keeps a bracket (the start grid cell when
+        it brackets the root, else [lo, hi]) and bisects whenever a Newton step leaves it.
+        """
+        x, c_lo, c_hi = self.start_theta(j, w, ts)
+        c_lo, c_hi = np.maximum(c_lo, lo), np.minimum(c_hi, hi)
+        use = (c_lo <= c_hi) & (self.blend_ts(j, w, c_lo) <= ts) & (self.blend_ts(j, w, c_hi) >= ts)
+        lo = np.where(use, c_lo, lo)
+        hi = np.where(use, c_hi, hi)
+        x = np.clip(x, lo, hi)
         out = x.copy()
         act = np.arange(x.size)
-        jj, ww, tt = j, w, ts
         for _ in range(max_iter):
-            f, df = self.blend_ts_dts(jj, ww, x)
-            f -= tt
+            f, df = self.blend_ts_dts(j, w, x)
+            f -= ts
             neg = f < 0
             lo = np.where(neg, x, lo)
             hi = np.where(neg, hi, x)
             with np.errstate(divide="ignore", invalid="ignore"):
-                step = f / df
-            xn = x - step
+                xn = x - f / df
             bad = ~((xn >= lo) & (xn <= hi))  # also NaN
             xn = np.where(bad, 0.5 * (lo + hi), xn)
             xn = np.where(f == 0, x, xn)
@@ -200,8 +263,16 @@ class LevelKernel:
                 break
             keep = ~done
             act, x, lo, hi = act[keep], xn[keep], lo[keep], hi[keep]
-            jj, ww, tt = jj[keep], ww[keep], tt[keep]
+            j, w, ts = j[keep], w[keep], ts[keep]
         return out
+
+    def solve_theta(self, j, w, ts, lo, hi) -> np.ndarray:
+        """:meth:`newton_theta`, with :meth:`solve_theta_safe` where it did not converge."""
+        x, ok = self.newton_theta(j, w, ts, lo, hi)
+        if not ok.all():
+            bad = np.flatnonzero(~ok)
+            x[bad] = self.solve_theta_safe(j[bad], w[bad], ts[bad], lo[bad], hi[bad])
+        return x
 
     def solve_theta_scalar(self, j: int, w: float, ts: float, lo: float, hi: float,
                            tol_deg: float = 1e-10) -> float:

@@ -30,13 +30,14 @@ from bendmap.errors import DataError, InfeasibleError
 from bendmap.fitting import CurveFit, FitSettings, branch_from_sweep, fit_curve
 from bendmap.kernel import LevelKernel
 from bendmap.onset import OnsetSettings, onsets_of_level
-from bendmap.sweeps import Sweeps, sweeps_to_csv_text
+from bendmap.sweeps import Sweeps
 from bendmap.units import check_direction, check_n_units, check_unit, unit_names
 
 __all__ = ["REASONS", "UnitMap", "StaticsMap", "map_from_sweeps", "sweeps_sha256"]
 
 REASONS: tuple[str, ...] = ("ok", "below_onset", "above_max", "tl_range", "not_finite")
 _ERRORS = ("raise", "nan")
+_CHUNK = 16384  # queries per block in the vectorised paths (keeps temporaries in cache)
 
 
 def _ro(a) -> np.ndarray:
@@ -120,6 +121,19 @@ class UnitMap:
         j, w = self.kernel.interval(tl.ravel())
         return self._codes(th.ravel(), tl.ravel(), j, w).reshape(th.shape)
 
+    def theta_range(self, tl_g):
+        """Feasible angles ``(theta_lo_deg, theta_hi_deg)`` at ``tl_g`` [gf] (linear in T_l).
+
+        Exactly the bounds :meth:`feasibility` applies; outside the levels they extrapolate.
+        """
+        tl = np.asarray(tl_g, dtype=float)
+        j, w = self.kernel.interval(tl.ravel())
+        lo = self.kernel.levels_interp(j, w, self.theta_onset_deg).reshape(tl.shape)
+        hi = self.kernel.levels_interp(j, w, self.theta_max_deg).reshape(tl.shape)
+        if tl.ndim == 0:
+            return float(lo), float(hi)
+        return lo, hi
+
     def infeasible_error(self, theta: float, tl: float, code: int) -> InfeasibleError:
         """The error (message, reason, closest feasible point) of one infeasible query."""
         if code == 4:
@@ -173,9 +187,13 @@ class UnitMap:
                                      np.asarray(tl_g, dtype=float))
         shape = th.shape
         th, tl = th.ravel(), tl.ravel()
-        j, w = k.interval(tl)
-        ts = k.blend_ts(j, w, th)
-        code = self._codes(th, tl, j, w)
+        ts = np.empty(th.size)
+        code = np.empty(th.size, dtype=np.int8)
+        for a in range(0, th.size, _CHUNK):  # cache-sized blocks
+            b = a + _CHUNK
+            j, w = k.interval(tl[a:b])
+            ts[a:b] = k.blend_ts(j, w, th[a:b])
+            code[a:b] = self._codes(th[a:b], tl[a:b], j, w)
         if extrapolate:
             code[code != 4] = 0
         bad = code != 0
@@ -211,19 +229,40 @@ class UnitMap:
                 "tl_g"], "ts_g": float(ts[i])} if code == 3 else None)
         tl_c = np.where(bad, self.tl_g[0], tl)
         ts_c = np.where(bad, 0.0, ts)
-        j, w = k.interval(tl_c)
-        lo = k.levels_interp(j, w, self.theta_onset_deg)
-        hi = k.levels_interp(j, w, self.theta_max_deg)
-        rest = k.levels_interp(j, w, self.theta_rest_deg)
-        f_lo = k.blend_ts(j, w, lo)
-        f_hi = k.blend_ts(j, w, hi)
-        out = np.where(ts_c < f_lo, rest, hi)
-        mid = np.flatnonzero((ts_c >= f_lo) & (ts_c < f_hi))
-        if mid.size:
-            out[mid] = k.solve_theta(j[mid], w[mid], ts_c[mid], lo[mid], hi[mid])
+        out = np.empty(tl.size)
+        slow = []
+        for a in range(0, tl.size, _CHUNK):  # cache-sized blocks
+            b = a + _CHUNK
+            out[a:b], rest = self._forward_block(tl_c[a:b], ts_c[a:b])
+            slow.append(rest + a)
+        slow = np.concatenate(slow)
+        if slow.size:  # the few the fast path left, in one batch
+            j, w = k.interval(tl_c[slow])
+            lo = k.levels_interp(j, w, self.theta_onset_deg)
+            hi = k.levels_interp(j, w, self.theta_max_deg)
+            out[slow] = k.solve_theta_safe(j, w, ts_c[slow], lo, hi)
         out[bad] = np.nan
         out = out.reshape(shape)
         return float(out) if out.ndim == 0 else out
+
+    def _forward_block(self, tl, ts):
+        k = self.kernel
+        j, w = k.interval(tl)
+        lo = k.levels_interp(j, w, self.theta_onset_deg)
+        hi = k.levels_interp(j, w, self.theta_max_deg)
+        f_lo = k.blend_ts(j, w, lo)
+        f_hi = k.blend_ts(j, w, hi)
+        below = ts < f_lo
+        out = np.where(below, k.levels_interp(j, w, self.theta_rest_deg), hi)
+        mid = ~below & (ts < f_hi)
+        if mid.all():
+            out, ok = k.newton_theta(j, w, ts, lo, hi)
+            return out, np.flatnonzero(~ok)
+        mid = np.flatnonzero(mid)
+        if mid.size == 0:
+            return out, mid
+        out[mid], ok = k.newton_theta(j[mid], w[mid], ts[mid], lo[mid], hi[mid])
+        return out, mid[~ok]
 
     @property
     def _lo(self):
@@ -252,8 +291,19 @@ class UnitMap:
 
 
 def sweeps_sha256(sweeps: Sweeps) -> str:
-    """SHA-256 of the canonical CSV rendering of a sweep table (comments excluded)."""
-    return hashlib.sha256(sweeps_to_csv_text(sweeps).encode("utf-8")).hexdigest()
+    """SHA-256 identifying the content of a sweep table (not its file's comments or layout).
+
+    Hashes, per column in file order, the column name and its values: numbers as little-endian
+    float64, names as UTF-8 text joined by newlines.
+    """
+    h = hashlib.sha256(b"bendmap.sweeps/1")
+    for name, col in sweeps.columns().items():
+        h.update(b"\0" + name.encode("utf-8") + b"\0")
+        if col.dtype.kind in "US":
+            h.update("\n".join(col.tolist()).encode("utf-8"))
+        else:
+            h.update(np.ascontiguousarray(col, dtype="<f8").tobytes())
+    return h.hexdigest()
 
 
 @dataclass(frozen=True)

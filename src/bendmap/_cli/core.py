@@ -1,0 +1,183 @@
+"""Subcommands of the statics core: ``fit``, ``inverse``, ``forward``, ``solve``.
+
+Where ``MAP.json`` is left out, the map built from the embedded reference data
+(:func:`bendmap.reference.reference_map`) is used. ``--json`` output has units in the names.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from bendmap._cli._common import print_json
+from bendmap.errors import DataError
+from bendmap.units import DIRECTIONS, check_n_units, check_unit, unit_names
+
+__all__ = ["register"]
+
+
+def _load(path):
+    if path is None:
+        from bendmap.reference import reference_map
+
+        return reference_map()
+    from bendmap.mapio import load_map
+
+    return load_map(path)
+
+
+def _add_map_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("map", nargs="?", metavar="MAP.json",
+                   help="statics map (default: the map of the embedded reference data)")
+    p.add_argument("--units", type=int, required=True, metavar="N", help="robot size n")
+    p.add_argument("--direction", choices=DIRECTIONS, default="bend",
+                   help="branch of the map (default: bend)")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+
+
+def register(subparsers) -> None:
+    """Add the ``fit``, ``inverse``, ``forward`` and ``solve`` parsers."""
+    p = subparsers.add_parser("fit", help="fit a statics map to a sweep CSV file",
+                              description="Detect onsets, fit the curves and save the map.")
+    p.add_argument("sweeps", metavar="SWEEPS.csv")
+    p.add_argument("-o", "--output", required=True, metavar="MAP.json")
+    p.add_argument("--criterion", choices=("aicc", "bic", "cv"), default="aicc",
+                   help="order selection criterion (default: aicc)")
+    p.add_argument("--no-piecewise", action="store_true", help="never use two pieces")
+    p.add_argument("--json", action="store_true", help="machine-readable summary")
+    p.set_defaults(func=cmd_fit)
+
+    p = subparsers.add_parser("inverse", help="T_s that bends a unit to theta at T_l")
+    _add_map_args(p)
+    p.add_argument("--unit", help="unit name (default for n = 1: unit)")
+    p.add_argument("--theta", type=float, required=True, metavar="DEG")
+    p.add_argument("--tl", type=float, required=True, metavar="G")
+    p.add_argument("--extrapolate", action="store_true",
+                   help="allow queries outside the calibrated domain")
+    p.set_defaults(func=cmd_inverse)
+
+    p = subparsers.add_parser("forward", help="angles of every unit at (T_l, T_s)")
+    _add_map_args(p)
+    p.add_argument("--tl", type=float, required=True, metavar="G")
+    p.add_argument("--ts", type=float, required=True, metavar="G")
+    p.set_defaults(func=cmd_forward)
+
+    p = subparsers.add_parser("solve", help="control modes: two of thetas, T_l, T_s given")
+    _add_map_args(p)
+    p.add_argument("--given", action="append", default=[], metavar="NAME=VALUE",
+                   help="a given value, twice: theta_<unit>=DEG, tl=G, ts=G")
+    p.set_defaults(func=cmd_solve)
+
+
+def _r2_summary(smap) -> dict:
+    from bendmap.paper import PUBLISHED_R2_MEAN
+
+    out = {}
+    for n in smap.sizes():
+        for d in smap.directions(n):
+            curves = [c for u in unit_names(n) for c in smap.unit_map(n, u, d).curves]
+            r2 = np.array([c.r2 for c in curves])
+            out.setdefault(str(n), {})[d] = {
+                "r2_mean": float(r2.mean()), "r2_min": float(r2.min()),
+                "n_curves": len(curves), "n_two_piece": sum(len(c.pieces) == 2 for c in curves),
+                "non_monotone": [f"{c.unit}@{c.tl_g:g}g" for c in curves if not c.monotone],
+                "published_r2_mean": PUBLISHED_R2_MEAN.get(n) if d == "bend" else None,
+            }
+    return out
+
+
+def cmd_fit(args) -> int:
+    from bendmap.fitting import FitSettings
+    from bendmap.mapio import save_map
+    from bendmap.onset import onset_table
+    from bendmap.statics import map_from_sweeps
+    from bendmap.sweeps import read_sweeps
+
+    sweeps = read_sweeps(args.sweeps)
+    settings = FitSettings(criterion=args.criterion, piecewise=not args.no_piecewise)
+    smap = map_from_sweeps(sweeps, settings)
+    save_map(smap, args.output)
+    onsets = {str(n): onset_table(sweeps, n, settings=smap.onset_settings) for n in smap.sizes()}
+    summary = _r2_summary(smap)
+    if args.json:
+        print_json({"map": str(args.output), "source_sha256": smap.source_sha256,
+                    "onset": {n: [dict(zip(t, row, strict=True)) for row in zip(*t.values(),
+                                                                              strict=True)]
+                              for n, t in onsets.items()},
+                    "r2": summary})
+        return 0
+    for n, t in onsets.items():
+        print(f"Onset of bending, n_units={n} (T_s at onset [g], theta after bending [deg])")
+        print(f"  {'T_l [g]':>8}  {'unit':<9} {'T_s [g]':>8} {'theta [deg]':>11}")
+        for tl, u, ts, th in zip(t["tl_g"], t["unit"], t["ts_onset_g"], t["theta_after_deg"],
+                                 strict=True):
+            print(f"  {tl:8.0f}  {u:<9} {ts:8.0f} {th:11.2f}")
+    print("Curve fits (R^2 of T_s(theta) per curve)")
+    for n, by_dir in summary.items():
+        for d, s in by_dir.items():
+            pub = s["published_r2_mean"]
+            cmp = f" (paper: {pub:.4f})" if pub is not None else ""
+            mono = ", non-monotone: " + ", ".join(s["non_monotone"]) if s["non_monotone"] else (
+                ", all monotone")
+            print(f"  n_units={n} {d:<7}: mean R^2 {s['r2_mean']:.4f}{cmp}, min "
+                  f"{s['r2_min']:.4f}, {s['n_two_piece']}/{s['n_curves']} two-piece{mono}")
+    print(f"wrote {args.output}")
+    return 0
+
+
+def _unit_for(n: int, unit: str | None) -> str:
+    if unit is None:
+        if n == 1:
+            return "unit"
+        raise DataError(f"--unit is required for --units {n}; valid: {', '.join(unit_names(n))}")
+    return check_unit(n, unit)
+
+
+def cmd_inverse(args) -> int:
+    n = check_n_units(args.units)
+    unit = _unit_for(n, args.unit)
+    smap = _load(args.map)
+    ts = smap.ts_from_theta(args.theta, args.tl, n_units=n, unit=unit,
+                            direction=args.direction, extrapolate=args.extrapolate)
+    if args.json:
+        print_json({"ts_g": ts, "theta_deg": args.theta, "tl_g": args.tl, "n_units": n,
+                    "unit": unit, "direction": args.direction})
+    else:
+        print(f"T_s = {ts:.2f} g  (n_units={n}, unit={unit}, theta={args.theta:g} deg, "
+              f"T_l={args.tl:g} g)")
+    return 0
+
+
+def _print_state(theta: dict, tl: float, ts: float) -> None:
+    for u, v in theta.items():
+        print(f"theta_{u} = {v:.3f} deg")
+    print(f"T_l = {tl:.2f} g, T_s = {ts:.2f} g")
+
+
+def cmd_forward(args) -> int:
+    n = check_n_units(args.units)
+    smap = _load(args.map)
+    theta = smap.theta_from_ts(args.tl, args.ts, n_units=n, direction=args.direction)
+    if args.json:
+        print_json({"theta_deg": theta, "tl_g": args.tl, "ts_g": args.ts, "n_units": n,
+                    "direction": args.direction})
+    else:
+        _print_state(theta, args.tl, args.ts)
+    return 0
+
+
+def cmd_solve(args) -> int:
+    from bendmap.modes import given_from_pairs
+
+    n = check_n_units(args.units)
+    given = given_from_pairs(args.given, n)
+    smap = _load(args.map)
+    sol = smap.solve(n, given, direction=args.direction)
+    if args.json:
+        print_json({"theta_deg": sol.theta_deg, "tl_g": sol.tl_g, "ts_g": sol.ts_g,
+                    "given": sol.given, "residual_deg": sol.residual_deg,
+                    "alternatives_tl_g": list(sol.alternatives_tl_g), "n_units": n})
+    else:
+        _print_state(sol.theta_deg, sol.tl_g, sol.ts_g)
+    return 0
