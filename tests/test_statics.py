@@ -6,10 +6,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bendmap.errors import DataError, InfeasibleError
-from bendmap.fitting import ts_from_curve
+from bendmap.fitting import FitSettings, ts_from_curve
 from bendmap.reference import reference_map, reference_sweeps
 from bendmap.statics import REASONS, map_from_sweeps, sweeps_sha256
 from bendmap.units import unit_names
+from synth_sweeps import cubic_for, sweeps_of
 
 UNITS = [(n, u) for n in (1, 2, 3) for u in unit_names(n)]
 
@@ -52,11 +53,6 @@ def test_scalar_and_array_inverse_agree(smap):
     sc = [smap.ts_from_theta(float(a), float(b), n_units=2, unit="proximal")
           for a, b in zip(th, tl, strict=True)]
     np.testing.assert_allclose(arr, sc, rtol=0, atol=1e-9)
-
-
-def _domain(smap, n, unit):
-    um = smap.unit_map(n, unit)
-    return um
 
 
 @settings(max_examples=150, deadline=None)
@@ -138,3 +134,47 @@ def test_map_needs_two_levels():
     one = sw.take((sw.n_units == 1) & (sw.tl_g == 500.0))
     with pytest.raises(DataError, match=r"1 T_l level\(s\); the map needs at least 2"):
         map_from_sweeps(one)
+
+
+# ----- synthetic sweeps with known polynomial curves ---------------------------------------
+
+TLS = (100.0, 300.0, 600.0, 1000.0)
+
+
+@pytest.fixture(scope="module")
+def synth():
+    curves = {(u, tl): cubic_for(tl, 1.0 + 0.2 * k) for tl in TLS
+              for k, u in enumerate(unit_names(2))}
+    sw = sweeps_of(curves, n_units=2)
+    return curves, map_from_sweeps(sw, FitSettings(orders=(3,), piecewise=False))
+
+
+def test_map_recovers_polynomial_curves_exactly(synth):
+    curves, smap = synth
+    th = np.linspace(3.0, 19.0, 25)
+    for (unit, tl), coef in curves.items():
+        got = smap.ts_from_theta(th, tl, n_units=2, unit=unit)
+        np.testing.assert_allclose(got, np.polynomial.Polynomial(coef)(th), rtol=1e-10, atol=1e-7)
+    um = smap.unit_map(2, "distal")
+    np.testing.assert_allclose(um.theta_onset_deg, 3.0, atol=1e-9)
+    np.testing.assert_allclose(um.theta_max_deg, 19.0, atol=1e-12)
+    assert all(c.r2 == pytest.approx(1.0, abs=1e-12) for c in um.curves)
+
+
+def test_map_interpolates_linearly_between_known_curves(synth):
+    curves, smap = synth
+    p0 = np.polynomial.Polynomial(curves[("proximal", 300.0)])
+    p1 = np.polynomial.Polynomial(curves[("proximal", 600.0)])
+    th = np.array([4.0, 9.0, 17.5])
+    got = smap.ts_from_theta(th, 400.0, n_units=2, unit="proximal")
+    np.testing.assert_allclose(got, p0(th) + (1 / 3) * (p1(th) - p0(th)), rtol=1e-10)
+
+
+def test_forward_on_synthetic_map(synth):
+    curves, smap = synth
+    p = np.polynomial.Polynomial(curves[("distal", 600.0)])
+    out = smap.theta_from_ts(600.0, p(np.array([5.0, 12.0])), n_units=2)
+    np.testing.assert_allclose(out["distal"], [5.0, 12.0], atol=1e-9)
+    assert set(out) == {"distal", "proximal"}
+    # the proximal unit is stiffer (larger T_s at each angle), so it bends less
+    assert np.all(out["proximal"] < out["distal"])

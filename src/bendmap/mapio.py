@@ -67,7 +67,10 @@ def map_to_dict(smap: StaticsMap) -> dict[str, Any]:
 def save_map(smap: StaticsMap, path: str | os.PathLike[str]) -> None:
     """Write a map as JSON, atomically (temp file + rename)."""
     text = json.dumps(map_to_dict(smap), indent=1, allow_nan=False)
-    atomic_write_text(path, text + "\n")
+    try:
+        atomic_write_text(path, text + "\n")
+    except OSError as exc:
+        raise DataError(f"{path}: cannot write map file: {exc.strerror or exc}") from None
 
 
 class _Fields:

@@ -46,7 +46,7 @@ def _ro(a) -> np.ndarray:
     return a
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class UnitMap:
     """The calibrated statics of one unit of an n-unit robot on one branch.
 
@@ -97,6 +97,16 @@ class UnitMap:
             raise DataError(f"{where}: theta_max_deg must exceed theta_onset_deg at every level")
         object.__setattr__(self, "curves", tuple(self.curves))
         object.__setattr__(self, "kernel", LevelKernel(self.tl_g, self.curves))
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, UnitMap):
+            return NotImplemented
+        arrays = ("tl_g", "ts_onset_g", "theta_onset_deg", "theta_max_deg", "theta_rest_deg")
+        return ((self.n_units, self.unit, self.direction, self.curves)
+                == (other.n_units, other.unit, other.direction, other.curves)
+                and all(np.array_equal(getattr(self, a), getattr(other, a)) for a in arrays))
+
+    __hash__ = None  # type: ignore[assignment]
 
     @property
     def label(self) -> str:

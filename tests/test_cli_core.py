@@ -1,0 +1,146 @@
+"""Tests of the statics subcommands: fit, inverse, forward, solve."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from bendmap.cli import main
+from bendmap.mapio import load_map
+from bendmap.reference import reference_map, reference_sweeps
+from bendmap.sweeps import write_sweeps
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def run_json(capsys, *argv):
+    code, out, err = run(capsys, *argv, "--json")
+    assert code == 0, err
+    return json.loads(out)
+
+
+@pytest.fixture(scope="module")
+def small_csv(tmp_path_factory):
+    sw = reference_sweeps()
+    path = tmp_path_factory.mktemp("cli") / "one_unit.csv"
+    write_sweeps(path, sw.take((sw.n_units == 1) & (sw.direction == "bend")))
+    return path
+
+
+def test_fit_prints_tables_and_r2_and_writes_map(capsys, small_csv, tmp_path):
+    out_path = tmp_path / "map.json"
+    code, out, err = run(capsys, "fit", str(small_csv), "-o", str(out_path))
+    assert code == 0, err
+    assert "Onset of bending, n_units=1" in out
+    assert out.count("\n      ") >= 7  # one row per T_l level
+    assert "n_units=1 bend   : mean R^2 0." in out and "(paper: 0.9961)" in out
+    assert f"wrote {out_path}" in out
+    smap = load_map(out_path)
+    assert smap.sizes() == (1,)
+
+
+def test_fit_json(capsys, small_csv, tmp_path):
+    d = run_json(capsys, "fit", str(small_csv), "-o", str(tmp_path / "m.json"), "--criterion",
+                 "bic")
+    assert set(d) == {"map", "source_sha256", "onset", "r2"}
+    rows = d["onset"]["1"]
+    assert len(rows) == 7 and set(rows[0]) == {"tl_g", "unit", "ts_onset_g", "theta_after_deg",
+                                               "sudden", "n_sweeps"}
+    s = d["r2"]["1"]["bend"]
+    assert 0.9 < s["r2_mean"] <= 1.0 and s["published_r2_mean"] == 0.9961
+    assert s["n_curves"] == 7 and isinstance(s["non_monotone"], list)
+    assert load_map(tmp_path / "m.json").settings.criterion == "bic"
+
+
+def test_inverse_json_matches_api(capsys):
+    d = run_json(capsys, "inverse", "--units", "3", "--unit", "middle", "--theta", "12",
+                 "--tl", "400")
+    assert d["ts_g"] == reference_map().ts_from_theta(12.0, 400.0, n_units=3, unit="middle")
+    assert d["theta_deg"] == 12.0 and d["tl_g"] == 400.0 and d["unit"] == "middle"
+
+
+def test_inverse_with_map_file_and_default_unit(capsys, tmp_path):
+    from bendmap.mapio import save_map
+
+    path = tmp_path / "ref.json"
+    save_map(reference_map(), path)
+    d = run_json(capsys, "inverse", str(path), "--units", "1", "--theta", "10", "--tl", "250")
+    assert d["unit"] == "unit"
+    assert d["ts_g"] == reference_map().ts_from_theta(10.0, 250.0, n_units=1, unit="unit")
+    code, out, _ = run(capsys, "inverse", str(path), "--units", "1", "--theta", "10", "--tl",
+                       "250")
+    assert code == 0 and out.startswith("T_s = ") and " g  (n_units=1, unit=unit" in out
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_forward_json_keyed_by_unit_name(capsys, n):
+    d = run_json(capsys, "forward", "--units", str(n), "--tl", "400", "--ts", "1300")
+    names = {1: ["unit"], 2: ["distal", "proximal"], 3: ["distal", "middle", "proximal"]}[n]
+    assert list(d["theta_deg"]) == names
+    assert d["theta_deg"] == reference_map().theta_from_ts(400.0, 1300.0, n_units=n)
+    assert d["tl_g"] == 400.0 and d["ts_g"] == 1300.0
+
+
+def test_solve_json(capsys):
+    d = run_json(capsys, "solve", "--units", "3", "--given", "theta_proximal=12", "--given",
+                 "tl=400")
+    assert d["theta_deg"]["proximal"] == pytest.approx(12.0, abs=1e-9)
+    assert d["tl_g"] == 400.0 and d["given"] == {"theta_proximal_deg": 12.0, "tl_g": 400.0}
+    code, out, _ = run(capsys, "solve", "--units", "3", "--given", "theta_proximal=12",
+                       "--given", "tl=400")
+    assert code == 0 and "theta_proximal = 12.000 deg" in out and "T_l = 400.00 g" in out
+
+
+@pytest.mark.parametrize("argv,match", [
+    (["inverse", "--units", "3", "--theta", "12", "--tl", "400"],
+     "--unit is required for --units 3; valid: distal, middle, proximal"),
+    (["inverse", "--units", "3", "--unit", "elbow", "--theta", "12", "--tl", "400"],
+     "unknown unit 'elbow' for n_units=3"),
+    (["inverse", "--units", "1", "--theta", "0.5", "--tl", "400"],
+     "below the onset angle"),
+    (["inverse", "--units", "1", "--theta", "10", "--tl", "2000"],
+     "T_l=2000 g is outside the calibrated levels [100, 1000] g"),
+    (["forward", "--units", "1", "--tl", "50", "--ts", "500"], "outside the calibrated levels"),
+    (["forward", "--units", "0", "--tl", "50", "--ts", "500"], "n_units must be an integer"),
+    (["solve", "--units", "3", "--given", "theta_proximal=12"], "give exactly two of"),
+    (["solve", "--units", "3", "--given", "tl"], "expected NAME=VALUE"),
+    (["inverse", "missing.json", "--units", "1", "--theta", "10", "--tl", "400"],
+     "missing.json: cannot read map file"),
+])
+def test_errors_exit_2_with_one_line(capsys, argv, match):
+    code, out, err = run(capsys, *argv)
+    assert code == 2
+    assert out == ""
+    assert err.count("\n") == 1 and match in err
+    assert err.startswith(f"bendmap {argv[0]}: error: ")
+
+
+def test_malformed_map_and_sweeps(capsys, tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"schema": "bendmap.statics_map", "schema_version": 7}', encoding="utf-8")
+    code, _, err = run(capsys, "forward", str(bad), "--units", "1", "--tl", "400", "--ts", "900")
+    assert code == 2 and "unsupported version 7" in err
+    csv = tmp_path / "s.csv"
+    csv.write_text("n_units,unit\n1,unit\n", encoding="utf-8")
+    code, _, err = run(capsys, "fit", str(csv), "-o", str(tmp_path / "o.json"))
+    assert code == 2 and "missing column(s)" in err
+    assert not (tmp_path / "o.json").exists()
+
+
+def test_subprocess_error_has_no_traceback():
+    src = str(Path(__file__).resolve().parents[1] / "src")
+    env = {**os.environ, "PYTHONPATH": src + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    r = subprocess.run([sys.executable, "-m", "bendmap", "inverse", "--units", "2", "--unit",
+                        "distal", "--theta", "30", "--tl", "400"], capture_output=True,
+                       text=True, env=env)
+    assert r.returncode == 2
+    assert "Traceback" not in r.stderr
+    assert r.stderr.strip().startswith("bendmap inverse: error: n_units=2, unit=distal")
+    assert "above the largest angle" in r.stderr

@@ -1,0 +1,139 @@
+"""Tests of bendmap.fitting: exact recovery, order selection, the two-piece test, monotonicity."""
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from bendmap.errors import DataError
+from bendmap.fitting import (
+    FitSettings,
+    _f_sf,
+    branch_from_sweep,
+    dts_dtheta_from_curve,
+    fit_curve,
+    ts_from_curve,
+)
+
+TH = np.linspace(3.0, 19.0, 160)
+
+
+@pytest.mark.parametrize("coef", [
+    [300.0, 40.0, 2.0, 0.1],
+    [250.0, 60.0, -1.5, 0.3, -0.01],
+    [400.0, 35.0, 1.0, 0.2, -0.02, 0.001],
+])
+def test_exact_recovery_of_polynomial_data(coef):
+    p = np.polynomial.Polynomial(coef)
+    fit = fit_curve(TH, p(TH), FitSettings(orders=(len(coef) - 1,), piecewise=False))
+    probe = np.linspace(3.0, 19.0, 33)
+    np.testing.assert_allclose(ts_from_curve(fit, probe), p(probe), rtol=1e-10, atol=1e-8)
+    np.testing.assert_allclose(dts_dtheta_from_curve(fit, probe), p.deriv()(probe), rtol=1e-8,
+                               atol=1e-8)
+    assert fit.r2 == pytest.approx(1.0, abs=1e-12)
+    assert fit.orders == (len(coef) - 1,) and fit.breakpoint_deg is None
+    assert (fit.theta_min_deg, fit.theta_max_deg) == (3.0, 19.0)
+
+
+@pytest.mark.parametrize("criterion", ["aicc", "bic", "cv"])
+def test_criterion_picks_the_true_order_from_noisy_data(criterion):
+    rng = np.random.default_rng(13)
+    st = FitSettings(criterion=criterion, piecewise=False)
+    cubic = np.polynomial.Polynomial([300.0, 40.0, 2.0, 0.1])
+    fit3 = fit_curve(TH, cubic(TH) + rng.normal(0, 3.0, TH.size), st)
+    assert fit3.orders == (3,)
+    quintic = np.polynomial.Polynomial.fromroots([2.0, 6.0, 10.0, 14.0, 18.0])
+    y5 = 1000.0 + 40.0 * TH + 0.02 * quintic(TH)
+    fit5 = fit_curve(TH, y5 + rng.normal(0, 3.0, TH.size), st)
+    assert fit5.orders == (5,)
+    assert fit5.criterion == criterion
+
+
+def bilinear(th, knee=12.0):
+    return 500.0 + 60.0 * (th - 3.0) + 300.0 * np.maximum(th - knee, 0.0)
+
+
+def test_two_pieces_when_one_polynomial_is_not_adequate():
+    rng = np.random.default_rng(2)
+    y = bilinear(TH) + rng.normal(0, 4.0, TH.size)
+    fit = fit_curve(TH, y)
+    assert len(fit.pieces) == 2
+    assert fit.breakpoint_deg == pytest.approx(12.0, abs=0.3)
+    assert fit.f_test_p < 1e-3
+    b = fit.breakpoint_deg
+    left, right = ts_from_curve(fit, [b - 1e-9, b + 1e-9])
+    assert right == pytest.approx(left, abs=1e-4)  # continuous at the breakpoint
+    one = fit_curve(TH, y, FitSettings(piecewise=False))
+    assert fit.rmse_g < 0.9 * one.rmse_g
+    assert fit.r2 > one.r2
+
+
+def test_one_piece_when_a_polynomial_is_adequate():
+    rng = np.random.default_rng(4)
+    y = np.polynomial.Polynomial([300.0, 40.0, 2.0, 0.1])(TH) + rng.normal(0, 4.0, TH.size)
+    fit = fit_curve(TH, y)
+    assert len(fit.pieces) == 1 and fit.breakpoint_deg is None
+    assert fit.f_test_p is not None and fit.f_test_p > 1e-3
+
+
+def test_non_monotone_fit_is_flagged():
+    y = 800.0 + 30.0 * (TH - 11.0) ** 2  # falls, then rises: no monotone candidate
+    fit = fit_curve(TH, y, FitSettings(piecewise=False))
+    assert not fit.monotone
+    assert fit.min_slope_g_per_deg < 0
+
+
+def test_monotone_candidate_preferred():
+    rng = np.random.default_rng(9)
+    y = 500.0 + 80.0 * (TH - 3.0) + rng.normal(0, 2.0, TH.size)
+    fit = fit_curve(TH, y)
+    assert fit.monotone and fit.min_slope_g_per_deg > 0
+
+
+def test_f_survival_function_matches_scipy():
+    for f, d1, d2 in [(0.5, 3, 100), (2.0, 4, 50), (9.0, 5, 150)]:
+        assert _f_sf(f, d1, d2) == pytest.approx(stats.f.sf(f, d1, d2), rel=1e-10)
+    assert _f_sf(0.0, 3, 10) == 1.0
+
+
+def test_branch_stops_at_the_stop():
+    th = np.r_[np.zeros(5), np.linspace(3, 19, 30), np.full(10, 19.0)]
+    sl, top = branch_from_sweep(th, 5, 0.25)
+    assert top == 19.0
+    assert sl.start == 5 and th[sl.stop - 1] == 19.0 and sl.stop <= 36
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    ({"orders": (0,)}, r"orders must be integers in 1..7, got \(0,\)"),
+    ({"orders": ()}, "orders must be integers"),
+    ({"criterion": "r2"}, r"unknown criterion 'r2'; valid: aicc, bic, cv"),
+    ({"cv_folds": 1}, "cv_folds must be an integer >= 2"),
+    ({"piecewise_alpha": 1.5}, r"piecewise_alpha must be in \(0, 1\)"),
+    ({"piecewise_min_gain": 1.0}, r"piecewise_min_gain must be in \[0, 1\)"),
+    ({"n_breakpoints": 2}, "n_breakpoints must be an integer >= 3"),
+    ({"min_piece_fraction": 0.6}, r"min_piece_fraction must be in \(0, 0.5\)"),
+    ({"stop_tol_deg": -1.0}, "stop_tol_deg must be >= 0"),
+])
+def test_settings_are_validated(kwargs, match):
+    with pytest.raises(DataError, match=match):
+        FitSettings(**kwargs)
+
+
+def test_settings_normalise_orders_and_serialise():
+    st = FitSettings(orders=(5, 3, 4, 3))
+    assert st.orders == (3, 4, 5)
+    assert st.to_dict()["orders"] == [3, 4, 5]
+    assert FitSettings(**{**st.to_dict(), "orders": (3, 4, 5)}) == st
+
+
+def test_bad_fit_input():
+    with pytest.raises(DataError, match=r"theta_deg has 3 samples, ts_g 2"):
+        fit_curve([1, 2, 3], [1, 2])
+    with pytest.raises(DataError, match=r"6 samples; at least 7 are needed for a polynomial "
+                                        r"of order 5"):
+        fit_curve(np.arange(6.0), np.arange(6.0))
+    with pytest.raises(DataError, match="must be finite"):
+        fit_curve(np.r_[TH[:-1], np.inf], TH)
+    with pytest.raises(DataError, match="spans no range"):
+        fit_curve(np.full(20, 5.0), np.arange(20.0))
+    with pytest.raises(DataError, match=r"theta range \[5, 4\] deg is empty"):
+        fit_curve(TH, TH, theta_range_deg=(5.0, 4.0))
