@@ -87,6 +87,7 @@ class LevelKernel:
         for a in (self.tl, self.cen, self.scl, self.brk, self.coef, self.dcoef):
             a.setflags(write=False)
         self._inv_dtl = 1.0 / np.diff(tl)
+        self._b0, self._b1, self._b2 = (np.ascontiguousarray(self.brk[:, k]) for k in range(3))
         # a coarse table of every level on a common theta grid, to start the forward solve
         env_lo = min(c.theta_min_deg for c in curves)
         env_hi = max(c.theta_max_deg for c in curves)
@@ -103,6 +104,7 @@ class LevelKernel:
         self._cen = self.cen.tolist()
         self._scl = self.scl.tolist()
         self._coef = [tuple(reversed(col)) for col in self.coef.T.tolist()]
+        self._dcoef = [tuple(reversed(col)) for col in self.dcoef.T.tolist()]
 
     # ----- vectorised -----------------------------------------------------------------
     def interval(self, tl_g: np.ndarray):
@@ -122,8 +124,11 @@ class LevelKernel:
         return j, w
 
     def _piece(self, j: np.ndarray, theta: np.ndarray) -> np.ndarray:
-        b = self.brk[j]
-        return 4 * j + (theta > b[..., 0]) + (theta > b[..., 1]) + (theta > b[..., 2])
+        p = 4 * j
+        p += theta > self._b0[j]
+        p += theta > self._b1[j]
+        p += theta > self._b2[j]
+        return p
 
     def level_ts(self, j: np.ndarray, theta: np.ndarray) -> np.ndarray:
         """T_s [gf] of level ``j`` at ``theta`` (arrays of one shape)."""
@@ -183,6 +188,18 @@ class LevelKernel:
             r = r * u + c
         return r
 
+    def level_ts_dts_scalar(self, j: int, theta: float) -> tuple[float, float]:
+        b0, b1, b2 = self._brk[j]
+        p = 4 * j + (theta > b0) + (theta > b1) + (theta > b2)
+        u = (theta - self._cen[p]) * self._scl[p]
+        r = 0.0
+        for c in self._coef[p]:
+            r = r * u + c
+        d = 0.0
+        for c in self._dcoef[p]:
+            d = d * u + c
+        return r, d
+
     def blend_ts_scalar(self, j: int, w: float, theta: float) -> float:
         a = self.level_ts_scalar(j, theta)
         return a + w * (self.level_ts_scalar(j + 1, theta) - a)
@@ -213,14 +230,17 @@ class LevelKernel:
         cell_lo = self.grid_theta[0] + a * self._grid_h
         return cell_lo + t * self._grid_h, cell_lo, cell_lo + self._grid_h
 
-    def newton_theta(self, j, w, ts, lo, hi):
+    def newton_theta(self, j, w, ts, lo=None, hi=None):
         """Fast path of the forward solve: grid start, two Newton steps.
 
         Returns ``(theta, ok)``; ``ok`` marks results whose second step was below 1e-7 deg
-        (quadratic convergence leaves an error far below 1e-10 deg) and inside [lo, hi].
-        The others need :meth:`solve_theta_safe`.
+        (quadratic convergence leaves an error far below 1e-10 deg) and, when bounds are
+        given, inside [lo, hi]. The others need :meth:`solve_theta_safe`. Without bounds the
+        root is sought on the whole (extended) curve.
         """
-        x = np.clip(self.start_theta(j, w, ts)[0], lo, hi)
+        x = self.start_theta(j, w, ts)[0]
+        if lo is not None:
+            x = np.clip(x, lo, hi)
         step = x
         for _ in range(2):
             f, df = self.blend_ts_dts(j, w, x)
@@ -228,7 +248,9 @@ class LevelKernel:
             with np.errstate(divide="ignore", invalid="ignore"):
                 step = f / df
             x = x - step
-        ok = (np.abs(step) <= 1e-7) & (x >= lo) & (x <= hi)
+        ok = np.abs(step) <= 1e-7
+        if lo is not None:
+            ok &= (x >= lo) & (x <= hi)
         return x, ok
 
     def solve_theta_safe(self, j, w, ts, lo, hi, *, tol_deg: float = 1e-10,
@@ -275,8 +297,26 @@ class LevelKernel:
         return x
 
     def solve_theta_scalar(self, j: int, w: float, ts: float, lo: float, hi: float,
-                           tol_deg: float = 1e-10) -> float:
-        """Scalar version of :meth:`solve_theta`."""
-        r = self.solve_theta(np.array([j]), np.array([w]), np.array([ts]), np.array([lo]),
-                             np.array([hi]), tol_deg=tol_deg)
-        return float(r[0])
+                           tol_deg: float = 1e-10, max_iter: int = 200) -> float:
+        """Scalar :meth:`solve_theta_safe` in plain Python (bracketed Newton)."""
+        f_lo = self.blend_ts_scalar(j, w, lo) - ts
+        f_hi = self.blend_ts_scalar(j, w, hi) - ts
+        x = lo + (hi - lo) * min(max(-f_lo / (f_hi - f_lo), 0.0), 1.0) if f_hi > f_lo else lo
+        for _ in range(max_iter):
+            a, da = self.level_ts_dts_scalar(j, x)
+            b, db = self.level_ts_dts_scalar(j + 1, x)
+            f = a + w * (b - a) - ts
+            if f == 0:
+                return x
+            if f < 0:
+                lo = x
+            else:
+                hi = x
+            df = da + w * (db - da)
+            xn = x - f / df if df != 0 else lo - 1.0
+            if not lo <= xn <= hi:
+                xn = 0.5 * (lo + hi)
+            if abs(xn - x) <= tol_deg or hi - lo <= tol_deg:
+                return xn
+            x = xn
+        return x

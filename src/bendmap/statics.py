@@ -222,6 +222,10 @@ class UnitMap:
         if errors not in _ERRORS:
             raise DataError(f"errors must be one of {', '.join(_ERRORS)}, got {errors!r}")
         k = self.kernel
+        if np.ndim(tl_g) == 0 and np.ndim(ts_g) == 0 and not extrapolate:
+            tl1, ts1 = float(tl_g), float(ts_g)
+            if self._tl0 <= tl1 <= self._tl1 and 0.0 <= ts1 < np.inf:
+                return self._forward_scalar(tl1, ts1)
         tl, ts = np.broadcast_arrays(np.asarray(tl_g, dtype=float), np.asarray(ts_g, dtype=float))
         shape = tl.shape
         tl, ts = tl.ravel(), ts.ravel()
@@ -247,32 +251,51 @@ class UnitMap:
             slow.append(rest + a)
         slow = np.concatenate(slow)
         if slow.size:  # the few the fast path left, in one batch
-            j, w = k.interval(tl_c[slow])
-            lo = k.levels_interp(j, w, self.theta_onset_deg)
-            hi = k.levels_interp(j, w, self.theta_max_deg)
-            out[slow] = k.solve_theta_safe(j, w, ts_c[slow], lo, hi)
+            out[slow] = self._forward_careful(tl_c[slow], ts_c[slow])
         out[bad] = np.nan
         out = out.reshape(shape)
         return float(out) if out.ndim == 0 else out
 
+    def _forward_scalar(self, tl: float, ts: float) -> float:
+        k = self.kernel
+        j, w = k.interval_scalar(tl)
+        lo = self._lo[j] + w * (self._lo[j + 1] - self._lo[j])
+        hi = self._hi[j] + w * (self._hi[j + 1] - self._hi[j])
+        if ts < k.blend_ts_scalar(j, w, lo):
+            rest = self.kernel_lists[4]
+            return rest[j] + w * (rest[j + 1] - rest[j])
+        if ts >= k.blend_ts_scalar(j, w, hi):
+            return hi
+        return k.solve_theta_scalar(j, w, ts, lo, hi)
+
     def _forward_block(self, tl, ts):
+        """Fast forward: solve on the extended curve, then clamp (monotone curves).
+
+        Returns the angles and the indices left to :meth:`_forward_careful`: those the
+        Newton steps did not settle and those within 1e-9 deg of a bound.
+        """
         k = self.kernel
         j, w = k.interval(tl)
         lo = k.levels_interp(j, w, self.theta_onset_deg)
         hi = k.levels_interp(j, w, self.theta_max_deg)
-        f_lo = k.blend_ts(j, w, lo)
-        f_hi = k.blend_ts(j, w, hi)
-        below = ts < f_lo
+        x, ok = k.newton_theta(j, w, ts)
+        below = x < lo
+        out = np.where(below, k.levels_interp(j, w, self.theta_rest_deg), np.minimum(x, hi))
+        slow = ~ok | (np.abs(x - lo) <= 1e-9) | (np.abs(x - hi) <= 1e-9)
+        return out, np.flatnonzero(slow)
+
+    def _forward_careful(self, tl, ts):
+        """Forward by the definition: compare with T_s at the bounds, solve in between."""
+        k = self.kernel
+        j, w = k.interval(tl)
+        lo = k.levels_interp(j, w, self.theta_onset_deg)
+        hi = k.levels_interp(j, w, self.theta_max_deg)
+        below = ts < k.blend_ts(j, w, lo)
         out = np.where(below, k.levels_interp(j, w, self.theta_rest_deg), hi)
-        mid = ~below & (ts < f_hi)
-        if mid.all():
-            out, ok = k.newton_theta(j, w, ts, lo, hi)
-            return out, np.flatnonzero(~ok)
-        mid = np.flatnonzero(mid)
-        if mid.size == 0:
-            return out, mid
-        out[mid], ok = k.newton_theta(j[mid], w[mid], ts[mid], lo[mid], hi[mid])
-        return out, mid[~ok]
+        mid = np.flatnonzero(~below & (ts < k.blend_ts(j, w, hi)))
+        if mid.size:
+            out[mid] = k.solve_theta(j[mid], w[mid], ts[mid], lo[mid], hi[mid])
+        return out
 
     @property
     def _lo(self):
@@ -295,7 +318,7 @@ class UnitMap:
         cache = self.__dict__.get("_lists")
         if cache is None:
             cache = (self.theta_onset_deg.tolist(), self.theta_max_deg.tolist(),
-                     float(self.tl_g[0]), float(self.tl_g[-1]))
+                     float(self.tl_g[0]), float(self.tl_g[-1]), self.theta_rest_deg.tolist())
             object.__setattr__(self, "_lists", cache)
         return cache
 
