@@ -3,6 +3,8 @@ beside computed ones, plans from the registered planners."""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -96,7 +98,10 @@ def test_plot_adapters(smap):
     assert list(onsets[3]["unit"][:3]) == ["distal", "middle", "proximal"]
     rows = fit_rows_from_map(smap)
     assert len(rows) == sum(len(um.tl_g) for um in smap.unit_maps)
-    assert any("@" in r["model"] for r in rows if r["unit"] == "middle")  # two-piece middle unit
+    fits_in_order = [f for um in smap.unit_maps for f in um.curves]
+    for r, fit in zip(rows, fits_in_order, strict=True):
+        assert re.fullmatch(r"poly\d(\+poly\d @ \d+\.\d deg)?", r["model"]), r["model"]
+        assert ("@" in r["model"]) == (len(fit.pieces) == 2) and r["r2"] == fit.r2
     shapes = shapes_from_tensions(smap, 3, 300.0, [300.0, 3000.0])
     straight, bent = shapes.values()
     np.testing.assert_allclose(straight, [[0, 0], [17.5, 0], [35, 0], [52.5, 0]], atol=1e-9)

@@ -1,9 +1,10 @@
 """C99 source text of the embedded export (:mod:`bendmap.export` fills in the tables).
 
 The generated code mirrors :class:`bendmap.kernel.LevelKernel` and
-:class:`bendmap.statics.UnitMap` operation for operation (same piece selection, Horner order,
-interpolation formulas and safeguarded Newton iteration), so it returns the same numbers as the
-Python map up to rounding. It uses no dynamic memory and from ``<math.h>`` only ``fabs`` and
+:class:`bendmap.statics.UnitMap`: the inverse and the feasibility test operation for operation
+(same piece selection, Horner order, interpolation formulas), the forward map by a safeguarded
+Newton iteration to 1e-10 deg on the same curve, so it returns the Python map's numbers up to
+rounding. It uses no dynamic memory and from ``<math.h>`` only ``fabs`` and
 the ``isfinite``/``NAN`` macros; every table is a fixed-size ``static const`` array.
 """
 
