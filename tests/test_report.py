@@ -111,3 +111,10 @@ def test_write_report_html_markdown_and_figures(tmp_path, sweeps):
     assert len(_images(paths.html.read_text())) == len(paths.figures) == 2
     with pytest.raises(DataError, match="either sections or data"):
         write_report(tmp_path, sections, sweeps=sweeps)
+
+
+def test_table_digits_per_column():
+    t = Table("r2", ("n", "R²"), ((1, 0.99612),), digits=(0, 4))
+    assert "<td>1</td><td>0.9961</td>" in render_html([Section("s", tables=(t,))])
+    with pytest.raises(DataError, match="1 digits for 2 columns"):
+        Table("r2", ("n", "R²"), ((1, 0.9),), digits=(4,))

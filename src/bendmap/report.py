@@ -43,15 +43,24 @@ STATUS_NOT_COMPUTED = "not computed"
 
 @dataclass(frozen=True)
 class Table:
-    """A table: column names (units in brackets) and rows of cells (numbers or strings)."""
+    """A table: column names (units in brackets) and rows of cells (numbers or strings).
+
+    ``digits`` gives the decimals of float cells per column (default 2 everywhere).
+    """
 
     title: str
     columns: tuple[str, ...]
     rows: tuple[tuple[Any, ...], ...]
     note: str = ""
+    digits: tuple[int, ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "columns", tuple(self.columns))
+        if not self.digits:
+            object.__setattr__(self, "digits", (2,) * len(self.columns))
+        if len(self.digits) != len(self.columns):
+            raise DataError(f"table {self.title!r}: {len(self.digits)} digits for "
+                            f"{len(self.columns)} columns")
         object.__setattr__(self, "rows", tuple(tuple(r) for r in self.rows))
         for i, row in enumerate(self.rows):
             if len(row) != len(self.columns):
@@ -154,7 +163,8 @@ window.addEventListener('load', function () {
 
 def _html_table(t: Table) -> str:
     head = "".join(f"<th>{html.escape(c)}</th>" for c in t.columns)
-    body = "".join("<tr>" + "".join(f"<td>{html.escape(format_cell(v))}</td>" for v in r)
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(format_cell(v, d))}</td>"
+                                    for v, d in zip(r, t.digits, strict=True))
                    + "</tr>" for r in t.rows)
     note = f'<p class="note">{html.escape(t.note)}</p>' if t.note else ""
     return (f"<table><caption>{html.escape(t.title)}</caption><thead><tr>{head}</tr></thead>"
@@ -193,8 +203,8 @@ def render_html(sections: Sequence[Section], *, title: str = "bendmap report",
     return "\n".join(parts) + "\n"
 
 
-def _md_cell(v: Any) -> str:
-    return format_cell(v).replace("|", "\\|")
+def _md_cell(v: Any, digits: int) -> str:
+    return format_cell(v, digits).replace("|", "\\|")
 
 
 def render_markdown(sections: Sequence[Section], *, title: str = "bendmap report",
@@ -212,7 +222,8 @@ def render_markdown(sections: Sequence[Section], *, title: str = "bendmap report
         for t in s.tables:
             lines += [f"**{t.title}**", "", "| " + " | ".join(t.columns) + " |",
                       "|" + "|".join(" --- " for _ in t.columns) + "|"]
-            lines += ["| " + " | ".join(_md_cell(v) for v in r) + " |" for r in t.rows]
+            lines += ["| " + " | ".join(_md_cell(v, d) for v, d in zip(r, t.digits, strict=True))
+                      + " |" for r in t.rows]
             lines += [""] + ([f"*{t.note}*", ""] if t.note else [])
         for f in s.figures:
             lines += [f"![{f.caption}]({figure_dir}/{f.stem}.png)", "", f"*{f.caption}*", ""]

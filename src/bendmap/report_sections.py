@@ -160,9 +160,10 @@ def fit_section(rows: Sequence[Mapping[str, Any]] | None, *, reason: str = "") -
         summary.append((n, len(r2), float(np.mean(r2)) if len(r2) else float("nan"),
                         float(np.min(r2)) if len(r2) else float("nan"), pub))
     t_sum = Table("Mean R² of the bending fits per robot size",
-                  ("n_units", "curves", "mean R²", "min R²", "published mean R²"), tuple(summary))
+                  ("n_units", "curves", "mean R²", "min R²", "published mean R²"), tuple(summary),
+                  digits=(0, 0, 4, 4, 4))
     t_all = Table("Every fitted curve", ("n_units", "unit", "direction", "T_l [gf]", "model", "R²",
-                                         "monotone"), per_curve)
+                                         "monotone"), per_curve, digits=(0, 0, 0, 0, 0, 4, 0))
     return Section(TITLE_FITS, tables=(t_sum, t_all))
 
 
