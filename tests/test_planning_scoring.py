@@ -121,3 +121,18 @@ def test_path_too_short():
     with pytest.raises(DataError, match="the reference path is 20 mm long; inserting the 3-unit "
                                         "robot needs at least 52.5 mm"):
         insertion_steps(polyline_path([[0, 0], [20, 0]]))
+
+
+def test_fast_outside_kernel_equals_full_kernel():
+    from bendmap.planning.scoring import rss_from_outside_theta
+
+    rng = np.random.default_rng(3)
+    for path in (arc_path(40, 82.3), polyline_path([[0, 0], [20, 1], [40, 12], [60, 40]])):
+        for step in insertion_steps(path, step_mm=3.3):
+            n = step.n_outside
+            th = np.zeros((200, 3))
+            th[:, :n] = rng.uniform(-19.1, 19.1, (200, n))
+            np.testing.assert_allclose(rss_from_outside_theta(th[:, :n], step),
+                                       rss_from_theta(th, step), atol=1e-9)
+    with pytest.raises(DataError, match="step 4 has 1 unit\\(s\\) outside; got 2 angles"):
+        rss_from_outside_theta(np.zeros(2), insertion_steps(arc_path(40, 82.3))[3])

@@ -25,7 +25,7 @@ from bendmap.geometry import PAPER_UNIT, UnitGeometry
 from bendmap.planning.insertion import InsertionStep, columns_from_theta, insertion_steps
 from bendmap.planning.paths import ReferencePath
 from bendmap.planning.result import Plan, PlanStep, plan_step
-from bendmap.planning.scoring import rss_from_theta, scores_from_theta
+from bendmap.planning.scoring import rss_from_outside_theta, rss_from_theta, scores_from_theta
 from bendmap.planning.statics_api import StaticsLike, origin_unit_name
 from bendmap.units import unit_names
 
@@ -64,19 +64,20 @@ def straight_step(step: InsertionStep, n_units: int, tl_g: float, *,
 
 
 def _grid_configs(statics: StaticsLike, theta_grid: np.ndarray, tl_grid: np.ndarray,
-                  n_out: int, n_units: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """T_s (M+1, N+1) with NaN where infeasible, and the physical angles (M+1, N+1, n)."""
+                  n_out: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """T_s ``(M+1, N+1)`` (NaN where infeasible), the feasible mask, and the angles of the
+    outside units ``(n_feasible, n_out)`` (distal first) of the feasible cells."""
     th, tl = np.meshgrid(theta_grid, tl_grid, indexing="ij")
     ts = np.asarray(statics.ts_from_theta(th, tl, n_units=n_out, unit=origin_unit_name(n_out),
                                           errors="nan"), dtype=float).reshape(th.shape)
     feasible = np.isfinite(ts)
-    config = np.zeros(th.shape + (n_units,))
-    config[..., n_out - 1] = th
+    config = np.zeros((int(feasible.sum()), n_out))
+    config[:, n_out - 1] = th[feasible]
     if n_out > 1 and feasible.any():
         fwd = statics.theta_from_ts(tl[feasible], ts[feasible], n_units=n_out)
         for r, name in enumerate(unit_names(n_out)[:-1]):
-            config[feasible, r] = np.asarray(fwd[name], dtype=float)
-    return ts, config, feasible
+            config[:, r] = np.asarray(fwd[name], dtype=float).reshape(-1)
+    return ts, feasible, config
 
 
 def _no_cell(step: InsertionStep, theta_grid: np.ndarray, tl_grid: np.ndarray) -> InfeasibleError:
@@ -118,16 +119,22 @@ def algorithm1(path: ReferencePath, statics: StaticsLike, *, n_units: int = 3,
     theta_grid, tl_grid = algorithm1_grids(theta_nominal, m=m, n=n, delta_theta_deg=delta_theta_deg,
                                            tl_range_g=tl_range_g)
     out = []
+    cache: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
     for step in insertion_steps(path, n_units=n_units, step_mm=step_mm, unit=unit):
         if step.n_outside == 0:
             out.append(straight_step(step, n_units, tl_grid[0], unit=unit))
             continue
-        ts, config, feasible = _grid_configs(statics, theta_grid, tl_grid, step.n_outside, n_units)
+        if step.n_outside not in cache:  # the grid is the same at every step with n_out outside
+            cache[step.n_outside] = _grid_configs(statics, theta_grid, tl_grid, step.n_outside)
+        ts, feasible, config = cache[step.n_outside]
         if not feasible.any():
             raise _no_cell(step, theta_grid, tl_grid)
-        rss = np.where(feasible, rss_from_theta(config, step, unit=unit), np.inf)
-        i, j = np.unravel_index(int(np.argmin(rss)), rss.shape)
-        theta = config[i, j]
+        rss = np.full(ts.shape, np.inf)
+        rss[feasible] = rss_from_outside_theta(config, step, unit=unit)
+        k = int(np.argmin(rss))  # first minimum in i-major order, as the strict < loop keeps
+        i, j = np.unravel_index(k, rss.shape)
+        theta = np.zeros(n_units)
+        theta[:step.n_outside] = config[int(np.count_nonzero(feasible.ravel()[:k]))]
         out.append(plan_step(step.step, step.depth_mm, step.n_outside,
                              columns_from_theta(theta, step.n_outside), tl_grid[j], ts[i, j],
                              scores_from_theta(theta, step, unit=unit)))

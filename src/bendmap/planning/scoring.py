@@ -14,10 +14,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bendmap.errors import DataError
 from bendmap.geometry import PAPER_UNIT, UnitGeometry
 from bendmap.planning.insertion import InsertionStep, counted_sample_xy
 
-__all__ = ["Scores", "distances_mm", "scores_from_distances", "scores_from_theta", "rss_from_theta"]
+__all__ = ["Scores", "distances_mm", "scores_from_distances", "scores_from_theta", "rss_from_theta",
+           "rss_from_outside_theta"]
 
 
 @dataclass(frozen=True)
@@ -85,3 +87,37 @@ def rss_from_theta(theta_deg: object, step: InsertionStep, *,
     pts = counted_sample_xy(theta_deg, step, unit=unit)
     diff = pts - step.reference_xy_mm
     return np.sqrt(np.sum(diff * diff, axis=(-1, -2)))
+
+
+def rss_from_outside_theta(theta_out_deg: object, step: InsertionStep, *,
+                           unit: UnitGeometry = PAPER_UNIT) -> np.ndarray:
+    """``rss_mm`` from the angles of the outside units only, ``(..., n_out)`` -> ``(...)``.
+
+    The fast kernel of the planners, equal to :func:`rss_from_theta` of the full configuration.
+    The counted points of units still in the channel lie on the x axis whatever the angles, so
+    their part of the sum is a constant. Every point of an outside unit counts; with complex
+    positions, base ``b_r``, unit direction ``z_r`` (``|z_r| = 1``) and sample offsets ``f_q``,
+    ``sum_q |b_r + f_q z_r - q_rq|^2`` expands into per-unit sums of the reference points,
+    so the work per configuration is per unit, not per point.
+    """
+    theta = np.asarray(theta_out_deg, dtype=float)
+    n_out = step.n_outside
+    if theta.shape[-1] != n_out:
+        raise DataError(f"step {step.step} has {n_out} unit(s) outside; got {theta.shape[-1]} angles")
+    ref = step.reference_xy_mm[:, 0] + 1j * step.reference_xy_mm[:, 1]
+    n_in = len(ref) - 4 * n_out  # counted points of units in the channel (listed last)
+    const = float(np.sum((step.sample_s_mm[n_out:][step.counts[n_out:]] - ref[4 * n_out:].real) ** 2
+                         + ref[4 * n_out:].imag ** 2)) if n_in else 0.0
+    if n_out == 0:
+        return np.full(theta.shape[:-1], np.sqrt(const))
+    q = ref[:4 * n_out].reshape(n_out, 4)
+    f = (np.arange(1, 5) / 4) * unit.height_mm
+    sum_q, sum_q2, sum_fq = q.sum(axis=1), np.sum(np.abs(q) ** 2, axis=1), q @ f
+    heading = np.deg2rad(np.flip(np.cumsum(np.flip(theta, -1), axis=-1), -1))
+    z = np.exp(1j * heading)  # (..., n_out)
+    ends = np.flip(np.cumsum(np.flip(z, -1), axis=-1), -1) * unit.height_mm
+    base0 = step.sample_s_mm[n_out - 1, 0] - f[0]  # arc coordinate of the origin-most joint
+    b = base0 + np.concatenate([ends[..., 1:], np.zeros(theta.shape[:-1] + (1,))], axis=-1)
+    per_unit = (4 * (b.real ** 2 + b.imag ** 2) - 2 * (b * sum_q.conj()).real + sum_q2
+                + 2 * (z.conj() * (f.sum() * b - sum_fq)).real + np.sum(f * f))
+    return np.sqrt(np.maximum(const + per_unit.sum(axis=-1), 0.0))
