@@ -70,3 +70,38 @@ def test_evaluate_figure(tmp_path, capsys):
     assert main(["plan", "evaluate", TABLE7, "--arc-radius", "40", "--figure", str(fig)]) == 0
     assert fig.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert [p.name for p in tmp_path.iterdir()] == ["fig11.png"]
+
+
+def test_plan_reference_map_json(tmp_path, capsys):
+    out = tmp_path / "plan.csv"
+    assert main(["plan", "--arc-radius", "40", "--arc-angle", "82.3", "--json", "-o", str(out)]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["planner"] == "algorithm1" and len(data["steps"]) == 12
+    s4 = data["steps"][3]
+    assert set(s4) >= {"step", "theta_deg", "tl_g", "ts_g", "rss_mm", "mean_mm", "max_mm"}
+    assert round(s4["theta_deg"]["proximal"], 2) == 10.03
+    assert [round(s["theta_deg"]["proximal"], 2) for s in data["steps"][3:7]] == [10.03, 17.53, 18.78, 18.78]
+    rows = out.read_text().splitlines()
+    assert len(rows) == 13 and rows[4].startswith("4,17.5,1,")
+    # the written plan evaluates to the same scores
+    assert main(["plan", "evaluate", str(out), "--arc-radius", "40", "--json"]) == 0
+    ev = json.loads(capsys.readouterr().out)["steps"]
+    for a, b in zip(ev, data["steps"], strict=True):
+        assert a["rss_mm"] == pytest.approx(b["rss_mm"], abs=1e-5)
+
+
+def test_plan_other_planner_and_path_csv(tmp_path, capsys):
+    pts = tmp_path / "path.csv"
+    s = [i * 2.0 for i in range(31)]
+    import math
+
+    pts.write_text("x_mm,y_mm\n" + "\n".join(f"{60 * math.sin(v / 60)!r},{60 * (1 - math.cos(v / 60))!r}"
+                                             for v in s) + "\n")
+    assert main(["plan", "--path", str(pts), "--path-kind", "spline", "--planner", "actuator"]) == 0
+    text = capsys.readouterr().out
+    assert text.startswith("planner: actuator") and "steps 4-12: rss mean" in text
+
+
+def test_plan_map_file_unreadable(tmp_path, capsys):
+    assert main(["plan", str(tmp_path / "nope.json"), "--arc-radius", "40"]) == 2
+    assert "nope.json" in capsys.readouterr().err

@@ -64,13 +64,16 @@ def _reference_path(args: argparse.Namespace) -> Any:
 
 
 def _load_statics(map_path: str | None) -> Any:
-    from bendmap import statics
-
     if map_path is None:
         from bendmap.reference import reference_map
 
         return reference_map()
-    return statics.read_map(map_path)
+    try:
+        from bendmap.mapio import load_map
+    except ImportError:
+        raise DataError(f"{map_path}: this build cannot read statics map files (bendmap.mapio "
+                        "is missing); leave MAP.json out to use the reference map") from None
+    return load_map(map_path)
 
 
 def _save_figure(plan: Any, path: Any, fig_path: str) -> None:
