@@ -93,3 +93,32 @@ def test_plan_csv_and_dict(plans):
     assert d["steps"][3]["theta_deg"]["proximal"] == pytest.approx(10.0335, abs=1e-4)
     assert d["summary"]["rss_mean_mm"] == pytest.approx(
         np.mean([s.rss_mm for s in plan.steps[3:]]))
+
+
+def test_smooth_dp_bounds_and_unbounded_optimum():
+    from bendmap.planning.insertion import insertion_steps, theta_from_columns
+    from bendmap.planning.scoring import rss_from_theta
+    from bendmap.planning.smooth import smooth_planner
+
+    fake = FakeStatics()
+    plan = smooth_planner(ARC, fake, dtl_g=50, dts_g=20, max_dtl_g=100, max_dts_g=200)
+    acting = [s for s in plan.steps if s.n_outside]
+    for a, b in zip(acting[:-1], acting[1:], strict=True):
+        assert abs(b.tl_g - a.tl_g) <= 100 + 1e-9 and abs(b.ts_g - a.ts_g) <= 200 + 1e-9
+    assert plan.summary(4)["max_dts_g"] <= 200 + 1e-9
+    # without effective bounds every step is the grid optimum of that step
+    free = smooth_planner(ARC, fake, dtl_g=50, dts_g=20, max_dtl_g=1e5, max_dts_g=1e5)
+    # the planner's grid (same spacing, from 100 g) up to where every unit is at the stop
+    tl, ts = np.meshgrid(np.arange(100, 1001, 50.0), np.arange(100, 6000, 20.0), indexing="ij")
+    for s in free.steps[3:]:
+        step = insertion_steps(ARC)[s.step - 1]
+        fwd = fake.theta_from_ts(tl.ravel(), ts.ravel(), n_units=s.n_outside)
+        cfg = np.zeros((tl.size, 3))
+        for r, name in enumerate(fwd):
+            cfg[:, r] = np.minimum(fwd[name], 19.1)
+        assert s.rss_mm == pytest.approx(float(rss_from_theta(cfg, step).min()), abs=1e-9)
+        assert max(theta_from_columns(s.theta_deg, s.n_outside)) <= 19.1
+    # the bounded schedule costs more in total, never less
+    assert sum(s.rss_mm for s in plan.steps) >= sum(s.rss_mm for s in free.steps) - 1e-9
+    with pytest.raises(DataError, match="max_dts_g must be > 0 gf"):
+        smooth_planner(ARC, fake, max_dts_g=0)

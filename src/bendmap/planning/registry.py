@@ -15,6 +15,7 @@ from bendmap.planning.actuator import actuator_planner
 from bendmap.planning.algorithm1 import algorithm1
 from bendmap.planning.paths import ReferencePath
 from bendmap.planning.result import Plan
+from bendmap.planning.smooth import smooth_planner
 from bendmap.planning.statics_api import StaticsLike
 
 __all__ = ["Planner", "PLANNERS", "planner_names", "get_planner", "SMOOTH_MAX_DTL_G",
@@ -48,10 +49,12 @@ PLANNERS: dict[str, Planner] = {p.name: p for p in (
             algorithm1),
     Planner("actuator", "search (T_l, T_s) over every control mode, refine with Nelder-Mead",
             actuator_planner),
-    Planner("actuator-smooth", f"actuator with |dT_l| <= {SMOOTH_MAX_DTL_G:g} g and |dT_s| <= "
-            f"{SMOOTH_MAX_DTS_G:g} g per step",
-            partial(actuator_planner, max_dtl_g=SMOOTH_MAX_DTL_G, max_dts_g=SMOOTH_MAX_DTS_G,
-                    name="actuator-smooth")),
+    Planner("actuator-smooth", f"best whole schedule with |dT_l| <= {SMOOTH_MAX_DTL_G:g} g and "
+            f"|dT_s| <= {SMOOTH_MAX_DTS_G:g} g per step (dynamic programming)",
+            partial(smooth_planner, max_dtl_g=SMOOTH_MAX_DTL_G, max_dts_g=SMOOTH_MAX_DTS_G)),
+    Planner("actuator-greedy-smooth", "actuator, step by step, inside the same tension-change "
+            "bounds", partial(actuator_planner, max_dtl_g=SMOOTH_MAX_DTL_G,
+                              max_dts_g=SMOOTH_MAX_DTS_G, name="actuator-greedy-smooth")),
 )}
 
 

@@ -99,14 +99,18 @@ class Plan:
         return unit_names(self.n_units)
 
     def summary(self, first_step: int = 1) -> dict[str, float]:
-        """Mean and max of ``rss_mm`` (and mean of ``mean_mm``) over steps >= ``first_step``.
-
-        Adds ``reached_*`` figures when the plan was verified on a robot.
+        """Mean and max of ``rss_mm`` (and mean of ``mean_mm``) over steps >= ``first_step``,
+        and the largest tension changes between consecutive actuated steps (``max_dtl_g``,
+        ``max_dts_g``). Adds ``reached_*`` figures when the plan was verified on a robot.
         """
         sel = [s for s in self.steps if s.step >= first_step]
         out = {"rss_mean_mm": _mean([s.rss_mm for s in sel]),
                "rss_max_mm": max((s.rss_mm for s in sel), default=math.nan),
                "mean_mean_mm": _mean([s.mean_mm for s in sel])}
+        acting = [s for s in sel if s.n_outside > 0]
+        pairs = list(zip(acting[:-1], acting[1:], strict=True))
+        out["max_dtl_g"] = max((abs(b.tl_g - a.tl_g) for a, b in pairs), default=math.nan)
+        out["max_dts_g"] = max((abs(b.ts_g - a.ts_g) for a, b in pairs), default=math.nan)
         if sel and all(s.reached is not None for s in sel):
             reached = [s.reached for s in sel if s.reached is not None]
             out["reached_rss_mean_mm"] = _mean([r.rss_mm for r in reached])
@@ -184,7 +188,8 @@ class Plan:
         summ = self.summary(first)
         text.append(f"steps {first}-{self.steps[-1].step}: rss mean {summ['rss_mean_mm']:.2f} mm, "
                     f"max {summ['rss_max_mm']:.2f} mm; point distance mean "
-                    f"{summ['mean_mean_mm']:.2f} mm")
+                    f"{summ['mean_mean_mm']:.2f} mm; largest step change dT_l "
+                    f"{summ['max_dtl_g']:.0f} g, dT_s {summ['max_dts_g']:.0f} g")
         if "reached_rss_mean_mm" in summ:
             text.append(f"reached: rss mean {summ['reached_rss_mean_mm']:.2f} mm, max "
                         f"{summ['reached_rss_max_mm']:.2f} mm")
