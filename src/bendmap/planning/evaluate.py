@@ -75,7 +75,7 @@ def read_config_csv(path: str | os.PathLike[str], *, n_units: int = 3) -> Config
         if len(row) != len(header):
             raise DataError(f"{name}: line {lineno}: expected {len(header)} fields, got {len(row)}")
         rec = dict(zip(header, (v.strip() for v in row), strict=True))
-        values = {}
+        values: dict[str, float] = {}
         for col in (*need, *optional):
             raw = rec[col]
             if col in optional and raw == "":

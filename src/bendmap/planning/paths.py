@@ -145,7 +145,8 @@ def arc_path(radius_mm: float, angle_deg: float) -> ArcsPath:
     if not (math.isfinite(angle) and 0 < abs(angle) <= 360):
         raise DataError(f"arc angle must be in (0, 360] deg in magnitude (zero-length path "
                         f"otherwise), got {angle_deg!r}")
-    return ArcsPath([radius * math.radians(abs(angle))], [math.copysign(1 / radius, angle)])
+    return ArcsPath(np.array([radius * math.radians(abs(angle))]),
+                    np.array([math.copysign(1 / radius, angle)]))
 
 
 def s_curve_path(radius_mm: float, angle_deg: float,

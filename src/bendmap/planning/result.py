@@ -65,8 +65,9 @@ def plan_step(step: int, depth_mm: float, n_outside: int, columns_deg: object,
               tl_g: float, ts_g: float, scores: Scores) -> PlanStep:
     """Build a :class:`PlanStep` from column angles and the :class:`Scores` of one config."""
     cols = tuple(float(v) for v in columns_deg)  # type: ignore[attr-defined]
+    sc = scores.as_dict()
     return PlanStep(step, float(depth_mm), int(n_outside), cols, float(tl_g), float(ts_g),
-                    **scores.as_dict())
+                    sc["rss_mm"], sc["mean_mm"], sc["max_mm"], sc["mean_pct"], sc["max_pct"])
 
 
 def _mean(values: list[float]) -> float:

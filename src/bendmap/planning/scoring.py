@@ -69,7 +69,8 @@ def scores_from_distances(dist_mm: np.ndarray, robot_length_mm: float) -> Scores
               (rss, mean, mx, 100 * mean / robot_length_mm, 100 * mx / robot_length_mm)]
     for a in arrays:
         a.setflags(write=False)
-    return Scores(*arrays, n_points=n_points)
+    rss_a, mean_a, max_a, mean_p, max_p = arrays
+    return Scores(rss_a, mean_a, max_a, mean_p, max_p, n_points=n_points)
 
 
 def scores_from_theta(theta_deg: object, step: InsertionStep, *,
