@@ -122,3 +122,11 @@ def test_smooth_dp_bounds_and_unbounded_optimum():
     assert sum(s.rss_mm for s in plan.steps) >= sum(s.rss_mm for s in free.steps) - 1e-9
     with pytest.raises(DataError, match="max_dts_g must be > 0 gf"):
         smooth_planner(ARC, fake, max_dts_g=0)
+
+
+def test_monotone_schedule_keeps_tl_and_never_lowers_ts():
+    plan = get_planner("monotone")(ARC, FakeStatics())
+    acting = [s for s in plan.steps if s.n_outside]
+    assert len({s.tl_g for s in acting}) == 1
+    assert all(b.ts_g >= a.ts_g for a, b in zip(acting[:-1], acting[1:], strict=True))
+    assert plan.summary(4)["max_dtl_g"] == 0.0

@@ -61,3 +61,15 @@ def test_plan_without_tensions_rejected(tmp_path):
     plan = plan_from_columns(read_config_csv(cfg), ARC)
     with pytest.raises(DataError, match="plan 'evaluate' step 4 has no tensions to apply"):
         verify_plan(plan, ARC, FakeRobot)
+
+
+def test_relax_approach_releases_before_each_step():
+    log = []
+    plan = algorithm1(ARC, FakeStatics())
+    verify_plan(plan, ARC, lambda n: FakeRobot(n, log=log), approach="relax")
+    s4, s5 = plan.steps[3], plan.steps[4]
+    i = log.index((1, "apply", s4.tl_g, s4.ts_g))
+    assert log[i + 1] == (1, "apply", s4.tl_g, s4.tl_g)  # T_s released to T_l first
+    assert log[i + 2] == (1, "apply", s5.tl_g, s5.ts_g)
+    with pytest.raises(DataError, match="unknown approach 'jump'; valid: direct, relax"):
+        verify_plan(plan, ARC, FakeRobot, approach="jump")

@@ -52,6 +52,9 @@ PLANNERS: dict[str, Planner] = {p.name: p for p in (
     Planner("actuator-smooth", f"best whole schedule with |dT_l| <= {SMOOTH_MAX_DTL_G:g} g and "
             f"|dT_s| <= {SMOOTH_MAX_DTS_G:g} g per step (dynamic programming)",
             partial(smooth_planner, max_dtl_g=SMOOTH_MAX_DTL_G, max_dts_g=SMOOTH_MAX_DTS_G)),
+    Planner("monotone", "best whole schedule with one T_l and T_s never decreasing: stays on "
+            "the bending branch (hysteresis-safe)",
+            partial(smooth_planner, monotone=True, max_dts_g=None, name="monotone")),
     Planner("actuator-greedy-smooth", "actuator, step by step, inside the same tension-change "
             "bounds", partial(actuator_planner, max_dtl_g=SMOOTH_MAX_DTL_G,
                               max_dts_g=SMOOTH_MAX_DTS_G, name="actuator-greedy-smooth")),

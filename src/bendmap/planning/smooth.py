@@ -7,7 +7,9 @@ the map reaches), scores every state at every step with the forward statics (ang
 the stop), and finds the schedule with the least total ``rss_mm`` whose consecutive states differ
 by at most ``max_dtl_g`` / ``max_dts_g`` (dynamic programming: a moving minimum over the
 allowed window per step, then backtracking). The first actuated step is free, as it starts from
-the relaxed robot.
+the relaxed robot. With ``monotone=True`` the schedule keeps one T_l and never lowers T_s: the
+robot then stays on the bending branch of the map, which friction hysteresis otherwise leaves
+(lowering T_s does not bring the angles back down the same way; see ``planning.verify``).
 """
 
 from __future__ import annotations
@@ -29,18 +31,25 @@ from bendmap.planning.statics_api import StaticsLike
 __all__ = ["smooth_planner"]
 
 
-def _window_min(cost: np.ndarray, half: tuple[int, int]) -> np.ndarray:
-    """Moving minimum of a 2-D array over a (2 h0 + 1) x (2 h1 + 1) window (edges: nearest)."""
-    from scipy.ndimage import minimum_filter
-
-    return minimum_filter(cost, size=(2 * half[0] + 1, 2 * half[1] + 1), mode="nearest")
+def _pred_min(total: np.ndarray, h0: int, lo1: int, hi1: int) -> np.ndarray:
+    """``out[i', j'] = min total[i, j]`` over ``|i - i'| <= h0``, ``j' - lo1 <= j <= j' + hi1``."""
+    n0, n1 = total.shape
+    pad = np.pad(total, ((h0, h0), (0, 0)), constant_values=np.inf)
+    m = pad[0:n0].copy()
+    for k in range(1, 2 * h0 + 1):
+        np.minimum(m, pad[k:k + n0], out=m)
+    pad = np.pad(m, ((0, 0), (lo1, hi1)), constant_values=np.inf)
+    out = pad[:, 0:n1].copy()
+    for k in range(1, lo1 + hi1 + 1):
+        np.minimum(out, pad[:, k:k + n1], out=out)
+    return out
 
 
 def smooth_planner(path: ReferencePath, statics: StaticsLike, *, n_units: int = 3,
                    step_mm: float | None = None, unit: UnitGeometry = PAPER_UNIT,
                    tl_range_g: tuple[float, float] = (100.0, 1000.0), dtl_g: float = 25.0,
-                   dts_g: float = 10.0, max_dtl_g: float = 100.0, max_dts_g: float = 600.0,
-                   name: str = "actuator-smooth") -> Plan:
+                   dts_g: float = 10.0, max_dtl_g: float = 100.0, max_dts_g: float | None = 600.0,
+                   monotone: bool = False, name: str = "actuator-smooth") -> Plan:
     """Plan the whole schedule at once under tension-change bounds (see the module docstring).
 
     Parameters
@@ -50,10 +59,15 @@ def smooth_planner(path: ReferencePath, statics: StaticsLike, *, n_units: int = 
     dtl_g, dts_g : float
         Grid spacing of the states [gf].
     max_dtl_g, max_dts_g : float
-        Largest change of T_l / T_s between consecutive actuated steps [gf].
+        Largest change of T_l / T_s between consecutive actuated steps [gf] (``max_dts_g``
+        None: unbounded).
+    monotone : bool
+        One T_l for the whole schedule and T_s never decreasing (``max_dtl_g`` is then unused):
+        the robot stays on the bending branch the map was fitted on, so friction hysteresis
+        cannot take it elsewhere.
     """
     for label, v in (("dtl_g", dtl_g), ("dts_g", dts_g), ("max_dtl_g", max_dtl_g),
-                     ("max_dts_g", max_dts_g)):
+                     ("max_dts_g", 1.0 if max_dts_g is None else max_dts_g)):
         if not (math.isfinite(v) and v > 0):
             raise DataError(f"{label} must be > 0 gf, got {v!r}")
     step_mm = unit.height_mm / 4 if step_mm is None else step_mm
@@ -68,20 +82,22 @@ def smooth_planner(path: ReferencePath, statics: StaticsLike, *, n_units: int = 
     configs = {n: _at_stop(configs_from_tensions(statics, tl, ts, n), unit)
                for n in sorted({s.n_outside for s in acting})}
     shape = (tl_axis.size, ts_axis.size)
-    half = (int(max_dtl_g // dtl_g), int(max_dts_g // dts_g))
+    h1 = ts_axis.size if max_dts_g is None else int(max_dts_g // dts_g)
+    # predecessors of (i', j'): |i - i'| <= h0 and j' - lo1 <= j <= j' + hi1
+    h0, lo1, hi1 = (0, h1, 0) if monotone else (int(max_dtl_g // dtl_g), h1, h1)
     rss = [rss_from_outside_theta(configs[s.n_outside], s, unit=unit).reshape(shape) for s in acting]
     total = [rss[0]]
     for r in rss[1:]:
-        total.append(r + _window_min(total[-1], half))
+        total.append(r + _pred_min(total[-1], h0, lo1, hi1))
     # backtrack: the best last state, then the best predecessor inside its window
     k = np.unravel_index(int(np.argmin(total[-1])), shape)
-    chosen = [k]
+    chosen = [(int(k[0]), int(k[1]))]
     for t in total[-2::-1]:
         i, j = chosen[-1]
-        lo_i, lo_j = max(i - half[0], 0), max(j - half[1], 0)
-        win = t[lo_i:i + half[0] + 1, lo_j:j + half[1] + 1]
+        lo_i, lo_j = max(i - h0, 0), max(j - lo1, 0)
+        win = t[lo_i:i + h0 + 1, lo_j:j + hi1 + 1]
         a, b = np.unravel_index(int(np.argmin(win)), win.shape)
-        chosen.append((lo_i + a, lo_j + b))
+        chosen.append((lo_i + int(a), lo_j + int(b)))
     chosen.reverse()
     out, picks = [], dict(zip((s.step for s in acting), chosen, strict=True))
     for step in steps:
@@ -96,5 +112,9 @@ def smooth_planner(path: ReferencePath, statics: StaticsLike, *, n_units: int = 
                              columns_from_theta(theta, step.n_outside), tl_axis[i], ts_axis[j],
                              scores_from_theta(theta, step, unit=unit)))
     info: dict[str, float | str] = {"step_mm": step_mm, "dtl_g": dtl_g, "dts_g": dts_g,
-                                    "max_dtl_g": max_dtl_g, "max_dts_g": max_dts_g}
+                                    "monotone": str(monotone)}
+    if not monotone:
+        info["max_dtl_g"] = max_dtl_g
+    if max_dts_g is not None:
+        info["max_dts_g"] = max_dts_g
     return Plan(name, n_units, tuple(out), info)

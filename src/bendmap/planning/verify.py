@@ -24,12 +24,15 @@ from bendmap.planning.scoring import scores_from_theta
 from bendmap.robot import Robot
 from bendmap.units import unit_names
 
-__all__ = ["verify_plan"]
+__all__ = ["verify_plan", "APPROACHES"]
+
+#: How each step's tensions are approached (see :func:`verify_plan`).
+APPROACHES = ("direct", "relax")
 
 
 def verify_plan(plan: Plan, path: ReferencePath, robot_for: Callable[[int], Robot], *,
                 step_mm: float | None = None, unit: UnitGeometry = PAPER_UNIT,
-                n_samples: int = 1) -> Plan:
+                n_samples: int = 1, approach: str = "direct") -> Plan:
     """The plan with ``reached`` filled in at every step.
 
     Parameters
@@ -45,7 +48,14 @@ def verify_plan(plan: Plan, path: ReferencePath, robot_for: Callable[[int], Robo
         Insertion increment the plan used [mm] (default ``plan.info["step_mm"]`` or 4.375).
     n_samples : int
         Readings averaged per measurement.
+    approach : str
+        ``direct``: move from the previous step's tensions straight to the new ones (the
+        history then decides which branch the robot is on); ``relax``: first release T_s to the
+        present T_l, then pull up to the new tensions, so every step is approached on the
+        bending branch the map describes.
     """
+    if approach not in APPROACHES:
+        raise DataError(f"unknown approach {approach!r}; valid: {', '.join(APPROACHES)}")
     if step_mm is None:
         step_mm = float(plan.info.get("step_mm", unit.height_mm / 4))
     steps = {s.step: s for s in insertion_steps(path, n_units=plan.n_units, step_mm=step_mm,
@@ -69,6 +79,8 @@ def verify_plan(plan: Plan, path: ReferencePath, robot_for: Callable[[int], Robo
                 robot.relax()
                 if last is not None:
                     robot.apply(*last)
+            if approach == "relax" and last is not None:
+                robot.apply(last[0], last[0])
             robot.apply(ps.tl_g, ps.ts_g)
             last = (ps.tl_g, ps.ts_g)
             measured = robot.measure_theta_deg(n_samples)
