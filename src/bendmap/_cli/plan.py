@@ -49,6 +49,11 @@ def register(subparsers: Any) -> None:
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.add_argument("-o", "--output", metavar="PLAN.csv", help="write the plan as CSV")
     p.add_argument("--figure", metavar="FIG.png", help="draw the insertion steps (Figure 11)")
+    p.add_argument("--no-twin", action="store_true",
+                   help="do not verify the plan on the digital twin (no `reached` scores)")
+    p.add_argument("--approach", choices=("direct", "relax"), default="direct",
+                   help="on the twin, go from step to step directly (default) or release T_s to "
+                   "T_l before each step")
     p.set_defaults(func=run)
 
 
@@ -103,7 +108,21 @@ def _save_figure(plan: Any, path: Any, fig_path: str) -> None:
         plt.close(ax.figure)
 
 
-def _emit(plan: Any, args: argparse.Namespace, path: Any, *, evaluate: bool) -> None:
+def _verified(plan: Any, path: Any, args: argparse.Namespace) -> tuple[Any, str]:
+    """The plan verified on a fresh noise-free twin, or unchanged with the reason why not."""
+    if args.no_twin:
+        return plan, "not verified (--no-twin)"
+    try:
+        from bendmap.twin.robot import TwinRobot
+    except ImportError:
+        return plan, "not verified (this build has no digital twin, bendmap.twin)"
+    from bendmap.planning.verify import verify_plan
+
+    return verify_plan(plan, path, TwinRobot, approach=args.approach), ""
+
+
+def _emit(plan: Any, args: argparse.Namespace, path: Any, *, evaluate: bool,
+          note: str = "") -> None:
     from bendmap.sweeps import atomic_write_text
 
     if args.output:
@@ -117,10 +136,14 @@ def _emit(plan: Any, args: argparse.Namespace, path: Any, *, evaluate: bool) -> 
                     "mean_pct", "max_pct")
             data = {"steps": [{k: s[k] for k in keep} for s in data["steps"]],
                     "summary": data["summary"]}
+        else:
+            data["verification"] = note or f"digital twin, approach {args.approach}"
         print_json(data)
     else:
         print(f"planner: {plan.planner}" if not evaluate else "evaluated configuration")
         print(plan.format_table())
+        if note:
+            print(f"reached: {note}")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -154,6 +177,7 @@ def run(args: argparse.Namespace) -> int:
     planner = get_planner(args.planner)
     path = _reference_path(args)
     statics = _load_statics(ops[0] if ops else None)
-    plan = planner(path, statics, n_units=args.units, step_mm=args.step_mm)
-    _emit(plan, args, path, evaluate=False)
+    plan, note = _verified(planner(path, statics, n_units=args.units, step_mm=args.step_mm), path,
+                           args)
+    _emit(plan, args, path, evaluate=False, note=note)
     return 0
