@@ -1,10 +1,10 @@
 import pytest
 import serial
-from hw_fakes import FakeGauge
 
 from bendmap.errors import DataError, DeviceError
 from bendmap.hardware.force_gauge import SerialForceGauge
 from bendmap.hardware.protocols import ForceCalibration
+from hw_fakes import FakeGauge
 
 
 @pytest.fixture

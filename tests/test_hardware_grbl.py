@@ -1,8 +1,8 @@
 import pytest
-from hw_fakes import FakeGrbl
 
 from bendmap.errors import DeviceError
 from bendmap.hardware.grbl import GrblGuide, parse_status
+from hw_fakes import FakeGrbl
 
 
 @pytest.fixture

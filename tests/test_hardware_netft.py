@@ -37,7 +37,7 @@ class FakeNetFT:
         while not self.stop.is_set():
             try:
                 data, addr = self.sock.recvfrom(64)
-            except socket.timeout:
+            except TimeoutError:
                 continue
             self.received.append(data)
             if data[2:4] == b"\x00\x02" and self.answer:

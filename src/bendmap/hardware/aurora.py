@@ -87,8 +87,8 @@ class AuroraTracker(DeviceContext):
         try:
             dev = factory(aurora_settings(self.serial_port, self.ports_to_probe))
         except (OSError, KeyError, ValueError) as exc:
-            raise DeviceError(f"Aurora on {self.serial_port if self.serial_port is not None else 'a probed port'}: "
-                              f"cannot connect: {exc}") from None
+            where = "a probed port" if self.serial_port is None else self.serial_port
+            raise DeviceError(f"Aurora on {where}: cannot connect: {exc}") from None
         try:
             handles, descriptions = dev.get_tool_descriptions()
             found = {int(h) for h in handles}

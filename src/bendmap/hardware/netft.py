@@ -177,7 +177,7 @@ class NetFTSensor(DeviceContext):
             try:
                 sock.send(rdt_request(CMD_START_REALTIME, 1))
                 data = sock.recv(64)
-            except socket.timeout:
+            except TimeoutError:
                 continue
             except OSError as exc:
                 raise DeviceError(f"{self._where()}: {exc}") from None
