@@ -1,0 +1,351 @@
+"""Planar bending angles from tracker poses, and their calibration.
+
+A unit's bending angle is a joint angle (``docs/conventions.md``): the rotation of the unit's
+sensor relative to the sensor below it (the next unit toward the base; for the proximal unit
+the ``base`` reference sensor, or the tracker frame when there is none, since the field
+generator is fixed to the apparatus), projected on the bending plane.
+
+With ``q_rel = conj(q_below) * q_unit`` (quaternions scalar first) and ``q_rel0`` its value when
+the robot is straight, the deviation ``d = conj(q_rel0) * q_rel`` is the bend expressed in the
+unit's straight frame. Its *twist* about the bending-plane normal ``n`` (swing-twist
+decomposition) is ``2 atan2(v . n, w)``; out-of-plane rotation does not enter it. The
+calibration (:func:`calibration_from_frames`) takes ``q_rel0`` from frames of the straight
+robot, ``n`` from frames at a known bend (for instance every unit on its 19.1 deg stop), and
+a scale factor (least squares through zero over the known bends) correcting a systematic
+gain; it is saved as JSON (atomically) and reused.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bendmap.errors import DataError
+from bendmap.hardware.protocols import TrackerFrame
+from bendmap.sweeps import atomic_write_text
+
+__all__ = [
+    "BASE_SENSOR",
+    "CALIBRATION_SCHEMA",
+    "quat_multiply",
+    "quat_conjugate",
+    "quat_mean",
+    "quat_from_axis_angle",
+    "twist_deg_from_quat",
+    "swing_deg_from_quat",
+    "UnitCalibration",
+    "AngleCalibration",
+    "AngleReading",
+    "chain_below",
+    "calibration_from_frames",
+    "theta_from_frame",
+    "save_calibration",
+    "load_calibration",
+]
+
+#: Name of the optional reference sensor on the fixed base unit.
+BASE_SENSOR = "base"
+CALIBRATION_SCHEMA = "bendmap.tracker_calibration/1"
+
+
+def quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product ``a * b`` of quaternions ``(..., 4)`` scalar first."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    aw, ax, ay, az = np.moveaxis(a, -1, 0)
+    bw, bx, by, bz = np.moveaxis(b, -1, 0)
+    return np.stack([
+        aw * bw - ax * bx - ay * by - az * bz,
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+    ], axis=-1)
+
+
+def quat_conjugate(q: np.ndarray) -> np.ndarray:
+    """Conjugate (the inverse of a unit quaternion), shape ``(..., 4)``."""
+    q = np.asarray(q, dtype=float)
+    return q * np.array([1.0, -1.0, -1.0, -1.0])
+
+
+def quat_from_axis_angle(axis: Sequence[float], angle_deg: np.ndarray | float) -> np.ndarray:
+    """Unit quaternion(s) of a rotation by ``angle_deg`` [deg] about ``axis``; ``(..., 4)``."""
+    n = np.asarray(axis, dtype=float)
+    n = n / np.linalg.norm(n)
+    half = np.deg2rad(np.asarray(angle_deg, dtype=float)) / 2.0
+    return np.concatenate([np.cos(half)[..., None], np.sin(half)[..., None] * n], axis=-1)
+
+
+def quat_mean(qs: np.ndarray) -> np.ndarray:
+    """Mean orientation of quaternions ``(N, 4)`` (principal eigenvector of sum q q^T, w >= 0).
+
+    Insensitive to the sign ambiguity ``q ~ -q``.
+    """
+    qs = np.asarray(qs, dtype=float).reshape(-1, 4)
+    if qs.shape[0] == 0:
+        raise DataError("quat_mean: no quaternions")
+    _, vecs = np.linalg.eigh(qs.T @ qs)
+    q = vecs[:, -1]
+    return q if q[0] >= 0 else -q
+
+
+def twist_deg_from_quat(q: np.ndarray, axis: Sequence[float]) -> np.ndarray:
+    """Rotation angle [deg] of the twist of ``q`` ``(..., 4)`` about the unit vector ``axis``.
+
+    In (-180, 180]; the sign follows the right-hand rule about ``axis``.
+    """
+    q = np.asarray(q, dtype=float)
+    n = np.asarray(axis, dtype=float)
+    proj = q[..., 1:] @ n
+    ang = 2.0 * np.arctan2(proj, q[..., 0])
+    ang = (ang + np.pi) % (2 * np.pi) - np.pi
+    return np.rad2deg(ang)
+
+
+def swing_deg_from_quat(q: np.ndarray, axis: Sequence[float]) -> np.ndarray:
+    """Rotation angle [deg] of ``q`` ``(..., 4)`` left after removing its twist about ``axis``.
+
+    The out-of-plane part of a bend: 0 for a rotation about ``axis`` alone.
+    """
+    q = np.asarray(q, dtype=float)
+    n = np.asarray(axis, dtype=float)
+    proj = q[..., 1:] @ n
+    twist = np.concatenate([q[..., :1], proj[..., None] * n], axis=-1)
+    twist = twist / np.linalg.norm(twist, axis=-1, keepdims=True)
+    swing = quat_multiply(q, quat_conjugate(twist))
+    return np.rad2deg(2.0 * np.arccos(np.clip(np.abs(swing[..., 0]), 0.0, 1.0)))
+
+
+@dataclass(frozen=True)
+class UnitCalibration:
+    """Calibration of one unit's angle.
+
+    Attributes
+    ----------
+    sensor, below : str
+        The unit's sensor and the sensor below it (``None``: the tracker frame).
+    zero_wxyz : tuple of 4 float
+        ``q_rel`` of the straight robot.
+    axis : tuple of 3 float
+        Unit normal of the bending plane, in the unit's straight frame.
+    scale : float
+        Factor from the measured twist to the bending angle.
+    out_of_plane_deg : float
+        Largest out-of-plane rotation seen in the calibration frames [deg] (a diagnostic).
+    """
+
+    sensor: str
+    below: str | None
+    zero_wxyz: tuple[float, float, float, float]
+    axis: tuple[float, float, float]
+    scale: float
+    out_of_plane_deg: float = 0.0
+
+
+@dataclass(frozen=True)
+class AngleCalibration:
+    """Calibration of every unit of a chain, keyed by unit name (distal first)."""
+
+    units: Mapping[str, UnitCalibration]
+    known_deg: tuple[float, ...] = ()
+    note: str = ""
+    _order: tuple[str, ...] = field(default=(), repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "units", dict(self.units))
+        object.__setattr__(self, "_order", tuple(self.units))
+
+    @property
+    def unit_names(self) -> tuple[str, ...]:
+        """The calibrated units, distal first."""
+        return self._order
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form (schema :data:`CALIBRATION_SCHEMA`)."""
+        return {
+            "schema": CALIBRATION_SCHEMA,
+            "known_deg": list(self.known_deg),
+            "note": self.note,
+            "units": [{"unit": name, "sensor": u.sensor, "below": u.below,
+                       "zero_wxyz": list(u.zero_wxyz), "axis": list(u.axis), "scale": u.scale,
+                       "out_of_plane_deg": u.out_of_plane_deg}
+                      for name, u in self.units.items()],
+        }
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str = "<memory>") -> AngleCalibration:
+        """Inverse of :meth:`to_dict`; raises :class:`DataError` naming the bad field."""
+        if not isinstance(data, dict) or data.get("schema") != CALIBRATION_SCHEMA:
+            got = data.get("schema") if isinstance(data, dict) else type(data).__name__
+            raise DataError(f"{source}: not a tracker calibration (schema {got!r}; expected "
+                            f"{CALIBRATION_SCHEMA!r})")
+        units: dict[str, UnitCalibration] = {}
+        for i, u in enumerate(data.get("units") or []):
+            try:
+                zero = tuple(float(v) for v in u["zero_wxyz"])
+                axis = tuple(float(v) for v in u["axis"])
+                scale = float(u["scale"])
+                uc = UnitCalibration(sensor=str(u["sensor"]), below=u["below"],
+                                     zero_wxyz=zero, axis=axis, scale=scale,  # type: ignore[arg-type]
+                                     out_of_plane_deg=float(u.get("out_of_plane_deg", 0.0)))
+            except (KeyError, TypeError, ValueError) as exc:
+                raise DataError(f"{source}: units[{i}]: missing or malformed field ({exc})") from None
+            if len(zero) != 4 or len(axis) != 3 or not math.isfinite(scale) or scale <= 0:
+                raise DataError(f"{source}: units[{i}]: zero_wxyz needs 4 values, axis 3, "
+                                f"scale > 0; got {len(zero)}, {len(axis)}, {scale!r}")
+            units[str(u["unit"])] = uc
+        if not units:
+            raise DataError(f"{source}: no units in tracker calibration")
+        return cls(units=units, known_deg=tuple(float(v) for v in data.get("known_deg", ())),
+                   note=str(data.get("note", "")))
+
+
+@dataclass(frozen=True)
+class AngleReading:
+    """Bending angles of one tracker frame.
+
+    ``theta_deg`` holds only the units whose pose (and the pose below) was usable; the others
+    are listed in ``missing`` (sensor not seen) or ``rejected`` (quality worse than the
+    threshold), with the reason.
+    """
+
+    host_time_s: float
+    frame_number: int
+    theta_deg: Mapping[str, float]
+    missing: tuple[str, ...] = ()
+    rejected: tuple[str, ...] = ()
+
+    @property
+    def complete(self) -> bool:
+        """True when every unit has an angle."""
+        return not self.missing and not self.rejected
+
+
+def chain_below(unit_names: Sequence[str], sensors: Sequence[str]) -> dict[str, str | None]:
+    """For each unit (distal first), the sensor below it: the next unit, then ``base`` or None."""
+    out: dict[str, str | None] = {}
+    for i, name in enumerate(unit_names):
+        if i + 1 < len(unit_names):
+            out[name] = unit_names[i + 1]
+        else:
+            out[name] = BASE_SENSOR if BASE_SENSOR in sensors else None
+    return out
+
+
+def _quat_of(frame: TrackerFrame, name: str | None) -> np.ndarray | None:
+    if name is None:
+        return np.array([1.0, 0.0, 0.0, 0.0])
+    pose = frame.pose(name)
+    return None if pose.quat_wxyz is None else np.asarray(pose.quat_wxyz)
+
+
+def _relative(frames: Sequence[TrackerFrame], unit: str, below: str | None) -> np.ndarray:
+    rows = []
+    for f in frames:
+        qu, qb = _quat_of(f, unit), _quat_of(f, below)
+        if qu is None or qb is None:
+            raise DataError(f"calibration frame {f.frame_number}: sensor "
+                            f"{unit if qu is None else below!r} is missing; hold the robot in "
+                            "the field of view and record again")
+        rows.append(quat_multiply(quat_conjugate(qb), qu))
+    return np.asarray(rows)
+
+
+def calibration_from_frames(unit_names: Sequence[str], straight: Sequence[TrackerFrame],
+                            bends: Sequence[tuple[float, Sequence[TrackerFrame]]], *,
+                            min_bend_deg: float = 2.0, note: str = "") -> AngleCalibration:
+    """Calibrate every unit from frames of the straight robot and frames at known bends.
+
+    Parameters
+    ----------
+    unit_names : sequence of str
+        The units, distal first; each unit's sensor carries its name.
+    straight : sequence of TrackerFrame
+        Frames with every unit straight (joint angle 0).
+    bends : sequence of (known_deg, frames)
+        Frames with every unit bent by ``known_deg`` [deg] (> 0, toward the T_s tendon).
+    min_bend_deg : float
+        A known bend that measures less than this [deg] is an error (sensor loose?).
+    """
+    if not straight:
+        raise DataError("tracker calibration needs frames of the straight robot")
+    if not bends:
+        raise DataError("tracker calibration needs frames at a known bend (e.g. the 19.1 deg stop)")
+    known = [float(k) for k, _ in bends]
+    if any(not (k > 0 and math.isfinite(k)) for k in known):
+        raise DataError(f"known bend angles must be > 0 deg, got {known}")
+    sensors = tuple(p.name for p in straight[0].poses)
+    below = chain_below(unit_names, sensors)
+    units: dict[str, UnitCalibration] = {}
+    biggest = int(np.argmax(known))
+    for name in unit_names:
+        zero = quat_mean(_relative(straight, name, below[name]))
+        devs = []
+        for _, frames in bends:
+            d = quat_multiply(quat_conjugate(zero), quat_mean(_relative(frames, name, below[name])))
+            devs.append(d if d[0] >= 0 else -d)
+        v = devs[biggest][1:]
+        total_deg = math.degrees(2 * math.atan2(float(np.linalg.norm(v)), float(devs[biggest][0])))
+        if total_deg < min_bend_deg:
+            raise DataError(f"unit {name!r}: the known bend of {known[biggest]:g} deg measured only "
+                            f"{total_deg:.2f} deg; is the sensor attached to the unit?")
+        axis = v / np.linalg.norm(v)
+        phi = np.array([float(twist_deg_from_quat(d, axis)) for d in devs])
+        scale = float(np.dot(phi, known) / np.dot(phi, phi))
+        out = max(float(swing_deg_from_quat(d, axis)) for d in devs)
+        units[name] = UnitCalibration(sensor=name, below=below[name],
+                                      zero_wxyz=tuple(float(x) for x in zero),  # type: ignore[arg-type]
+                                      axis=tuple(float(x) for x in axis),  # type: ignore[arg-type]
+                                      scale=scale, out_of_plane_deg=out)
+    return AngleCalibration(units=units, known_deg=tuple(known), note=note)
+
+
+def theta_from_frame(frame: TrackerFrame, calibration: AngleCalibration, *,
+                     max_quality: float = math.inf) -> AngleReading:
+    """Bending angle [deg] of every calibrated unit in one frame.
+
+    A unit whose sensor, or the sensor below it, is missing is listed in ``missing``; one
+    whose pose quality (error indicator) exceeds ``max_quality`` in ``rejected``. Neither gets
+    an angle: nothing is filled in.
+    """
+    theta: dict[str, float] = {}
+    missing: list[str] = []
+    rejected: list[str] = []
+    for name, u in calibration.units.items():
+        names = [u.sensor] + ([u.below] if u.below is not None else [])
+        poses = [frame.pose(n) for n in names]
+        if any(p.missing for p in poses):
+            missing.append(name)
+            continue
+        if any(p.quality > max_quality for p in poses):
+            rejected.append(name)
+            continue
+        q_rel = quat_multiply(quat_conjugate(_quat_of(frame, u.below)), _quat_of(frame, u.sensor))
+        d = quat_multiply(quat_conjugate(np.asarray(u.zero_wxyz)), q_rel)
+        theta[name] = float(u.scale * twist_deg_from_quat(d, u.axis))
+    return AngleReading(host_time_s=frame.host_time_s, frame_number=frame.frame_number,
+                        theta_deg=theta, missing=tuple(missing), rejected=tuple(rejected))
+
+
+def save_calibration(path: str | os.PathLike[str], calibration: AngleCalibration) -> None:
+    """Write a calibration as JSON, atomically."""
+    atomic_write_text(path, json.dumps(calibration.to_dict(), indent=2) + "\n")
+
+
+def load_calibration(path: str | os.PathLike[str]) -> AngleCalibration:
+    """Read a calibration written by :func:`save_calibration`."""
+    p = Path(path)
+    try:
+        data = json.loads(p.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise DataError(f"{p}: cannot read tracker calibration: {exc.strerror or exc}") from None
+    except json.JSONDecodeError as exc:
+        raise DataError(f"{p}, line {exc.lineno}: not JSON ({exc.msg})") from None
+    return AngleCalibration.from_dict(data, source=str(p))
