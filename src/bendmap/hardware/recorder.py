@@ -1,0 +1,345 @@
+"""Crash-safe recording of an acquisition into a sweep CSV file.
+
+The file is a sweep table (:mod:`bendmap.sweeps`, with ``host_time_s`` and ``device_frame``)
+that grows as samples arrive:
+
+- it is created atomically with comment lines naming the plan (``# plan: {json}``) and the
+  header row;
+- each sample (one row per unit) is appended; every ``sync_every`` samples, and at the end of
+  each sweep, the file is flushed and fsynced, and only then the samples are *acknowledged*
+  (``on_sync(samples_synced)``);
+- a finished sweep is marked by a comment line ``# sweep N complete``.
+
+So after a kill at any moment the file holds every acknowledged sample. The only damage a
+kill can leave is at the end: a torn last line, or the first rows of a sample whose other rows
+were not written. :func:`resume_state` detects both, truncates them away (they were never
+acknowledged) and reports it; they are never read as data. It also says which sweeps are
+complete and where the interrupted one stopped, so the runner can continue it.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, BinaryIO
+
+from bendmap.errors import DataError
+from bendmap.sweeps import OPTIONAL_COLUMNS, REQUIRED_COLUMNS, atomic_write_text
+from bendmap.units import DIRECTIONS, unit_names
+
+__all__ = [
+    "FILE_MAGIC",
+    "COLUMNS",
+    "PlannedSweep",
+    "Plan",
+    "RecordedSample",
+    "SweepProgress",
+    "ResumeState",
+    "SweepRecorder",
+    "resume_state",
+]
+
+FILE_MAGIC = "# bendmap acquisition v1"
+COLUMNS: tuple[str, ...] = REQUIRED_COLUMNS + OPTIONAL_COLUMNS
+_HEADER = ",".join(COLUMNS)
+
+
+@dataclass(frozen=True)
+class PlannedSweep:
+    """One sweep of the plan: a robot size and a T_l level [gf]."""
+
+    sweep_id: int
+    n_units: int
+    tl_g: float
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What an acquisition will record: its sweeps in order and the settings that shape them.
+
+    ``settings`` (ramp rate, stop angle, ...) must be JSON-compatible; a resumed run must have
+    the same plan.
+    """
+
+    sweeps: tuple[PlannedSweep, ...]
+    settings: Mapping[str, Any] = field(default_factory=dict)
+
+    def to_json(self) -> str:
+        """One-line JSON form (stored in the file's ``# plan:`` comment)."""
+        return json.dumps({"sweeps": [[s.sweep_id, s.n_units, s.tl_g] for s in self.sweeps],
+                           "settings": dict(self.settings)}, sort_keys=True)
+
+    @classmethod
+    def from_json(cls, text: str, source: str = "<memory>") -> Plan:
+        """Inverse of :meth:`to_json`."""
+        try:
+            data = json.loads(text)
+            sweeps = tuple(PlannedSweep(int(i), int(n), float(t)) for i, n, t in data["sweeps"])
+            return cls(sweeps=sweeps, settings=dict(data.get("settings", {})))
+        except (ValueError, KeyError, TypeError) as exc:
+            raise DataError(f"{source}: malformed '# plan:' line ({exc})") from None
+
+    def sweep(self, sweep_id: int) -> PlannedSweep:
+        """The planned sweep with this id."""
+        for s in self.sweeps:
+            if s.sweep_id == sweep_id:
+                return s
+        raise DataError(f"sweep_id {sweep_id} is not in the plan")
+
+
+@dataclass(frozen=True)
+class RecordedSample:
+    """One synchronised sample: T_s and the angle of every unit at one tracker frame."""
+
+    sweep_id: int
+    sample: int
+    n_units: int
+    direction: str
+    tl_g: float
+    ts_g: float
+    theta_deg: Mapping[str, float]
+    host_time_s: float
+    device_frame: int
+
+
+@dataclass(frozen=True)
+class SweepProgress:
+    """Where an interrupted sweep stopped (from the rows on disk)."""
+
+    sweep_id: int
+    n_samples: int
+    last_sample: int
+    last_direction: str
+    last_ts_g: float
+    peak_ts_g: float
+    last_theta_deg: Mapping[str, float]
+    max_theta_deg: Mapping[str, float]
+
+
+@dataclass(frozen=True)
+class ResumeState:
+    """What a file holds: complete sweeps, the interrupted one, and what was repaired."""
+
+    plan: Plan
+    completed: frozenset[int]
+    partial: SweepProgress | None
+    samples: int
+    repaired: tuple[str, ...] = ()
+
+
+def _num(v: float) -> str:
+    if not math.isfinite(v):
+        raise DataError(f"refusing to record a non-finite value {v!r}")
+    return f"{v:.4f}".rstrip("0").rstrip(".")
+
+
+def _sample_text(s: RecordedSample) -> str:
+    lines = []
+    for unit, theta in s.theta_deg.items():
+        lines.append(f"{s.n_units},{unit},{s.direction},{_num(s.tl_g)},{_num(s.ts_g)},"
+                     f"{_num(theta)},{s.sweep_id},{s.sample},{s.host_time_s:.6f},{s.device_frame}\n")
+    return "".join(lines)
+
+
+class SweepRecorder:
+    """Appends samples to a sweep file, syncing in small batches (see the module doc).
+
+    Build it with :meth:`create` (new file) or :meth:`append` (after :func:`resume_state`).
+    """
+
+    def __init__(self, path: Path, fh: BinaryIO, plan: Plan, *, samples: int = 0,
+                 sync_every: int = 8, on_sync: Callable[[int], None] | None = None) -> None:
+        if sync_every < 1:
+            raise DataError(f"sync_every must be >= 1, got {sync_every}")
+        self.path = path
+        self.plan = plan
+        self._fh = fh
+        self.sync_every = int(sync_every)
+        self.on_sync = on_sync
+        self.samples_written = samples
+        self.samples_synced = samples
+        self._pending = 0
+
+    @classmethod
+    def create(cls, path: str | os.PathLike[str], plan: Plan, **kw: Any) -> SweepRecorder:
+        """Create a new file (atomically, with the plan and the header); refuses to overwrite."""
+        p = Path(path)
+        if p.exists():
+            raise DataError(f"{p}: exists; use --resume to continue it or choose another file")
+        atomic_write_text(p, f"{FILE_MAGIC}\n# plan: {plan.to_json()}\n{_HEADER}\n")
+        _fsync_dir(p)
+        return cls(p, open(p, "ab"), plan, **kw)
+
+    @classmethod
+    def append(cls, path: str | os.PathLike[str], state: ResumeState, **kw: Any) -> SweepRecorder:
+        """Continue a file that :func:`resume_state` checked and repaired."""
+        p = Path(path)
+        return cls(p, open(p, "ab"), state.plan, samples=state.samples, **kw)
+
+    def record(self, sample: RecordedSample) -> None:
+        """Append one sample (its rows are written together); syncs every ``sync_every``."""
+        names = unit_names(sample.n_units)
+        if tuple(sample.theta_deg) != names:
+            raise DataError(f"sample {sample.sample} of sweep {sample.sweep_id}: angles for "
+                            f"{tuple(sample.theta_deg)}, expected {names}")
+        if sample.direction not in DIRECTIONS:
+            raise DataError(f"unknown direction {sample.direction!r}")
+        self._fh.write(_sample_text(sample).encode("ascii"))
+        self.samples_written += 1
+        self._pending += 1
+        if self._pending >= self.sync_every:
+            self.sync()
+
+    def end_sweep(self, sweep_id: int) -> None:
+        """Mark a sweep complete and sync."""
+        self._fh.write(f"# sweep {sweep_id} complete\n".encode("ascii"))
+        self.sync()
+
+    def sync(self) -> None:
+        """Flush and fsync, then acknowledge every sample written so far."""
+        self._fh.flush()
+        os.fsync(self._fh.fileno())
+        self._pending = 0
+        self.samples_synced = self.samples_written
+        if self.on_sync is not None:
+            self.on_sync(self.samples_synced)
+
+    def close(self) -> None:
+        """Sync and close the file."""
+        if self._fh.closed:
+            return
+        try:
+            self.sync()
+        finally:
+            self._fh.close()
+
+    def __enter__(self) -> SweepRecorder:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _fsync_dir(path: Path) -> None:
+    try:
+        fd = os.open(path.parent if str(path.parent) else ".", os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def _parse_row(text: str, plan: Plan) -> tuple[Any, ...]:
+    f = text.split(",")
+    if len(f) != len(COLUMNS):
+        raise ValueError(f"{len(f)} fields, expected {len(COLUMNS)}")
+    n, unit, direction = int(f[0]), f[1], f[2]
+    tl, ts, th = float(f[3]), float(f[4]), float(f[5])
+    sid, sample, t, _frame = int(f[6]), int(f[7]), float(f[8]), int(f[9])
+    if unit not in unit_names(n) or direction not in DIRECTIONS:
+        raise ValueError(f"unit {unit!r} or direction {direction!r} not valid")
+    planned = plan.sweep(sid)
+    if planned.n_units != n or planned.tl_g != tl:
+        raise ValueError(f"sweep {sid} is planned as n_units={planned.n_units}, "
+                         f"tl_g={planned.tl_g:g}")
+    if not all(math.isfinite(v) for v in (ts, th, t)):
+        raise ValueError("non-finite value")
+    return n, unit, direction, tl, ts, th, sid, sample
+
+
+def resume_state(path: str | os.PathLike[str], plan: Plan) -> ResumeState:
+    """Check a partly recorded file against ``plan``, repair its end, and say where it stopped.
+
+    Raises :class:`DataError` if the file is not an acquisition file, was recorded with another
+    plan, or is damaged anywhere but at its end.
+    """
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except OSError as exc:
+        raise DataError(f"{p}: cannot resume: {exc.strerror or exc}") from None
+    repaired: list[str] = []
+    keep = data.rfind(b"\n") + 1
+    if keep < len(data):
+        repaired.append(f"removed a torn last line of {len(data) - keep} bytes "
+                        f"({data[keep:keep + 40]!r})")
+    lines = data[:keep].split(b"\n")[:-1]
+    if len(lines) < 3 or lines[0].decode("ascii", "replace") != FILE_MAGIC:
+        raise DataError(f"{p}: not a bendmap acquisition file (first line should be "
+                        f"{FILE_MAGIC!r}); cannot resume")
+    head = lines[1].decode("ascii", "replace")
+    if not head.startswith("# plan: "):
+        raise DataError(f"{p}, line 2: expected '# plan: {{...}}', found {head[:40]!r}")
+    file_plan = Plan.from_json(head[len("# plan: "):], source=f"{p}, line 2")
+    if file_plan != plan:
+        raise DataError(f"{p}: was recorded with another plan; --resume needs the same "
+                        f"configuration, units and levels (file: {file_plan.to_json()}; "
+                        f"now: {plan.to_json()})")
+    if lines[2].decode("ascii", "replace") != _HEADER:
+        raise DataError(f"{p}, line 3: header is not {_HEADER!r}")
+    offsets = [0]
+    for ln in lines:
+        offsets.append(offsets[-1] + len(ln) + 1)
+    rows: list[tuple[int, tuple[Any, ...]]] = []  # (line index, parsed)
+    completed: set[int] = set()
+    good_end = len(lines)
+    for i in range(3, len(lines)):
+        text = lines[i].decode("ascii", "replace")
+        if text.startswith("# sweep ") and text.endswith(" complete"):
+            completed.add(int(text.split()[2]))
+            continue
+        try:
+            if "\x00" in text:
+                raise ValueError("NUL bytes")
+            rows.append((i, _parse_row(text, file_plan)))
+        except (ValueError, DataError) as exc:
+            if any(b and not b.startswith(b"\x00") for b in lines[i + 1:]):
+                raise DataError(f"{p}, line {i + 1}: {exc}; the file is damaged before its end, "
+                                "cannot resume") from None
+            repaired.append(f"removed unreadable line {i + 1} at the end ({exc})")
+            good_end = i
+            break
+    # an incomplete last sample (fewer rows than units) was never acknowledged
+    if rows:
+        last_key = (rows[-1][1][6], rows[-1][1][7])
+        group = [r for r in rows if (r[1][6], r[1][7]) == last_key]
+        if len(group) < group[0][1][0]:
+            repaired.append(f"removed {len(group)} row(s) of incomplete sample {last_key[1]} of "
+                            f"sweep {last_key[0]}")
+            good_end = group[0][0]
+            rows = rows[:len(rows) - len(group)]
+    cut = offsets[good_end]
+    if cut < len(data):
+        with open(p, "r+b") as fh:
+            fh.truncate(cut)
+            fh.flush()
+            os.fsync(fh.fileno())
+    n_samples = sum(1 for _, r in rows if r[1] == unit_names(r[0])[0])
+    partial_ids = sorted({r[6] for _, r in rows} - completed)
+    if len(partial_ids) > 1:
+        raise DataError(f"{p}: sweeps {partial_ids} are all unfinished; a file holds at most one "
+                        "interrupted sweep, cannot resume")
+    partial = None
+    if partial_ids:
+        sid = partial_ids[0]
+        mine = [r for _, r in rows if r[6] == sid]
+        last = mine[-1]
+        last_theta = {r[1]: r[5] for r in mine if r[7] == last[7]}
+        max_theta: dict[str, float] = {}
+        for r in mine:
+            max_theta[r[1]] = max(max_theta.get(r[1], -math.inf), r[5])
+        partial = SweepProgress(sweep_id=sid, n_samples=len({r[7] for r in mine}),
+                                last_sample=last[7], last_direction=last[2], last_ts_g=last[4],
+                                peak_ts_g=max(r[4] for r in mine), last_theta_deg=last_theta,
+                                max_theta_deg=max_theta)
+    return ResumeState(plan=file_plan, completed=frozenset(completed), partial=partial,
+                       samples=n_samples, repaired=tuple(repaired))
+
