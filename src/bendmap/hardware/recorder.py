@@ -255,6 +255,18 @@ def _parse_row(text: str, plan: Plan) -> tuple[Any, ...]:
     return n, unit, direction, tl, ts, th, sid, sample
 
 
+def _plan_difference(old: Plan, new: Plan) -> str:
+    def sweeps(pl: Plan) -> str:
+        return ", ".join(f"n={s.n_units} T_l={s.tl_g:g}" for s in pl.sweeps)
+
+    if old.sweeps != new.sweeps:
+        return f"file sweeps: {sweeps(old)}; now: {sweeps(new)}"
+    keys = sorted(set(old.settings) | set(new.settings))
+    diff = [f"{k}: file {old.settings.get(k)!r}, now {new.settings.get(k)!r}" for k in keys
+            if old.settings.get(k) != new.settings.get(k)]
+    return "; ".join(diff)
+
+
 def resume_state(path: str | os.PathLike[str], plan: Plan) -> ResumeState:
     """Check a partly recorded file against ``plan``, repair its end, and say where it stopped.
 
@@ -280,9 +292,8 @@ def resume_state(path: str | os.PathLike[str], plan: Plan) -> ResumeState:
         raise DataError(f"{p}, line 2: expected '# plan: {{...}}', found {head[:40]!r}")
     file_plan = Plan.from_json(head[len("# plan: "):], source=f"{p}, line 2")
     if file_plan != plan:
-        raise DataError(f"{p}: was recorded with another plan; --resume needs the same "
-                        f"configuration, units and levels (file: {file_plan.to_json()}; "
-                        f"now: {plan.to_json()})")
+        raise DataError(f"{p}: was recorded with another plan ({_plan_difference(file_plan, plan)}); "
+                        "--resume needs the same configuration, units and levels")
     if lines[2].decode("ascii", "replace") != _HEADER:
         raise DataError(f"{p}, line 3: header is not {_HEADER!r}")
     offsets = [0]

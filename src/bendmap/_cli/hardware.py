@@ -1,0 +1,232 @@
+"""``bendmap acquire``, ``bendmap calibrate-tracker`` and ``bendmap devices``.
+
+    bendmap acquire --config BENCH.toml -o SWEEPS.csv [--resume] [--sim] [--units N]
+                    [--levels 100,200,...] [--progress text|jsonl|none] [--json]
+    bendmap calibrate-tracker --config BENCH.toml -o CAL.json [--sim] [--units N] [--frames K]
+    bendmap devices [--config BENCH.toml] [--probe] [--json]
+
+The configuration format is documented in ``docs/acquisition.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from bendmap._cli._common import print_json
+from bendmap.errors import BendmapError, DataError
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``acquire``, ``calibrate-tracker`` and ``devices`` parsers."""
+    p = subparsers.add_parser(
+        "acquire", help="run the sweep experiment on the bench (or on the twin with --sim)",
+        description="For each T_l level: set T_l, ramp T_s up until every unit reaches its "
+        "maximum angle, release back down, recording every sample to a sweep file that survives "
+        "a crash (--resume continues it).")
+    p.add_argument("--config", required=True, metavar="BENCH.toml", help="bench configuration")
+    p.add_argument("-o", "--output", required=True, metavar="SWEEPS.csv", help="sweep file")
+    p.add_argument("--resume", action="store_true", help="continue an interrupted file")
+    p.add_argument("--sim", action="store_true", help="simulated bench (the digital twin)")
+    p.add_argument("--units", metavar="N[,N...]",
+                   help="robot size (default [experiment] n_units); --sim accepts a list")
+    p.add_argument("--levels", metavar="G,G,...", help="T_l levels [g] (default from config)")
+    p.add_argument("--progress", choices=("text", "jsonl", "none"), default="text",
+                   help="progress on stderr as text, or JSON lines on stdout (default text)")
+    p.add_argument("--json", action="store_true", help="print the run report as JSON")
+    p.set_defaults(func=run_acquire)
+
+    c = subparsers.add_parser(
+        "calibrate-tracker", help="calibrate the bending angles from tracker poses",
+        description="Record the tracker with the robot straight, then with every unit on its "
+        "stop (a known angle), and save the calibration (zero, plane, scale per unit) as JSON.")
+    c.add_argument("--config", required=True, metavar="BENCH.toml")
+    c.add_argument("-o", "--output", required=True, metavar="CAL.json")
+    c.add_argument("--sim", action="store_true", help="calibrate the simulated tracker")
+    c.add_argument("--units", type=int, default=None, help="robot size (default from config)")
+    c.add_argument("--frames", type=int, default=20, help="frames per pose (default 20)")
+    c.add_argument("--json", action="store_true")
+    c.set_defaults(func=run_calibrate)
+
+    d = subparsers.add_parser("devices", help="list the configured devices and installed extras")
+    d.add_argument("--config", metavar="BENCH.toml", help="bench configuration")
+    d.add_argument("--probe", action="store_true", help="try to open every configured device")
+    d.add_argument("--json", action="store_true")
+    d.set_defaults(func=run_devices)
+
+
+def _int_list(text: str, what: str) -> tuple[int, ...]:
+    try:
+        return tuple(int(v) for v in text.split(","))
+    except ValueError:
+        raise DataError(f"{what} must be comma-separated integers, got {text!r}") from None
+
+
+def _float_list(text: str, what: str) -> tuple[float, ...]:
+    try:
+        vals = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        raise DataError(f"{what} must be comma-separated numbers, got {text!r}") from None
+    if any(not (0 < v <= 20000) for v in vals):
+        raise DataError(f"{what}: every level must be in (0, 20000] g, got {text!r}")
+    return vals
+
+
+class _Progress:
+    def __init__(self, mode: str, n_sweeps: int) -> None:
+        self.mode, self.n_sweeps = mode, n_sweeps
+
+    def emit(self, record: dict[str, Any]) -> None:
+        if self.mode == "jsonl":
+            sys.stdout.write(json.dumps(record) + "\n")
+            sys.stdout.flush()
+
+    def __call__(self, event: Any) -> None:
+        rec = {k: v for k, v in vars(event).items() if v not in (None, "")}
+        rec["event"] = rec.pop("kind")
+        if self.mode == "text" and event.kind in ("sweep_start", "sweep_end", "bad_frame"):
+            if event.kind == "bad_frame":
+                print(f"  tracker: {event.message}", file=sys.stderr)
+            else:
+                what = "start" if event.kind == "sweep_start" else f"done, {event.sample} samples"
+                print(f"sweep {event.sweep_id + 1}/{self.n_sweeps} (n_units={event.n_units}, "
+                      f"T_l={event.tl_g:g} g): {what}", file=sys.stderr)
+        self.emit(rec)
+
+    def synced(self, n: int) -> None:
+        self.emit({"event": "synced", "samples_synced": n})
+
+
+def run_acquire(args: argparse.Namespace) -> int:
+    """``bendmap acquire``."""
+    from bendmap.hardware.build import lab_bench_from_config, plan_from_config, sim_bench_from_config
+    from bendmap.hardware.config import load_config
+    from bendmap.hardware.recorder import SweepRecorder, resume_state
+    from bendmap.hardware.runner import ExperimentRunner
+    from bendmap.hardware.safety import AcquisitionFault
+
+    cfg = load_config(args.config, sim=args.sim)
+    units = _int_list(args.units, "--units") if args.units else (cfg.n_units,)
+    if not args.sim and len(units) != 1:
+        raise DataError("--units: a bench holds one robot size per acquisition; give one N "
+                        "(a list is for --sim)")
+    levels = _float_list(args.levels, "--levels") if args.levels else cfg.levels_g
+    extra = {"bench": "sim", "sim": dict(cfg.sections["sim"].data) if "sim" in cfg.sections
+             else {}} if args.sim else {"bench": "lab"}
+    plan = plan_from_config(cfg, units, levels, extra)
+    progress = _Progress(args.progress, len(plan.sweeps))
+    out = Path(args.output)
+    state = None
+    if args.resume and out.exists():
+        state = resume_state(out, plan)
+        for r in state.repaired:
+            print(f"bendmap acquire: repaired {out}: {r}", file=sys.stderr)
+        recorder = SweepRecorder.append(out, state, sync_every=cfg.sync_every, on_sync=progress.synced)
+    else:
+        recorder = SweepRecorder.create(out, plan, sync_every=cfg.sync_every,
+                                        on_sync=progress.synced)
+    progress.synced(recorder.samples_synced)
+
+    def open_bench(n: int) -> Any:
+        return sim_bench_from_config(cfg, n) if args.sim else lab_bench_from_config(cfg, n)
+
+    runner = ExperimentRunner(plan, cfg.settings, recorder, open_bench, progress=progress)
+    try:
+        report = runner.run(state)
+    except AcquisitionFault as exc:
+        progress.emit({"event": "fault", **{k: v for k, v in vars(exc.report).items()
+                                             if k != "details"}})
+        raise
+    finally:
+        recorder.close()
+    summary = {"output": str(out), "sweeps_completed": report.sweeps_completed,
+               "samples_recorded": report.samples_recorded,
+               "samples_in_file": recorder.samples_synced, "bad_frames": report.bad_frames,
+               "tension_limited": {str(k): list(v) for k, v in report.tension_limited.items()},
+               "repaired": list(report.repaired)}
+    if args.json:
+        print_json(summary)
+    elif args.progress != "jsonl":
+        print(f"acquired {report.samples_recorded} samples in {len(report.sweeps_completed)} "
+              f"sweep(s); {recorder.samples_synced} samples in {out}", file=sys.stderr)
+        for sid, missing in report.tension_limited.items():
+            print(f"  sweep {sid}: tension limit reached before {', '.join(missing)} reached "
+                  "the stop angle", file=sys.stderr)
+    return 0
+
+
+def run_calibrate(args: argparse.Namespace) -> int:
+    """``bendmap calibrate-tracker``."""
+    from bendmap.hardware.angles import calibration_from_frames, save_calibration
+    from bendmap.hardware.build import sim_bench_from_config
+    from bendmap.hardware.config import load_config
+
+    cfg = load_config(args.config, sim=args.sim)
+    n = args.units or cfg.n_units
+    if args.frames < 1:
+        raise DataError(f"--frames must be >= 1, got {args.frames}")
+    if args.sim:
+        cal = sim_bench_from_config(cfg, n).calibration
+    else:
+        from bendmap.hardware.build import lab_bench_from_config
+        from bendmap.units import unit_names
+
+        tsec = cfg.section("tracker")
+        known = tsec.number("known_bend_deg", 19.1, lo=1.0, hi=25.0)
+        bench = lab_bench_from_config(cfg, n)
+        with bench.tracker as tracker:
+            input("Let every unit hang straight (T_s = T_l, relaxed), then press Enter: ")
+            straight = [tracker.read_frame() for _ in range(args.frames)]
+            input(f"Pull every unit onto its stop ({known:g} deg), then press Enter: ")
+            bent = [tracker.read_frame() for _ in range(args.frames)]
+        cal = calibration_from_frames(unit_names(n), straight, [(known, bent)],
+                                      note=f"{args.frames} frames straight and at {known:g} deg")
+    save_calibration(args.output, cal)
+    rows = {u: {"scale": c.scale, "out_of_plane_deg": c.out_of_plane_deg, "below": c.below}
+            for u, c in cal.units.items()}
+    if args.json:
+        print_json({"output": args.output, "units": rows})
+    else:
+        for u, r in rows.items():
+            print(f"{u}: scale {r['scale']:.4f}, out of plane {r['out_of_plane_deg']:.2f} deg, "
+                  f"relative to {r['below'] or 'the tracker frame'}")
+        print(f"saved {args.output}")
+    return 0
+
+
+def run_devices(args: argparse.Namespace) -> int:
+    """``bendmap devices``."""
+    from bendmap.hardware.build import devices_from_config, extras_installed, lab_bench_from_config
+    from bendmap.hardware.config import load_config
+
+    extras = extras_installed()
+    devices: list[dict[str, str]] = []
+    if args.config:
+        cfg = load_config(args.config)
+        devices = devices_from_config(cfg)
+        if args.probe:
+            bench = lab_bench_from_config(cfg, cfg.n_units)
+            for row, dev in zip(devices, (bench.tracker, bench.sensor, bench.actuator,
+                                          bench.tl_source), strict=False):
+                try:
+                    dev.open()
+                    dev.close()
+                    row["status"] = "connected"
+                except BendmapError as exc:
+                    row["status"] = f"not connected: {exc}"
+    if args.json:
+        print_json({"extras": extras, "devices": devices})
+        return 0
+    print("optional extras:")
+    for name, ok in extras.items():
+        print(f"  {name}: {'installed' if ok else 'not installed'}")
+    if devices:
+        print(f"devices in {args.config}:")
+        for row in devices:
+            status = f" [{row['status']}]" if "status" in row else ""
+            where = f" at {row['where']}" if row["where"] else ""
+            print(f"  {row['device']}: {row['kind']}{where}{status}")
+    return 0

@@ -1,0 +1,216 @@
+"""Build benches, plans and device listings from a :class:`~bendmap.hardware.config.BenchConfig`.
+
+Nothing here talks to a device: it constructs driver objects, which connect only when the
+runner opens them.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from bendmap.errors import DataError
+from bendmap.hardware.angles import BASE_SENSOR, load_calibration
+from bendmap.hardware.config import BenchConfig, Section
+from bendmap.hardware.protocols import ForceCalibration, TendonActuator, TensionSensor, TlSource
+from bendmap.hardware.recorder import Plan, PlannedSweep
+from bendmap.hardware.runner import Bench
+from bendmap.hardware.tension import TensionLoop
+from bendmap.robot import Robot
+from bendmap.units import unit_names
+
+__all__ = [
+    "DEFAULT_SIM_ROBOT",
+    "plan_from_config",
+    "sim_robot_factory",
+    "sim_bench_from_config",
+    "lab_bench_from_config",
+    "extras_installed",
+    "devices_from_config",
+]
+
+#: The simulated robot used by ``--sim`` unless ``[sim] robot`` names another factory.
+DEFAULT_SIM_ROBOT = "bendmap.twin:TwinRobot"
+_SIM_KEYS = {"robot", "seed", "stiffness_g_per_mm", "force_noise_g", "realtime", "travel_mm",
+             "tolerance_g", "calibration", "known_bend_deg", "calibration_ts_g"}
+_GRBL_KEYS = {"kind", "url", "baudrate", "axis", "travel_mm", "safe_position_mm",
+              "feed_mm_per_min", "gain_mm_per_g", "tolerance_g", "max_step_mm", "max_iterations",
+              "timeout_s"}
+_NETFT_KEYS = {"kind", "host", "port", "axis", "counts_per_unit", "unit", "sign", "tare_g",
+               "timeout_s", "retries"}
+_GAUGE_KEYS = {"kind", "url", "baudrate", "request", "line_regex", "unit", "counts_per_unit",
+               "sign", "tare_g", "timeout_s"}
+_TRACKER_KEYS = {"kind", "serial_port", "ports_to_probe", "port_handles", "calibration",
+                 "known_bend_deg"}
+
+
+def plan_from_config(cfg: BenchConfig, units: Sequence[int], levels_g: Sequence[float],
+                     extra: dict[str, Any]) -> Plan:
+    """The sweeps (every size in ``units`` x every level, in order) and the shaping settings."""
+    sweeps = []
+    for n in units:
+        for tl in levels_g:
+            sweeps.append(PlannedSweep(len(sweeps), int(n), float(tl)))
+    settings = {**cfg.settings.plan_settings(), **extra}
+    return Plan(sweeps=tuple(sweeps), settings=settings)
+
+
+def _sim_section(cfg: BenchConfig) -> Section:
+    s = cfg.sections.get("sim", Section(cfg.source, "sim", {}))
+    s.check_keys(_SIM_KEYS)
+    return s
+
+
+def sim_robot_factory(cfg: BenchConfig) -> Callable[[int, int], Robot]:
+    """``factory(n_units, seed)`` from ``[sim] robot = "module:callable"``."""
+    spec = _sim_section(cfg).string("robot", DEFAULT_SIM_ROBOT)
+    module, _, attr = spec.partition(":")
+    if not module or not attr:
+        raise DataError(f"{cfg.source}: [sim] robot = {spec!r}: expected 'module:callable'")
+    try:
+        obj = getattr(importlib.import_module(module), attr)
+    except (ImportError, AttributeError) as exc:
+        raise DataError(f"{cfg.source}: [sim] robot = {spec!r}: cannot import it ({exc})") from None
+
+    def factory(n_units: int, seed: int) -> Robot:
+        return obj(n_units=n_units, seed=seed)  # type: ignore[no-any-return]
+
+    return factory
+
+
+def sim_bench_from_config(cfg: BenchConfig, n_units: int) -> Bench:
+    """A simulated bench (``--sim``) for a robot of ``n_units``."""
+    from bendmap.hardware.sim import sim_bench
+
+    s = _sim_section(cfg)
+    seed = s.integer("seed", 0, lo=0)
+    robot = sim_robot_factory(cfg)(n_units, seed + n_units)
+    cal_path = s.path("calibration", cfg.folder, None)
+    return sim_bench(robot, seed=seed,
+                     stiffness_g_per_mm=s.number("stiffness_g_per_mm", 200.0, lo=0.0, lo_open=True),
+                     force_noise_g=s.number("force_noise_g", 0.3, lo=0.0, hi=100.0),
+                     travel_mm=s.numbers("travel_mm", [0.0, 100.0], length=2),  # type: ignore[arg-type]
+                     tolerance_g=s.number("tolerance_g", 2.0, lo=0.0, lo_open=True),
+                     calibration=None if cal_path is None else load_calibration(cal_path),
+                     known_deg=s.number("known_bend_deg", 19.1, lo=1.0, hi=25.0))
+
+
+def _force_sensor(s: Section) -> TensionSensor:
+    kind = s.string("kind", choices=("netft", "gauge"))
+    if kind == "netft":
+        from bendmap.hardware.netft import RDT_PORT, NetFTSensor
+        s.check_keys(_NETFT_KEYS)
+        cal = ForceCalibration(counts_per_unit=s.number("counts_per_unit", 1_000_000, lo=0.0,
+                                                        lo_open=True),
+                               unit=s.string("unit", "N", choices=("N", "lbf")),
+                               sign=s.number("sign", 1.0, lo=-1.0, hi=1.0),
+                               tare_g=s.number("tare_g", 0.0))
+        return NetFTSensor(s.string("host"), s.integer("port", RDT_PORT, lo=1, hi=65535),
+                           calibration=cal, axis=s.string("axis", "Fz", choices=("Fx", "Fy", "Fz")),
+                           timeout_s=s.number("timeout_s", 0.25, lo=0.0, hi=10.0, lo_open=True),
+                           retries=s.integer("retries", 2, lo=0, hi=10))
+    from bendmap.hardware.force_gauge import DEFAULT_LINE_REGEX, SerialForceGauge
+    s.check_keys(_GAUGE_KEYS)
+    cal = ForceCalibration(counts_per_unit=s.number("counts_per_unit", 1.0, lo=0.0, lo_open=True),
+                           unit=s.string("unit", "N", choices=("N", "lbf", "g", "gf", "kgf")),
+                           sign=s.number("sign", 1.0, lo=-1.0, hi=1.0),
+                           tare_g=s.number("tare_g", 0.0))
+    request = s.string("request", "?\r")
+    return SerialForceGauge(s.string("url"), calibration=cal, request=request or None,
+                            line_regex=s.string("line_regex", DEFAULT_LINE_REGEX),
+                            baudrate=s.integer("baudrate", 9600, lo=300, hi=4_000_000),
+                            timeout_s=s.number("timeout_s", 0.5, lo=0.0, hi=10.0, lo_open=True))
+
+
+def _guide_and_loop(s: Section, sensor: TensionSensor) -> tuple[TendonActuator, TensionLoop, float]:
+    from bendmap.hardware.grbl import GrblGuide
+    s.string("kind", "grbl", choices=("grbl",))
+    s.check_keys(_GRBL_KEYS)
+    travel = s.numbers("travel_mm", length=2)
+    if travel[0] >= travel[1]:
+        raise DataError(f"{s.source}: [{s.name}] travel_mm = {list(travel)!r}: min must be < max")
+    safe = s.number("safe_position_mm", travel[0], lo=travel[0], hi=travel[1])
+    guide = GrblGuide(s.string("url"), axis=s.string("axis", "X", choices=("X", "Y", "Z")),
+                      travel_mm=(travel[0], travel[1]),
+                      feed_mm_per_min=s.number("feed_mm_per_min", 60.0, lo=0.0, hi=10000.0,
+                                               lo_open=True),
+                      baudrate=s.integer("baudrate", 115200, lo=300, hi=4_000_000),
+                      timeout_s=s.number("timeout_s", 2.0, lo=0.0, hi=60.0, lo_open=True))
+    loop = TensionLoop(guide, sensor,
+                       gain_mm_per_g=s.number("gain_mm_per_g", 0.005, lo=0.0, hi=1.0, lo_open=True),
+                       tolerance_g=s.number("tolerance_g", 2.0, lo=0.0, lo_open=True),
+                       max_step_mm=s.number("max_step_mm", 0.5, lo=0.0, hi=50.0, lo_open=True),
+                       max_iterations=s.integer("max_iterations", 50, lo=1, hi=10000))
+    return guide, loop, safe
+
+
+def lab_bench_from_config(cfg: BenchConfig, n_units: int, *,
+                          prompt: Callable[[str], str] = input) -> Bench:
+    """The real bench described by the configuration, for a robot of ``n_units``."""
+    from bendmap.hardware.aurora import AuroraTracker
+    from bendmap.hardware.tl_source import ActuatorTlSource, HangingWeights
+
+    t = cfg.section("tracker")
+    t.check_keys(_TRACKER_KEYS)
+    t.string("kind", "aurora", choices=("aurora",))
+    handles_sec = t.table("port_handles")
+    names = unit_names(n_units)
+    handles_sec.check_keys(set(names) | {BASE_SENSOR})
+    handles = {n: handles_sec.integer(n, lo=0, hi=255) for n in (*names, BASE_SENSOR)
+               if handles_sec.has(n) or n != BASE_SENSOR}
+    port: str | int | None = t.data.get("serial_port")
+    if port is not None and not isinstance(port, (str, int)):
+        raise DataError(f"{t.source}: [tracker] serial_port = {port!r}: expected a name or index")
+    tracker = AuroraTracker(handles, serial_port=port,
+                            ports_to_probe=t.integer("ports_to_probe", 20, lo=1, hi=256))
+    cal_path = t.path("calibration", cfg.folder, None)
+    if cal_path is None:
+        raise DataError(f"{t.source}: [tracker] calibration: missing (required); run "
+                        "'bendmap calibrate-tracker' first")
+    calibration = load_calibration(cal_path)
+    sensor = _force_sensor(cfg.section("tension"))
+    guide, loop, safe = _guide_and_loop(cfg.section("actuator"), sensor)
+    tl = cfg.section("tl_source")
+    kind = tl.string("kind", "weights", choices=("weights", "actuator"))
+    source: TlSource
+    if kind == "weights":
+        tl.check_keys({"kind"})
+        source = HangingWeights(prompt)
+    else:
+        tl.check_keys({"kind", "actuator", "tension"})
+        _, tl_loop, _ = _guide_and_loop(tl.table("actuator"), _force_sensor(tl.table("tension")))
+        source = ActuatorTlSource(tl_loop)
+    return Bench(n_units=n_units, tracker=tracker, sensor=sensor, actuator=guide,
+                 tl_source=source, loop=loop, calibration=calibration, safe_position_mm=safe)
+
+
+def extras_installed() -> dict[str, bool]:
+    """Which optional dependencies of the drivers are importable."""
+    return {
+        "serial (pyserial; GRBL guide, force gauge)": importlib.util.find_spec("serial") is not None,
+        "aurora (scikit-surgerynditracker)":
+            importlib.util.find_spec("sksurgerynditracker") is not None,
+    }
+
+
+def devices_from_config(cfg: BenchConfig) -> list[dict[str, str]]:
+    """The devices a configuration names, one dict each (kind, where), without connecting."""
+    out = []
+    for name in ("tracker", "tension", "actuator", "tl_source"):
+        sec = cfg.sections.get(name)
+        if sec is None:
+            out.append({"device": name, "kind": "(not configured)", "where": ""})
+            continue
+        kind = str(sec.data.get("kind", "?"))
+        where = str(sec.data.get("url") or sec.data.get("host") or sec.data.get("serial_port")
+                    or ("operator" if kind == "weights" else "probe"))
+        if "port" in sec.data and "host" in sec.data:
+            where += f":{sec.data['port']}"
+        out.append({"device": name, "kind": kind, "where": where})
+    sim = cfg.sections.get("sim")
+    out.append({"device": "sim robot", "kind": str((sim.data if sim else {}).get(
+        "robot", DEFAULT_SIM_ROBOT)), "where": "--sim"})
+    return out
+
