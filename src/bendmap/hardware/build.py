@@ -19,7 +19,7 @@ from bendmap.hardware.recorder import Plan, PlannedSweep
 from bendmap.hardware.runner import Bench
 from bendmap.hardware.tension import TensionLoop
 from bendmap.robot import Robot
-from bendmap.units import unit_names
+from bendmap.units import MAX_UNITS, unit_names
 
 __all__ = [
     "DEFAULT_SIM_ROBOT",
@@ -157,7 +157,7 @@ def lab_bench_from_config(cfg: BenchConfig, n_units: int, *,
     t.string("kind", "aurora", choices=("aurora",))
     handles_sec = t.table("port_handles")
     names = unit_names(n_units)
-    handles_sec.check_keys(set(names) | {BASE_SENSOR})
+    handles_sec.check_keys({u for k in range(1, MAX_UNITS + 1) for u in unit_names(k)} | {BASE_SENSOR})
     handles = {n: handles_sec.integer(n, lo=0, hi=255) for n in (*names, BASE_SENSOR)
                if handles_sec.has(n) or n != BASE_SENSOR}
     port: str | int | None = t.data.get("serial_port")

@@ -1,0 +1,96 @@
+import json
+import re
+
+import pytest
+
+from bendmap.cli import main
+from bendmap.hardware.angles import load_calibration
+from bendmap.sweeps import read_sweeps
+
+CONFIG = """
+[experiment]
+n_units = 2
+levels_g = [100, 300]
+ramp_rate_g_per_s = 20.0
+sample_period_s = 1.0
+
+[sim]
+robot = "sim_robots:LinearRobot"
+seed = 2
+"""
+
+
+@pytest.fixture
+def cfg(tmp_path):
+    p = tmp_path / "bench.toml"
+    p.write_text(CONFIG)
+    return p
+
+
+def test_acquire_sim_json_report_and_resume_of_a_complete_file(tmp_path, cfg, capsys):
+    out = tmp_path / "s.csv"
+    assert main(["acquire", "--sim", "--config", str(cfg), "-o", str(out), "--json",
+                 "--progress", "none"]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert rep["sweeps_completed"] == [0, 1] and rep["samples_in_file"] == rep["samples_recorded"]
+    s = read_sweeps(out)
+    assert s.sizes() == (2,) and set(s.levels(2)) == {100.0, 300.0}
+    assert main(["acquire", "--sim", "--config", str(cfg), "-o", str(out), "--resume", "--json",
+                 "--progress", "none"]) == 0
+    again = json.loads(capsys.readouterr().out)
+    assert again["sweeps_completed"] == [] and again["samples_in_file"] == rep["samples_in_file"]
+
+
+def test_acquire_progress_jsonl(tmp_path, cfg, capsys):
+    out = tmp_path / "s.csv"
+    assert main(["acquire", "--sim", "--config", str(cfg), "-o", str(out), "--units", "1",
+                 "--levels", "200", "--progress", "jsonl"]) == 0
+    events = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    kinds = {e["event"] for e in events}
+    assert {"synced", "sweep_start", "sample", "sweep_end"} <= kinds
+    synced = [e["samples_synced"] for e in events if e["event"] == "synced"]
+    assert synced == sorted(synced) and synced[-1] == sum(e["event"] == "sample" for e in events)
+    first = next(e for e in events if e["event"] == "sample")
+    assert first["ts_g"] == pytest.approx(200.0, abs=2.0) and first["direction"] == "bend"
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["--units", "1,2"], "a bench holds one robot size per acquisition"),
+    (["--sim", "--units", "x"], "--units must be comma-separated integers, got 'x'"),
+    (["--sim", "--levels", "100,-3"], r"--levels: every level must be in \(0, 20000\] g"),
+])
+def test_acquire_argument_errors(tmp_path, cfg, capsys, argv, match):
+    assert main(["acquire", "--config", str(cfg), "-o", str(tmp_path / "s.csv"), *argv]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("bendmap acquire: error: ") and len(err.splitlines()) == 1
+    assert re.search(match, err)
+
+
+def test_acquire_refuses_to_overwrite(tmp_path, cfg, capsys):
+    out = tmp_path / "s.csv"
+    out.write_text("precious\n")
+    assert main(["acquire", "--sim", "--config", str(cfg), "-o", str(out)]) == 2
+    assert "exists; use --resume to continue it or choose another file" in capsys.readouterr().err
+    assert out.read_text() == "precious\n"
+
+
+def test_calibrate_tracker_sim_saves_a_reusable_calibration(tmp_path, cfg, capsys):
+    cal = tmp_path / "cal.json"
+    assert main(["calibrate-tracker", "--sim", "--config", str(cfg), "-o", str(cal), "--json"]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert set(rep["units"]) == {"distal", "proximal"}
+    assert rep["units"]["proximal"]["below"] == "base"
+    c = load_calibration(cal)
+    assert c.unit_names == ("distal", "proximal")
+    assert all(abs(u.scale - 1.0) < 1e-6 for u in c.units.values())  # LinearRobot stops at 19.1
+    # reuse it: a run with [sim] calibration = the file
+    cfg.write_text(CONFIG + f'calibration = "{cal.name}"\n')
+    assert main(["acquire", "--sim", "--config", str(cfg), "-o", str(tmp_path / "s.csv"),
+                 "--levels", "100", "--progress", "none"]) == 0
+
+
+def test_devices_without_config_lists_extras(capsys):
+    assert main(["devices", "--json"]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert rep["devices"] == []
+    assert rep["extras"]["serial (pyserial; GRBL guide, force gauge)"] is True

@@ -1,0 +1,138 @@
+import shutil
+from pathlib import Path
+
+import pytest
+
+from bendmap.cli import main
+from bendmap.errors import DataError
+from bendmap.hardware.aurora import AuroraTracker
+from bendmap.hardware.build import (
+    devices_from_config,
+    lab_bench_from_config,
+    plan_from_config,
+    sim_bench_from_config,
+)
+from bendmap.hardware.config import config_from_dict, load_config
+from bendmap.hardware.grbl import GrblGuide
+from bendmap.hardware.netft import NetFTSensor
+from bendmap.hardware.tl_source import HangingWeights
+from test_cli import _env
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def _lab(tmp_path):
+    shutil.copy(EXAMPLES / "bench_lab.toml", tmp_path / "bench.toml")
+    return tmp_path / "bench.toml"
+
+
+def test_examples_load(tmp_path):
+    lab = load_config(EXAMPLES / "bench_lab.toml")
+    assert lab.n_units == 3 and lab.levels_g == (100, 200, 300, 500, 700, 900, 1000)
+    assert lab.settings.realtime and lab.settings.max_quality == 1.0
+    assert lab.settings.step_g == 5.0
+    sim = load_config(EXAMPLES / "bench_sim.toml", sim=True)
+    assert not sim.settings.realtime and sim.settings.ts_max_g == 6000.0
+    plan = plan_from_config(sim, (1, 2), (100.0, 500.0), {"bench": "sim"})
+    assert [(s.sweep_id, s.n_units, s.tl_g) for s in plan.sweeps] == [
+        (0, 1, 100.0), (1, 1, 500.0), (2, 2, 100.0), (3, 2, 500.0)]
+    assert plan.settings["bench"] == "sim" and plan.settings["ramp_rate_g_per_s"] == 5.0
+
+
+@pytest.mark.parametrize("data, match", [
+    ({"expriment": {}}, r"unknown table \[expriment\]; allowed: experiment, safety"),
+    ({"experiment": {"ramp_rate": 5}}, r"\[experiment\] ramp_rate: unknown key; allowed: levels_g"),
+    ({"experiment": {"n_units": 13}}, r"\[experiment\] n_units = 13: out of range 1..12"),
+    ({"experiment": {"n_units": "3"}}, r"\[experiment\] n_units = '3': expected an integer"),
+    ({"experiment": {"levels_g": [100, -5]}}, r"levels_g\[1\] = -5: out of range \[1, 20000\]"),
+    ({"experiment": {"levels_g": [100, 100]}}, r"levels_g = \[100.0, 100.0\]: levels repeat"),
+    ({"experiment": {"ramp_rate_g_per_s": 0}}, r"ramp_rate_g_per_s = 0: out of range \(0, inf\]"),
+    ({"experiment": {"ramp_rate_g_per_s": 80}},
+     r"ramp_rate_g_per_s = 80 exceeds the bench's max_ramp_rate_g_per_s = 50"),
+    ({"safety": {"ts_max_g": 800}}, r"largest level 1000 g is not below \[safety\] ts_max_g = 800"),
+    ({"safety": {"angle_limit_deg": 18}}, r"stop_angle_deg = 18.8 must be below angle_limit_deg"),
+    ({"experiment": []}, r"experiment must be a table"),
+])
+def test_config_errors_name_file_key_value_and_range(data, match):
+    with pytest.raises(DataError, match=match):
+        config_from_dict(data, source="BENCH.toml")
+
+
+def test_bad_toml_and_missing_file(tmp_path):
+    p = tmp_path / "b.toml"
+    p.write_text("[experiment\n")
+    with pytest.raises(DataError, match=r"b.toml: not valid TOML"):
+        load_config(p)
+    with pytest.raises(DataError, match=r"nope.toml: cannot read bench configuration"):
+        load_config(tmp_path / "nope.toml")
+
+
+def test_lab_bench_built_without_connecting(tmp_path):
+    cfg_path = _lab(tmp_path)
+    sim = load_config(EXAMPLES / "bench_sim.toml", sim=True)
+    cfg = load_config(cfg_path)
+    cal = tmp_path / "tracker_calibration.json"
+    from bendmap.hardware.angles import save_calibration
+    from bendmap.hardware.sim import sim_bench
+    from sim_robots import LinearRobot
+    save_calibration(cal, sim_bench(LinearRobot(3)).calibration)
+    bench = lab_bench_from_config(cfg, 3, prompt=lambda m: "y")
+    assert isinstance(bench.tracker, AuroraTracker) and isinstance(bench.sensor, NetFTSensor)
+    assert isinstance(bench.actuator, GrblGuide) and isinstance(bench.tl_source, HangingWeights)
+    assert bench.tracker.sensor_names == ("distal", "middle", "proximal", "base")
+    assert bench.sensor.calibration.sign == -1.0 and bench.actuator.travel_mm == (0.0, 80.0)
+    assert bench.loop.gain_mm_per_g == 0.004 and bench.safe_position_mm == 0.0
+    with pytest.raises(DataError, match=r"calibration is for units \('distal', 'middle', "
+                                        r"'proximal'\), the robot has \('distal', 'proximal'\)"):
+        lab_bench_from_config(cfg, 2)
+    assert sim.n_units == 3
+
+
+def test_lab_section_errors(tmp_path):
+    text = _lab(tmp_path).read_text()
+    from bendmap.hardware.angles import save_calibration
+    from bendmap.hardware.sim import sim_bench
+    from sim_robots import LinearRobot
+    save_calibration(tmp_path / "tracker_calibration.json", sim_bench(LinearRobot(3)).calibration)
+    bad = text.replace('kind = "netft"', 'kind = "strain"')
+    (tmp_path / "bench.toml").write_text(bad)
+    with pytest.raises(DataError, match=r"\[tension\] kind = 'strain': not one of netft, gauge"):
+        lab_bench_from_config(load_config(tmp_path / "bench.toml"), 3)
+    bad = text.replace('calibration = "tracker_calibration.json"', "")
+    (tmp_path / "bench.toml").write_text(bad)
+    with pytest.raises(DataError, match=r"\[tracker\] calibration: missing \(required\); run "
+                                        "'bendmap calibrate-tracker' first"):
+        lab_bench_from_config(load_config(tmp_path / "bench.toml"), 3)
+    bad = text.replace("middle = 11\n", "")
+    (tmp_path / "bench.toml").write_text(bad)
+    with pytest.raises(DataError, match=r"\[tracker.port_handles\] middle: missing \(required\)"):
+        lab_bench_from_config(load_config(tmp_path / "bench.toml"), 3)
+    bad = text.replace("travel_mm = [0.0, 80.0]", "travel_mm = [80.0, 0.0]")
+    (tmp_path / "bench.toml").write_text(bad)
+    with pytest.raises(DataError, match=r"\[actuator\] travel_mm = \[80.0, 0.0\]: min must be < max"):
+        lab_bench_from_config(load_config(tmp_path / "bench.toml"), 3)
+
+
+def test_sim_robot_import_errors(tmp_path):
+    cfg = config_from_dict({"sim": {"robot": "no_such_module:Robot"}}, sim=True)
+    with pytest.raises(DataError, match=r"\[sim\] robot = 'no_such_module:Robot': cannot import"):
+        sim_bench_from_config(cfg, 1)
+    cfg = config_from_dict({"sim": {"robot": "sim_robots"}}, sim=True)
+    with pytest.raises(DataError, match="expected 'module:callable'"):
+        sim_bench_from_config(cfg, 1)
+
+
+def test_devices_listing(capsys):
+    cfg = load_config(EXAMPLES / "bench_lab.toml")
+    rows = devices_from_config(cfg)
+    assert rows[0] == {"device": "tracker", "kind": "aurora", "where": "/dev/ttyUSB0"}
+    assert rows[1] == {"device": "tension", "kind": "netft", "where": "192.168.1.1:49152"}
+    assert rows[3] == {"device": "tl_source", "kind": "weights", "where": "operator"}
+    assert main(["devices", "--config", str(EXAMPLES / "bench_lab.toml")]) == 0
+    out = capsys.readouterr().out
+    assert "serial (pyserial; GRBL guide, force gauge): installed" in out
+    assert "actuator: grbl at /dev/ttyACM0" in out
+
+
+def test_env_helper_exists():
+    assert "PYTHONPATH" in _env()
