@@ -94,3 +94,70 @@ def test_devices_without_config_lists_extras(capsys):
     rep = json.loads(capsys.readouterr().out)
     assert rep["devices"] == []
     assert rep["extras"]["serial (pyserial; GRBL guide, force gauge)"] is True
+
+
+def test_calibrate_tracker_on_the_lab_bench_with_the_vendor_library_mocked(tmp_path, monkeypatch,
+                                                                           capsys):
+    import shutil
+    import sys
+    import types
+    from pathlib import Path
+
+    import numpy as np
+
+    from bendmap.hardware.angles import theta_from_frame
+    from bendmap.hardware.protocols import TrackerFrame
+    from bendmap.hardware.sim import SimTendonState, SimTracker
+    from sim_robots import LinearRobot
+
+    sim = SimTracker(SimTendonState(LinearRobot(3)), seed=11)
+    handles = {"distal": 10, "middle": 11, "proximal": 12, "base": 13}
+    phase = {"theta": {"distal": 0.0, "middle": 0.0, "proximal": 0.0}}
+
+    class NDITracker:
+        def __init__(self, settings):
+            assert settings["serial port"] == "/dev/ttyUSB0"
+
+        def get_tool_descriptions(self):
+            return list(handles.values()), list(handles)
+
+        def start_tracking(self):
+            pass
+
+        def stop_tracking(self):
+            pass
+
+        def close(self):
+            pass
+
+        def get_frame(self):
+            poses = {p.name: p for p in sim.poses_from_theta(phase["theta"])}
+            rows = [np.array([[*poses[n].quat_wxyz, 0.0, 0.0, 0.0]]) for n in handles]
+            return list(handles.values()), [0.0] * 4, [1] * 4, rows, [0.1] * 4
+
+    mod = types.ModuleType("sksurgerynditracker.nditracker")
+    mod.NDITracker = NDITracker
+    monkeypatch.setitem(sys.modules, "sksurgerynditracker", types.ModuleType("sksurgerynditracker"))
+    monkeypatch.setitem(sys.modules, "sksurgerynditracker.nditracker", mod)
+    prompts = []
+
+    def fake_input(msg):
+        prompts.append(msg)
+        if len(prompts) == 2:  # the operator pulls every unit onto its stop
+            phase["theta"] = {"distal": 19.1, "middle": 19.1, "proximal": 19.1}
+        return ""
+
+    monkeypatch.setattr("builtins.input", fake_input)
+    shutil.copy(Path(__file__).resolve().parents[1] / "examples" / "bench_lab.toml",
+                tmp_path / "bench.toml")
+    cal = tmp_path / "tracker_calibration.json"
+    assert main(["calibrate-tracker", "--config", str(tmp_path / "bench.toml"), "-o", str(cal),
+                 "--frames", "3"]) == 0
+    assert prompts[0].startswith("Let every unit hang straight")
+    assert "onto its stop (19.1 deg)" in prompts[1]
+    assert "distal: scale 1.0000, out of plane 0.00 deg, relative to middle" in capsys.readouterr().out
+    c = load_calibration(cal)
+    frame = TrackerFrame(0.0, 1, sim.poses_from_theta({"distal": 4.0, "middle": 8.0,
+                                                       "proximal": 12.0}))
+    r = theta_from_frame(frame, c)
+    assert r.theta_deg == pytest.approx({"distal": 4.0, "middle": 8.0, "proximal": 12.0}, abs=1e-9)

@@ -171,13 +171,12 @@ def run_calibrate(args: argparse.Namespace) -> int:
     if args.sim:
         cal = sim_bench_from_config(cfg, n).calibration
     else:
-        from bendmap.hardware.build import lab_bench_from_config
+        from bendmap.hardware.build import tracker_from_config
         from bendmap.units import unit_names
 
-        tsec = cfg.section("tracker")
-        known = tsec.number("known_bend_deg", 19.1, lo=1.0, hi=25.0)
-        bench = lab_bench_from_config(cfg, n)
-        with bench.tracker as tracker:
+        known = cfg.section("tracker").number("known_bend_deg", 19.1, lo=1.0, hi=25.0)
+        tracker = tracker_from_config(cfg, n)
+        with tracker:
             input("Let every unit hang straight (T_s = T_l, relaxed), then press Enter: ")
             straight = [tracker.read_frame() for _ in range(args.frames)]
             input(f"Pull every unit onto its stop ({known:g} deg), then press Enter: ")

@@ -75,7 +75,7 @@ def quat_conjugate(q: np.ndarray) -> np.ndarray:
     return q * np.array([1.0, -1.0, -1.0, -1.0])
 
 
-def quat_from_axis_angle(axis: Sequence[float], angle_deg: np.ndarray | float) -> np.ndarray:
+def quat_from_axis_angle(axis: Sequence[float] | np.ndarray, angle_deg: np.ndarray | float) -> np.ndarray:
     """Unit quaternion(s) of a rotation by ``angle_deg`` [deg] about ``axis``; ``(..., 4)``."""
     n = np.asarray(axis, dtype=float)
     n = n / np.linalg.norm(n)
@@ -327,7 +327,11 @@ def theta_from_frame(frame: TrackerFrame, calibration: AngleCalibration, *,
         if any(p.quality > max_quality for p in poses):
             rejected.append(name)
             continue
-        q_rel = quat_multiply(quat_conjugate(_quat_of(frame, u.below)), _quat_of(frame, u.sensor))
+        q_below, q_unit = _quat_of(frame, u.below), _quat_of(frame, u.sensor)
+        if q_below is None or q_unit is None:  # pragma: no cover - excluded as missing above
+            missing.append(name)
+            continue
+        q_rel = quat_multiply(quat_conjugate(q_below), q_unit)
         d = quat_multiply(quat_conjugate(np.asarray(u.zero_wxyz)), q_rel)
         theta[name] = float(u.scale * twist_deg_from_quat(d, u.axis))
     return AngleReading(host_time_s=frame.host_time_s, frame_number=frame.frame_number,

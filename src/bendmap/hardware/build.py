@@ -9,7 +9,7 @@ from __future__ import annotations
 import importlib
 import importlib.util
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from bendmap.errors import DataError
 from bendmap.hardware.angles import BASE_SENSOR, load_calibration
@@ -21,11 +21,15 @@ from bendmap.hardware.tension import TensionLoop
 from bendmap.robot import Robot
 from bendmap.units import MAX_UNITS, unit_names
 
+if TYPE_CHECKING:
+    from bendmap.hardware.aurora import AuroraTracker
+
 __all__ = [
     "DEFAULT_SIM_ROBOT",
     "plan_from_config",
     "sim_robot_factory",
     "sim_bench_from_config",
+    "tracker_from_config",
     "lab_bench_from_config",
     "extras_installed",
     "devices_from_config",
@@ -49,7 +53,7 @@ _TRACKER_KEYS = {"kind", "serial_port", "ports_to_probe", "port_handles", "calib
 def plan_from_config(cfg: BenchConfig, units: Sequence[int], levels_g: Sequence[float],
                      extra: dict[str, Any]) -> Plan:
     """The sweeps (every size in ``units`` x every level, in order) and the shaping settings."""
-    sweeps = []
+    sweeps: list[PlannedSweep] = []
     for n in units:
         for tl in levels_g:
             sweeps.append(PlannedSweep(len(sweeps), int(n), float(tl)))
@@ -146,11 +150,9 @@ def _guide_and_loop(s: Section, sensor: TensionSensor) -> tuple[TendonActuator, 
     return guide, loop, safe
 
 
-def lab_bench_from_config(cfg: BenchConfig, n_units: int, *,
-                          prompt: Callable[[str], str] = input) -> Bench:
-    """The real bench described by the configuration, for a robot of ``n_units``."""
+def tracker_from_config(cfg: BenchConfig, n_units: int) -> AuroraTracker:
+    """The configured tracker, with a sensor for each unit of ``n_units`` (and ``base``)."""
     from bendmap.hardware.aurora import AuroraTracker
-    from bendmap.hardware.tl_source import ActuatorTlSource, HangingWeights
 
     t = cfg.section("tracker")
     t.check_keys(_TRACKER_KEYS)
@@ -165,6 +167,16 @@ def lab_bench_from_config(cfg: BenchConfig, n_units: int, *,
         raise DataError(f"{t.source}: [tracker] serial_port = {port!r}: expected a name or index")
     tracker = AuroraTracker(handles, serial_port=port,
                             ports_to_probe=t.integer("ports_to_probe", 20, lo=1, hi=256))
+    return tracker
+
+
+def lab_bench_from_config(cfg: BenchConfig, n_units: int, *,
+                          prompt: Callable[[str], str] = input) -> Bench:
+    """The real bench described by the configuration, for a robot of ``n_units``."""
+    from bendmap.hardware.tl_source import ActuatorTlSource, HangingWeights
+
+    tracker = tracker_from_config(cfg, n_units)
+    t = cfg.section("tracker")
     cal_path = t.path("calibration", cfg.folder, None)
     if cal_path is None:
         raise DataError(f"{t.source}: [tracker] calibration: missing (required); run "
