@@ -1,0 +1,337 @@
+"""Bending and releasing branches, the dead band between them, and a hysteresis forward model.
+
+Section 2.3.2 of the paper: when ``T_s`` is released from the maximum angle, the joint first
+sticks (the static friction moment ``M_f`` of Eq. 2 reverses sign without motion), then follows
+a releasing branch that is near linear. So for one angle there are two tensions: ``T_s`` on the
+bending branch (reached with ``T_s`` rising) and on the releasing branch (``T_s`` falling), and
+between them a *dead band* of tensions where the joint holds its angle.
+
+:func:`hysteresis_map_from_sweeps` fits both branches of every (n_units, unit) from bend and
+release sweeps, each as a :class:`~bendmap.surface.SurfaceFit` over all T_l levels, with the
+calibrated angle range of each branch per level (interpolated linearly over T_l). The forward
+model :meth:`UnitBranches.theta_after` is the classical play operator built on the branches::
+
+    theta_new = min(max(theta_old, theta_bend(T_s)), theta_release(T_s))
+
+which holds the angle inside the dead band, follows the bending branch when ``T_s`` rises past
+it and the releasing branch when it falls past it. Conventions: ``docs/conventions.md``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from bendmap.errors import DataError, InfeasibleError
+from bendmap.surface import DEFAULT_ORDERS, SurfaceFit, surface_from_points
+from bendmap.sweeps import Sweeps, atomic_write_text
+from bendmap.units import check_direction, check_n_units, check_unit, unit_names
+
+__all__ = ["BranchSettings", "UnitBranches", "HysteresisMap", "hysteresis_map_from_sweeps",
+           "branch_samples", "save_hysteresis_map", "load_hysteresis_map"]
+
+SCHEMA = "bendmap.hysteresis/1"
+
+
+@dataclass(frozen=True)
+class BranchSettings:
+    """How the moving part of a sweep is cut out for fitting.
+
+    Attributes
+    ----------
+    jump_deg : float
+        Bending: samples count once theta exceeds its starting value by this much [deg]
+        (the pre-bending region and the onset jump are left out).
+    stick_deg : float
+        Releasing: samples count once theta has dropped this far below its starting value
+        [deg] (the stick region is left out).
+    stop_margin_deg : float
+        Bending: samples within this margin of the largest angle reached are left out (the
+        unit sits on its stop there and theta no longer follows T_s) [deg].
+    orders : tuple of (int, int)
+        Candidate surface orders (:func:`bendmap.surface.surface_from_points`).
+    """
+
+    jump_deg: float = 1.0
+    stick_deg: float = 0.4
+    stop_margin_deg: float = 0.3
+    orders: tuple[tuple[int, int], ...] = DEFAULT_ORDERS
+
+    def __post_init__(self) -> None:
+        for name in ("jump_deg", "stick_deg", "stop_margin_deg"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and 0.0 < v <= 5.0):
+                raise DataError(f"BranchSettings.{name} must be in (0, 5] deg, got {v!r}")
+
+
+def branch_samples(ts_g: np.ndarray, theta_deg: np.ndarray, direction: str,
+                   settings: BranchSettings = BranchSettings()) -> np.ndarray:
+    """Boolean mask of the samples of one sweep that lie on the moving branch.
+
+    Parameters
+    ----------
+    ts_g, theta_deg : ndarray, shape (n,)
+        One sweep in recorded order [gf], [deg].
+    direction : {"bend", "release"}
+    """
+    th = np.asarray(theta_deg, dtype=float)
+    n0 = max(1, min(5, th.size // 10))
+    start = float(np.median(th[:n0]))
+    if check_direction(direction) == "bend":
+        moved = th >= start + settings.jump_deg
+        if not moved.any():
+            return moved
+        first = int(np.argmax(moved))
+        top = float(np.max(th))
+        at_stop = np.flatnonzero(th >= top - settings.stop_margin_deg)
+        last = int(at_stop[0]) if at_stop.size else th.size
+        keep = np.zeros(th.size, dtype=bool)
+        keep[first:last] = True
+        return keep & (th < top - settings.stop_margin_deg)
+    moved = th <= start - settings.stick_deg
+    if not moved.any():
+        return moved
+    keep = np.zeros(th.size, dtype=bool)
+    keep[int(np.argmax(moved)):] = True
+    return keep
+
+
+def _interp(x: np.ndarray | float, xp: np.ndarray, fp: np.ndarray) -> np.ndarray:
+    return np.interp(np.asarray(x, dtype=float), xp, fp)
+
+
+@dataclass(frozen=True)
+class UnitBranches:
+    """Both branches of one unit of an n-unit robot.
+
+    Attributes
+    ----------
+    n_units : int
+    unit : str
+    bend, release : SurfaceFit
+        ``T_s(theta, T_l)`` on each branch [gf].
+    levels_g : ndarray, shape (k,)
+        The calibrated T_l levels [gf], ascending.
+    bend_lo_deg, bend_hi_deg : ndarray, shape (k,)
+        Calibrated angle range of the bending branch per level [deg] (from the angle after
+        the onset jump up to the largest angle before the stop).
+    release_lo_deg, release_hi_deg : ndarray, shape (k,)
+        Calibrated angle range of the releasing branch per level [deg] (``release_lo_deg``
+        is the angle left when T_s is back at T_l).
+    """
+
+    n_units: int
+    unit: str
+    bend: SurfaceFit
+    release: SurfaceFit
+    levels_g: np.ndarray
+    bend_lo_deg: np.ndarray
+    bend_hi_deg: np.ndarray
+    release_lo_deg: np.ndarray
+    release_hi_deg: np.ndarray
+
+    def __post_init__(self) -> None:
+        for name in ("levels_g", "bend_lo_deg", "bend_hi_deg", "release_lo_deg",
+                     "release_hi_deg"):
+            a = np.array(getattr(self, name), dtype=float)
+            if a.shape != np.shape(self.levels_g):
+                raise DataError(f"UnitBranches.{name}: shape {a.shape} does not match levels")
+            a.setflags(write=False)
+            object.__setattr__(self, name, a)
+
+    def theta_range_deg(self, tl_g: np.ndarray | float,
+                        direction: str) -> tuple[np.ndarray, np.ndarray]:
+        """Calibrated ``(lo, hi)`` angle of a branch at ``tl_g`` [deg] (linear over T_l)."""
+        if check_direction(direction) == "bend":
+            lo, hi = self.bend_lo_deg, self.bend_hi_deg
+        else:
+            lo, hi = self.release_lo_deg, self.release_hi_deg
+        return _interp(tl_g, self.levels_g, lo), _interp(tl_g, self.levels_g, hi)
+
+    def _surface(self, direction: str) -> SurfaceFit:
+        return self.bend if check_direction(direction) == "bend" else self.release
+
+    def check_tl(self, tl_g: float) -> float:
+        """Raise InfeasibleError unless ``tl_g`` lies within the calibrated levels."""
+        lo, hi = float(self.levels_g[0]), float(self.levels_g[-1])
+        if not lo <= tl_g <= hi:
+            raise InfeasibleError(
+                f"T_l = {tl_g:g} gf is outside the calibrated levels {lo:g}..{hi:g} gf "
+                f"(n_units={self.n_units}, unit={self.unit})", reason="tl_range",
+                closest={"tl_g": min(max(tl_g, lo), hi)})
+        return float(tl_g)
+
+    def ts_from_theta(self, theta_deg: float, tl_g: float, direction: str = "bend", *,
+                      extrapolate: bool = False) -> float:
+        """T_s [gf] that reaches ``theta_deg`` on the given branch at ``tl_g``.
+
+        Raises InfeasibleError outside the branch's calibrated range unless ``extrapolate``.
+        """
+        if not extrapolate:
+            self.check_tl(tl_g)
+            lo, hi = (float(v) for v in self.theta_range_deg(tl_g, direction))
+            if not lo <= theta_deg <= hi:
+                reason = "below_range" if theta_deg < lo else "above_max"
+                raise InfeasibleError(
+                    f"theta = {theta_deg:g} deg is outside the calibrated {direction} range "
+                    f"{lo:.2f}..{hi:.2f} deg at T_l = {tl_g:g} gf (n_units={self.n_units}, "
+                    f"unit={self.unit})", reason=reason,
+                    closest={"theta_deg": min(max(theta_deg, lo), hi)})
+        return float(self._surface(direction).ts_g(theta_deg, tl_g))
+
+    def theta_on_branch(self, tl_g: np.ndarray | float, ts_g: np.ndarray | float,
+                        direction: str) -> np.ndarray:
+        """Angle on a branch at ``(tl_g, ts_g)`` [deg], saturating at the branch's range.
+
+        Below the bending branch's first calibrated T_s the unit has not broken away: 0.
+        """
+        lo, hi = self.theta_range_deg(tl_g, direction)
+        surf = self._surface(direction)
+        th = surf.theta_from_ts(tl_g, ts_g, lo, hi)
+        if check_direction(direction) == "bend":
+            th = np.where(np.asarray(ts_g) < surf.ts_g(lo, tl_g), 0.0, th)
+        return th
+
+    def dead_band_g(self, theta_deg: np.ndarray | float,
+                    tl_g: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+        """``(ts_release, ts_bend)`` [gf]: the tensions between which the joint holds."""
+        return self.release.ts_g(theta_deg, tl_g), self.bend.ts_g(theta_deg, tl_g)
+
+    def theta_after(self, theta_deg: np.ndarray | float, tl_g: np.ndarray | float,
+                    ts_g: np.ndarray | float) -> np.ndarray:
+        """Angle after moving T_s slowly to ``ts_g`` from a state at ``theta_deg`` [deg]."""
+        up = self.theta_on_branch(tl_g, ts_g, "bend")
+        down = self.theta_on_branch(tl_g, ts_g, "release")
+        return np.minimum(np.maximum(np.asarray(theta_deg, float), up),
+                          np.maximum(down, up))
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict."""
+        return {"n_units": self.n_units, "unit": self.unit, "bend": self.bend.to_dict(),
+                "release": self.release.to_dict(), "levels_g": self.levels_g.tolist(),
+                "bend_lo_deg": self.bend_lo_deg.tolist(),
+                "bend_hi_deg": self.bend_hi_deg.tolist(),
+                "release_lo_deg": self.release_lo_deg.tolist(),
+                "release_hi_deg": self.release_hi_deg.tolist()}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> UnitBranches:
+        """Rebuild from :meth:`to_dict` output."""
+        try:
+            n = check_n_units(d["n_units"])
+            return cls(n_units=n, unit=check_unit(n, d["unit"]),
+                       bend=SurfaceFit.from_dict(d["bend"]),
+                       release=SurfaceFit.from_dict(d["release"]),
+                       **{k: np.asarray(d[k], dtype=float) for k in (
+                           "levels_g", "bend_lo_deg", "bend_hi_deg", "release_lo_deg",
+                           "release_hi_deg")})
+        except (KeyError, TypeError, ValueError) as exc:
+            if isinstance(exc, DataError):
+                raise
+            raise DataError(f"hysteresis map: malformed unit record ({exc!r})") from None
+
+
+@dataclass(frozen=True)
+class HysteresisMap:
+    """Direction-aware statics: :class:`UnitBranches` per (n_units, unit)."""
+
+    units: Mapping[tuple[int, str], UnitBranches]
+    settings: BranchSettings = field(default_factory=BranchSettings)
+
+    def branches(self, n_units: int, unit: str) -> UnitBranches:
+        """The branches of one unit (DataError naming what exists when absent)."""
+        key = (check_n_units(n_units), unit)
+        if key not in self.units:
+            have = ", ".join(f"{n}:{u}" for n, u in sorted(self.units))
+            raise DataError(f"hysteresis map has no unit {unit!r} for n_units={n_units}; "
+                            f"present: {have or 'none'}")
+        return self.units[key]
+
+    def sizes(self) -> tuple[int, ...]:
+        """Robot sizes present, ascending."""
+        return tuple(sorted({n for n, _ in self.units}))
+
+
+def _fit_unit(sweeps: Sweeps, n: int, unit: str, settings: BranchSettings) -> UnitBranches:
+    fits: dict[str, SurfaceFit] = {}
+    ranges: dict[str, tuple[list[float], list[float]]] = {}
+    levels = sweeps.levels(n, "bend")
+    for direction in ("bend", "release"):
+        lv = sweeps.levels(n, direction)
+        pts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        lo: list[float] = []
+        hi: list[float] = []
+        for tl in lv:
+            m = sweeps.mask(n_units=n, unit=unit, direction=direction) & (sweeps.tl_g == tl)
+            for sid in np.unique(sweeps.sweep_id[m]):
+                idx = np.flatnonzero(m & (sweeps.sweep_id == sid))
+                idx = idx[np.argsort(sweeps.sample[idx], kind="stable")]
+                ts, th = sweeps.ts_g[idx], sweeps.theta_deg[idx]
+                keep = branch_samples(ts, th, direction, settings)
+                if keep.sum() < 3:
+                    raise DataError(
+                        f"{sweeps.source}: the {direction} sweep {int(sid)} of n_units={n}, "
+                        f"unit={unit}, T_l={tl:g} gf has {int(keep.sum())} samples on the "
+                        "moving branch; at least 3 are needed")
+                pts.append((th[keep], np.full(int(keep.sum()), tl), ts[keep]))
+            sel = np.concatenate([p[0] for p in pts if p[1][0] == tl])
+            lo.append(float(np.min(sel)))
+            hi.append(float(np.max(sel)))
+        if lv.size < 2:
+            raise DataError(f"{sweeps.source}: n_units={n}, unit={unit} has {lv.size} "
+                            f"{direction} T_l level(s); at least 2 are needed")
+        if not np.array_equal(levels, lv):
+            raise DataError(f"{sweeps.source}: n_units={n}: bend levels {levels.tolist()} and "
+                            f"release levels {lv.tolist()} differ")
+        th_all, tl_all, ts_all = (np.concatenate([p[i] for p in pts]) for i in range(3))
+        fits[direction] = surface_from_points(th_all, tl_all, ts_all, orders=settings.orders)
+        ranges[direction] = (lo, hi)
+    return UnitBranches(n_units=n, unit=unit, bend=fits["bend"], release=fits["release"],
+                        levels_g=levels, bend_lo_deg=np.asarray(ranges["bend"][0]),
+                        bend_hi_deg=np.asarray(ranges["bend"][1]),
+                        release_lo_deg=np.asarray(ranges["release"][0]),
+                        release_hi_deg=np.asarray(ranges["release"][1]))
+
+
+def hysteresis_map_from_sweeps(sweeps: Sweeps,
+                               settings: BranchSettings | None = None) -> HysteresisMap:
+    """Fit bending and releasing branches of every unit present in ``sweeps``.
+
+    Every size present needs both ``bend`` and ``release`` sweeps at the same T_l levels
+    (at least two); DataError names what is missing.
+    """
+    settings = settings or BranchSettings()
+    units: dict[tuple[int, str], UnitBranches] = {}
+    for n in sweeps.sizes():
+        for direction in ("bend", "release"):
+            if not sweeps.mask(n_units=n, direction=direction).any():
+                raise DataError(f"{sweeps.source}: n_units={n} has no {direction} sweeps; "
+                                "the hysteresis map needs both bend and release sweeps")
+        for unit in unit_names(n):
+            units[(n, unit)] = _fit_unit(sweeps, n, unit, settings)
+    return HysteresisMap(units=units, settings=settings)
+
+
+def save_hysteresis_map(path: str | os.PathLike[str], hmap: HysteresisMap) -> None:
+    """Write the map as versioned JSON, atomically."""
+    doc = {"schema": SCHEMA, "units": [u.to_dict() for _, u in sorted(hmap.units.items())]}
+    atomic_write_text(path, json.dumps(doc, indent=1) + "\n")
+
+
+def load_hysteresis_map(path: str | os.PathLike[str]) -> HysteresisMap:
+    """Read a map written by :func:`save_hysteresis_map` (DataError on anything malformed)."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            doc = json.loads(fh.read())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise DataError(f"{path}: cannot read hysteresis map ({exc})") from None
+    if not isinstance(doc, dict) or doc.get("schema") != SCHEMA:
+        got = doc.get("schema") if isinstance(doc, dict) else type(doc).__name__
+        raise DataError(f"{path}: field 'schema' is {got!r}; expected {SCHEMA!r}")
+    units = [UnitBranches.from_dict(d) for d in doc.get("units", [])]
+    return HysteresisMap(units={(u.n_units, u.unit): u for u in units})
