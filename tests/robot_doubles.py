@@ -120,3 +120,23 @@ def double_sweeps(n_units=1, *, levels=LEVELS_G, step_g=10.0, release=True, **ro
                         cols[k].append(v)
             sid += 1
     return sweeps_from_columns({k: np.asarray(v) for k, v in cols.items()})
+
+
+class ExactBendStatics:
+    """A StaticsLike that knows the double's bending branch exactly (for the paper method)."""
+
+    def __init__(self, robot):
+        self.robot = robot
+
+    def ts_from_theta(self, theta_deg, tl_g, *, n_units, unit, direction="bend", **kw):
+        from bendmap.errors import InfeasibleError
+
+        if theta_deg > STOP_DEG - 0.5:
+            raise InfeasibleError(f"theta = {theta_deg:g} deg above max", reason="above_max",
+                                  closest={"theta_deg": STOP_DEG - 0.5})
+        k = self.robot.k[self.robot.unit_names.index(unit)]
+        return self.robot.ts_bend(theta_deg, tl_g, k)
+
+    def theta_from_ts(self, tl_g, ts_g, *, n_units, direction="bend"):
+        th = self.robot.theta_after(np.zeros(n_units), tl_g, ts_g)
+        return dict(zip(self.robot.unit_names, th, strict=True))
