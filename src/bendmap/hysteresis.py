@@ -23,7 +23,7 @@ import json
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -32,10 +32,26 @@ from bendmap.surface import DEFAULT_ORDERS, SurfaceFit, surface_from_points
 from bendmap.sweeps import Sweeps, atomic_write_text
 from bendmap.units import check_direction, check_n_units, check_unit, unit_names
 
-__all__ = ["BranchSettings", "UnitBranches", "HysteresisMap", "hysteresis_map_from_sweeps",
-           "branch_samples", "save_hysteresis_map", "load_hysteresis_map"]
+__all__ = ["BranchModel", "BranchSettings", "UnitBranches", "HysteresisMap", "hysteresis_map_from_sweeps",
+           "branch_samples", "branch_points", "save_hysteresis_map", "load_hysteresis_map"]
 
 SCHEMA = "bendmap.hysteresis/1"
+
+
+class BranchModel(Protocol):
+    """``T_s(theta, T_l)`` on one branch: a :class:`~bendmap.surface.SurfaceFit`, or the
+    paper's per-level curves (:class:`bendmap.selection.LevelsBranch`)."""
+
+    cv_rms_g: float
+
+    def ts_g(self, theta_deg: Any, tl_g: Any) -> np.ndarray:
+        ...
+
+    def theta_from_ts(self, tl_g: Any, ts_g: Any, lo_deg: Any, hi_deg: Any) -> np.ndarray:
+        ...
+
+    def to_dict(self) -> dict[str, Any]:
+        ...
 
 
 @dataclass(frozen=True)
@@ -113,8 +129,9 @@ class UnitBranches:
     ----------
     n_units : int
     unit : str
-    bend, release : SurfaceFit
-        ``T_s(theta, T_l)`` on each branch [gf].
+    bend, release : BranchModel
+        ``T_s(theta, T_l)`` on each branch [gf] (a SurfaceFit unless
+        :func:`bendmap.selection.select_branch_models` chose the per-level curves).
     levels_g : ndarray, shape (k,)
         The calibrated T_l levels [gf], ascending.
     bend_lo_deg, bend_hi_deg : ndarray, shape (k,)
@@ -127,8 +144,8 @@ class UnitBranches:
 
     n_units: int
     unit: str
-    bend: SurfaceFit
-    release: SurfaceFit
+    bend: BranchModel
+    release: BranchModel
     levels_g: np.ndarray
     bend_lo_deg: np.ndarray
     bend_hi_deg: np.ndarray
@@ -153,7 +170,7 @@ class UnitBranches:
             lo, hi = self.release_lo_deg, self.release_hi_deg
         return _interp(tl_g, self.levels_g, lo), _interp(tl_g, self.levels_g, hi)
 
-    def _surface(self, direction: str) -> SurfaceFit:
+    def _surface(self, direction: str) -> BranchModel:
         return self.bend if check_direction(direction) == "bend" else self.release
 
     def check_tl(self, tl_g: float) -> float:
@@ -257,45 +274,55 @@ class HysteresisMap:
         return tuple(sorted({n for n, _ in self.units}))
 
 
+def branch_points(sweeps: Sweeps, n_units: int, unit: str, direction: str,
+                  settings: BranchSettings | None = None
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(theta_deg, tl_g, ts_g)`` of every sample on the moving branch, all levels.
+
+    Each sweep (``sweep_id``) is cut by :func:`branch_samples`; DataError when a sweep has
+    fewer than 3 samples on the branch or a size has fewer than 2 levels.
+    """
+    settings = settings or BranchSettings()
+    lv = sweeps.levels(n_units, check_direction(direction))
+    if lv.size < 2:
+        raise DataError(f"{sweeps.source}: n_units={n_units}, unit={unit} has {lv.size} "
+                        f"{direction} T_l level(s); at least 2 are needed")
+    pts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    base = sweeps.mask(n_units=n_units, unit=unit, direction=direction)
+    for tl in lv:
+        m = base & (sweeps.tl_g == tl)
+        for sid in np.unique(sweeps.sweep_id[m]):
+            idx = np.flatnonzero(m & (sweeps.sweep_id == sid))
+            idx = idx[np.argsort(sweeps.sample[idx], kind="stable")]
+            ts, th = sweeps.ts_g[idx], sweeps.theta_deg[idx]
+            keep = branch_samples(ts, th, direction, settings)
+            if keep.sum() < 3:
+                raise DataError(
+                    f"{sweeps.source}: the {direction} sweep {int(sid)} of n_units={n_units}, "
+                    f"unit={unit}, T_l={tl:g} gf has {int(keep.sum())} samples on the "
+                    "moving branch; at least 3 are needed")
+            pts.append((th[keep], np.full(int(keep.sum()), float(tl)), ts[keep]))
+    th_all, tl_all, ts_all = (np.concatenate([p[i] for p in pts]) for i in range(3))
+    return th_all, tl_all, ts_all
+
+
 def _fit_unit(sweeps: Sweeps, n: int, unit: str, settings: BranchSettings) -> UnitBranches:
     fits: dict[str, SurfaceFit] = {}
-    ranges: dict[str, tuple[list[float], list[float]]] = {}
+    ranges: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     levels = sweeps.levels(n, "bend")
     for direction in ("bend", "release"):
-        lv = sweeps.levels(n, direction)
-        pts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
-        lo: list[float] = []
-        hi: list[float] = []
-        for tl in lv:
-            m = sweeps.mask(n_units=n, unit=unit, direction=direction) & (sweeps.tl_g == tl)
-            for sid in np.unique(sweeps.sweep_id[m]):
-                idx = np.flatnonzero(m & (sweeps.sweep_id == sid))
-                idx = idx[np.argsort(sweeps.sample[idx], kind="stable")]
-                ts, th = sweeps.ts_g[idx], sweeps.theta_deg[idx]
-                keep = branch_samples(ts, th, direction, settings)
-                if keep.sum() < 3:
-                    raise DataError(
-                        f"{sweeps.source}: the {direction} sweep {int(sid)} of n_units={n}, "
-                        f"unit={unit}, T_l={tl:g} gf has {int(keep.sum())} samples on the "
-                        "moving branch; at least 3 are needed")
-                pts.append((th[keep], np.full(int(keep.sum()), tl), ts[keep]))
-            sel = np.concatenate([p[0] for p in pts if p[1][0] == tl])
-            lo.append(float(np.min(sel)))
-            hi.append(float(np.max(sel)))
-        if lv.size < 2:
-            raise DataError(f"{sweeps.source}: n_units={n}, unit={unit} has {lv.size} "
-                            f"{direction} T_l level(s); at least 2 are needed")
+        th, tl, ts = branch_points(sweeps, n, unit, direction, settings)
+        lv = np.unique(tl)
         if not np.array_equal(levels, lv):
             raise DataError(f"{sweeps.source}: n_units={n}: bend levels {levels.tolist()} and "
                             f"release levels {lv.tolist()} differ")
-        th_all, tl_all, ts_all = (np.concatenate([p[i] for p in pts]) for i in range(3))
-        fits[direction] = surface_from_points(th_all, tl_all, ts_all, orders=settings.orders)
-        ranges[direction] = (lo, hi)
+        fits[direction] = surface_from_points(th, tl, ts, orders=settings.orders)
+        ranges[direction] = (np.asarray([th[tl == v].min() for v in lv]),
+                             np.asarray([th[tl == v].max() for v in lv]))
     return UnitBranches(n_units=n, unit=unit, bend=fits["bend"], release=fits["release"],
-                        levels_g=levels, bend_lo_deg=np.asarray(ranges["bend"][0]),
-                        bend_hi_deg=np.asarray(ranges["bend"][1]),
-                        release_lo_deg=np.asarray(ranges["release"][0]),
-                        release_hi_deg=np.asarray(ranges["release"][1]))
+                        levels_g=levels, bend_lo_deg=ranges["bend"][0],
+                        bend_hi_deg=ranges["bend"][1], release_lo_deg=ranges["release"][0],
+                        release_hi_deg=ranges["release"][1])
 
 
 def hysteresis_map_from_sweeps(sweeps: Sweeps,

@@ -19,13 +19,15 @@ Conventions: ``docs/conventions.md``.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from bendmap.errors import DataError
 
-__all__ = ["SurfaceFit", "surface_from_points", "check_orders", "DEFAULT_ORDERS"]
+__all__ = ["SurfaceFit", "surface_from_points", "check_orders", "DEFAULT_ORDERS",
+           "theta_by_bisection"]
 
 _U_MID_DEG, _U_HALF_DEG = 10.0, 10.0
 _V_MID_G, _V_HALF_G = 550.0, 450.0
@@ -102,14 +104,7 @@ class SurfaceFit:
         Vectorised bisection (the surface is increasing in theta on a calibrated range);
         values beyond the range saturate at its ends.
         """
-        tl, ts, lo, hi = (np.array(a, dtype=float) for a in
-                          np.broadcast_arrays(tl_g, ts_g, lo_deg, hi_deg))
-        for _ in range(48):
-            mid = 0.5 * (lo + hi)
-            up = self.ts_g(mid, tl) < ts
-            lo = np.where(up, mid, lo)
-            hi = np.where(up, hi, mid)
-        return 0.5 * (lo + hi)
+        return theta_by_bisection(self.ts_g, tl_g, ts_g, lo_deg, hi_deg)
 
     def to_dict(self) -> dict[str, object]:
         """Plain JSON-ready dict (see :meth:`from_dict`)."""
@@ -129,6 +124,24 @@ class SurfaceFit:
                        n_samples=int(d["n_samples"]))  # type: ignore[call-overload]
         except (KeyError, TypeError, ValueError) as exc:
             raise DataError(f"surface: malformed fit record ({exc})") from None
+
+
+def theta_by_bisection(ts_of: Callable[[np.ndarray, np.ndarray], np.ndarray],
+                       tl_g: np.ndarray | float, ts_g: np.ndarray | float,
+                       lo_deg: np.ndarray | float, hi_deg: np.ndarray | float) -> np.ndarray:
+    """Solve ``ts_of(theta, tl_g) = ts_g`` for theta in ``[lo_deg, hi_deg]`` [deg].
+
+    ``ts_of`` must increase with theta on the range; 48 vectorised halvings (resolution
+    ~1e-13 deg on a 20 deg range); values beyond the range saturate at its ends.
+    """
+    tl, ts, lo, hi = (np.array(a, dtype=float) for a in
+                      np.broadcast_arrays(tl_g, ts_g, lo_deg, hi_deg))
+    for _ in range(48):
+        mid = 0.5 * (lo + hi)
+        up = ts_of(mid, tl) < ts
+        lo = np.where(up, mid, lo)
+        hi = np.where(up, hi, mid)
+    return 0.5 * (lo + hi)
 
 
 def _columns(p: int, q: int, p_max: int) -> np.ndarray:

@@ -1,0 +1,106 @@
+"""``bendmap validate``: the validation protocol of Section 3.1 against the digital twin."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from bendmap.errors import DataError
+
+HELP_GRID = ("target grid as THETAS x T_LS, e.g. 8,12,16x150,400,800 (deg x gf; the paper's "
+             "grid is the default)")
+
+
+def _floats(text: str, what: str) -> tuple[float, ...]:
+    try:
+        return tuple(float(v) for v in text.split(",") if v.strip())
+    except ValueError:
+        raise DataError(f"--grid: {what} list {text!r} is not a comma-separated list of "
+                        "numbers") from None
+
+
+def grid_from_text(text: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """Parse ``"8,12,16x150,400,800"`` into ``(theta_deg, tl_g)``."""
+    parts = text.lower().split("x")
+    if len(parts) != 2:
+        raise DataError(f"--grid must look like THETAS x T_LS, e.g. 8,12,16x150,400,800; "
+                        f"got {text!r}")
+    return _floats(parts[0], "theta"), _floats(parts[1], "T_l")
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``validate`` subcommand."""
+    from bendmap.methods import METHODS
+    from bendmap.validation import APPROACHES
+
+    p = subparsers.add_parser(
+        "validate", help="run the validation protocol (Tables 4-6) on the digital twin",
+        description="Bring the robot to the relaxed start state, apply T_l, command T_s for "
+        "each target (theta, T_l) with the chosen method, measure theta and tabulate the "
+        "errors, as in Section 3.1 of the paper. MAP.json: a statics map (paper method) or "
+        "a hysteresis map (bendmap method); without it both are built from --sweeps or the "
+        "embedded reference sweeps.")
+    p.add_argument("map", nargs="?", metavar="MAP.json", help="statics or hysteresis map")
+    p.add_argument("--robot", default="twin", help="robot to validate against: twin")
+    p.add_argument("--units", type=int, required=True, metavar="N", help="robot size")
+    p.add_argument("--unit", action="append", metavar="NAME",
+                   help="validate only this unit (repeatable; default: every unit)")
+    p.add_argument("--grid", metavar="GRID", help=HELP_GRID)
+    p.add_argument("--approach", default="bend",
+                   help=f"how targets are approached: {', '.join(APPROACHES)} (default bend)")
+    p.add_argument("--method", default="bendmap",
+                   help=f"inverse statics: {', '.join(METHODS)} (default bendmap)")
+    p.add_argument("--sweeps", metavar="SWEEPS.csv",
+                   help="sweeps to build the maps from (default: the embedded reference)")
+    p.add_argument("--seed", type=int, default=0, help="twin scatter/noise seed (default 0)")
+    p.add_argument("--noise-free", action="store_true",
+                   help="twin without trial scatter and sensor noise (the model-error floor)")
+    p.add_argument("--repetitions", type=int, default=1, help="trials per point")
+    p.add_argument("--overshoot-deg", type=float, default=3.0,
+                   help="release approach: bend this far past the target first [deg]")
+    p.add_argument("--settle-s", type=float, default=0.0, help="wait before measuring [s]")
+    p.add_argument("--settle-samples", type=int, default=5,
+                   help="readings discarded before measuring")
+    p.add_argument("--window-samples", type=int, default=20,
+                   help="readings averaged into the measured angle")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.add_argument("-o", "--out", metavar="DIR", help="write CSV, JSON and Markdown here")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``bendmap validate``."""
+    from bendmap._cli._common import print_json
+    from bendmap.methods import check_method
+    from bendmap.validation import ValidationSettings, check_approach, run_validation
+    from bendmap.validation_io import paper_comparison, render_markdown, write_result
+    from bendmap.validation_setup import method_for, robot_for
+
+    method_name = check_method(args.method)
+    check_approach(args.approach)
+    grid: dict[str, Any] = {}
+    if args.grid is not None:
+        grid["theta_deg"], grid["tl_g"] = grid_from_text(args.grid)
+    settings = ValidationSettings(
+        **grid, units=tuple(args.unit) if args.unit else None, repetitions=args.repetitions,
+        approach=args.approach, overshoot_deg=args.overshoot_deg, settle_s=args.settle_s,
+        settle_samples=args.settle_samples, window_samples=args.window_samples)
+    robot = robot_for(args.robot, args.units, seed=args.seed, noise_free=args.noise_free)
+    method = method_for(method_name, map_path=args.map, sweeps_path=args.sweeps)
+    meta = {"seed": args.seed, "noise_free": bool(args.noise_free), "map": args.map,
+            "sweeps": args.sweeps}
+    result = run_validation(robot, method, settings, robot_name=args.robot, meta=meta)
+    if args.out:
+        write_result(result, args.out)
+    if args.json:
+        from bendmap.validation_io import result_to_dict
+
+        doc = result_to_dict(result)
+        print_json({"summary": doc["summary"], "unit_summaries": doc["unit_summaries"],
+                    "approach_summaries": doc["approach_summaries"],
+                    "n_units": result.n_units, "method": result.method,
+                    "approach": settings.approach, "rows": doc["rows"]})
+    else:
+        print(render_markdown(result))
+        print(paper_comparison([result]))
+    return 0
