@@ -55,6 +55,8 @@ def register(subparsers: Any) -> None:
     p.add_argument("--seed", type=int, default=0, help="twin scatter/noise seed (default 0)")
     p.add_argument("--noise-free", action="store_true",
                    help="twin without trial scatter and sensor noise (the model-error floor)")
+    p.add_argument("--noise-scale", type=float, default=1.0,
+                   help="multiply the twin's default scatter and sensor noise (default 1)")
     p.add_argument("--repetitions", type=int, default=1, help="trials per point")
     p.add_argument("--overshoot-deg", type=float, default=3.0,
                    help="release approach: bend this far past the target first [deg]")
@@ -72,12 +74,16 @@ def run(args: argparse.Namespace) -> int:
     """Run ``bendmap validate``."""
     from bendmap._cli._common import print_json
     from bendmap.methods import check_method
+    from bendmap.units import check_n_units, check_unit
     from bendmap.validation import ValidationSettings, check_approach, run_validation
     from bendmap.validation_io import paper_comparison, render_markdown, write_result
     from bendmap.validation_setup import method_for, robot_for
 
     method_name = check_method(args.method)
     check_approach(args.approach)
+    n_units = check_n_units(args.units)
+    for unit in args.unit or ():
+        check_unit(n_units, unit)
     grid: dict[str, Any] = {}
     if args.grid is not None:
         grid["theta_deg"], grid["tl_g"] = grid_from_text(args.grid)
@@ -85,10 +91,11 @@ def run(args: argparse.Namespace) -> int:
         **grid, units=tuple(args.unit) if args.unit else None, repetitions=args.repetitions,
         approach=args.approach, overshoot_deg=args.overshoot_deg, settle_s=args.settle_s,
         settle_samples=args.settle_samples, window_samples=args.window_samples)
-    robot = robot_for(args.robot, args.units, seed=args.seed, noise_free=args.noise_free)
+    robot = robot_for(args.robot, args.units, seed=args.seed, noise_free=args.noise_free,
+                      noise_scale=args.noise_scale)
     method = method_for(method_name, map_path=args.map, sweeps_path=args.sweeps)
-    meta = {"seed": args.seed, "noise_free": bool(args.noise_free), "map": args.map,
-            "sweeps": args.sweeps}
+    meta = {"seed": args.seed, "noise_free": bool(args.noise_free),
+            "noise_scale": args.noise_scale, "map": args.map, "sweeps": args.sweeps}
     result = run_validation(robot, method, settings, robot_name=args.robot, meta=meta)
     if args.out:
         write_result(result, args.out)

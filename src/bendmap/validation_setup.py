@@ -1,0 +1,149 @@
+"""Ready-made robots, methods and the demo run of the validation (CLI and ``bendmap demo``).
+
+- :func:`robot_for`: a robot by name (``twin``: :class:`bendmap.twin.robot.TwinRobot` with the
+  shipped parameters, the twin's default scatter and noise scaled by ``noise_scale``, or none).
+- :func:`method_for`: ``paper`` (the statics map of the sweeps) or ``bendmap`` (the hysteresis
+  map of the same sweeps, each branch on the interpolation its data justify,
+  :func:`bendmap.selection.select_branch_models`).
+- :func:`demo_validation` and :func:`demo_report`: the paper's protocol for 1, 2 and 3 units,
+  both methods, bending and mixed approaches, as tables beside the published averages.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Iterable, Sequence
+from dataclasses import replace
+from functools import lru_cache
+from typing import Any
+
+from bendmap.errors import DataError
+from bendmap.hysteresis import SCHEMA as HYSTERESIS_SCHEMA
+from bendmap.hysteresis import HysteresisMap, hysteresis_map_from_sweeps, load_hysteresis_map
+from bendmap.methods import BendmapMethod, Method, PaperMethod, check_method
+from bendmap.robot import Robot
+from bendmap.sweeps import Sweeps, read_sweeps
+from bendmap.validation import ValidationResult, ValidationSettings, run_validation
+from bendmap.validation_io import paper_comparison, render_markdown
+
+__all__ = ["ROBOTS", "robot_for", "method_for", "methods_for_sweeps", "demo_validation",
+           "demo_report"]
+
+#: Robots ``--robot`` accepts.
+ROBOTS: tuple[str, ...] = ("twin",)
+
+
+def robot_for(name: str, n_units: int, *, seed: int = 0, noise_free: bool = False,
+              noise_scale: float = 1.0) -> Robot:
+    """A robot by name: ``twin`` (seeded scatter and sensor noise, or none)."""
+    if name not in ROBOTS:
+        raise DataError(f"unknown robot {name!r}; valid: {', '.join(ROBOTS)}")
+    if not (isinstance(seed, int) and 0 <= seed < 2**32):
+        raise DataError(f"seed must be an integer in 0..{2**32 - 1}, got {seed!r}")
+    from bendmap.twin.noise import DEFAULT_NOISE, NOISE_FREE
+    from bendmap.twin.robot import TwinRobot
+
+    noise = NOISE_FREE if noise_free else DEFAULT_NOISE.scaled(float(noise_scale))
+    return TwinRobot(n_units, noise=noise, seed=seed)
+
+
+def _bendmap_hmap(sweeps: Sweeps, statics: Any) -> HysteresisMap:
+    from bendmap.selection import select_branch_models
+
+    return select_branch_models(hysteresis_map_from_sweeps(sweeps), statics, sweeps)[0]
+
+
+@lru_cache(maxsize=1)
+def _reference_methods() -> tuple[PaperMethod, BendmapMethod]:
+    from bendmap.reference import reference_map, reference_sweeps
+
+    statics = reference_map()
+    return PaperMethod(statics), BendmapMethod(_bendmap_hmap(reference_sweeps(), statics))
+
+
+def methods_for_sweeps(sweeps: Sweeps | None = None) -> tuple[PaperMethod, BendmapMethod]:
+    """Both methods built from ``sweeps`` (default: the embedded reference sweeps, cached)."""
+    if sweeps is None:
+        return _reference_methods()
+    from bendmap.statics import map_from_sweeps
+
+    statics = map_from_sweeps(sweeps)
+    return PaperMethod(statics), BendmapMethod(_bendmap_hmap(sweeps, statics))
+
+
+def _map_schema(path: str) -> str:
+    try:
+        with open(path, encoding="utf-8") as fh:
+            doc = json.load(fh)
+    except (OSError, json.JSONDecodeError) as exc:
+        raise DataError(f"{path}: cannot read map ({exc})") from None
+    return str(doc.get("schema", "")) if isinstance(doc, dict) else ""
+
+
+def method_for(name: str, *, map_path: str | os.PathLike[str] | None = None,
+               sweeps_path: str | os.PathLike[str] | None = None) -> Method:
+    """The named method, from a map file, a sweep file or the embedded reference.
+
+    ``map_path`` may hold a statics map (``bendmap fit``; used by ``paper``, and by
+    ``bendmap`` to choose the interpolation per branch) or a hysteresis map
+    (:func:`bendmap.hysteresis.save_hysteresis_map`; ``bendmap`` only).
+    """
+    check_method(name)
+    sweeps = read_sweeps(sweeps_path) if sweeps_path is not None else None
+    if map_path is None:
+        paper, ours = methods_for_sweeps(sweeps)
+        return paper if name == "paper" else ours
+    path = os.fspath(map_path)
+    if _map_schema(path) == HYSTERESIS_SCHEMA:
+        if name == "paper":
+            raise DataError(f"{path}: a hysteresis map; the paper method needs a statics map "
+                            "(bendmap fit SWEEPS.csv -o MAP.json)")
+        return BendmapMethod(load_hysteresis_map(path))
+    from bendmap import statics as statics_module
+
+    load_map = getattr(statics_module, "load_map", None)
+    if load_map is None:  # pragma: no cover - depends on the core's progress
+        raise DataError(f"{path}: this build of bendmap cannot read statics maps")
+    statics = load_map(path)
+    if name == "paper":
+        return PaperMethod(statics)
+    if sweeps is None:
+        from bendmap.reference import reference_sweeps
+
+        sweeps = reference_sweeps()
+    return BendmapMethod(_bendmap_hmap(sweeps, statics))
+
+
+def demo_validation(*, seed: int = 0, sizes: Sequence[int] = (1, 2, 3),
+                    approaches: Sequence[str] = ("bend", "mixed"),
+                    methods: Sequence[str] = ("paper", "bendmap"), noise_free: bool = False,
+                    noise_scale: float = 1.0,
+                    settings: ValidationSettings | None = None) -> list[ValidationResult]:
+    """The paper's protocol on the twin for every size, approach and method.
+
+    Every (size, approach) pair runs each method on a twin with the same seed, so both
+    meet the same trial scatter and sensor noise. Maps come from the embedded reference.
+    """
+    base = settings or ValidationSettings()
+    out = []
+    for n in sizes:
+        for approach in approaches:
+            s = replace(base, approach=approach)
+            for name in methods:
+                robot = robot_for("twin", n, seed=seed, noise_free=noise_free,
+                                  noise_scale=noise_scale)
+                out.append(run_validation(robot, method_for(name), s, robot_name="twin",
+                                          meta={"seed": seed, "noise_free": noise_free,
+                                                "noise_scale": noise_scale}))
+    return out
+
+
+def demo_report(results: Iterable[ValidationResult], *, tables: bool = True) -> str:
+    """Markdown: the comparison with the published averages, then each run's table."""
+    results = list(results)
+    parts = ["## Validation (Section 3.1 protocol) beside the published averages", "",
+             paper_comparison(results)]
+    if tables:
+        parts += [render_markdown(r) for r in results]
+    return "\n".join(parts)
