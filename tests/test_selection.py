@@ -1,0 +1,91 @@
+"""Choosing the interpolation over T_l per unit and branch, and the paper's method on a map."""
+
+import numpy as np
+import pytest
+
+from bendmap.errors import DataError
+from bendmap.hysteresis import hysteresis_map_from_sweeps, save_hysteresis_map
+from bendmap.methods import BendmapMethod, PaperMethod
+from bendmap.selection import LevelsBranch, levels_lolo_rms, select_branch_models
+from bendmap.statics import map_from_sweeps
+from bendmap.surface import SurfaceFit
+from bendmap.validation import ValidationSettings, run_validation
+from robot_doubles import FrictionRobot, double_sweeps
+
+
+@pytest.fixture(scope="module")
+def data():
+    sweeps = double_sweeps(2, step_g=40.0, noise_deg=0.08, seed=3)
+    return sweeps, map_from_sweeps(sweeps), hysteresis_map_from_sweeps(sweeps)
+
+
+def test_choice_follows_the_smaller_leave_one_level_out_error(data):
+    sweeps, statics, hmap = data
+    chosen, report = select_branch_models(hmap, statics, sweeps)
+    assert set(report) == {f"2:{u}:{d}" for u in ("distal", "proximal")
+                           for d in ("bend", "release")}
+    for key, entry in report.items():
+        _, unit, direction = key.split(":")
+        s, lv = entry["surface_lolo_rms_g"], entry["levels_lolo_rms_g"]
+        assert np.isfinite(s) and np.isfinite(lv) and 0 < s < 100 and 0 < lv < 100
+        assert entry["chosen"] == ("surface" if s < lv else "levels")
+        model = getattr(chosen.branches(2, unit), direction)
+        assert isinstance(model, SurfaceFit if entry["chosen"] == "surface" else LevelsBranch)
+
+
+def test_levels_branch_is_the_papers_interpolation(data, tmp_path):
+    sweeps, statics, hmap = data
+    lb = LevelsBranch(statics, 2, "distal", "bend")
+    th = np.array([8.0, 12.0, 16.0])
+    np.testing.assert_allclose(lb.ts_g(th, 400.0), statics.ts_from_theta(
+        th, 400.0, n_units=2, unit="distal"))
+    ts = lb.ts_g(th, 400.0)
+    np.testing.assert_allclose(lb.theta_from_ts(400.0, ts, 3.0, 18.0), th, atol=1e-9)
+    # a map holding the paper's curves is saved with its statics map, not on its own
+    br = hmap.branches(2, "distal")
+    from dataclasses import replace
+
+    from bendmap.hysteresis import HysteresisMap
+    mixed = HysteresisMap(units={**hmap.units, (2, "distal"): replace(br, bend=lb)})
+    with pytest.raises(DataError, match="saved with its statics map"):
+        save_hysteresis_map(tmp_path / "h.json", mixed)
+
+
+def test_levels_lolo_matches_a_direct_computation(data):
+    sweeps, statics, _ = data
+    from bendmap.fitting import ts_from_curve
+    from bendmap.hysteresis import branch_points
+
+    th, tl, ts = branch_points(sweeps, 2, "proximal", "bend")
+    um = statics.unit_map(2, "proximal", "bend")
+    sq = []
+    for i in range(1, um.tl_g.size - 1):  # each interior level from its two neighbours
+        a, b = um.curves[i - 1], um.curves[i + 1]
+        sel = (tl == um.tl_g[i]) & (th >= max(a.theta_min_deg, b.theta_min_deg)) & (
+            th <= min(a.theta_max_deg, b.theta_max_deg))
+        w = (um.tl_g[i] - um.tl_g[i - 1]) / (um.tl_g[i + 1] - um.tl_g[i - 1])
+        pred = (1 - w) * ts_from_curve(a, th[sel]) + w * ts_from_curve(b, th[sel])
+        sq.append((pred - ts[sel]) ** 2)
+    direct = np.sqrt(np.mean(np.concatenate(sq)))
+    assert levels_lolo_rms(statics, 2, "proximal", "bend", th, tl, ts) == pytest.approx(
+        direct, rel=1e-12)
+    assert 1.0 < direct < 100.0
+
+
+def test_paper_method_on_a_real_statics_map_noise_free(data):
+    """Noise-free robot: the paper method's errors are the map's own prediction errors."""
+    sweeps, statics, hmap = data
+    s = ValidationSettings(settle_samples=0, window_samples=1)
+    res = run_validation(FrictionRobot(2), PaperMethod(statics), s)
+    truth = FrictionRobot(2)
+    for r in res.rows:
+        k = truth.k[truth.unit_names.index(r.unit)]
+        exact = truth._inv(truth.ts_bend, r.ts_g, r.tl_g, k)
+        assert r.abs_error_deg == pytest.approx(abs(exact - r.theta_target_deg), abs=1e-6)
+    mixed = ValidationSettings(approach="mixed", settle_samples=0, window_samples=1)
+    paper = run_validation(FrictionRobot(2), PaperMethod(statics), mixed)
+    ours = run_validation(FrictionRobot(2), BendmapMethod(select_branch_models(
+        hmap, statics, sweeps)[0]), mixed)
+    p_rel = paper.approach_summaries()["release"]["mean_abs_error_deg"]
+    o_rel = ours.approach_summaries()["release"]["mean_abs_error_deg"]
+    assert p_rel > 1.0 and o_rel < 0.1 * p_rel
