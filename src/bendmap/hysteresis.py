@@ -42,7 +42,9 @@ class BranchModel(Protocol):
     """``T_s(theta, T_l)`` on one branch: a :class:`~bendmap.surface.SurfaceFit`, or the
     paper's per-level curves (:class:`bendmap.selection.LevelsBranch`)."""
 
-    cv_rms_g: float
+    @property
+    def cv_rms_g(self) -> float:
+        ...
 
     def ts_g(self, theta_deg: Any, tl_g: Any) -> np.ndarray:
         ...

@@ -43,11 +43,12 @@ class StaticsLike(Protocol):
     """What the paper's method needs of a statics map (:class:`bendmap.statics.StaticsMap`)."""
 
     def ts_from_theta(self, theta_deg: Any, tl_g: Any, *, n_units: int, unit: str,
-                      direction: str = "bend", **kw: Any) -> Any:
+                      direction: str = "bend", errors: str = "raise",
+                      extrapolate: bool = False) -> Any:
         ...
 
-    def theta_from_ts(self, tl_g: Any, ts_g: Any, *, n_units: int,
-                      direction: str = "bend") -> Mapping[str, Any]:
+    def theta_from_ts(self, tl_g: Any, ts_g: Any, *, n_units: int, direction: str = "bend",
+                      errors: str = "raise", extrapolate: bool = False) -> Mapping[str, Any]:
         ...
 
 

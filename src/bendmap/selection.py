@@ -126,7 +126,7 @@ def select_branch_models(hmap: HysteresisMap, statics: Any, sweeps: Sweeps,
     units = {}
     report: dict[str, dict[str, Any]] = {}
     for (n, unit), br in hmap.units.items():
-        chosen = {}
+        chosen: dict[str, LevelsBranch] = {}
         for direction in ("bend", "release"):
             fit = br.bend if direction == "bend" else br.release
             entry: dict[str, Any] = {"surface_lolo_rms_g": float("nan"),
@@ -140,5 +140,6 @@ def select_branch_models(hmap: HysteresisMap, statics: Any, sweeps: Sweeps,
                     entry["chosen"] = "levels"
                     chosen[direction] = LevelsBranch(statics, n, unit, direction, l_rms)
             report[f"{n}:{unit}:{direction}"] = entry
-        units[(n, unit)] = replace(br, **chosen) if chosen else br
+        units[(n, unit)] = replace(br, bend=chosen.get("bend", br.bend),
+                                   release=chosen.get("release", br.release))
     return HysteresisMap(units=units, settings=hmap.settings), report

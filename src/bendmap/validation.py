@@ -110,11 +110,11 @@ class ValidationSettings:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not lo <= v <= hi:
                 raise DataError(f"{name} must be an integer in {lo}..{hi}, got {v!r}")
-        for name, lo, hi in (("overshoot_deg", 0.0, 10.0), ("settle_s", 0.0, 60.0)):
-            v = getattr(self, name)
-            ok = isinstance(v, (int, float)) and math.isfinite(v)
-            if not ok or not (lo < v <= hi if name == "overshoot_deg" else lo <= v <= hi):
-                raise DataError(f"{name} must be in {lo:g}..{hi:g}, got {v!r}")
+        for name, flo, fhi in (("overshoot_deg", 0.0, 10.0), ("settle_s", 0.0, 60.0)):
+            x = getattr(self, name)
+            ok = isinstance(x, (int, float)) and math.isfinite(x)
+            if not ok or not (flo < x <= fhi if name == "overshoot_deg" else flo <= x <= fhi):
+                raise DataError(f"{name} must be in {flo:g}..{fhi:g}, got {x!r}")
         if self.units is not None:
             object.__setattr__(self, "units", tuple(self.units))
 

@@ -126,8 +126,8 @@ def _settings(d: Any, where: str) -> ValidationSettings:
     if not isinstance(d, dict):
         raise DataError(f"{where}: field 'settings' must be an object")
     try:
-        return ValidationSettings(**{k: (tuple(v) if isinstance(v, list) else v)
-                                     for k, v in d.items()})
+        kw: dict[str, Any] = {k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items()}
+        return ValidationSettings(**kw)
     except TypeError as exc:
         raise DataError(f"{where}: field 'settings': {exc}") from None
 
