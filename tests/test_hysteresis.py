@@ -106,6 +106,7 @@ def test_commander_picks_releasing_branch_from_above(hmap1):
     assert down.predicted_theta_deg["unit"] == pytest.approx(10.0, abs=1e-6)
     state = cmd.commit(down, measured)
     assert state.last_direction == "release" and state.ts_g == down.ts_g
+    assert state.unit_direction == {"unit": "release"}
     # the paper's bending-branch T_s for 10 deg, applied from 14 deg, stops well above 10 deg
     robot.apply(400.0, robot.ts_bend(14.0, 400.0, robot.k[0]))
     robot.apply(400.0, robot.ts_bend(10.0, 400.0, robot.k[0]))
@@ -194,6 +195,12 @@ def test_multi_unit_prediction_matches_robot(hmap2):
         assert measured["proximal"] == pytest.approx(target, abs=1e-6)
         assert measured["distal"] == pytest.approx(c.predicted_theta_deg["distal"], abs=1e-3)
         cmd.commit(c, measured)
+    # the last command bent both units (same T_s; in this double their moments match)
+    assert cmd.state.unit_direction == {"distal": "bend", "proximal": "bend"}
+    # a command that moves nothing (hold) leaves every unit's direction as it was
+    hold = cmd.command("proximal", 11.0, 400.0)
+    assert hold.branch == "hold"
+    assert cmd.commit(hold).unit_direction == {"distal": "bend", "proximal": "bend"}
 
 
 def test_map_json_round_trip_and_errors(hmap2, tmp_path):

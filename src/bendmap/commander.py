@@ -42,13 +42,16 @@ class UnreachableError(InfeasibleError):
 class ChainState:
     """State of a chain: tensions [gf], angle per unit [deg], last motion.
 
-    ``last_direction`` is ``None`` in the relaxed start state, else ``"bend"``/``"release"``.
+    ``last_direction`` is ``None`` in the relaxed start state, else ``"bend"``/``"release"``
+    (the branch of the last command). ``unit_direction`` is the same per unit: the branch on
+    which that unit last moved (a unit held in its dead band keeps its previous entry).
     """
 
     tl_g: float
     ts_g: float
     theta_deg: Mapping[str, float]
     last_direction: str | None = None
+    unit_direction: Mapping[str, str | None] = field(default_factory=dict)
 
     @property
     def relaxed(self) -> bool:
@@ -129,7 +132,8 @@ class Commander:
     def reset(self, tl_g: float) -> None:
         """Declare the relaxed start state at ``tl_g`` (T_s = T_l, every unit straight)."""
         self.state = ChainState(tl_g=float(tl_g), ts_g=float(tl_g),
-                                theta_deg={u: 0.0 for u in self._units})
+                                theta_deg={u: 0.0 for u in self._units},
+                                unit_direction={u: None for u in self._units})
 
     def _predict(self, start: Mapping[str, float],
                  steps: tuple[tuple[float, float], ...]) -> dict[str, float]:
@@ -225,8 +229,15 @@ class Commander:
             if missing:
                 raise DataError(f"commit: measured angles lack unit(s) {sorted(missing)}")
             theta = {u: float(measured_theta_deg[u]) for u in self._units}
-        direction = (self.state.last_direction if command.branch == "hold"
-                     else command.branch)
-        self.state = replace(self.state, tl_g=command.tl_g, ts_g=command.ts_g,
-                             theta_deg=theta, last_direction=direction)
+        old = self.state
+        direction = old.last_direction if command.branch == "hold" else command.branch
+        before = ({u: 0.0 for u in self._units} if command.relax_first
+                  else dict(old.theta_deg))
+        per_unit = {u: (None if command.relax_first else old.unit_direction.get(u))
+                    for u in self._units}
+        for u in self._units:
+            if abs(theta[u] - before[u]) > self.tolerance_deg and command.branch != "hold":
+                per_unit[u] = command.branch
+        self.state = replace(old, tl_g=command.tl_g, ts_g=command.ts_g, theta_deg=theta,
+                             last_direction=direction, unit_direction=per_unit)
         return self.state
