@@ -1,0 +1,52 @@
+"""Building the methods from sweeps and map files."""
+
+import pytest
+
+from bendmap.errors import DataError
+from bendmap.hysteresis import hysteresis_map_from_sweeps, save_hysteresis_map
+from bendmap.methods import BendmapMethod, PaperMethod
+from bendmap.sweeps import write_sweeps
+from bendmap.validation import ValidationSettings, run_validation
+from bendmap.validation_setup import method_for, methods_for_sweeps, robot_for
+from robot_doubles import FrictionRobot, double_sweeps
+
+
+@pytest.fixture(scope="module")
+def sweeps():
+    return double_sweeps(1, step_g=40.0)
+
+
+def test_methods_from_a_sweep_file(sweeps, tmp_path):
+    path = tmp_path / "s.csv"
+    write_sweeps(path, sweeps)
+    paper = method_for("paper", sweeps_path=path)
+    ours = method_for("bendmap", sweeps_path=path)
+    assert isinstance(paper, PaperMethod) and isinstance(ours, BendmapMethod)
+    s = ValidationSettings(approach="mixed", settle_samples=0, window_samples=1)
+    p = run_validation(FrictionRobot(1), paper, s).approach_summaries()
+    o = run_validation(FrictionRobot(1), ours, s).approach_summaries()
+    assert p["bend"]["mean_abs_error_deg"] < 0.1 and o["bend"]["mean_abs_error_deg"] < 0.1
+    assert o["release"]["mean_abs_error_deg"] < 0.1 < p["release"]["mean_abs_error_deg"]
+    assert methods_for_sweeps(sweeps)[1].hmap.sizes() == (1,)
+
+
+def test_method_from_a_hysteresis_map_file(sweeps, tmp_path):
+    path = tmp_path / "h.json"
+    save_hysteresis_map(path, hysteresis_map_from_sweeps(sweeps))
+    ours = method_for("bendmap", map_path=path)
+    assert isinstance(ours, BendmapMethod) and ours.hmap.sizes() == (1,)
+    with pytest.raises(DataError, match="a hysteresis map; the paper method needs a statics"):
+        method_for("paper", map_path=path)
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    with pytest.raises(DataError, match="bad.json: cannot read map"):
+        method_for("bendmap", map_path=bad)
+    with pytest.raises(DataError, match="unknown method 'best'"):
+        method_for("best")
+
+
+def test_robot_names_and_seeds_are_checked():
+    with pytest.raises(DataError, match="unknown robot 'hardware'; valid: twin"):
+        robot_for("hardware", 1)
+    with pytest.raises(DataError, match="seed must be an integer in 0..4294967295, got 1.5"):
+        robot_for("twin", 1, seed=1.5)
