@@ -27,8 +27,21 @@ def smap():
 
 
 @pytest.fixture(scope="module")
-def sections(smap):
-    return {s.title.split(" (")[0].split(":")[0]: s for s in build_sections(statics_map=smap)}
+def small_validation():
+    """The protocol on a reduced grid (the full one runs in the demo), both methods."""
+    if not module_available("validation_setup"):
+        return None
+    from bendmap.validation import ValidationSettings
+    from bendmap.validation_setup import demo_validation
+
+    return demo_validation(seed=0, sizes=(2,), approaches=("bend", "mixed"),
+                           settings=ValidationSettings(theta_deg=(12.0,), tl_g=(400.0,)))
+
+
+@pytest.fixture(scope="module")
+def sections(smap, small_validation):
+    return {s.title.split(" (")[0].split(":")[0]: s
+            for s in build_sections(statics_map=smap, validation=small_validation)}
 
 
 def test_every_section_is_present_in_order(sections):
@@ -79,12 +92,21 @@ def test_plan_section_matches_the_planner(sections, smap):
     assert "Table 7 analogue, planner actuator" in html
 
 
-def test_validation_section_status(sections):
+def test_validation_section_both_methods(sections, small_validation):
     sec = sections["Validation"]
-    if not module_available("validation_setup"):
+    if small_validation is None:
         assert sec.status == "not computed" and "bendmap.validation_setup" in sec.reason
-    else:
-        assert sec.status == "ok" and sec.tables
+        return
+    rows = {(r[1], r[2]): r for r in sec.tables[0].rows}
+    assert set(rows) == {("bend", "paper"), ("bend", "bendmap"), ("mixed", "paper"),
+                         ("mixed", "bendmap")}
+    for res in small_validation:
+        row = rows[(res.settings.approach, res.method)]
+        assert row[5] == pytest.approx(res.summary()["mean_abs_error_deg"])
+        assert row[3] == 2 * (2 if res.settings.approach == "mixed" else 1)  # 2 units
+    assert rows[("bend", "paper")][10:] == (0.7, 6.6)  # published 2-unit averages
+    (fig,) = sec.figures
+    assert fig.stem == "validation_2units"
 
 
 def test_plot_adapters(smap):

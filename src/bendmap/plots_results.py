@@ -27,6 +27,7 @@ __all__ = [
 
 METHOD_MARKERS = ("o", "s", "^", "D", "v")
 _VALIDATION_COLUMNS = ("unit", "theta_target_deg", "theta_measured_deg", "tl_g")
+_OFFSET_DEG = 0.2  # horizontal spacing of the (method, T_l) series at one target
 
 
 def _check_points(name: str, pts: np.ndarray) -> np.ndarray:
@@ -49,8 +50,8 @@ def plot_validation(results: Mapping[str, Mapping[str, np.ndarray]], unit: str, 
     """Measured vs target angle of one unit, for one or more methods.
 
     One marker series per (method, T_l) (label ``<method>, T_l = ... g``; a marker shape per
-    method, a colour per T_l), small horizontal offsets per T_l so the points do not hide each
-    other, and the ideal line ``measured = target`` (label ``_ideal``).
+    method, a colour per T_l), side by side at each target (0.2 deg apart, so the points do not
+    hide each other), and the ideal line ``measured = target`` (label ``_ideal``).
 
     Parameters
     ----------
@@ -60,27 +61,29 @@ def plot_validation(results: Mapping[str, Mapping[str, np.ndarray]], unit: str, 
         The unit to draw.
     """
     ax = new_axes(ax)
-    lo, hi, drawn = np.inf, -np.inf, 0
+    series = []
     for i, (method, table) in enumerate(results.items()):
         _check_validation(method, table)
         m = np.asarray(table["unit"]) == unit
         tl_all = np.asarray(table["tl_g"], dtype=float)[m]
-        levels = np.unique(tl_all)
-        for j, tl in enumerate(levels):
+        for tl in np.unique(tl_all):
             sel = tl_all == tl
-            x = np.asarray(table["theta_target_deg"], dtype=float)[m][sel]
-            y = np.asarray(table["theta_measured_deg"], dtype=float)[m][sel]
-            dx = 0.25 * (j - (len(levels) - 1) / 2)
-            ax.plot(x + dx, y, METHOD_MARKERS[i % len(METHOD_MARKERS)], ls="none", ms=6,
-                    color=colour_for_tl(tl), mfc="none" if i else colour_for_tl(tl),
-                    label=f"{method}, $T_l$ = {tl:g} g")
-            lo, hi = min(lo, x.min(), np.nanmin(y)), max(hi, x.max(), np.nanmax(y))
-            drawn += 1
+            series.append((i, method, float(tl),
+                           np.asarray(table["theta_target_deg"], dtype=float)[m][sel],
+                           np.asarray(table["theta_measured_deg"], dtype=float)[m][sel]))
+    lo, hi, drawn = np.inf, -np.inf, 0
+    for k, (i, method, tl, x, y) in enumerate(series):
+        dx = _OFFSET_DEG * (k - (len(series) - 1) / 2)
+        ax.plot(x + dx, y, METHOD_MARKERS[i % len(METHOD_MARKERS)], ls="none", ms=6,
+                color=colour_for_tl(tl), mfc="none" if i else colour_for_tl(tl),
+                label=f"{method}, $T_l$ = {tl:g} g")
+        lo, hi = min(lo, x.min(), np.nanmin(y)), max(hi, x.max(), np.nanmax(y))
+        drawn += 1
     if not drawn:
         raise DataError(f"validation results: no rows for unit {unit!r}")
     span = np.array([lo - 1.0, hi + 1.0])
     ax.plot(span, span, "--", color="grey", lw=1.0, label="_ideal")
-    ax.set_xlabel("target " + THETA_LABEL + " (offset per $T_l$)")
+    ax.set_xlabel("target " + THETA_LABEL + " (series side by side)")
     ax.set_ylabel("measured " + THETA_LABEL)
     ax.set_title(f"validation, {unit} unit")
     ax.grid(True, alpha=0.3)

@@ -87,6 +87,6 @@ def validation_section(validation: Sequence[Any] | None, statics_map: Any) -> Se
         figures.append(ReportFigure(
             stem=f"validation_{n}units",
             caption=f"Measured vs target angle, {n} unit(s), bending approach, both methods "
-                    "(the T_l levels 150 / 400 / 800 g side by side at each target).",
+                    "(methods and T_l levels side by side at each target).",
             png=figure_bytes(np.asarray(axes).ravel()[0].figure)))
     return Section(TITLE_VALIDATION, paragraphs=(note,), tables=(table,), figures=tuple(figures))
