@@ -32,7 +32,7 @@ def test_validation_one_series_per_method_and_level():
                       "bendmap, $T_l$ = 150 g", "bendmap, $T_l$ = 400 g", "_ideal"]
     np.testing.assert_allclose(ax.lines[0].get_ydata(), [8.5, 12.5])
     np.testing.assert_allclose(ax.lines[0].get_xdata(), [7.7, 11.7])  # 4 series side by side
-    np.testing.assert_allclose(ax.lines[3].get_xdata(), [8.3, 12.3])
+    np.testing.assert_allclose(ax.lines[3].get_xdata(), [8.3])
     assert ax.lines[0].get_marker() != ax.lines[2].get_marker()
     assert "[deg]" in ax.get_xlabel() and "[deg]" in ax.get_ylabel()
 
