@@ -65,7 +65,7 @@ def main() -> None:
                     scalar_fn(x, y)
 
             t_loop = best_time_s(loop, repeat=3) / n_loop
-            cf = c._c_ts_from_theta if name == "inverse" else None
+            cf = c._c["ts_from_theta"] if name == "inverse" else None
             bench = f"{name} statics"
             rows += [
                 row(bench, f"numpy batched ({args.n:.0e} queries)", 1e-6 / t_np, "M queries/s",
