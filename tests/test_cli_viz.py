@@ -43,12 +43,18 @@ def test_plot_errors_are_one_line(sweeps_csv, tmp_path, capsys):
 
 def test_report_command_writes_html_and_markdown(sweeps_csv, tmp_path, capsys):
     out = tmp_path / "rep"
-    assert main(["report", "--sweeps", str(sweeps_csv), "-o", str(out)]) == 0
+    assert main(["report", "--sweeps", str(sweeps_csv), "-o", str(out), "--skip",
+                 "validation"]) == 0
     page = (out / "report.html").read_text()
     md = (out / "report.md").read_text()
+    assert "Not computed: skipped on request (--skip validation)" in page
+    # the 3-unit plan cannot be made from 1- and 2-unit sweeps, and the page says so
+    assert "the statics map has no 3-unit curves" in page
     assert page.count("data:image/png;base64,") == len(list((out / "figures").glob("*.png"))) >= 4
     assert "## Sweeps: T_s vs theta (Figures 3-5)" in md
     assert "wrote" in capsys.readouterr().out
+    assert main(["report", "--sweeps", str(sweeps_csv), "-o", str(out), "--skip", "fits"]) == 2
+    assert "cannot skip fits; valid: validation, plans" in capsys.readouterr().err
 
 
 def test_export_command_writes_c_and_table(tmp_path, capsys):

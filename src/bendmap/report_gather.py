@@ -91,17 +91,26 @@ def inverse_at_paper_points(statics_map: Any) -> Any:
 
 
 def result_sections(statics_map: Any, map_reason: str, *, validation: Any = None,
-                    plans: Any = None) -> list[Section]:
-    """The validation and planning sections (computed on the twin when not given)."""
+                    plans: Any = None, sweeps: Sweeps | None = None, given_sweeps: bool = False,
+                    skip: tuple[str, ...] = ()) -> list[Section]:
+    """The validation and planning sections (computed on the twin when not given).
+
+    ``skip`` may hold ``"validation"`` and ``"plans"``: those sections say they were skipped.
+    """
     out = []
-    if validation is None and not module_available("validation_setup"):
+    if "validation" in skip:
+        out.append(not_computed(TITLE_VALIDATION, "skipped on request (--skip validation)"))
+    elif validation is None and not module_available("validation_setup"):
         out.append(not_computed(TITLE_VALIDATION, _absent("validation_setup")
                                 + " (the validation protocol on the twin)"))
     else:
         from bendmap.report_validation import validation_section
 
-        out.append(validation_section(validation, statics_map))
-    if plans is None and not module_available("planning"):
+        out.append(validation_section(validation, statics_map,
+                                      sweeps=sweeps if given_sweeps else None))
+    if "plans" in skip:
+        out.append(not_computed(TITLE_PLAN, "skipped on request (--skip plans)"))
+    elif plans is None and not module_available("planning"):
         out.append(not_computed(TITLE_PLAN, _absent("planning")))
     elif plans is None and statics_map is None:
         out.append(not_computed(TITLE_PLAN, f"no statics map ({map_reason})"))

@@ -21,6 +21,7 @@ from bendmap.sweeps import Sweeps
 from bendmap.units import unit_names
 
 __all__ = [
+    "SKIPPABLE",
     "module_available",
     "sweeps_section",
     "loops_section",
@@ -194,8 +195,12 @@ def inverse_section(computed: Mapping[int, np.ndarray] | None, *, reason: str = 
     return Section(TITLE_INVERSE, tables=tuple(tables))
 
 
+SKIPPABLE = ("validation", "plans")
+
+
 def build_sections(*, sweeps: Sweeps | None = None, statics_map: Any = None,
-                   validation: Any = None, plans: Any = None) -> list[Section]:
+                   validation: Any = None, plans: Any = None,
+                   skip: tuple[str, ...] = ()) -> list[Section]:
     """Every section of the report, from the given data or the embedded reference data.
 
     Parameters
@@ -205,9 +210,18 @@ def build_sections(*, sweeps: Sweeps | None = None, statics_map: Any = None,
     statics_map : StaticsMap, optional
         Defaults to the map built from ``sweeps``.
     validation, plans : optional
-        Precomputed results; computed on the digital twin when left out and the modules exist.
+        Precomputed results; computed on the digital twin when left out and the modules exist
+        (validation with both methods built from ``sweeps`` when given).
+    skip : tuple of str
+        Sections not to compute (``validation``, ``plans``); they say so in the report.
     """
     from bendmap import report_gather as gather
+    from bendmap.errors import DataError
+
+    unknown = [s for s in skip if s not in SKIPPABLE]
+    if unknown:
+        raise DataError(f"report: cannot skip {', '.join(unknown)}; valid: {', '.join(SKIPPABLE)}")
+    given_sweeps = sweeps is not None
 
     sweeps, sweeps_reason = gather.sweeps_or_reason(sweeps)
     statics_map, map_reason = gather.map_or_reason(statics_map, sweeps, sweeps_reason)
@@ -220,5 +234,6 @@ def build_sections(*, sweeps: Sweeps | None = None, statics_map: Any = None,
         loops_section(sweeps, reason=sweeps_reason),
     ]
     sections += gather.result_sections(statics_map, map_reason, validation=validation,
-                                       plans=plans)
+                                       plans=plans, sweeps=sweeps, given_sweeps=given_sweeps,
+                                       skip=tuple(skip))
     return sections

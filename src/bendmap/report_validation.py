@@ -23,7 +23,7 @@ from bendmap.units import unit_names
 
 __all__ = ["DEMO_SEED", "results_table", "validation_results", "validation_section"]
 
-#: Seed of the twin in the report's validation runs.
+#: Seed of the twin in the report's validation runs (the same for both methods).
 DEMO_SEED = 0
 
 
@@ -36,10 +36,21 @@ def results_table(result: Any) -> dict[str, np.ndarray]:
             "tl_g": np.array([r.tl_g for r in ok])}
 
 
-def _run(sizes: Sequence[int], approaches: Sequence[str], seed: int) -> list[Any]:
-    from bendmap.validation_setup import demo_validation
+def _run(sizes: Sequence[int], approaches: Sequence[str], seed: int,
+         sweeps: Any = None) -> list[Any]:
+    """Both methods on the twin; built from ``sweeps`` (default: the embedded reference)."""
+    from bendmap.validation import ValidationSettings, run_validation
+    from bendmap.validation_setup import methods_for_sweeps, robot_for
 
-    return demo_validation(seed=seed, sizes=tuple(sizes), approaches=tuple(approaches))
+    methods = methods_for_sweeps(sweeps)
+    out = []
+    for n in sizes:
+        for approach in approaches:
+            for method in methods:
+                out.append(run_validation(robot_for("twin", n, seed=seed), method,
+                                          ValidationSettings(approach=approach),
+                                          robot_name="twin", meta={"seed": seed}))
+    return out
 
 
 def validation_results(statics_map: Any, n_units: int, *, seed: int = DEMO_SEED
@@ -52,14 +63,21 @@ def validation_results(statics_map: Any, n_units: int, *, seed: int = DEMO_SEED
     return {r.method: results_table(r) for r in _run((n_units,), ("bend",), seed)}
 
 
-def validation_section(validation: Sequence[Any] | None, statics_map: Any) -> Section:
-    """Summary per (size, approach, method) beside the published averages, and figures."""
+def validation_section(validation: Sequence[Any] | None, statics_map: Any, *,
+                       sweeps: Any = None) -> Section:
+    """Summary per (size, approach, method) beside the published averages, and figures.
+
+    Without ``validation``, runs the protocol with both methods built from ``sweeps`` (default:
+    the embedded reference data) for each of its sizes 1-3.
+    """
     note = "Results given by the caller."
     if validation is None:
-        validation = _run((1, 2, 3), ("bend", "mixed"), DEMO_SEED)
+        sizes = (1, 2, 3) if sweeps is None else tuple(n for n in sweeps.sizes() if n <= 3)
+        validation = _run(sizes, ("bend", "mixed"), DEMO_SEED, sweeps)
+        source = "the embedded reference data" if sweeps is None else sweeps.source
         note = (f"The paper's protocol on the digital twin (seed {DEMO_SEED}, scatter and sensor "
-                "noise on), both methods built from the embedded reference data; mixed: each "
-                "target also approached by releasing from a larger angle.")
+                f"noise on), both methods built from {source}; mixed: each target also "
+                "approached by releasing from a larger angle.")
     rows = []
     for r in validation:
         s = r.summary()

@@ -45,6 +45,8 @@ def register(sub: Any) -> None:
     r.add_argument("--map", type=Path, dest="map_path", help="statics map JSON")
     r.add_argument("-o", "--out", type=Path, default=Path("bendmap-report"),
                    help="output folder (default bendmap-report)")
+    r.add_argument("--skip", default="", help="comma-separated sections not to compute: "
+                   "validation, plans (the report says they were skipped)")
     r.set_defaults(func=_report)
 
     from bendmap._cli._viz_export import register_export
@@ -128,6 +130,7 @@ def _report(args: argparse.Namespace) -> int:
         data["sweeps"] = read_sweeps(args.sweeps)
     if args.map_path:
         data["statics_map"] = load_map_file(args.map_path)
+    data["skip"] = tuple(v.strip() for v in args.skip.split(",") if v.strip())
     paths = write_report(args.out, **data)
     print(f"wrote {paths.html}")
     print(f"wrote {paths.markdown} and {len(paths.figures)} figure(s) in {paths.html.parent / 'figures'}")
