@@ -118,3 +118,11 @@ def test_table_digits_per_column():
     assert "<td>1</td><td>0.9961</td>" in render_html([Section("s", tables=(t,))])
     with pytest.raises(DataError, match="1 digits for 2 columns"):
         Table("r2", ("n", "R²"), ((1, 0.9),), digits=(4,))
+
+
+def test_markdown_escapes_pipes_in_headers_and_cells():
+    from bendmap.report import render_markdown
+
+    t = Table("t", ("mean |error| [deg]", "x"), (("a|b", 1.0),))
+    md = render_markdown([Section("s", tables=(t,))])
+    assert "| mean \\|error\\| [deg] | x |" in md and "| a\\|b | 1.00 |" in md

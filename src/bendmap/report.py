@@ -220,7 +220,8 @@ def render_markdown(sections: Sequence[Section], *, title: str = "bendmap report
         for p in s.paragraphs:
             lines += [p, ""]
         for t in s.tables:
-            lines += [f"**{t.title}**", "", "| " + " | ".join(t.columns) + " |",
+            lines += [f"**{t.title}**", "",
+                      "| " + " | ".join(c.replace("|", "\\|") for c in t.columns) + " |",
                       "|" + "|".join(" --- " for _ in t.columns) + "|"]
             lines += ["| " + " | ".join(_md_cell(v, d) for v, d in zip(r, t.digits, strict=True))
                       + " |" for r in t.rows]
