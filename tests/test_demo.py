@@ -1,0 +1,49 @@
+import csv
+
+import pytest
+
+from bendmap.demo import run_demo, text_from_table
+from bendmap.mapio import load_map
+from bendmap.report import Table
+from bendmap.sweeps import read_sweeps
+
+
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory):
+    out = tmp_path_factory.mktemp("demo")
+    lines = []
+    result = run_demo(out, sizes=(1,), approaches=("bend",), echo=lines.append)
+    return out, result, "\n".join(lines)
+
+
+def test_demo_writes_sweeps_map_tables_and_report(demo):
+    out, result, text = demo
+    sweeps = read_sweeps(out / "reference_sweeps.csv")
+    assert set(sweeps.sizes()) == {1, 2, 3}
+    smap = load_map(out / "map.json")
+    assert smap.sizes() == (1, 2, 3)
+    html = (out / "report.html").read_text()
+    assert "Table 1 analogue" in html and "<img" in html
+    assert all(p.exists() for p in result.files)
+    onset = [p for p in result.files if p.parent.name == "tables" and "table_1_analogue" in p.name]
+    assert len(onset) == 1
+    with onset[0].open() as fh:
+        rows = list(csv.DictReader(fh))
+    published = {float(r["T_l [gf]"]): r["published [gf]"] for r in rows}
+    assert float(published[200.0]) == 273.0  # Table 1 of the paper, T_l = 200 g
+    assert published[100.0] == ""  # not published: an empty cell, not a dash or 0
+
+
+def test_demo_prints_tables_beside_published_values(demo):
+    _, result, text = demo
+    assert "Table 1 analogue" in text and "published" in text
+    assert "Table 7 analogue" in text or "Table 7" in text
+    names = [name for name, _ in result.timings_s]
+    assert names[0] == "load the reference sweeps" and "validation protocol on the twin" in names
+
+
+def test_text_from_table_aligns_columns():
+    t = Table("T", ("a", "long column"), ((1.0, "x"), (22.5, "yy")), note="n")
+    lines = text_from_table(t).splitlines()
+    assert lines[0] == "T" and lines[-1] == "n"
+    assert len({len(line) for line in lines[1:-1]}) == 1  # every row as wide as the header
