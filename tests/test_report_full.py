@@ -90,6 +90,9 @@ def test_plan_section_matches_the_planner(sections, smap):
     assert table.rows[0][7] == 1.11  # published rss at step 4
     html = render_html([sec])
     assert "Table 7 analogue, planner actuator" in html
+    verified = all(np.isfinite(r[-1]) for r in table.rows)  # reached rss column
+    assert verified == module_available("twin")
+    assert ("applied to the digital twin" in sec.paragraphs[0]) == verified
 
 
 def test_validation_section_both_methods(sections, small_validation):
@@ -107,6 +110,7 @@ def test_validation_section_both_methods(sections, small_validation):
     assert rows[("bend", "paper")][10:] == (0.7, 6.6)  # published 2-unit averages
     (fig,) = sec.figures
     assert fig.stem == "validation_2units"
+    assert "twin (seed 0)" in sec.paragraphs[0]
 
 
 def test_plot_adapters(smap):

@@ -61,9 +61,13 @@ def default_plans(statics_map: Any) -> tuple[dict[str, tuple[Any, Any]], str]:
 
 def plan_section(plans: Mapping[str, tuple[Any, Any]] | None, statics_map: Any) -> Section:
     """Table 7 analogues per planner beside the published values, a summary and Figure 11."""
-    note = "Plans given by the caller."
     if plans is None:
-        plans, note = default_plans(statics_map)
+        plans, _ = default_plans(statics_map)
+    verified = all(s.reached is not None for plan, _ in plans.values() for s in plan.steps
+                   if s.n_outside > 0)
+    note = ("The planned tension schedules were applied to the digital twin step by step (with "
+            "its history); 'reached' scores where it really went." if verified else
+            "Not verified on a robot: the 'reached' columns are empty.")
     pub = paper.path_plan_table()
     pub_rss = {int(s): float(v) for s, v in zip(pub["step"], pub["avg_position_difference_mm"],
                                                 strict=True)}

@@ -70,14 +70,15 @@ def validation_section(validation: Sequence[Any] | None, statics_map: Any, *,
     Without ``validation``, runs the protocol with both methods built from ``sweeps`` (default:
     the embedded reference data) for each of its sizes 1-3.
     """
-    note = "Results given by the caller."
+    source = "the embedded reference data"
     if validation is None:
         sizes = (1, 2, 3) if sweeps is None else tuple(n for n in sweeps.sizes() if n <= 3)
         validation = _run(sizes, ("bend", "mixed"), DEMO_SEED, sweeps)
-        source = "the embedded reference data" if sweeps is None else sweeps.source
-        note = (f"The paper's protocol on the digital twin (seed {DEMO_SEED}, scatter and sensor "
-                f"noise on), both methods built from {source}; mixed: each target also "
-                "approached by releasing from a larger angle.")
+        source = source if sweeps is None else sweeps.source
+    robots = sorted({f"{r.robot} (seed {r.meta.get('seed', '?')})" for r in validation})
+    note = (f"The paper's protocol (Section 3.1) on {', '.join(robots) or 'no robot'}, the "
+            f"same seed for both methods, built from {source}; mixed: each target also "
+            "approached by releasing from a larger angle.")
     rows = []
     for r in validation:
         s = r.summary()
