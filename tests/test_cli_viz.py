@@ -72,6 +72,19 @@ def test_export_command_writes_c_and_table(tmp_path, capsys):
     assert "missing.json" in capsys.readouterr().err
 
 
+def test_export_from_a_saved_map_equals_the_embedded_one(tmp_path, capsys):
+    from bendmap.mapio import save_map
+    from bendmap.reference import reference_map
+
+    save_map(reference_map(), tmp_path / "map.json")
+    assert main(["export", str(tmp_path / "map.json"), "--c", str(tmp_path / "a")]) == 0
+    assert main(["export", "--c", str(tmp_path / "b")]) == 0
+    capsys.readouterr()
+    a = (tmp_path / "a" / "bendmap_map.c").read_text().split("\n", 1)[1]
+    b = (tmp_path / "b" / "bendmap_map.c").read_text().split("\n", 1)[1]
+    assert a == b  # the same tables, whether the map was saved and loaded or built
+
+
 def test_plot_plan_and_shape(tmp_path, capsys):
     assert main(["plot", "plan", "--planner", "algorithm1", "-o", str(tmp_path / "p.png")]) == 0
     img = imread(tmp_path / "p.png")
