@@ -73,7 +73,7 @@ def test_loop_draws_bend_and_release_per_unit(sweeps):
     rel = ax.lines[1]
     ts, th = sweeps.curve(SweepKey(3, "distal", "release", 500.0))
     np.testing.assert_array_equal(rel.get_ydata(), ts)
-    assert rel.get_markerfacecolor() == "none"
+    assert rel.get_markerfacecolor() == "none" and rel.get_linestyle() == "--"
     assert ax.lines[0].get_markerfacecolor() != "none"
     assert "500 g" in ax.get_title() and "[gf]" in ax.get_ylabel()
 

@@ -177,22 +177,24 @@ def plot_sweeps_grid(sweeps: Sweeps, n_units: int, *, direction: str = "bend",
 def plot_loop(sweeps: Sweeps, n_units: int, tl_g: float, *, ax: Axes | None = None) -> Axes:
     """Bending and releasing T_s vs theta of every unit at one T_l level (Figures 6-8).
 
-    One line per (unit, direction): bending as filled dots, releasing as open circles, both
-    in the unit's colour; labels ``<unit> bend`` / ``<unit> release``.
+    One line per (unit, direction): bending as filled dots on a solid line, releasing as open
+    circles on a dashed line, both in the unit's colour; labels ``<unit> bend`` /
+    ``<unit> release``.
     """
     n = check_n_units(n_units)
     ax = new_axes(ax)
     drawn = 0
     for name in unit_names(n):
         styles: tuple[tuple[str, dict[str, Any]], ...] = (
-            ("bend", {"marker": "o", "mfc": UNIT_COLOURS.get(name, "C0")}),
-            ("release", {"marker": "o", "mfc": "none"}))
+            ("bend", {"marker": "o", "mfc": UNIT_COLOURS.get(name, "C0"), "ls": "-"}),
+            ("release", {"marker": "o", "mfc": "none", "ls": "--"}))
         for direction, style in styles:
             key = SweepKey(n, name, direction, float(tl_g))
             ts, th = sweeps.curve(key)
             if len(ts) == 0:
                 continue
-            ax.plot(th, ts, ls="-", lw=0.6, ms=3.5, color=UNIT_COLOURS.get(name, "C0"),
+            ax.plot(th, ts, lw=0.8, ms=3.5 if len(ts) < 120 else 1.5,
+                    color=UNIT_COLOURS.get(name, "C0"),
                     mec=UNIT_COLOURS.get(name, "C0"), label=f"{name} {direction}", **style)
             drawn += 1
     if drawn == 0:

@@ -99,7 +99,7 @@ def loops_section(sweeps: Sweeps | None, *, tl_levels_g: Sequence[float] = (100.
             continue
         figures.append(ReportFigure(
             stem=f"loops_{n}units",
-            caption=f"Bending (filled) and releasing (open) T_s vs theta, {n} unit(s), "
+            caption=f"Bending (filled, solid) and releasing (open, dashed) T_s vs theta, {n} unit(s), "
                     f"T_l = {', '.join(f'{v:g}' for v in levels)} g "
                     f"(the paper's {_PAPER_LOOP_FIG.get(n, 'figure')} analogue).",
             png=_png(plot_loops_grid(sweeps, n, tl_levels_g=levels))))
