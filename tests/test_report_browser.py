@@ -73,3 +73,20 @@ def test_the_page_markers_catch_a_broken_figure(report, tmp_path):
     bad.write_text(page)
     body = re.search(r"<body[^>]*>", _chromium(tmp_path, "--dump-dom", bad.as_uri()).stdout).group(0)
     assert 'data-figures-rendered="failed"' in body and 'data-errors="1"' in body, body
+
+
+def test_reference_report_renders_in_the_browser(tmp_path):
+    """The report on the embedded reference data (validation skipped to keep the test fast;
+    the demo runs it): every figure decodes, the published and computed tables are there."""
+    from bendmap.report_sections import build_sections
+
+    sections = build_sections(skip=("validation",))
+    paths = write_report(tmp_path / "ref", sections)
+    dom = _chromium(tmp_path, "--dump-dom", paths.html.resolve().as_uri()).stdout
+    body = re.search(r"<body[^>]*>", dom).group(0)
+    assert f'data-figures-rendered="{len(paths.figures)}"' in body and 'data-errors="0"' in body
+    assert len(paths.figures) >= 8  # sweeps and loops x 3 sizes, one plan figure per planner
+    for text in ("Table 1 analogue: bending onset", "Table 6 analogue: computed T_s",
+                 "Table 7 analogue, planner algorithm1", "published mean R²",
+                 "Not computed: skipped on request (--skip validation)"):
+        assert text in dom, text
