@@ -126,3 +126,9 @@ def test_markdown_escapes_pipes_in_headers_and_cells():
     t = Table("t", ("mean |error| [deg]", "x"), (("a|b", 1.0),))
     md = render_markdown([Section("s", tables=(t,))])
     assert "| mean \\|error\\| [deg] | x |" in md and "| a\\|b | 1.00 |" in md
+
+
+def test_written_files_are_readable_by_others(tmp_path, sweeps):
+    paths = write_report(tmp_path / "perm", [loops_section(sweeps)])
+    for p in (paths.html, paths.markdown, *paths.figures):
+        assert p.stat().st_mode & 0o777 == 0o644
