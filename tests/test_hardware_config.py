@@ -36,7 +36,7 @@ def test_examples_load(tmp_path):
     plan = plan_from_config(sim, (1, 2), (100.0, 500.0), {"bench": "sim"})
     assert [(s.sweep_id, s.n_units, s.tl_g) for s in plan.sweeps] == [
         (0, 1, 100.0), (1, 1, 500.0), (2, 2, 100.0), (3, 2, 500.0)]
-    assert plan.settings["bench"] == "sim" and plan.settings["ramp_rate_g_per_s"] == 5.0
+    assert plan.settings["bench"] == "sim" and plan.settings["ramp_rate_g_per_s"] == 6.0
 
 
 @pytest.mark.parametrize("data, match", [
@@ -118,7 +118,7 @@ def test_sim_robot_import_errors(tmp_path):
     with pytest.raises(DataError, match=r"\[sim\] robot = 'no_such_module:Robot': cannot import"):
         sim_bench_from_config(cfg, 1)
     cfg = config_from_dict({"sim": {"robot": "sim_robots"}}, sim=True)
-    with pytest.raises(DataError, match="expected 'module:callable'"):
+    with pytest.raises(DataError, match="expected 'twin' or 'module:callable'"):
         sim_bench_from_config(cfg, 1)
 
 

@@ -35,10 +35,11 @@ __all__ = [
     "devices_from_config",
 ]
 
-#: The simulated robot used by ``--sim`` unless ``[sim] robot`` names another factory.
-DEFAULT_SIM_ROBOT = "bendmap.twin:TwinRobot"
-_SIM_KEYS = {"robot", "seed", "stiffness_g_per_mm", "force_noise_g", "realtime", "travel_mm",
-             "tolerance_g", "calibration", "known_bend_deg", "calibration_ts_g"}
+#: The simulated robot used by ``--sim`` unless ``[sim] robot`` names a ``module:callable``.
+DEFAULT_SIM_ROBOT = "twin"
+_SIM_KEYS = {"robot", "seed", "noise", "noise_scale", "stiffness_g_per_mm", "force_noise_g",
+             "force_resolution_g", "realtime", "travel_mm", "tolerance_g", "calibration",
+             "known_bend_deg"}
 _GRBL_KEYS = {"kind", "url", "baudrate", "axis", "travel_mm", "safe_position_mm",
               "feed_mm_per_min", "gain_mm_per_g", "tolerance_g", "max_step_mm", "max_iterations",
               "timeout_s"}
@@ -67,12 +68,30 @@ def _sim_section(cfg: BenchConfig) -> Section:
     return s
 
 
+def _twin_noise(s: Section) -> Any:
+    from bendmap.twin.noise import noise_from_name
+
+    try:
+        return noise_from_name(s.string("noise", "default", choices=("default", "none")),
+                               s.number("noise_scale", 1.0, lo=0.0, hi=10.0))
+    except DataError as exc:
+        raise DataError(f"{s.source}: [sim] {exc}") from None
+
+
 def sim_robot_factory(cfg: BenchConfig) -> Callable[[int, int], Robot]:
-    """``factory(n_units, seed)`` from ``[sim] robot = "module:callable"``."""
-    spec = _sim_section(cfg).string("robot", DEFAULT_SIM_ROBOT)
+    """``factory(n_units, seed)``: the twin (``[sim] robot = "twin"``, with ``[sim] noise``),
+    or any ``"module:callable"`` called as ``callable(n_units=, seed=)``."""
+    s = _sim_section(cfg)
+    spec = s.string("robot", DEFAULT_SIM_ROBOT)
+    if spec == "twin":
+        from bendmap.twin.robot import TwinRobot
+
+        noise = _twin_noise(s)
+        return lambda n_units, seed: TwinRobot(n_units, noise=noise, seed=seed)
     module, _, attr = spec.partition(":")
     if not module or not attr:
-        raise DataError(f"{cfg.source}: [sim] robot = {spec!r}: expected 'module:callable'")
+        raise DataError(f"{cfg.source}: [sim] robot = {spec!r}: expected 'twin' or "
+                        "'module:callable'")
     try:
         obj = getattr(importlib.import_module(module), attr)
     except (ImportError, AttributeError) as exc:
@@ -85,16 +104,26 @@ def sim_robot_factory(cfg: BenchConfig) -> Callable[[int, int], Robot]:
 
 
 def sim_bench_from_config(cfg: BenchConfig, n_units: int) -> Bench:
-    """A simulated bench (``--sim``) for a robot of ``n_units``."""
+    """A simulated bench (``--sim``) for a robot of ``n_units``.
+
+    The force sensor's noise and resolution default to the twin's noise model (its
+    ``force_sd_g`` and ``force_resolution_g``).
+    """
     from bendmap.hardware.sim import sim_bench
 
     s = _sim_section(cfg)
     seed = s.integer("seed", 0, lo=0)
     robot = sim_robot_factory(cfg)(n_units, seed + n_units)
+    twin = s.string("robot", DEFAULT_SIM_ROBOT) == "twin"
+    noise = _twin_noise(s) if twin else None
     cal_path = s.path("calibration", cfg.folder, None)
     return sim_bench(robot, seed=seed,
                      stiffness_g_per_mm=s.number("stiffness_g_per_mm", 200.0, lo=0.0, lo_open=True),
-                     force_noise_g=s.number("force_noise_g", 0.3, lo=0.0, hi=100.0),
+                     force_noise_g=s.number("force_noise_g", noise.force_sd_g if noise else 0.3,
+                                            lo=0.0, hi=100.0),
+                     force_resolution_g=s.number(
+                         "force_resolution_g", (noise.force_resolution_g or 0.01) if noise else 0.1,
+                         lo=0.0, hi=50.0, lo_open=True),
                      travel_mm=s.numbers("travel_mm", [0.0, 100.0], length=2),  # type: ignore[arg-type]
                      tolerance_g=s.number("tolerance_g", 2.0, lo=0.0, lo_open=True),
                      calibration=None if cal_path is None else load_calibration(cal_path),

@@ -213,6 +213,7 @@ class SimTracker(_SimDevice):
         self._base = quat_from_axis_angle(rng.normal(size=3), rng.uniform(0, 180))
         self._normal = rng.normal(size=3)
         self._normal /= np.linalg.norm(self._normal)
+        self._mounts = np.vstack([self._mount[n] for n in names])
         self.quality = float(quality)
         self._frame = 0
 
@@ -223,16 +224,12 @@ class SimTracker(_SimDevice):
 
     def poses_from_theta(self, theta_deg: dict[str, float]) -> tuple[SensorPose, ...]:
         """Sensor poses for given joint angles [deg] (distal first, relative)."""
-        poses = {}
-        heading = 0.0
-        body = self._base
-        poses[BASE_SENSOR] = quat_multiply(body, self._mount[BASE_SENSOR])
-        for name in reversed(self.state.robot.unit_names):
-            heading += theta_deg[name]
-            body = quat_multiply(quat_from_axis_angle(self._normal, heading), self._base)
-            poses[name] = quat_multiply(body, self._mount[name])
-        return tuple(SensorPose(n, tuple(float(v) for v in poses[n]), (0.0, 0.0, 0.0),  # type: ignore[arg-type]
-                                self.quality) for n in self._names)
+        names = self.state.robot.unit_names
+        headings = np.cumsum([theta_deg[n] for n in reversed(names)])[::-1]  # distal first
+        bodies = quat_multiply(quat_from_axis_angle(self._normal, headings), self._base)
+        quats = quat_multiply(np.vstack([bodies, self._base]), self._mounts)
+        return tuple(SensorPose(n, tuple(q), (0.0, 0.0, 0.0), self.quality)  # type: ignore[arg-type]
+                     for n, q in zip(self._names, quats.tolist(), strict=True))
 
     def read_frame(self) -> TrackerFrame:
         """One frame from the robot's present (noisy) angles; frames advance at 60 Hz."""
@@ -284,7 +281,8 @@ def sim_calibration(tracker: SimTracker, weights: SimWeights, guide: SimGuide, *
 
 
 def sim_bench(robot: Robot, *, seed: int = 0, stiffness_g_per_mm: float = 200.0,
-              force_noise_g: float = 0.3, travel_mm: tuple[float, float] = (0.0, 100.0),
+              force_noise_g: float = 0.3, force_resolution_g: float = 0.1,
+              travel_mm: tuple[float, float] = (0.0, 100.0),
               tolerance_g: float = 2.0, calibration: AngleCalibration | None = None,
               known_deg: float = 19.1) -> Bench:
     """A complete simulated bench around ``robot``, its tracker calibrated as on the bench.
@@ -294,7 +292,8 @@ def sim_bench(robot: Robot, *, seed: int = 0, stiffness_g_per_mm: float = 200.0,
     """
     state = SimTendonState(robot, stiffness_g_per_mm=stiffness_g_per_mm, travel_mm=travel_mm)
     tracker = SimTracker(state, seed=seed)
-    sensor = SimTensionSensor(state, noise_g=force_noise_g, seed=seed)
+    sensor = SimTensionSensor(state, noise_g=force_noise_g, resolution_g=force_resolution_g,
+                              seed=seed)
     guide = SimGuide(state)
     weights = SimWeights(state)
     if calibration is None:
