@@ -17,13 +17,14 @@ from bendmap.sweeps import read_sweeps
 HERE = Path(__file__).resolve().parent
 CONFIG = """
 [experiment]
-levels_g = [100, 300, 500]
-ramp_rate_g_per_s = 20.0
+levels_g = [100, 500]
+ramp_rate_g_per_s = 40.0
 sample_period_s = 1.0
-sync_every = 3
+stop_angle_deg = 19.0
+sync_every = 10
 
 [sim]
-robot = "sim_robots:LinearRobot"
+robot = "twin"
 seed = 5
 """
 
@@ -65,14 +66,14 @@ def test_sigkill_never_loses_an_acknowledged_sample(tmp_path):
     rng = random.Random(20261214)
     acked_prefix = []
     kills = 0
-    for round_ in range(6):
+    for round_ in range(5):
         if round_ == 3:  # a torn line, as a kill during write() leaves it
             with open(out, "ab") as fh:
-                fh.write(b"2,distal,bend,300,41")
+                fh.write(b"2,distal,bend,500,51")
         proc = subprocess.Popen(_cmd(cfg, out, resume=round_ > 0), stdout=subprocess.PIPE,
                                 stderr=subprocess.PIPE, env=_env(), text=True)
         last_ack = None
-        events_to_kill = rng.randint(5, 120)
+        events_to_kill = rng.randint(5, 100)
         seen = 0
         for line in proc.stdout:
             ev = json.loads(line)
@@ -99,14 +100,14 @@ def test_sigkill_never_loses_an_acknowledged_sample(tmp_path):
         # everything acknowledged before, in an earlier round, is still there, unchanged
         assert samples[: len(acked_prefix)] == acked_prefix
         acked_prefix = samples[:last_ack]
-    assert kills >= 4
+    assert kills == 5
     done = subprocess.run(_cmd(cfg, out, resume=True), capture_output=True, text=True, env=_env())
     assert done.returncode == 0, done.stderr
     final = _complete_samples(out)
     assert final[: len(acked_prefix)] == acked_prefix
     s = read_sweeps(out)
     text = out.read_text()
-    for sid in range(6):
+    for sid in range(4):
         assert f"# sweep {sid} complete" in text
         m = s.sweep_id == sid
         samples = np.unique(s.sample[m])
