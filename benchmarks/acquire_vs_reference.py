@@ -14,6 +14,7 @@ feasible. Prints the acquisition time, the sample counts, and the agreement per 
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import tempfile
 import time
@@ -35,12 +36,15 @@ def main() -> int:
     ap.add_argument("--units", default="1,2,3")
     ap.add_argument("--rate", type=float, default=None, help="ramp rate [g/s] (default: config)")
     ap.add_argument("--keep", metavar="SWEEPS.csv", help="write the acquired sweeps here")
+    ap.add_argument("--baseline", action="store_true",
+                    help="also compare the twin's own sweep generator with another seed against "
+                    "the reference (the run-to-run scatter the acquisition cannot beat)")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         cfg = Path(args.config)
         if args.rate is not None:
-            text = cfg.read_text().replace("ramp_rate_g_per_s = 5.0",
-                                           f"ramp_rate_g_per_s = {args.rate}")
+            text = re.sub(r"(?m)^ramp_rate_g_per_s = .*$", f"ramp_rate_g_per_s = {args.rate}",
+                          cfg.read_text())
             cfg = Path(tmp) / "bench.toml"
             cfg.write_text(text)
         out = Path(args.keep) if args.keep else Path(tmp) / "sweeps.csv"
@@ -55,15 +59,26 @@ def main() -> int:
         acquired = map_from_sweeps(sweeps)
         t_fit = time.perf_counter() - t0
     ref = reference_map()
+    units = tuple(int(v) for v in args.units.split(","))
     print(f"acquisition: {len(sweeps)} rows in {t_acq:.2f} s; fit: {t_fit:.2f} s")
+    _table("acquired (bendmap acquire --sim) vs reference", acquired, ref, units)
+    if args.baseline:
+        from bendmap.twin.generate import sweeps_from_twin
+
+        other = map_from_sweeps(sweeps_from_twin(sizes=units, seed=12345))
+        _table("twin generator, seed 12345, vs reference (seed-to-seed scatter)", other, ref, units)
+    return 0
+
+
+def _table(title, a_map, ref, units) -> None:
+    print(title)
     print(f"{'n':>2} {'unit':>9} {'points':>7} {'only1':>6} {'mean%':>7} {'median%':>8} "
           f"{'p95%':>7} {'max%':>7} {'rms_g':>7}")
-    for n in (int(v) for v in args.units.split(",")):
-        for a in map_agreement(acquired, ref, n):
+    for n in units:
+        for a in map_agreement(a_map, ref, n):
             print(f"{n:>2} {a.unit:>9} {a.points:>7} {a.only_one:>6} {100 * a.mean_rel:7.2f} "
                   f"{100 * a.median_rel:8.2f} {100 * a.p95_rel:7.2f} {100 * a.max_rel:7.2f} "
                   f"{a.rms_g:7.1f}")
-    return 0
 
 
 if __name__ == "__main__":
