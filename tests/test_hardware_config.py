@@ -136,3 +136,59 @@ def test_devices_listing(capsys):
 
 def test_env_helper_exists():
     assert "PYTHONPATH" in _env()
+
+
+def test_devices_probe_opens_and_reads_every_device(tmp_path, monkeypatch, capsys):
+    import sys
+    import types
+
+    import numpy as np
+
+    from hw_fakes import FakeGrbl
+    from test_hardware_netft import FakeNetFT
+
+    class NDITracker:
+        def __init__(self, settings):
+            pass
+
+        def get_tool_descriptions(self):
+            return [10, 11, 12, 13], [0, 1, 2, 3]
+
+        def start_tracking(self):
+            pass
+
+        def stop_tracking(self):
+            pass
+
+        def close(self):
+            pass
+
+        def get_frame(self):
+            rows = [np.array([[1.0, 0, 0, 0, 0, 0, 0]])] * 4
+            return [10, 11, 12, 13], [0.0] * 4, [7] * 4, rows, [0.1] * 4
+
+    mod = types.ModuleType("sksurgerynditracker.nditracker")
+    mod.NDITracker = NDITracker
+    monkeypatch.setitem(sys.modules, "sksurgerynditracker", types.ModuleType("sksurgerynditracker"))
+    monkeypatch.setitem(sys.modules, "sksurgerynditracker.nditracker", mod)
+    ft, grbl = FakeNetFT(), FakeGrbl()
+    try:
+        text = (EXAMPLES / "bench_lab.toml").read_text()
+        text = text.replace('host = "192.168.1.1"', 'host = "127.0.0.1"')
+        text = text.replace("port = 49152", f"port = {ft.port}")
+        text = text.replace('url = "/dev/ttyACM0"', f'url = "{grbl.path}"')
+        cfg = tmp_path / "bench.toml"
+        cfg.write_text(text)
+        assert main(["devices", "--config", str(cfg), "--probe"]) == 0
+        out = capsys.readouterr().out
+        assert "tracker: aurora at /dev/ttyUSB0 [connected]" in out
+        assert f"tension: netft at 127.0.0.1:{ft.port} [connected]" in out
+        assert f"actuator: grbl at {grbl.path} [connected]" in out
+        assert ft.wait_for(1)[0] == b"\x12\x34\x00\x02\x00\x00\x00\x01"
+        assert bytes(grbl.received).startswith(b"??")
+        ft.answer = False
+        assert main(["devices", "--config", str(cfg), "--probe"]) == 0
+        assert "[not connected: Net F/T at 127.0.0.1:" in capsys.readouterr().out
+    finally:
+        ft.close()
+        grbl.close()

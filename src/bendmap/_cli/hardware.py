@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from bendmap._cli._common import print_json
-from bendmap.errors import BendmapError, DataError
+from bendmap.errors import DataError
 
 
 def register(subparsers: Any) -> None:
@@ -198,7 +198,12 @@ def run_calibrate(args: argparse.Namespace) -> int:
 
 def run_devices(args: argparse.Namespace) -> int:
     """``bendmap devices``."""
-    from bendmap.hardware.build import devices_from_config, extras_installed, lab_bench_from_config
+    from bendmap.hardware.build import (
+        devices_from_config,
+        extras_installed,
+        lab_devices_from_config,
+        probe_device,
+    )
     from bendmap.hardware.config import load_config
 
     extras = extras_installed()
@@ -207,15 +212,10 @@ def run_devices(args: argparse.Namespace) -> int:
         cfg = load_config(args.config)
         devices = devices_from_config(cfg)
         if args.probe:
-            bench = lab_bench_from_config(cfg, cfg.n_units)
-            for row, dev in zip(devices, (bench.tracker, bench.sensor, bench.actuator,
-                                          bench.tl_source), strict=False):
-                try:
-                    dev.open()
-                    dev.close()
-                    row["status"] = "connected"
-                except BendmapError as exc:
-                    row["status"] = f"not connected: {exc}"
+            built = lab_devices_from_config(cfg, cfg.n_units).all()
+            for row in devices:
+                if row["device"] in built:
+                    row["status"] = probe_device(built[row["device"]])
     if args.json:
         print_json({"extras": extras, "devices": devices})
         return 0

@@ -8,10 +8,12 @@ from __future__ import annotations
 
 import importlib
 import importlib.util
+import sys
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from bendmap.errors import DataError
+from bendmap.errors import BendmapError, DataError
 from bendmap.hardware.angles import BASE_SENSOR, load_calibration
 from bendmap.hardware.config import BenchConfig, Section
 from bendmap.hardware.protocols import ForceCalibration, TendonActuator, TensionSensor, TlSource
@@ -30,7 +32,10 @@ __all__ = [
     "sim_robot_factory",
     "sim_bench_from_config",
     "tracker_from_config",
+    "LabDevices",
+    "lab_devices_from_config",
     "lab_bench_from_config",
+    "probe_device",
     "extras_installed",
     "devices_from_config",
 ]
@@ -199,18 +204,29 @@ def tracker_from_config(cfg: BenchConfig, n_units: int) -> AuroraTracker:
     return tracker
 
 
-def lab_bench_from_config(cfg: BenchConfig, n_units: int, *,
-                          prompt: Callable[[str], str] = input) -> Bench:
-    """The real bench described by the configuration, for a robot of ``n_units``."""
+@dataclass(frozen=True)
+class LabDevices:
+    """The real devices a configuration describes (built, not connected)."""
+
+    tracker: AuroraTracker
+    sensor: TensionSensor
+    actuator: TendonActuator
+    loop: TensionLoop
+    safe_position_mm: float
+    tl_source: TlSource
+
+    def all(self) -> dict[str, Any]:
+        """Name -> device, in the order of :func:`devices_from_config`."""
+        return {"tracker": self.tracker, "tension": self.sensor, "actuator": self.actuator,
+                "tl_source": self.tl_source}
+
+
+def lab_devices_from_config(cfg: BenchConfig, n_units: int, *,
+                            prompt: Callable[[str], str] = input) -> LabDevices:
+    """The real devices of the configuration for a robot of ``n_units``."""
     from bendmap.hardware.tl_source import ActuatorTlSource, HangingWeights
 
     tracker = tracker_from_config(cfg, n_units)
-    t = cfg.section("tracker")
-    cal_path = t.path("calibration", cfg.folder, None)
-    if cal_path is None:
-        raise DataError(f"{t.source}: [tracker] calibration: missing (required); run "
-                        "'bendmap calibrate-tracker' first")
-    calibration = load_calibration(cal_path)
     sensor = _force_sensor(cfg.section("tension"))
     guide, loop, safe = _guide_and_loop(cfg.section("actuator"), sensor)
     tl = cfg.section("tl_source")
@@ -223,16 +239,52 @@ def lab_bench_from_config(cfg: BenchConfig, n_units: int, *,
         tl.check_keys({"kind", "actuator", "tension"})
         _, tl_loop, _ = _guide_and_loop(tl.table("actuator"), _force_sensor(tl.table("tension")))
         source = ActuatorTlSource(tl_loop)
-    return Bench(n_units=n_units, tracker=tracker, sensor=sensor, actuator=guide,
-                 tl_source=source, loop=loop, calibration=calibration, safe_position_mm=safe)
+    return LabDevices(tracker, sensor, guide, loop, safe, source)
+
+
+def lab_bench_from_config(cfg: BenchConfig, n_units: int, *,
+                          prompt: Callable[[str], str] = input) -> Bench:
+    """The real bench described by the configuration, for a robot of ``n_units``."""
+    t = cfg.section("tracker")
+    cal_path = t.path("calibration", cfg.folder, None)
+    if cal_path is None:
+        raise DataError(f"{t.source}: [tracker] calibration: missing (required); run "
+                        "'bendmap calibrate-tracker' first")
+    calibration = load_calibration(cal_path)
+    d = lab_devices_from_config(cfg, n_units, prompt=prompt)
+    return Bench(n_units=n_units, tracker=d.tracker, sensor=d.sensor, actuator=d.actuator,
+                 tl_source=d.tl_source, loop=d.loop, calibration=calibration,
+                 safe_position_mm=d.safe_position_mm)
+
+
+def probe_device(device: Any) -> str:
+    """Open a device, take one reading (frame, tension or status), close it; a status line."""
+    try:
+        device.open()
+        try:
+            for reader in ("read_frame", "read", "status"):
+                if hasattr(device, reader):
+                    getattr(device, reader)()
+                    break
+        finally:
+            device.close()
+    except BendmapError as exc:
+        return f"not connected: {exc}"
+    return "connected"
+
+
+def _importable(module: str) -> bool:
+    try:
+        return importlib.util.find_spec(module) is not None
+    except (ImportError, ValueError):  # ValueError: already imported without a spec
+        return module in sys.modules
 
 
 def extras_installed() -> dict[str, bool]:
     """Which optional dependencies of the drivers are importable."""
     return {
-        "serial (pyserial; GRBL guide, force gauge)": importlib.util.find_spec("serial") is not None,
-        "aurora (scikit-surgerynditracker)":
-            importlib.util.find_spec("sksurgerynditracker") is not None,
+        "serial (pyserial; GRBL guide, force gauge)": _importable("serial"),
+        "aurora (scikit-surgerynditracker)": _importable("sksurgerynditracker"),
     }
 
 
