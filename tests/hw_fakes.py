@@ -129,3 +129,48 @@ class FakeGauge(PtyDevice):
             _, _, self._pending = self._pending.partition(self.request)
             if self.replies:
                 self.send(self.replies.pop(0))
+
+
+class VendorTracker:
+    """The boundary of scikit-surgerynditracker's NDITracker; subclasses set ``handles``
+    (sensor name -> port handle) and implement ``poses()`` -> {name: (qw, qx, qy, qz) or None}."""
+
+    handles: dict = {}
+
+    def __init__(self, settings):
+        self.settings = dict(settings)
+        self.frames = 0
+
+    def get_tool_descriptions(self):
+        return list(self.handles.values()), list(self.handles)
+
+    def start_tracking(self):
+        pass
+
+    def stop_tracking(self):
+        pass
+
+    def close(self):
+        pass
+
+    def get_frame(self):
+        import numpy as np
+
+        self.frames += 1
+        poses = self.poses()
+        rows = [np.full((1, 7), np.nan) if poses[n] is None else np.array([[*poses[n], 0, 0, 0]])
+                for n in self.handles]
+        quality = [np.nan if poses[n] is None else 0.05 for n in self.handles]
+        k = len(self.handles)
+        return list(self.handles.values()), [0.0] * k, [self.frames] * k, rows, quality
+
+
+def install_vendor(monkeypatch, cls):
+    """Make ``import sksurgerynditracker.nditracker`` give a module whose NDITracker is ``cls``."""
+    import sys
+    import types
+
+    mod = types.ModuleType("sksurgerynditracker.nditracker")
+    mod.NDITracker = cls
+    monkeypatch.setitem(sys.modules, "sksurgerynditracker", types.ModuleType("sksurgerynditracker"))
+    monkeypatch.setitem(sys.modules, "sksurgerynditracker.nditracker", mod)

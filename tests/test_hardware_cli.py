@@ -99,46 +99,25 @@ def test_devices_without_config_lists_extras(capsys):
 def test_calibrate_tracker_on_the_lab_bench_with_the_vendor_library_mocked(tmp_path, monkeypatch,
                                                                            capsys):
     import shutil
-    import sys
-    import types
     from pathlib import Path
-
-    import numpy as np
 
     from bendmap.hardware.angles import theta_from_frame
     from bendmap.hardware.protocols import TrackerFrame
     from bendmap.hardware.sim import SimTendonState, SimTracker
+    from hw_fakes import VendorTracker, install_vendor
     from sim_robots import LinearRobot
 
     sim = SimTracker(SimTendonState(LinearRobot(3)), seed=11)
-    handles = {"distal": 10, "middle": 11, "proximal": 12, "base": 13}
     phase = {"theta": {"distal": 0.0, "middle": 0.0, "proximal": 0.0}}
 
-    class NDITracker:
-        def __init__(self, settings):
-            assert settings["serial port"] == "/dev/ttyUSB0"
+    class NDITracker(VendorTracker):
+        handles = {"distal": 10, "middle": 11, "proximal": 12, "base": 13}
 
-        def get_tool_descriptions(self):
-            return list(handles.values()), list(handles)
+        def poses(self):
+            assert self.settings["serial port"] == "/dev/ttyUSB0"
+            return {p.name: p.quat_wxyz for p in sim.poses_from_theta(phase["theta"])}
 
-        def start_tracking(self):
-            pass
-
-        def stop_tracking(self):
-            pass
-
-        def close(self):
-            pass
-
-        def get_frame(self):
-            poses = {p.name: p for p in sim.poses_from_theta(phase["theta"])}
-            rows = [np.array([[*poses[n].quat_wxyz, 0.0, 0.0, 0.0]]) for n in handles]
-            return list(handles.values()), [0.0] * 4, [1] * 4, rows, [0.1] * 4
-
-    mod = types.ModuleType("sksurgerynditracker.nditracker")
-    mod.NDITracker = NDITracker
-    monkeypatch.setitem(sys.modules, "sksurgerynditracker", types.ModuleType("sksurgerynditracker"))
-    monkeypatch.setitem(sys.modules, "sksurgerynditracker.nditracker", mod)
+    install_vendor(monkeypatch, NDITracker)
     prompts = []
 
     def fake_input(msg):

@@ -139,38 +139,18 @@ def test_env_helper_exists():
 
 
 def test_devices_probe_opens_and_reads_every_device(tmp_path, monkeypatch, capsys):
-    import sys
-    import types
 
-    import numpy as np
 
-    from hw_fakes import FakeGrbl
+    from hw_fakes import FakeGrbl, VendorTracker, install_vendor
     from test_hardware_netft import FakeNetFT
 
-    class NDITracker:
-        def __init__(self, settings):
-            pass
+    class NDITracker(VendorTracker):
+        handles = {"distal": 10, "middle": 11, "proximal": 12, "base": 13}
 
-        def get_tool_descriptions(self):
-            return [10, 11, 12, 13], [0, 1, 2, 3]
+        def poses(self):
+            return dict.fromkeys(self.handles, (1.0, 0.0, 0.0, 0.0))
 
-        def start_tracking(self):
-            pass
-
-        def stop_tracking(self):
-            pass
-
-        def close(self):
-            pass
-
-        def get_frame(self):
-            rows = [np.array([[1.0, 0, 0, 0, 0, 0, 0]])] * 4
-            return [10, 11, 12, 13], [0.0] * 4, [7] * 4, rows, [0.1] * 4
-
-    mod = types.ModuleType("sksurgerynditracker.nditracker")
-    mod.NDITracker = NDITracker
-    monkeypatch.setitem(sys.modules, "sksurgerynditracker", types.ModuleType("sksurgerynditracker"))
-    monkeypatch.setitem(sys.modules, "sksurgerynditracker.nditracker", mod)
+    install_vendor(monkeypatch, NDITracker)
     ft, grbl = FakeNetFT(), FakeGrbl()
     try:
         text = (EXAMPLES / "bench_lab.toml").read_text()

@@ -7,7 +7,6 @@ import struct
 import threading
 import types
 
-import numpy as np
 import pytest
 
 from bendmap.hardware.aurora import AuroraTracker
@@ -18,7 +17,7 @@ from bendmap.hardware.recorder import Plan, PlannedSweep, SweepRecorder, resume_
 from bendmap.hardware.runner import Bench, ExperimentRunner
 from bendmap.hardware.safety import AcquisitionFault, RunSettings
 from bendmap.hardware.sim import SimTendonState, SimTracker, sim_bench
-from hw_fakes import FakeGrbl
+from hw_fakes import FakeGrbl, VendorTracker
 from sim_robots import LinearRobot
 
 COUNTS_PER_N = 1_000_000
@@ -106,36 +105,14 @@ def _vendor(state, drop_after=None):
     sim = SimTracker(state, seed=0)
     handles = {name: 10 + i for i, name in enumerate(sim.sensor_names)}
 
-    class Vendor:
-        def __init__(self, settings):
-            self.frames = 0
+    class Vendor(VendorTracker):
+        def poses(self):
+            out = {p.name: p.quat_wxyz for p in sim.poses_from_theta(state.robot.measure_theta_deg(1))}
+            if drop_after is not None and self.frames > drop_after:
+                out["unit"] = None
+            return out
 
-        def get_tool_descriptions(self):
-            return list(handles.values()), list(handles)
-
-        def start_tracking(self):
-            pass
-
-        def stop_tracking(self):
-            pass
-
-        def close(self):
-            pass
-
-        def get_frame(self):
-            self.frames += 1
-            poses = sim.poses_from_theta(state.robot.measure_theta_deg(1))
-            tracking, quality = [], []
-            for p in poses:
-                if drop_after is not None and self.frames > drop_after and p.name == "unit":
-                    tracking.append(np.full((1, 7), np.nan))
-                    quality.append(np.nan)
-                else:
-                    tracking.append(np.array([[*p.quat_wxyz, *p.position_mm]]))
-                    quality.append(0.05)
-            n = len(poses)
-            return list(handles.values()), [0.0] * n, [self.frames] * n, tracking, quality
-
+    Vendor.handles = handles
     return types.SimpleNamespace(factory=Vendor, handles=handles)
 
 
