@@ -87,6 +87,10 @@ class _Progress:
     def __call__(self, event: Any) -> None:
         rec = {k: v for k, v in vars(event).items() if v not in (None, "")}
         rec["event"] = rec.pop("kind")
+        if self.mode == "text" and event.kind == "sample" and sys.stderr.isatty():
+            angles = " ".join(f"{u}={th:5.2f}" for u, th in (event.theta_deg or {}).items())
+            print(f"\r  {event.direction:7s} T_s={event.ts_g:7.1f} g  {angles} deg ",
+                  end="", file=sys.stderr, flush=True)
         if self.mode == "text" and event.kind in ("sweep_start", "sweep_end", "bad_frame"):
             if event.kind == "bad_frame":
                 print(f"  tracker: {event.message}", file=sys.stderr)
