@@ -111,3 +111,12 @@ def test_bad_config_and_unopened():
 def test_unopenable_port():
     with pytest.raises(DeviceError, match="cannot open port"):
         GrblGuide("/nonexistent/tty0").open()
+
+
+def test_open_on_a_silent_controller_fails_and_releases_the_port(grbl):
+    dev = grbl()
+    dev.on_bytes = lambda data: None
+    g = _guide(dev, timeout_s=0.2)
+    with pytest.raises(DeviceError, match="stopped answering"):
+        g.open()
+    assert g._port is None and bytes(dev.received) == b"?"

@@ -141,8 +141,7 @@ def run_acquire(args: argparse.Namespace) -> int:
     try:
         report = runner.run(state)
     except AcquisitionFault as exc:
-        progress.emit({"event": "fault", **{k: v for k, v in vars(exc.report).items()
-                                             if k != "details"}})
+        progress.emit({"event": "fault", **vars(exc.report)})
         raise
     finally:
         recorder.close()

@@ -229,7 +229,7 @@ def lab_devices_from_config(cfg: BenchConfig, n_units: int, *,
     tracker = tracker_from_config(cfg, n_units)
     sensor = _force_sensor(cfg.section("tension"))
     guide, loop, safe = _guide_and_loop(cfg.section("actuator"), sensor)
-    tl = cfg.section("tl_source")
+    tl = cfg.sections.get("tl_source", Section(cfg.source, "tl_source", {}))
     kind = tl.string("kind", "weights", choices=("weights", "actuator"))
     source: TlSource
     if kind == "weights":

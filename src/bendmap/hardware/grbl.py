@@ -149,7 +149,11 @@ class GrblGuide(DeviceContext):
         except Exception as exc:  # pyserial raises SerialException/OSError/ValueError
             raise DeviceError(f"GRBL at {self.url}: cannot open port: {exc}") from None
         self._buf = b""
-        self.status()
+        try:
+            self.status()
+        except DeviceError:
+            self.close()
+            raise
 
     def close(self) -> None:
         """Close the port (the guide keeps its position)."""

@@ -11,7 +11,7 @@ make the bench safe, and how many samples are safe on disk.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from typing import Any
 
 from bendmap.errors import DataError, DeviceError
@@ -105,7 +105,6 @@ class FaultReport:
     safe: bool = False
     samples_synced: int = 0
     path: str = ""
-    details: dict[str, Any] = field(default_factory=dict)
 
     def summary(self) -> str:
         """One line for a person."""
