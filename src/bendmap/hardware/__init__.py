@@ -2,12 +2,23 @@
 experiment runner and its crash-safe recorder.
 
 Importing this package touches no hardware and imports no optional extra; each driver imports
-its vendor library (``bendmap[aurora]``, ``bendmap[serial]``) only when it is opened.
-See ``docs/acquisition.md``.
+its vendor library (``bendmap[aurora]``, ``bendmap[serial]``) only when it is opened. The
+drivers live in their modules: :mod:`~bendmap.hardware.aurora`, :mod:`~bendmap.hardware.netft`,
+:mod:`~bendmap.hardware.force_gauge`, :mod:`~bendmap.hardware.grbl`; the simulated bench in
+:mod:`~bendmap.hardware.sim`. See ``docs/acquisition.md``.
 """
 
 from __future__ import annotations
 
+from bendmap.hardware.angles import (
+    AngleCalibration,
+    AngleReading,
+    calibration_from_frames,
+    load_calibration,
+    save_calibration,
+    theta_from_frame,
+)
+from bendmap.hardware.config import BenchConfig, load_config
 from bendmap.hardware.protocols import (
     ActuatorStatus,
     ForceCalibration,
@@ -19,15 +30,39 @@ from bendmap.hardware.protocols import (
     Tracker,
     TrackerFrame,
 )
+from bendmap.hardware.recorder import Plan, PlannedSweep, SweepRecorder, resume_state
+from bendmap.hardware.runner import Bench, ExperimentRunner, ProgressEvent, RunReport
+from bendmap.hardware.safety import AcquisitionFault, FaultReport, RunSettings
+from bendmap.hardware.tension import TensionLoop
 
 __all__ = [
+    "AcquisitionFault",
     "ActuatorStatus",
+    "AngleCalibration",
+    "AngleReading",
+    "Bench",
+    "BenchConfig",
+    "ExperimentRunner",
+    "FaultReport",
     "ForceCalibration",
+    "Plan",
+    "PlannedSweep",
+    "ProgressEvent",
+    "RunReport",
+    "RunSettings",
     "SensorPose",
+    "SweepRecorder",
     "TendonActuator",
+    "TensionLoop",
     "TensionSample",
     "TensionSensor",
     "TlSource",
     "Tracker",
     "TrackerFrame",
+    "calibration_from_frames",
+    "load_calibration",
+    "load_config",
+    "resume_state",
+    "save_calibration",
+    "theta_from_frame",
 ]
