@@ -53,7 +53,7 @@ def test_garbled_line_and_silence(gauge):
     with SerialForceGauge(dev.path, timeout_s=0.1) as g:
         with pytest.raises(DeviceError, match="line 'ERR' does not match"):
             g.read()
-        with pytest.raises(DeviceError, match="no line within 0.1 s; the gauge stopped answering"):
+        with pytest.raises(DeviceError, match="no reply within 0.1 s; the gauge stopped answering"):
             g.read()
 
 

@@ -119,4 +119,4 @@ def test_open_on_a_silent_controller_fails_and_releases_the_port(grbl):
     g = _guide(dev, timeout_s=0.2)
     with pytest.raises(DeviceError, match="stopped answering"):
         g.open()
-    assert g._port is None and bytes(dev.received) == b"?"
+    assert not g._line.is_open and bytes(dev.received) == b"?"

@@ -15,8 +15,9 @@ from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
 
-from bendmap.errors import DataError, DeviceError, require
+from bendmap.errors import DataError, DeviceError
 from bendmap.hardware.protocols import DeviceContext, ForceCalibration, TensionSample
+from bendmap.hardware.serial_line import SerialLine
 
 __all__ = ["SerialForceGauge", "DEFAULT_LINE_REGEX"]
 
@@ -61,12 +62,10 @@ class SerialForceGauge(DeviceContext):
         self.url = url
         self._calibration = calibration or ForceCalibration(unit="N")
         self.request = request
-        self.baudrate = int(baudrate)
-        self.timeout_s = float(timeout_s)
-        self._factory = serial_factory
         self._clock = clock
-        self._port: Any = None
-        self._buf = b""
+        self._line = SerialLine(url, what="force gauge", silence="the gauge stopped answering",
+                                baudrate=baudrate, timeout_s=timeout_s, factory=serial_factory,
+                                clock=clock)
         self._lines = 0
 
     @property
@@ -76,45 +75,20 @@ class SerialForceGauge(DeviceContext):
 
     def open(self) -> None:
         """Open the port."""
-        if self._port is not None:
-            return
-        factory = self._factory or require("serial", "serial").serial_for_url
-        try:
-            self._port = factory(self.url, baudrate=self.baudrate, timeout=0.02)
-        except Exception as exc:
-            raise DeviceError(f"force gauge at {self.url}: cannot open port: {exc}") from None
+        self._line.open()
 
     def close(self) -> None:
         """Close the port."""
-        port, self._port = self._port, None
-        if port is not None:
-            port.close()
-
-    def _readline(self) -> bytes:
-        deadline = self._clock() + self.timeout_s
-        while b"\n" not in self._buf:
-            if self._clock() > deadline:
-                raise DeviceError(f"force gauge at {self.url}: no line within {self.timeout_s:g} s; "
-                                  "the gauge stopped answering")
-            self._buf += self._port.read(self._port.in_waiting or 1)
-        line, _, self._buf = self._buf.partition(b"\n")
-        return line
+        self._line.close()
 
     def read_value(self) -> float:
         """One reading in the gauge's unit."""
-        if self._port is None:
-            raise DeviceError(f"force gauge at {self.url}: not open; call open() first")
+        self._line.reset_input()
         if self.request is not None:
-            self._port.reset_input_buffer()
-            self._buf = b""
-            self._port.write(self.request.encode("ascii"))
-            self._port.flush()
-        else:
-            # streaming: drop what is buffered, and the (possibly partial) line in progress
-            self._port.reset_input_buffer()
-            self._buf = b""
-            self._readline()
-        raw = self._readline()
+            self._line.write(self.request.encode("ascii"))
+        else:  # streaming: drop the (possibly partial) line in progress
+            self._line.readline()
+        raw = self._line.readline()
         text = raw.decode("ascii", errors="replace").strip()
         m = self._regex.match(text)
         if not m:

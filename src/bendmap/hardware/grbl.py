@@ -23,8 +23,9 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from bendmap.errors import DataError, DeviceError, require
+from bendmap.errors import DataError, DeviceError
 from bendmap.hardware.protocols import ActuatorStatus, DeviceContext
+from bendmap.hardware.serial_line import SerialLine
 
 __all__ = ["GrblGuide", "parse_status", "GRBL_ERRORS", "GRBL_ALARMS"]
 
@@ -120,14 +121,13 @@ class GrblGuide(DeviceContext):
         self.axis = axis
         self._travel = (lo, hi)
         self.feed_mm_per_min = float(feed_mm_per_min)
-        self.baudrate = int(baudrate)
         self.timeout_s = float(timeout_s)
         self.move_timeout_s = float(move_timeout_s)
         self.poll_s = float(poll_s)
-        self._factory = serial_factory
         self._clock = clock
-        self._port: Any = None
-        self._buf = b""
+        self._line = SerialLine(url, what="GRBL", silence="the controller stopped answering",
+                                baudrate=baudrate, timeout_s=timeout_s, factory=serial_factory,
+                                clock=clock)
         self._seq = 0
         self.last_status: ActuatorStatus | None = None
         self.messages: list[str] = []
@@ -141,14 +141,9 @@ class GrblGuide(DeviceContext):
     # -- connection ---------------------------------------------------------------------
     def open(self) -> None:
         """Open the port and read the controller's state (no motion, no unlock)."""
-        if self._port is not None:
+        if self._line.is_open:
             return
-        factory = self._factory or require("serial", "serial").serial_for_url
-        try:
-            self._port = factory(self.url, baudrate=self.baudrate, timeout=0.02)
-        except Exception as exc:  # pyserial raises SerialException/OSError/ValueError
-            raise DeviceError(f"GRBL at {self.url}: cannot open port: {exc}") from None
-        self._buf = b""
+        self._line.open()
         try:
             self.status()
         except DeviceError:
@@ -157,33 +152,14 @@ class GrblGuide(DeviceContext):
 
     def close(self) -> None:
         """Close the port (the guide keeps its position)."""
-        port, self._port = self._port, None
-        if port is not None:
-            port.close()
+        self._line.close()
 
     # -- low level ----------------------------------------------------------------------
     def _write(self, data: bytes) -> None:
-        if self._port is None:
-            raise DeviceError(f"GRBL at {self.url}: not open; call open() first")
-        try:
-            self._port.write(data)
-            self._port.flush()
-        except Exception as exc:
-            raise DeviceError(f"GRBL at {self.url}: write failed: {exc}") from None
+        self._line.write(data)
 
     def _readline(self) -> str:
-        deadline = self._clock() + self.timeout_s
-        while b"\n" not in self._buf:
-            if self._clock() > deadline:
-                raise DeviceError(f"GRBL at {self.url}: no reply within {self.timeout_s:g} s; "
-                                  "the controller stopped answering")
-            try:
-                chunk = self._port.read(self._port.in_waiting or 1)
-            except Exception as exc:
-                raise DeviceError(f"GRBL at {self.url}: read failed: {exc}") from None
-            self._buf += chunk
-        line, _, self._buf = self._buf.partition(b"\n")
-        return line.decode("ascii", errors="replace").strip()
+        return self._line.readline().decode("ascii", errors="replace").strip()
 
     def _alarm(self, line: str) -> DeviceError:
         code = int(line.split(":", 1)[1]) if line[6:].isdigit() else -1
