@@ -30,13 +30,14 @@ from bendmap.errors import DataError, InfeasibleError
 from bendmap.fitting import CurveFit, FitSettings, branch_from_sweep, fit_curve
 from bendmap.kernel import LevelKernel
 from bendmap.onset import OnsetSettings, onsets_of_level
-from bendmap.sweeps import Sweeps, sweeps_to_csv_text
+from bendmap.sweeps import Sweeps
 from bendmap.units import check_direction, check_n_units, check_unit, unit_names
 
 __all__ = ["REASONS", "UnitMap", "StaticsMap", "map_from_sweeps", "sweeps_sha256"]
 
 REASONS: tuple[str, ...] = ("ok", "below_onset", "above_max", "tl_range", "not_finite")
 _ERRORS = ("raise", "nan")
+_CHUNK = 16384  # queries per block in the vectorised paths (keeps temporaries in cache)
 
 
 def _ro(a) -> np.ndarray:
@@ -45,7 +46,7 @@ def _ro(a) -> np.ndarray:
     return a
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class UnitMap:
     """The calibrated statics of one unit of an n-unit robot on one branch.
 
@@ -97,6 +98,16 @@ class UnitMap:
         object.__setattr__(self, "curves", tuple(self.curves))
         object.__setattr__(self, "kernel", LevelKernel(self.tl_g, self.curves))
 
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, UnitMap):
+            return NotImplemented
+        arrays = ("tl_g", "ts_onset_g", "theta_onset_deg", "theta_max_deg", "theta_rest_deg")
+        return ((self.n_units, self.unit, self.direction, self.curves)
+                == (other.n_units, other.unit, other.direction, other.curves)
+                and all(np.array_equal(getattr(self, a), getattr(other, a)) for a in arrays))
+
+    __hash__ = None  # type: ignore[assignment]
+
     @property
     def label(self) -> str:
         return f"n_units={self.n_units}, unit={self.unit}, direction={self.direction}"
@@ -119,6 +130,19 @@ class UnitMap:
                                      np.asarray(tl_g, dtype=float))
         j, w = self.kernel.interval(tl.ravel())
         return self._codes(th.ravel(), tl.ravel(), j, w).reshape(th.shape)
+
+    def theta_range(self, tl_g):
+        """Feasible angles ``(theta_lo_deg, theta_hi_deg)`` at ``tl_g`` [gf] (linear in T_l).
+
+        Exactly the bounds :meth:`feasibility` applies; outside the levels they extrapolate.
+        """
+        tl = np.asarray(tl_g, dtype=float)
+        j, w = self.kernel.interval(tl.ravel())
+        lo = self.kernel.levels_interp(j, w, self.theta_onset_deg).reshape(tl.shape)
+        hi = self.kernel.levels_interp(j, w, self.theta_max_deg).reshape(tl.shape)
+        if tl.ndim == 0:
+            return float(lo), float(hi)
+        return lo, hi
 
     def infeasible_error(self, theta: float, tl: float, code: int) -> InfeasibleError:
         """The error (message, reason, closest feasible point) of one infeasible query."""
@@ -173,9 +197,13 @@ class UnitMap:
                                      np.asarray(tl_g, dtype=float))
         shape = th.shape
         th, tl = th.ravel(), tl.ravel()
-        j, w = k.interval(tl)
-        ts = k.blend_ts(j, w, th)
-        code = self._codes(th, tl, j, w)
+        ts = np.empty(th.size)
+        code = np.empty(th.size, dtype=np.int8)
+        for a in range(0, th.size, _CHUNK):  # cache-sized blocks
+            b = a + _CHUNK
+            j, w = k.interval(tl[a:b])
+            ts[a:b] = k.blend_ts(j, w, th[a:b])
+            code[a:b] = self._codes(th[a:b], tl[a:b], j, w)
         if extrapolate:
             code[code != 4] = 0
         bad = code != 0
@@ -194,6 +222,10 @@ class UnitMap:
         if errors not in _ERRORS:
             raise DataError(f"errors must be one of {', '.join(_ERRORS)}, got {errors!r}")
         k = self.kernel
+        if np.ndim(tl_g) == 0 and np.ndim(ts_g) == 0 and not extrapolate:
+            tl1, ts1 = float(tl_g), float(ts_g)
+            if self._tl0 <= tl1 <= self._tl1 and 0.0 <= ts1 < np.inf:
+                return self._forward_scalar(tl1, ts1)
         tl, ts = np.broadcast_arrays(np.asarray(tl_g, dtype=float), np.asarray(ts_g, dtype=float))
         shape = tl.shape
         tl, ts = tl.ravel(), ts.ravel()
@@ -211,19 +243,59 @@ class UnitMap:
                 "tl_g"], "ts_g": float(ts[i])} if code == 3 else None)
         tl_c = np.where(bad, self.tl_g[0], tl)
         ts_c = np.where(bad, 0.0, ts)
-        j, w = k.interval(tl_c)
-        lo = k.levels_interp(j, w, self.theta_onset_deg)
-        hi = k.levels_interp(j, w, self.theta_max_deg)
-        rest = k.levels_interp(j, w, self.theta_rest_deg)
-        f_lo = k.blend_ts(j, w, lo)
-        f_hi = k.blend_ts(j, w, hi)
-        out = np.where(ts_c < f_lo, rest, hi)
-        mid = np.flatnonzero((ts_c >= f_lo) & (ts_c < f_hi))
-        if mid.size:
-            out[mid] = k.solve_theta(j[mid], w[mid], ts_c[mid], lo[mid], hi[mid])
+        out = np.empty(tl.size)
+        slow = []
+        for a in range(0, tl.size, _CHUNK):  # cache-sized blocks
+            b = a + _CHUNK
+            out[a:b], rest = self._forward_block(tl_c[a:b], ts_c[a:b])
+            slow.append(rest + a)
+        slow = np.concatenate(slow)
+        if slow.size:  # the few the fast path left, in one batch
+            out[slow] = self._forward_careful(tl_c[slow], ts_c[slow])
         out[bad] = np.nan
         out = out.reshape(shape)
         return float(out) if out.ndim == 0 else out
+
+    def _forward_scalar(self, tl: float, ts: float) -> float:
+        k = self.kernel
+        j, w = k.interval_scalar(tl)
+        lo = self._lo[j] + w * (self._lo[j + 1] - self._lo[j])
+        hi = self._hi[j] + w * (self._hi[j + 1] - self._hi[j])
+        if ts < k.blend_ts_scalar(j, w, lo):
+            rest = self.kernel_lists[4]
+            return rest[j] + w * (rest[j + 1] - rest[j])
+        if ts >= k.blend_ts_scalar(j, w, hi):
+            return hi
+        return k.solve_theta_scalar(j, w, ts, lo, hi)
+
+    def _forward_block(self, tl, ts):
+        """Fast forward: solve on the extended curve, then clamp (monotone curves).
+
+        Returns the angles and the indices left to :meth:`_forward_careful`: those the
+        Newton steps did not settle and those within 1e-9 deg of a bound.
+        """
+        k = self.kernel
+        j, w = k.interval(tl)
+        lo = k.levels_interp(j, w, self.theta_onset_deg)
+        hi = k.levels_interp(j, w, self.theta_max_deg)
+        x, ok = k.newton_theta(j, w, ts)
+        below = x < lo
+        out = np.where(below, k.levels_interp(j, w, self.theta_rest_deg), np.minimum(x, hi))
+        slow = ~ok | (np.abs(x - lo) <= 1e-9) | (np.abs(x - hi) <= 1e-9)
+        return out, np.flatnonzero(slow)
+
+    def _forward_careful(self, tl, ts):
+        """Forward by the definition: compare with T_s at the bounds, solve in between."""
+        k = self.kernel
+        j, w = k.interval(tl)
+        lo = k.levels_interp(j, w, self.theta_onset_deg)
+        hi = k.levels_interp(j, w, self.theta_max_deg)
+        below = ts < k.blend_ts(j, w, lo)
+        out = np.where(below, k.levels_interp(j, w, self.theta_rest_deg), hi)
+        mid = np.flatnonzero(~below & (ts < k.blend_ts(j, w, hi)))
+        if mid.size:
+            out[mid] = k.solve_theta(j[mid], w[mid], ts[mid], lo[mid], hi[mid])
+        return out
 
     @property
     def _lo(self):
@@ -246,14 +318,25 @@ class UnitMap:
         cache = self.__dict__.get("_lists")
         if cache is None:
             cache = (self.theta_onset_deg.tolist(), self.theta_max_deg.tolist(),
-                     float(self.tl_g[0]), float(self.tl_g[-1]))
+                     float(self.tl_g[0]), float(self.tl_g[-1]), self.theta_rest_deg.tolist())
             object.__setattr__(self, "_lists", cache)
         return cache
 
 
 def sweeps_sha256(sweeps: Sweeps) -> str:
-    """SHA-256 of the canonical CSV rendering of a sweep table (comments excluded)."""
-    return hashlib.sha256(sweeps_to_csv_text(sweeps).encode("utf-8")).hexdigest()
+    """SHA-256 identifying the content of a sweep table (not its file's comments or layout).
+
+    Hashes, per column in file order, the column name and its values: numbers as little-endian
+    float64, names as UTF-8 text joined by newlines.
+    """
+    h = hashlib.sha256(b"bendmap.sweeps/1")
+    for name, col in sweeps.columns().items():
+        h.update(b"\0" + name.encode("utf-8") + b"\0")
+        if col.dtype.kind in "US":
+            h.update("\n".join(col.tolist()).encode("utf-8"))
+        else:
+            h.update(np.ascontiguousarray(col, dtype="<f8").tobytes())
+    return h.hexdigest()
 
 
 @dataclass(frozen=True)
