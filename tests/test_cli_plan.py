@@ -105,3 +105,25 @@ def test_plan_other_planner_and_path_csv(tmp_path, capsys):
 def test_plan_map_file_unreadable(tmp_path, capsys):
     assert main(["plan", str(tmp_path / "nope.json"), "--arc-radius", "40"]) == 2
     assert "nope.json" in capsys.readouterr().err
+
+
+def test_plan_on_twin_reached_and_map_file(tmp_path, capsys):
+    from bendmap.mapio import save_map
+    from bendmap.reference import reference_map
+
+    mp = tmp_path / "map.json"
+    save_map(reference_map(), mp)
+    assert main(["plan", str(mp), "--arc-radius", "40", "--planner", "monotone", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["verification"] == "digital twin, approach direct"
+    for s in data["steps"]:
+        r = s["reached"]
+        assert set(r) >= {"theta_deg", "rss_mm", "mean_mm", "max_mm"}
+        assert set(r["theta_deg"]) == {"distal", "middle", "proximal"}
+    # the monotone schedule stays on the bending branch: the twin reaches the plan closely
+    for s in data["steps"][3:]:
+        assert abs(s["reached"]["rss_mm"] - s["rss_mm"]) < 0.5
+    assert "reached_rss_mean_mm" in data["summary"]
+    assert main(["plan", "--arc-radius", "40", "--no-twin", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["verification"] == "not verified (--no-twin)" and "reached" not in data["steps"][5]

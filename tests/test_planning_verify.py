@@ -73,3 +73,21 @@ def test_relax_approach_releases_before_each_step():
     assert log[i + 2] == (1, "apply", s5.tl_g, s5.ts_g)
     with pytest.raises(DataError, match="unknown approach 'jump'; valid: direct, relax"):
         verify_plan(plan, ARC, FakeRobot, approach="jump")
+
+
+def test_on_the_twin_history_matters_and_relax_restores_the_map():
+    from bendmap.reference import reference_map
+    from bendmap.twin.robot import TwinRobot
+
+    plan = algorithm1(ARC, reference_map())
+    direct = verify_plan(plan, ARC, TwinRobot)
+    relax = verify_plan(plan, ARC, TwinRobot, approach="relax")
+    assert isinstance(TwinRobot(1), Robot)
+    for s in relax.steps[3:]:
+        # approached on the bending branch, the twin lands near where the map says
+        assert abs(s.reached.rss_mm - s.rss_mm) < 1.0
+        assert max(s.reached.theta_deg) <= 19.1 + 0.05
+    # step 8 lowers T_s after step 7: friction keeps the units bent on the direct approach
+    s8d, s8r = direct.steps[7], relax.steps[7]
+    assert plan.steps[7].ts_g < plan.steps[6].ts_g
+    assert s8d.reached.rss_mm > s8r.reached.rss_mm + 1.0

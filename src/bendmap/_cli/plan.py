@@ -73,11 +73,8 @@ def _load_statics(map_path: str | None) -> Any:
         from bendmap.reference import reference_map
 
         return reference_map()
-    try:
-        from bendmap.mapio import load_map
-    except ImportError:
-        raise DataError(f"{map_path}: this build cannot read statics map files (bendmap.mapio "
-                        "is missing); leave MAP.json out to use the reference map") from None
+    from bendmap.mapio import load_map
+
     return load_map(map_path)
 
 
@@ -112,11 +109,8 @@ def _verified(plan: Any, path: Any, args: argparse.Namespace) -> tuple[Any, str]
     """The plan verified on a fresh noise-free twin, or unchanged with the reason why not."""
     if args.no_twin:
         return plan, "not verified (--no-twin)"
-    try:
-        from bendmap.twin.robot import TwinRobot
-    except ImportError:
-        return plan, "not verified (this build has no digital twin, bendmap.twin)"
     from bendmap.planning.verify import verify_plan
+    from bendmap.twin.robot import TwinRobot
 
     return verify_plan(plan, path, TwinRobot, approach=args.approach), ""
 

@@ -14,23 +14,18 @@ def planning_demo_text(statics: StaticsLike, *, planners: tuple[str, ...] = ("al
                        verify: bool = True) -> str:
     """Plan the R = 40 mm, 82.3 deg arc with each planner and return the Table 7 analogues.
 
-    With ``verify`` (and the digital twin available) each plan is also run on a fresh twin
-    and the reached angles are scored. Ends with the paper's figure and the free-joint bound.
+    With ``verify`` each plan is also run on a fresh (noise-free) twin and the reached angles
+    are scored. Ends with the paper's figure and the free-joint bound.
     """
+    from bendmap.planning.verify import verify_plan
+    from bendmap.twin.robot import TwinRobot
+
     arc = arc_path(40.0, 82.3)
-    robot = None
-    if verify:
-        try:
-            from bendmap.twin.robot import TwinRobot as robot
-        except ImportError:
-            robot = None
     parts = []
     for name in planners:
         plan = get_planner(name)(arc, statics)
-        if robot is not None:
-            from bendmap.planning.verify import verify_plan
-
-            plan = verify_plan(plan, arc, robot)
+        if verify:
+            plan = verify_plan(plan, arc, TwinRobot)
         parts.append(f"Path plan, R = 40 mm arc, planner {name} (Table 7 analogue; rss_mm is the "
                      f"paper's figure)\n{plan.format_table()}")
     bound = free_joint_bound(arc).summary(4)
