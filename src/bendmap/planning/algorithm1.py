@@ -11,7 +11,8 @@ is kept (the first one in ``i``-major order on ties, as the paper's strict ``<``
 segments and take the angle of the first one to the x axis", read as: one segment per unit, each
 one unit height of arc length long; the first is the chord from the origin to the path point at
 ``s = height``. For the R = 40 mm arc that is 12.5335 deg, the value Table 7 is consistent with
-(reading it as thirds of the whole 82.3 deg arc would give 13.72 deg and a different grid).
+(thirds of the whole 82.3 deg arc would give 13.72 deg and grid values 9.97, 17.47, 18.72 deg
+instead of Table 7's 10.03, 17.53, 18.78 deg).
 """
 
 from __future__ import annotations
