@@ -40,7 +40,7 @@ def register(subparsers: Any) -> None:
     src.add_argument("--path", metavar="PATH.csv", help="points x_mm, y_mm from the insertion point")
     src.add_argument("--path-kind", choices=("polyline", "spline"), default="polyline",
                      help="how to join the points of --path (default polyline)")
-    p.add_argument("--planner", default="algorithm1", metavar="NAME",
+    p.add_argument("--planner", default=None, metavar="NAME",
                    help="planner (default algorithm1; see --list-planners)")
     p.add_argument("--list-planners", action="store_true", help="print the planner names and exit")
     p.add_argument("--units", type=int, default=3, help="robot size (default 3)")
@@ -154,7 +154,7 @@ def run(args: argparse.Namespace) -> int:
         if len(ops) != 2:
             raise DataError("usage: bendmap plan evaluate CONFIG.csv (--arc-radius MM | --path "
                             "PATH.csv); give exactly one CONFIG.csv")
-        if args.planner != "algorithm1":
+        if args.planner is not None:
             raise DataError("plan evaluate scores a given configuration; --planner does not apply")
         from bendmap.geometry import PAPER_UNIT
         from bendmap.planning.evaluate import plan_from_columns, read_config_csv
@@ -168,7 +168,7 @@ def run(args: argparse.Namespace) -> int:
     if len(ops) > 1:
         raise DataError(f"expected at most one MAP.json (or `evaluate CONFIG.csv`), got "
                         f"{' '.join(ops)}")
-    planner = get_planner(args.planner)
+    planner = get_planner(args.planner or "algorithm1")
     path = _reference_path(args)
     statics = _load_statics(ops[0] if ops else None)
     plan, note = _verified(planner(path, statics, n_units=args.units, step_mm=args.step_mm), path,
