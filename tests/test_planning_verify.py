@@ -91,3 +91,21 @@ def test_on_the_twin_history_matters_and_relax_restores_the_map():
     s8d, s8r = direct.steps[7], relax.steps[7]
     assert plan.steps[7].ts_g < plan.steps[6].ts_g
     assert s8d.reached.rss_mm > s8r.reached.rss_mm + 1.0
+
+
+def test_auto_approach_relaxes_only_before_unloading_moves(tmp_path):
+    from bendmap.planning.actuator import actuator_planner
+
+    assert actuator_planner(ARC, FakeStatics(), refine=False).info["approach"] == "auto"
+    cfg = tmp_path / "c.csv"
+    cfg.write_text("step,theta_distal_deg,theta_middle_deg,theta_proximal_deg,tl_g,ts_g\n"
+                   "4,0,0,10,100,900\n5,0,0,15,100,1200\n6,0,0,12,100,1000\n"
+                   "7,0,0,12,300,1000\n")
+    plan = plan_from_columns(read_config_csv(cfg), ARC)
+    log = []
+    verify_plan(plan, ARC, lambda n: FakeRobot(n, log=log), approach="auto")
+    applies = [e[2:] for e in log if e[1] == "apply"]
+    # relax (T_s -> T_l) before step 6 (T_s falls) and before step 7 (T_l rises), not before 5
+    assert applies == [(100, 900), (100, 1200), (100, 100), (100, 1000), (100, 100), (300, 1000)]
+    with pytest.raises(DataError, match="unknown approach 'x'"):
+        actuator_planner(ARC, FakeStatics(), approach="x")

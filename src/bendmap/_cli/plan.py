@@ -51,9 +51,10 @@ def register(subparsers: Any) -> None:
     p.add_argument("--figure", metavar="FIG.png", help="draw the insertion steps (Figure 11)")
     p.add_argument("--no-twin", action="store_true",
                    help="do not verify the plan on the digital twin (no `reached` scores)")
-    p.add_argument("--approach", choices=("direct", "relax"), default="direct",
-                   help="on the twin, go from step to step directly (default) or release T_s to "
-                   "T_l before each step")
+    p.add_argument("--approach", choices=("direct", "relax", "auto"), default=None,
+                   help="on the twin: go from step to step directly, release T_s to T_l before "
+                   "each step, or only before moves that unload the bend (default: the "
+                   "planner's own: direct for algorithm1, auto for actuator)")
     p.set_defaults(func=run)
 
 
@@ -131,7 +132,8 @@ def _emit(plan: Any, args: argparse.Namespace, path: Any, *, evaluate: bool,
             data = {"steps": [{k: s[k] for k in keep} for s in data["steps"]],
                     "summary": data["summary"]}
         else:
-            data["verification"] = note or f"digital twin, approach {args.approach}"
+            approach = args.approach or plan.info.get("approach", "direct")
+            data["verification"] = note or f"digital twin, approach {approach}"
         print_json(data)
     else:
         print(f"planner: {plan.planner}" if not evaluate else "evaluated configuration")

@@ -26,6 +26,7 @@ from bendmap.planning.paths import ReferencePath
 from bendmap.planning.result import Plan, plan_step
 from bendmap.planning.scoring import rss_from_outside_theta, scores_from_theta
 from bendmap.planning.statics_api import StaticsLike
+from bendmap.planning.verify import APPROACHES
 from bendmap.units import unit_names
 
 __all__ = ["actuator_planner", "candidates_from_statics", "configs_from_tensions"]
@@ -111,7 +112,7 @@ def actuator_planner(path: ReferencePath, statics: StaticsLike, *, n_units: int 
                      tl_range_g: tuple[float, float] = (100.0, 1000.0), tl_points: int = 37,
                      theta_step_deg: float = 0.25, refine: bool = True,
                      max_dtl_g: float | None = None, max_dts_g: float | None = None,
-                     name: str = "actuator") -> Plan:
+                     approach: str = "auto", name: str = "actuator") -> Plan:
     """Plan every step by searching ``(T_l, T_s)`` (see the module docstring).
 
     Parameters
@@ -126,10 +127,16 @@ def actuator_planner(path: ReferencePath, statics: StaticsLike, *, n_units: int 
         Refine the best candidate continuously (Nelder-Mead in T_l, T_s).
     max_dtl_g, max_dts_g : float, optional
         Largest change of T_l / T_s from one step to the next [gf] (None: unbounded).
+    approach : str
+        How the plan is to be executed (``planning.verify.APPROACHES``), kept in ``info``:
+        ``auto`` (default) releases T_s before a step that would unload the bend, so that every
+        step is reached on the bending branch the planner predicted with.
     """
     if tl_points < 2 or not (math.isfinite(theta_step_deg) and theta_step_deg > 0):
         raise DataError(f"tl_points must be >= 2 and theta_step_deg > 0, got {tl_points!r}, "
                         f"{theta_step_deg!r}")
+    if approach not in APPROACHES:
+        raise DataError(f"unknown approach {approach!r}; valid: {', '.join(APPROACHES)}")
     for label, v in (("max_dtl_g", max_dtl_g), ("max_dts_g", max_dts_g)):
         if v is not None and not (math.isfinite(v) and v >= 0):
             raise DataError(f"{label} must be >= 0 gf, got {v!r}")
@@ -170,7 +177,8 @@ def actuator_planner(path: ReferencePath, statics: StaticsLike, *, n_units: int 
                              scores_from_theta(theta, step, unit=unit)))
         prev = (best_tl, best_ts)
     info: dict[str, float | str] = {"step_mm": step_mm, "tl_points": tl_points,
-                                    "theta_step_deg": theta_step_deg, "refine": str(refine)}
+                                    "theta_step_deg": theta_step_deg, "refine": str(refine),
+                                    "approach": approach}
     if max_dtl_g is not None:
         info["max_dtl_g"] = max_dtl_g
     if max_dts_g is not None:

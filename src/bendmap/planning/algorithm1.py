@@ -140,7 +140,8 @@ def algorithm1(path: ReferencePath, statics: StaticsLike, *, n_units: int = 3,
                              columns_from_theta(theta, step.n_outside), tl_grid[j], ts[i, j],
                              scores_from_theta(theta, step, unit=unit)))
     info: dict[str, float | str] = {"theta_nominal_deg": theta_nominal, "m": m, "n": n,
-                                    "delta_theta_deg": delta_theta_deg, "step_mm": step_mm}
+                                    "delta_theta_deg": delta_theta_deg, "step_mm": step_mm,
+                                    "approach": "direct"}
     return Plan("algorithm1", n_units, tuple(out), info)
 
 

@@ -47,7 +47,8 @@ class Planner:
 PLANNERS: dict[str, Planner] = {p.name: p for p in (
     Planner("algorithm1", "the paper's Algorithm 1: grid over (theta_proximal, T_l), 17 x 17",
             algorithm1),
-    Planner("actuator", "search (T_l, T_s) over every control mode, refine with Nelder-Mead",
+    Planner("actuator", "search (T_l, T_s) over every control mode, refine with Nelder-Mead; "
+            "executed releasing T_s before unloading moves",
             actuator_planner),
     Planner("actuator-smooth", f"best whole schedule with |dT_l| <= {SMOOTH_MAX_DTL_G:g} g and "
             f"|dT_s| <= {SMOOTH_MAX_DTS_G:g} g per step (dynamic programming)",

@@ -112,7 +112,7 @@ def smooth_planner(path: ReferencePath, statics: StaticsLike, *, n_units: int = 
                              columns_from_theta(theta, step.n_outside), tl_axis[i], ts_axis[j],
                              scores_from_theta(theta, step, unit=unit)))
     info: dict[str, float | str] = {"step_mm": step_mm, "dtl_g": dtl_g, "dts_g": dts_g,
-                                    "monotone": str(monotone)}
+                                    "monotone": str(monotone), "approach": "direct"}
     if not monotone:
         info["max_dtl_g"] = max_dtl_g
     if max_dts_g is not None:

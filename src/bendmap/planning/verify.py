@@ -27,12 +27,12 @@ from bendmap.units import unit_names
 __all__ = ["verify_plan", "APPROACHES"]
 
 #: How each step's tensions are approached (see :func:`verify_plan`).
-APPROACHES = ("direct", "relax")
+APPROACHES = ("direct", "relax", "auto")
 
 
 def verify_plan(plan: Plan, path: ReferencePath, robot_for: Callable[[int], Robot], *,
                 step_mm: float | None = None, unit: UnitGeometry = PAPER_UNIT,
-                n_samples: int = 1, approach: str = "direct") -> Plan:
+                n_samples: int = 1, approach: str | None = None) -> Plan:
     """The plan with ``reached`` filled in at every step.
 
     Parameters
@@ -48,12 +48,17 @@ def verify_plan(plan: Plan, path: ReferencePath, robot_for: Callable[[int], Robo
         Insertion increment the plan used [mm] (default ``plan.info["step_mm"]`` or 4.375).
     n_samples : int
         Readings averaged per measurement.
-    approach : str
-        ``direct``: move from the previous step's tensions straight to the new ones (the
-        history then decides which branch the robot is on); ``relax``: first release T_s to the
-        present T_l, then pull up to the new tensions, so every step is approached on the
-        bending branch the map describes.
+    approach : str, optional
+        How each step's tensions are approached (default: the plan's own,
+        ``plan.info["approach"]``, else ``direct``). ``direct``: move from the previous step's
+        tensions straight to the new ones (the history then decides which branch the robot is
+        on); ``relax``: first release T_s to the present T_l, then pull up to the new tensions,
+        so every step is approached on the bending branch the map describes; ``auto``: relax
+        only before a move that would unload the bend (T_s lower or T_l higher than at the
+        previous step).
     """
+    if approach is None:
+        approach = str(plan.info.get("approach", "direct"))
     if approach not in APPROACHES:
         raise DataError(f"unknown approach {approach!r}; valid: {', '.join(APPROACHES)}")
     if step_mm is None:
@@ -79,7 +84,8 @@ def verify_plan(plan: Plan, path: ReferencePath, robot_for: Callable[[int], Robo
                 robot.relax()
                 if last is not None:
                     robot.apply(*last)
-            if approach == "relax" and last is not None:
+            unloads = last is not None and (ps.ts_g < last[1] or ps.tl_g > last[0])
+            if last is not None and (approach == "relax" or (approach == "auto" and unloads)):
                 robot.apply(last[0], last[0])
             robot.apply(ps.tl_g, ps.ts_g)
             last = (ps.tl_g, ps.ts_g)
