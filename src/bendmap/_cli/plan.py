@@ -48,7 +48,8 @@ def register(subparsers: Any) -> None:
                    help="insertion increment [mm] (default a quarter unit height, 4.375)")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.add_argument("-o", "--output", metavar="PLAN.csv", help="write the plan as CSV")
-    p.add_argument("--figure", metavar="FIG.png", help="draw the insertion steps (Figure 11)")
+    p.add_argument("--figure", metavar="FIG.png",
+                   help="draw the insertion steps, four per panel (Figure 11)")
     p.add_argument("--no-twin", action="store_true",
                    help="do not verify the plan on the digital twin (no `reached` scores)")
     p.add_argument("--approach", choices=("direct", "relax", "auto"), default=None,
@@ -90,20 +91,27 @@ def _save_figure(plan: Any, path: Any, fig_path: str) -> None:
 
     from bendmap.planning.figure import plot_insertion
 
-    ax = plot_insertion(plan, path)
+    groups = [[k for k in range(first, first + 4) if k <= len(plan.steps)]
+              for first in range(1, len(plan.steps) + 1, 4)]
+    fig, axes = plt.subplots(len(groups), 1, figsize=(6.5, 3.2 * len(groups)), squeeze=False,
+                             sharex=True, layout="constrained")
+    for group, ax in zip(groups, axes[:, 0], strict=True):
+        plot_insertion(plan, path, steps=group, show_reached=True, ax=ax)
+        ax.set_title(f"{plan.planner}: steps {group[0]}-{group[-1]}"
+                     + (" (dashed: reached on the twin)" if plan.steps[0].reached else ""))
     folder = os.path.dirname(os.path.abspath(fig_path))
     suffix = os.path.splitext(fig_path)[1] or ".png"
     fd, tmp = tempfile.mkstemp(prefix=".fig.", suffix=suffix, dir=folder)
     os.close(fd)
     try:
-        ax.figure.savefig(tmp, dpi=150, bbox_inches="tight")
+        fig.savefig(tmp, dpi=150, bbox_inches="tight")
         os.replace(tmp, fig_path)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
     finally:
-        plt.close(ax.figure)
+        plt.close(fig)
 
 
 def _verified(plan: Any, path: Any, args: argparse.Namespace) -> tuple[Any, str]:
