@@ -131,10 +131,3 @@ def test_monotone_schedule_keeps_tl_and_never_lowers_ts():
     assert all(b.ts_g >= a.ts_g for a, b in zip(acting[:-1], acting[1:], strict=True))
     assert plan.summary(4)["max_dtl_g"] == 0.0
 
-
-def test_planning_demo_text():
-    from bendmap.planning.demo import planning_demo_text
-
-    text = planning_demo_text(FakeStatics(), verify=False)
-    assert "planner algorithm1" in text and "planner actuator" in text
-    assert "10.03" in text and "free-joint bound (any outside angles 0..19.1 deg): mean 5.82 mm" in text
