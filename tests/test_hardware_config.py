@@ -36,7 +36,7 @@ def test_examples_load(tmp_path):
     plan = plan_from_config(sim, (1, 2), (100.0, 500.0), {"bench": "sim"})
     assert [(s.sweep_id, s.n_units, s.tl_g) for s in plan.sweeps] == [
         (0, 1, 100.0), (1, 1, 500.0), (2, 2, 100.0), (3, 2, 500.0)]
-    assert plan.settings["bench"] == "sim" and plan.settings["ramp_rate_g_per_s"] == 5.0
+    assert plan.settings["bench"] == "sim" and plan.settings["ramp_rate_g_per_s"] == 6.0
 
 
 @pytest.mark.parametrize("data, match", [
@@ -118,7 +118,7 @@ def test_sim_robot_import_errors(tmp_path):
     with pytest.raises(DataError, match=r"\[sim\] robot = 'no_such_module:Robot': cannot import"):
         sim_bench_from_config(cfg, 1)
     cfg = config_from_dict({"sim": {"robot": "sim_robots"}}, sim=True)
-    with pytest.raises(DataError, match="expected 'module:callable'"):
+    with pytest.raises(DataError, match="expected 'twin' or 'module:callable'"):
         sim_bench_from_config(cfg, 1)
 
 
@@ -136,3 +136,39 @@ def test_devices_listing(capsys):
 
 def test_env_helper_exists():
     assert "PYTHONPATH" in _env()
+
+
+def test_devices_probe_opens_and_reads_every_device(tmp_path, monkeypatch, capsys):
+
+
+    from hw_fakes import FakeGrbl, VendorTracker, install_vendor
+    from test_hardware_netft import FakeNetFT
+
+    class NDITracker(VendorTracker):
+        handles = {"distal": 10, "middle": 11, "proximal": 12, "base": 13}
+
+        def poses(self):
+            return dict.fromkeys(self.handles, (1.0, 0.0, 0.0, 0.0))
+
+    install_vendor(monkeypatch, NDITracker)
+    ft, grbl = FakeNetFT(), FakeGrbl()
+    try:
+        text = (EXAMPLES / "bench_lab.toml").read_text()
+        text = text.replace('host = "192.168.1.1"', 'host = "127.0.0.1"')
+        text = text.replace("port = 49152", f"port = {ft.port}")
+        text = text.replace('url = "/dev/ttyACM0"', f'url = "{grbl.path}"')
+        cfg = tmp_path / "bench.toml"
+        cfg.write_text(text)
+        assert main(["devices", "--config", str(cfg), "--probe"]) == 0
+        out = capsys.readouterr().out
+        assert "tracker: aurora at /dev/ttyUSB0 [connected]" in out
+        assert f"tension: netft at 127.0.0.1:{ft.port} [connected]" in out
+        assert f"actuator: grbl at {grbl.path} [connected]" in out
+        assert ft.wait_for(1)[0] == b"\x12\x34\x00\x02\x00\x00\x00\x01"
+        assert bytes(grbl.received).startswith(b"??")
+        ft.answer = False
+        assert main(["devices", "--config", str(cfg), "--probe"]) == 0
+        assert "[not connected: Net F/T at 127.0.0.1:" in capsys.readouterr().out
+    finally:
+        ft.close()
+        grbl.close()
