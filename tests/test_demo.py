@@ -43,7 +43,8 @@ def test_demo_prints_tables_beside_published_values(demo):
 
 
 def test_text_from_table_aligns_columns():
-    t = Table("T", ("a", "long column"), ((1.0, "x"), (22.5, "yy")), note="n")
+    t = Table("T", ("a", "long column"), ((1.0, "x"), (22.5, "yy")), note="n", digits=(4, 2))
     lines = text_from_table(t).splitlines()
+    assert lines[3].split()[0] == "1.0000"  # the table's digits per column are honoured
     assert lines[0] == "T" and lines[-1] == "n"
     assert len({len(line) for line in lines[1:-1]}) == 1  # every row as wide as the header

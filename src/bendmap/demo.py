@@ -41,7 +41,8 @@ class DemoResult:
 
 def text_from_table(table: Table) -> str:
     """A table as aligned plain text (title, header, rows, note)."""
-    cells = [list(table.columns)] + [[format_cell(v) for v in r] for r in table.rows]
+    cells = [list(table.columns)] + [
+        [format_cell(v, d) for v, d in zip(r, table.digits, strict=True)] for r in table.rows]
     widths = [max(len(row[j]) for row in cells) for j in range(len(table.columns))]
     lines = [table.title]
     for i, row in enumerate(cells):
