@@ -5,14 +5,9 @@ import pytest
 from scipy import stats
 
 from bendmap.errors import DataError
-from bendmap.fitting import (
-    FitSettings,
-    _f_sf,
-    branch_from_sweep,
-    dts_dtheta_from_curve,
-    fit_curve,
-    ts_from_curve,
-)
+from bendmap.fitting import FitSettings, dts_dtheta_from_curve, fit_curve, ts_from_curve
+from bendmap.lsq import f_sf
+from bendmap.onset import branch_from_sweep
 
 TH = np.linspace(3.0, 19.0, 160)
 
@@ -91,8 +86,8 @@ def test_monotone_candidate_preferred():
 
 def test_f_survival_function_matches_scipy():
     for f, d1, d2 in [(0.5, 3, 100), (2.0, 4, 50), (9.0, 5, 150)]:
-        assert _f_sf(f, d1, d2) == pytest.approx(stats.f.sf(f, d1, d2), rel=1e-10)
-    assert _f_sf(0.0, 3, 10) == 1.0
+        assert f_sf(f, d1, d2) == pytest.approx(stats.f.sf(f, d1, d2), rel=1e-10)
+    assert f_sf(0.0, 3, 10) == 1.0
 
 
 def test_branch_stops_at_the_stop():

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from bendmap import lsq
 from bendmap.errors import DataError
 
 __all__ = ["FitSettings", "Piece", "CurveFit", "fit_curve", "ts_from_curve",
@@ -165,10 +166,6 @@ class CurveFit:
         return tuple(p.order for p in self.pieces)
 
 
-def _vander(u: np.ndarray, p: int) -> np.ndarray:
-    return np.vander(u, p + 1, increasing=True)
-
-
 def _horner(coef, u):
     r = np.zeros_like(u) + coef[-1]
     for c in coef[-2::-1]:
@@ -176,92 +173,11 @@ def _horner(coef, u):
     return r
 
 
-def _map(theta, lo, hi):
-    return (2.0 * theta - lo - hi) / (hi - lo)
-
-
-def _design_single(theta, lo, hi, p):
-    return _vander(_map(theta, lo, hi), p)
-
-
-def _design_two(theta, lo, b, hi, pl, pr):
-    """Columns for a two-piece fit, continuous at b: [a_1..a_pl | c_0..c_pr]."""
-    left = theta <= b
-    ul = _map(theta, lo, b)
-    ur = _map(theta, b, hi)
-    cols = np.zeros((theta.size, pl + pr + 1))
-    vl = _vander(ul, pl)
-    cols[:, :pl] = np.where(left[:, None], vl[:, 1:] - 1.0, 0.0)
-    k = np.arange(pr + 1)
-    cols[:, pl:] = np.where(left[:, None], (-1.0) ** k, _vander(ur, pr))
-    return cols
-
-
 def _pieces_two(beta, lo, b, hi, pl, pr):
     a = beta[:pl]
     c = beta[pl:]
     a0 = float(np.sum(c * (-1.0) ** np.arange(pr + 1)) - np.sum(a))
     return (Piece(lo, b, (a0, *map(float, a))), Piece(b, hi, tuple(map(float, c))))
-
-
-def _score(rss, n, k, criterion):
-    rss = max(rss, 1e-300)
-    if criterion == "bic":
-        return n * math.log(rss / n) + k * math.log(n)
-    if n - k - 1 <= 0:
-        return math.inf
-    return n * math.log(rss / n) + 2 * k + 2 * k * (k + 1) / (n - k - 1)
-
-
-def _lstsq(x, y):
-    """Least squares by the normal equations (columns are scaled to [-1, 1], so they are well
-    conditioned); falls back to an SVD solve when the system is singular."""
-    try:
-        beta = np.linalg.solve(x.T @ x, x.T @ y)
-    except np.linalg.LinAlgError:
-        beta = np.linalg.lstsq(x, y, rcond=None)[0]
-    r = y - x @ beta
-    return beta, float(r @ r)
-
-
-def _golden_min(f, a: float, b: float, tol: float) -> tuple[float, float]:
-    """Minimise a unimodal f on [a, b] by golden-section search; returns (x, f(x))."""
-    g = (math.sqrt(5.0) - 1.0) / 2.0
-    c, d = b - g * (b - a), a + g * (b - a)
-    fc, fd = f(c), f(d)
-    while b - a > tol:
-        if fc < fd:
-            b, d, fd = d, c, fc
-            c = b - g * (b - a)
-            fc = f(c)
-        else:
-            a, c, fc = c, d, fd
-            d = a + g * (b - a)
-            fd = f(d)
-    return (c, fc) if fc < fd else (d, fd)
-
-
-def _f_sf(f: float, d1: int, d2: int) -> float:
-    """Survival function of the F distribution (p-value of the F-test)."""
-    from scipy.special import betainc
-
-    if f <= 0:
-        return 1.0
-    return float(betainc(d2 / 2.0, d1 / 2.0, d2 / (d2 + d1 * f)))
-
-
-def _cv_error(x, y, folds):
-    n = y.size
-    idx = np.arange(n) % folds
-    err = 0.0
-    for f in range(folds):
-        tr, te = idx != f, idx == f
-        if tr.sum() <= x.shape[1]:
-            return math.inf
-        beta, _ = _lstsq(x[tr], y[tr])
-        r = y[te] - x[te] @ beta
-        err += float(r @ r)
-    return err / n
 
 
 def ts_from_curve(fit: CurveFit, theta_deg) -> np.ndarray:
@@ -345,13 +261,13 @@ def fit_curve(theta_deg, ts_g, settings: FitSettings | None = None, *,
 
     def score(x, rss):
         if st.criterion == "cv":
-            return _cv_error(x, ts, st.cv_folds)
-        return _score(rss, n, x.shape[1], st.criterion)
+            return lsq.cv_error(x, ts, st.cv_folds)
+        return lsq.score_ic(rss, n, x.shape[1], st.criterion)
 
     singles = []
     for p in st.orders:
-        x = _design_single(th, lo, hi, p)
-        beta, rss = _lstsq(x, ts)
+        x = lsq.design_single(th, lo, hi, p)
+        beta, rss = lsq.lstsq(x, ts)
         pieces = (Piece(lo, hi, tuple(map(float, beta))),)
         singles.append((score(x, rss), rss, pieces, None, x.shape[1]))
     best = _pick(singles, lo, hi)
@@ -364,7 +280,7 @@ def fit_curve(theta_deg, ts_g, settings: FitSettings | None = None, *,
             rss2, k2 = cand[1], cand[4] + 1  # + the breakpoint
             if k2 > k1 and n - k2 > 0 and rss2 > 0:
                 f = ((rss1 - rss2) / (k2 - k1)) / (rss2 / (n - k2))
-                p_value = _f_sf(f, k2 - k1, n - k2)
+                p_value = lsq.f_sf(f, k2 - k1, n - k2)
                 gain = 1.0 - math.sqrt(rss2 / rss1) if rss1 > 0 else 0.0
                 if p_value < st.piecewise_alpha and gain >= st.piecewise_min_gain and (
                         cand[5] or not best[5]):
@@ -399,47 +315,20 @@ def _two_piece(th, ts, lo, hi, st, score):
         return None
 
     def rss_at(b):
-        return _lstsq(_design_two(th, lo, b, hi, pmax, pmax), ts)[1]
+        return lsq.lstsq(lsq.design_two(th, lo, b, hi, pmax, pmax), ts)[1]
 
     grid = np.linspace(b_lo, b_hi, st.n_breakpoints)
     vals = [rss_at(b) for b in grid]
     i = int(np.argmin(vals))
     a, c = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
-    xb, fb = _golden_min(rss_at, float(a), float(c), 1e-3)
+    xb, fb = lsq.golden_min(rss_at, float(a), float(c), 1e-3)
     b = xb if fb < vals[i] else float(grid[i])
-    full = _design_two(th, lo, b, hi, pmax, pmax)
+    full = lsq.design_two(th, lo, b, hi, pmax, pmax)
     out = []
     for pl in st.orders:
         for pr in st.orders:
             cols = list(range(pl)) + list(range(pmax, pmax + pr + 1))
             x = full[:, cols]
-            beta, rss = _lstsq(x, ts)
+            beta, rss = lsq.lstsq(x, ts)
             out.append((score(x, rss), rss, _pieces_two(beta, lo, b, hi, pl, pr), b, x.shape[1]))
     return out
-
-
-def branch_from_sweep(theta_deg, onset_index: int, stop_tol_deg: float) -> tuple[slice, float]:
-    """The samples of a sweep's branch and the largest angle it reaches.
-
-    Parameters
-    ----------
-    theta_deg : array, shape (m,)
-        Angles of one sweep in branch order (T_s rising) [deg].
-    onset_index : int
-        First bent sample (:attr:`bendmap.onset.Onset.index`).
-    stop_tol_deg : float
-        Tolerance of "at the stop" [deg].
-
-    Returns
-    -------
-    (slice, float)
-        The samples from the onset up to the first that reaches the stop, and the maximum angle
-        [deg], taken on a 5-sample running median so that no single noisy sample sets it.
-    """
-    th = np.asarray(theta_deg, dtype=float)
-    w = min(5, th.size)
-    med = np.median(np.lib.stride_tricks.sliding_window_view(th, w), axis=1)
-    theta_max = float(med[onset_index:].max()) if med[onset_index:].size else float(th.max())
-    reached = np.flatnonzero(med[onset_index:] >= theta_max - stop_tol_deg)
-    end = onset_index + int(reached[0]) + w // 2 + 1 if reached.size else th.size
-    return slice(onset_index, min(end, th.size)), theta_max

@@ -29,7 +29,8 @@ import numpy as np
 from bendmap.errors import DataError
 from bendmap.units import unit_names
 
-__all__ = ["Onset", "OnsetSettings", "onset_from_sweep", "onset_table"]
+__all__ = ["Onset", "OnsetSettings", "onset_from_sweep", "onset_table", "onsets_of_level",
+           "branch_from_sweep"]
 
 
 @dataclass(frozen=True)
@@ -237,3 +238,30 @@ def onsets_of_level(sweeps, n_units: int, unit: str, direction: str, tl_g: float
                             f"direction={direction}, sweep_id={int(sid)}: {exc}") from None
         out.append((rows, o))
     return out
+
+
+def branch_from_sweep(theta_deg, onset_index: int, stop_tol_deg: float) -> tuple[slice, float]:
+    """The samples of a sweep's branch and the largest angle it reaches.
+
+    Parameters
+    ----------
+    theta_deg : array, shape (m,)
+        Angles of one sweep in branch order (T_s rising) [deg].
+    onset_index : int
+        First bent sample (:attr:`bendmap.onset.Onset.index`).
+    stop_tol_deg : float
+        Tolerance of "at the stop" [deg].
+
+    Returns
+    -------
+    (slice, float)
+        The samples from the onset up to the first that reaches the stop, and the maximum angle
+        [deg], taken on a 5-sample running median so that no single noisy sample sets it.
+    """
+    th = np.asarray(theta_deg, dtype=float)
+    w = min(5, th.size)
+    med = np.median(np.lib.stride_tricks.sliding_window_view(th, w), axis=1)
+    theta_max = float(med[onset_index:].max()) if med[onset_index:].size else float(th.max())
+    reached = np.flatnonzero(med[onset_index:] >= theta_max - stop_tol_deg)
+    end = onset_index + int(reached[0]) + w // 2 + 1 if reached.size else th.size
+    return slice(onset_index, min(end, th.size)), theta_max
