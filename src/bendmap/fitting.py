@@ -198,11 +198,9 @@ def _dcoef(coef):
 def dts_dtheta_from_curve(fit: CurveFit, theta_deg) -> np.ndarray:
     """dT_s/dtheta of a fitted curve [gf/deg] (shape of ``theta_deg``)."""
     th = np.asarray(theta_deg, dtype=float)
-    out = None
-    for i, pc in enumerate(fit.pieces):
-        d = _horner(_dcoef(pc.coef), pc.u_from_theta(th)) * 2.0 / (pc.theta_hi_deg - pc.theta_lo_deg)
-        out = d if i == 0 else np.where(th > fit.breakpoint_deg, d, out)
-    return out
+    d = [_horner(_dcoef(pc.coef), pc.u_from_theta(th)) * 2.0 / (pc.theta_hi_deg - pc.theta_lo_deg)
+         for pc in fit.pieces]
+    return d[0] if len(d) == 1 else np.where(th > fit.breakpoint_deg, d[1], d[0])
 
 
 def _min_slope(pieces, breakpoint, lo, hi):

@@ -33,7 +33,7 @@ _STEPS = 10  # bisection steps over that grid
 def _pieces_of(fit: CurveFit):
     """(center, scale, coef) of the four pieces of one level, and its three breakpoints."""
     lo, hi = fit.theta_min_deg, fit.theta_max_deg
-    out = []
+    out: list[tuple[float, float, tuple[float, ...]]] = []
     for th in (lo,):
         v = float(ts_from_curve(fit, th))
         d = float(dts_dtheta_from_curve(fit, th))
@@ -61,7 +61,7 @@ class LevelKernel:
         The fitted curve of each level.
     """
 
-    def __init__(self, tl_g: Sequence[float], curves: Sequence[CurveFit]) -> None:
+    def __init__(self, tl_g: Sequence[float] | np.ndarray, curves: Sequence[CurveFit]) -> None:
         tl = np.asarray(tl_g, dtype=float)
         self.n_levels = tl.size
         self.tl = tl

@@ -16,6 +16,8 @@ import os
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from bendmap.errors import DataError
 from bendmap.fitting import CurveFit, FitSettings, Piece
 from bendmap.onset import OnsetSettings
@@ -48,7 +50,7 @@ def map_to_dict(smap: StaticsMap) -> dict[str, Any]:
     for um in smap.unit_maps:
         levels = []
         for i, curve in enumerate(um.curves):
-            lev = {name: float(getattr(um, name)[i]) for name in _LEVEL_FIELDS}
+            lev: dict[str, Any] = {name: float(getattr(um, name)[i]) for name in _LEVEL_FIELDS}
             lev["curve"] = _curve_to_dict(curve)
             levels.append(lev)
         units.append({"n_units": um.n_units, "unit": um.unit, "direction": um.direction,
@@ -165,7 +167,11 @@ def map_from_dict(d: Any, *, source: str = "<memory>") -> StaticsMap:
             curves.append(_curve(f.get(lev, "curve", wl, "dict"), f, f"{wl}.curve", n, unit,
                                  direction, cols["tl_g"][-1]))
         try:
-            maps.append(UnitMap(n, unit, direction, *(cols[k] for k in _LEVEL_FIELDS),
+            maps.append(UnitMap(n, unit, direction, tl_g=np.asarray(cols["tl_g"]),
+                                ts_onset_g=np.asarray(cols["ts_onset_g"]),
+                                theta_onset_deg=np.asarray(cols["theta_onset_deg"]),
+                                theta_max_deg=np.asarray(cols["theta_max_deg"]),
+                                theta_rest_deg=np.asarray(cols["theta_rest_deg"]),
                                 curves=tuple(curves)))
         except DataError as exc:
             raise f.fail(w, str(exc)) from None

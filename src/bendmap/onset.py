@@ -140,7 +140,7 @@ def onset_from_sweep(ts_g: np.ndarray, theta_deg: np.ndarray, *, tl_g: float = f
     above = th > b + h
     # run[i] = True when samples i .. i+hold-1 are all above the threshold
     win = np.lib.stride_tricks.sliding_window_view(above, st.hold)
-    run = win.all(axis=1)
+    run = np.asarray(win.all(axis=1))
     run[: st.n_baseline] = False
     hits = np.flatnonzero(run)
     if hits.size == 0:

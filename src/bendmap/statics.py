@@ -65,6 +65,7 @@ class StaticsMap:
     source_sha256: str = ""
     source: str = "<memory>"
     bendmap_version: str = ""
+    _index: dict = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "unit_maps", tuple(self.unit_maps))
@@ -166,7 +167,8 @@ def map_from_sweeps(sweeps: Sweeps, settings: FitSettings | None = None, *,
         groups = [g for g in groups if g[2] in tuple(check_direction(d) for d in directions)]
     maps = []
     for n, unit, direction in groups:
-        rows = {k: [] for k in ("tl", "ts_on", "th_on", "th_max", "rest", "curve")}
+        rows: dict[str, list] = {k: [] for k in ("tl", "ts_on", "th_on", "th_max", "rest",
+                                                 "curve")}
         for tl in sweeps.levels(n, direction):
             tl = float(tl)
             found = onsets_of_level(sweeps, n, unit, direction, tl, ost)
@@ -197,8 +199,12 @@ def map_from_sweeps(sweeps: Sweeps, settings: FitSettings | None = None, *,
                 np.median([o.baseline_deg for o in on])))
             rows["curve"].append(fit)
         try:
-            maps.append(UnitMap(n, unit, direction, rows["tl"], rows["ts_on"], rows["th_on"],
-                                rows["th_max"], rows["rest"], tuple(rows["curve"])))
+            maps.append(UnitMap(n, unit, direction, tl_g=np.asarray(rows["tl"]),
+                                ts_onset_g=np.asarray(rows["ts_on"]),
+                                theta_onset_deg=np.asarray(rows["th_on"]),
+                                theta_max_deg=np.asarray(rows["th_max"]),
+                                theta_rest_deg=np.asarray(rows["rest"]),
+                                curves=tuple(rows["curve"])))
         except DataError as exc:
             raise DataError(f"{sweeps.source}: {exc}") from None
     if not maps:

@@ -193,24 +193,24 @@ class UnitMap:
                         return float("nan")
                     raise self.infeasible_error(theta, tl, code)
             return k.blend_ts_scalar(j, w, theta)
-        th, tl = np.broadcast_arrays(np.asarray(theta_deg, dtype=float),
-                                     np.asarray(tl_g, dtype=float))
-        shape = th.shape
-        th, tl = th.ravel(), tl.ravel()
-        ts = np.empty(th.size)
-        code = np.empty(th.size, dtype=np.int8)
-        for a in range(0, th.size, _CHUNK):  # cache-sized blocks
+        th_b, tl_b = np.broadcast_arrays(np.asarray(theta_deg, dtype=float),
+                                         np.asarray(tl_g, dtype=float))
+        shape = th_b.shape
+        th_a, tl_a = th_b.ravel(), tl_b.ravel()
+        ts = np.empty(th_a.size)
+        codes = np.empty(th_a.size, dtype=np.int8)
+        for a in range(0, th_a.size, _CHUNK):  # cache-sized blocks
             b = a + _CHUNK
-            j, w = k.interval(tl[a:b])
-            ts[a:b] = k.blend_ts(j, w, th[a:b])
-            code[a:b] = self._codes(th[a:b], tl[a:b], j, w)
+            jj, ww = k.interval(tl_a[a:b])
+            ts[a:b] = k.blend_ts(jj, ww, th_a[a:b])
+            codes[a:b] = self._codes(th_a[a:b], tl_a[a:b], jj, ww)
         if extrapolate:
-            code[code != 4] = 0
-        bad = code != 0
+            codes[codes != 4] = 0
+        bad = codes != 0
         if bad.any():
             if errors == "raise":
                 i = int(np.flatnonzero(bad)[0])
-                err = self.infeasible_error(float(th[i]), float(tl[i]), int(code[i]))
+                err = self.infeasible_error(float(th_a[i]), float(tl_a[i]), int(codes[i]))
                 raise InfeasibleError(f"{err} (query {i}; {int(bad.sum())} of {bad.size} "
                                       "infeasible)", reason=err.reason, closest=err.closest)
             ts[bad] = np.nan
@@ -247,17 +247,17 @@ class UnitMap:
         tl_c = np.where(bad, self.tl_g[0], tl)
         ts_c = np.where(bad, 0.0, ts)
         out = np.empty(tl.size)
-        slow = []
+        parts = []
         for a in range(0, tl.size, _CHUNK):  # cache-sized blocks
             b = a + _CHUNK
             out[a:b], rest = self._forward_block(tl_c[a:b], ts_c[a:b])
-            slow.append(rest + a)
-        slow = np.concatenate(slow) if slow else np.empty(0, dtype=np.intp)
+            parts.append(rest + a)
+        slow = np.concatenate(parts) if parts else np.empty(0, dtype=np.intp)
         if slow.size:  # the few the fast path left, in one batch
             out[slow] = self._forward_careful(tl_c[slow], ts_c[slow])
         out[bad] = np.nan
-        out = out.reshape(shape)
-        return float(out) if out.ndim == 0 else out
+        res = out.reshape(shape)
+        return float(res) if res.ndim == 0 else res
 
     def _forward_scalar(self, tl: float, ts: float) -> float:
         k = self.kernel

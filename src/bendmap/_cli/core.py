@@ -73,7 +73,7 @@ def register(subparsers) -> None:
 def _r2_summary(smap) -> dict:
     from bendmap.paper import PUBLISHED_R2_MEAN
 
-    out = {}
+    out: dict[str, dict] = {}
     for n in smap.sizes():
         for d in smap.directions(n):
             curves = [c for u in unit_names(n) for c in smap.unit_map(n, u, d).curves]
