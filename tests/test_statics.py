@@ -9,6 +9,7 @@ from bendmap.errors import DataError, InfeasibleError
 from bendmap.fitting import FitSettings, ts_from_curve
 from bendmap.reference import reference_map, reference_sweeps
 from bendmap.statics import REASONS, map_from_sweeps, sweeps_sha256
+from bendmap.sweeps import Sweeps, concat_sweeps
 from bendmap.units import unit_names
 from synth_sweeps import cubic_for, sweeps_of
 
@@ -178,3 +179,71 @@ def test_forward_on_synthetic_map(synth):
     assert set(out) == {"distal", "proximal"}
     # the proximal unit is stiffer (larger T_s at each angle), so it bends less
     assert np.all(out["proximal"] < out["distal"])
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.sampled_from(UNITS), st.floats(100.0, 1000.0), st.floats(0.0, 4000.0),
+       st.floats(0.0, 500.0))
+def test_forward_is_monotone_in_ts(n_unit, tl, ts, dts):
+    n, unit = n_unit
+    smap = reference_map()
+    a = smap.theta_from_ts(tl, ts, n_units=n)[unit]
+    b = smap.theta_from_ts(tl, ts + dts, n_units=n)[unit]
+    assert b >= a - 1e-9
+
+
+def test_forward_arrays_shapes_nan_and_extrapolation(smap):
+    tl = np.array([[50.0, 400.0], [700.0, 1200.0]])
+    out = smap.theta_from_ts(tl, 1500.0, n_units=3, errors="nan")
+    for u in ("distal", "middle", "proximal"):
+        assert out[u].shape == (2, 2)
+        assert np.isnan(out[u][0, 0]) and np.isnan(out[u][1, 1])
+        assert np.isfinite(out[u][0, 1]) and np.isfinite(out[u][1, 0])
+        assert out[u][0, 1] == smap.theta_from_ts(400.0, 1500.0, n_units=3)[u]
+    ext = smap.theta_from_ts(1100.0, 2500.0, n_units=1, extrapolate=True)["unit"]
+    assert 0.0 < ext < 25.0
+    with pytest.raises(InfeasibleError, match=r"query 1: T_l=1200 g is outside") as ei:
+        smap.theta_from_ts(tl.ravel()[2:], 1500.0, n_units=3)
+    assert ei.value.closest == {"tl_g": 1000.0, "ts_g": 1500.0}
+    assert ei.value.reason == "tl_range"
+    with pytest.raises(InfeasibleError, match="must be finite"):
+        smap.theta_from_ts(np.nan, 1500.0, n_units=1)
+
+
+def test_release_branch_is_fitted_and_below_it_the_residual_angle(smap):
+    for n, u in UNITS:
+        um = smap.unit_map(n, u, "release")
+        assert all(c.direction == "release" for c in um.curves)
+        assert np.all(um.theta_max_deg > um.theta_onset_deg)
+    um = smap.unit_map(1, "unit", "release")
+    lo, hi = um.theta_range(500.0)
+    ts = smap.ts_from_theta((lo + hi) / 2, 500.0, n_units=1, unit="unit", direction="release")
+    back = smap.theta_from_ts(500.0, ts, n_units=1, direction="release")["unit"]
+    assert back == pytest.approx((lo + hi) / 2, abs=1e-6)
+    rest = smap.theta_from_ts(500.0, 0.0, n_units=1, direction="release")["unit"]
+    assert rest == pytest.approx(np.interp(500.0, um.tl_g, um.theta_rest_deg))
+    assert smap.directions(3) == ("bend", "release")
+
+
+def test_repeated_sweeps_per_level_use_median_onsets(synth):
+    curves, _ = synth
+    sw = sweeps_of(curves, n_units=2)
+    cols = sw.columns()
+    shifted = Sweeps(**{**cols, "sweep_id": cols["sweep_id"] + 100}, source="x")
+    both = concat_sweeps([sw, shifted])
+    smap = map_from_sweeps(both, FitSettings(orders=(3,), piecewise=False))
+    um = smap.unit_map(2, "distal")
+    assert um.curves[0].n_samples == 2 * map_from_sweeps(
+        sw, FitSettings(orders=(3,), piecewise=False)).unit_map(2, "distal").curves[0].n_samples
+    np.testing.assert_allclose(um.theta_onset_deg, 3.0, atol=1e-9)
+
+
+def test_no_onset_names_the_group():
+    sw = reference_sweeps()
+    one = sw.take((sw.n_units == 1) & (sw.direction == "bend"))
+    cols = one.columns()
+    flat = np.where(one.tl_g == 300.0, 0.0, cols["theta_deg"])
+    bad = Sweeps(**{**cols, "theta_deg": flat}, source="flat.csv")
+    with pytest.raises(DataError, match=r"flat\.csv: n_units=1, unit=unit, direction=bend, "
+                                        r"sweep_id=\d+: no bending onset at T_l=300 g"):
+        map_from_sweeps(bad)
