@@ -53,6 +53,7 @@ __all__ = [
     "sha256_of_file",
     "concat_sweeps",
     "atomic_write_text",
+    "atomic_write_bytes",
 ]
 
 REQUIRED_COLUMNS: tuple[str, ...] = (
@@ -155,9 +156,11 @@ class Sweeps:
 
     def keys(self) -> list[SweepKey]:
         """Every (n_units, unit, direction, tl_g) group present, sorted."""
-        seen = set()
-        for n, u, d, t in zip(self.n_units, self.unit, self.direction, self.tl_g):
-            seen.add((int(n), str(u), str(d), float(t)))
+        if len(self) == 0:
+            return []
+        table = np.rec.fromarrays([self.n_units, self.unit, self.direction, self.tl_g],
+                                  names="n,u,d,t")  # type: ignore[call-overload]
+        seen = {(int(r.n), str(r.u), str(r.d), float(r.t)) for r in np.unique(table)}
         order = {name: i for i, name in enumerate(("distal", "middle", "proximal", "unit"))}
         return [SweepKey(*k) for k in sorted(
             seen, key=lambda k: (k[0], order.get(k[1], 9), k[1], DIRECTIONS.index(k[2]), k[3]))]
@@ -384,12 +387,17 @@ def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
 
     A failure at any point leaves an existing file at ``path`` untouched.
     """
+    atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically (see :func:`atomic_write_text`)."""
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
