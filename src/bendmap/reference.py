@@ -1,8 +1,7 @@
 """The embedded reference dataset and the statics map built from it.
 
-The sweep file ships as package data (``bendmap/data/reference_sweeps.csv``). Until the digital
-twin writes a calibrated dataset there, it holds the placeholder written by
-``scripts/make_example_sweeps.py``. Nothing here depends on which of the two it is.
+The sweep file ships as package data (``bendmap/data/reference_sweeps.csv``); the digital twin
+writes it (``scripts/make_reference_dataset.py``). Nothing here depends on what it holds.
 """
 
 from __future__ import annotations
