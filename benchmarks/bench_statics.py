@@ -22,6 +22,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
+from bendmap.fitting import dts_dtheta_from_curve, ts_from_curve  # noqa: E402
 from bendmap.reference import reference_map, reference_sweeps  # noqa: E402
 from bendmap.statics import map_from_sweeps  # noqa: E402
 
@@ -43,10 +44,15 @@ def polyval_loop(um, theta, tl):
         pcs = []
         for p in c.pieces:
             pcs.append((p.theta_lo_deg, p.theta_hi_deg, np.asarray(p.coef[::-1])))
-        polys.append((c.breakpoint_deg, pcs))
+        ends = [(t, float(ts_from_curve(c, t)), float(dts_dtheta_from_curve(c, t)))
+                for t in (c.theta_min_deg, c.theta_max_deg)]
+        polys.append((c.breakpoint_deg, pcs, ends))
 
     def level(k, th):
-        bp, pcs = polys[k]
+        bp, pcs, ends = polys[k]
+        for t, v, d in ends:  # tangent line beyond the fitted range, as the map does
+            if (th < t and t == ends[0][0]) or (th > t and t == ends[1][0]):
+                return v + d * (th - t)
         lo, hi, cf = pcs[1] if bp is not None and th > bp else pcs[0]
         return np.polyval(cf, (2 * th - lo - hi) / (hi - lo))
 

@@ -63,7 +63,7 @@ class FitSettings:
     piecewise: bool = True
     piecewise_alpha: float = 1e-3
     piecewise_min_gain: float = 0.1
-    n_breakpoints: int = 24
+    n_breakpoints: int = 16
     min_piece_fraction: float = 0.15
     stop_tol_deg: float = 0.25
 
@@ -319,7 +319,7 @@ def _two_piece(th, ts, lo, hi, st, score):
     vals = [rss_at(b) for b in grid]
     i = int(np.argmin(vals))
     a, c = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
-    xb, fb = lsq.golden_min(rss_at, float(a), float(c), 1e-3)
+    xb, fb = lsq.golden_min(rss_at, float(a), float(c), 0.01)
     b = xb if fb < vals[i] else float(grid[i])
     full = lsq.design_two(th, lo, b, hi, pmax, pmax)
     out = []

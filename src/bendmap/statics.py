@@ -169,17 +169,18 @@ def map_from_sweeps(sweeps: Sweeps, settings: FitSettings | None = None, *,
     for n, unit, direction in groups:
         rows: dict[str, list] = {k: [] for k in ("tl", "ts_on", "th_on", "th_max", "rest",
                                                  "curve")}
-        for tl in sweeps.levels(n, direction):
+        part = sweeps.take(sweeps.mask(n_units=n, unit=unit, direction=direction))
+        for tl in part.levels(n, direction):
             tl = float(tl)
-            found = onsets_of_level(sweeps, n, unit, direction, tl, ost)
+            found = onsets_of_level(part, n, unit, direction, tl, ost)
             if not found:
                 continue
             th_all, ts_all, tmax = [], [], []
             for idx, o in found:
-                th = sweeps.theta_deg[idx]
+                th = part.theta_deg[idx]
                 sl, top = branch_from_sweep(th, o.index, st.stop_tol_deg)
                 th_all.append(th[sl])
-                ts_all.append(sweeps.ts_g[idx][sl])
+                ts_all.append(part.ts_g[idx][sl])
                 tmax.append(top)
             on = [o for _, o in found]
             th_on = float(np.median([o.theta_after_deg for o in on]))
