@@ -199,7 +199,8 @@ def test_forward_arrays_shapes_nan_and_extrapolation(smap):
         assert out[u].shape == (2, 2)
         assert np.isnan(out[u][0, 0]) and np.isnan(out[u][1, 1])
         assert np.isfinite(out[u][0, 1]) and np.isfinite(out[u][1, 0])
-        assert out[u][0, 1] == smap.theta_from_ts(400.0, 1500.0, n_units=3)[u]
+        assert out[u][0, 1] == pytest.approx(smap.theta_from_ts(400.0, 1500.0, n_units=3)[u],
+                                             abs=1e-9)
     ext = smap.theta_from_ts(1100.0, 2500.0, n_units=1, extrapolate=True)["unit"]
     assert 0.0 < ext < 25.0
     with pytest.raises(InfeasibleError, match=r"query 1: T_l=1200 g is outside") as ei:

@@ -26,8 +26,7 @@ from bendmap.fitting import CurveFit, dts_dtheta_from_curve, ts_from_curve
 __all__ = ["LevelKernel"]
 
 _NC = 8  # coefficients per piece (orders up to 7)
-_GRID = 1025  # theta grid of the forward solver's start table
-_STEPS = 10  # bisection steps over that grid
+_GRID = 1025  # theta grid of the forward solver's start table (2**k + 1 points)
 
 
 def _pieces_of(fit: CurveFit):
@@ -211,44 +210,55 @@ class LevelKernel:
         root when the blended curve is monotone.
         """
         g = self.grid_theta.size
-        base = j * g
-        a = np.zeros(ts.shape, dtype=np.intp)
-        step = (g - 1) // 2
         tab, dtab = self._tab, self._dtab
-        for _ in range(_STEPS):
-            m = a + step
-            idx = base + m
-            f = tab[idx] + w * dtab[idx]
-            a = np.where(f <= ts, m, a)
-            step = max(step // 2, 1)
-        idx = base + a
-        fa = tab[idx] + w * dtab[idx]
-        fb = tab[idx + 1] + w * dtab[idx + 1]
+        idx = j * g  # flat index of the lower end of the cell, level j
+        step = (g - 1) // 2
+        while step:
+            cand = idx + step
+            f = np.take(dtab, cand)
+            f *= w
+            f += np.take(tab, cand)
+            idx += step * (f <= ts)
+            step //= 2
+        fa = np.take(dtab, idx)
+        fa *= w
+        fa += np.take(tab, idx)
+        fb = np.take(dtab, idx + 1)
+        fb *= w
+        fb += np.take(tab, idx + 1)
         with np.errstate(divide="ignore", invalid="ignore"):
             t = np.clip((ts - fa) / (fb - fa), 0.0, 1.0)
         t = np.where(np.isfinite(t), t, 0.5)
-        cell_lo = self.grid_theta[0] + a * self._grid_h
+        cell_lo = self.grid_theta[0] + (idx - j * g) * self._grid_h
         return cell_lo + t * self._grid_h, cell_lo, cell_lo + self._grid_h
 
     def newton_theta(self, j, w, ts, lo=None, hi=None):
-        """Fast path of the forward solve: grid start, two Newton steps.
+        """Fast path of the forward solve: grid start, one or two Newton steps.
 
-        Returns ``(theta, ok)``; ``ok`` marks results whose second step was below 1e-7 deg
-        (quadratic convergence leaves an error far below 1e-10 deg) and, when bounds are
-        given, inside [lo, hi]. The others need :meth:`solve_theta_safe`. Without bounds the
+        Returns ``(theta, ok)``; ``ok`` marks results whose Newton step was below 1e-5 deg (or,
+        after a second step, 1e-7 deg): quadratic convergence then leaves an error of order
+        ``|T_s''/(2 T_s')| step**2``, about 1e-10 deg or less on these curves; and, when bounds
+        are given, inside [lo, hi]. The others need :meth:`solve_theta_safe`. Without bounds the
         root is sought on the whole (extended) curve.
         """
         x = self.start_theta(j, w, ts)[0]
         if lo is not None:
             x = np.clip(x, lo, hi)
-        step = x
-        for _ in range(2):
-            f, df = self.blend_ts_dts(j, w, x)
-            f -= ts
+        f, df = self.blend_ts_dts(j, w, x)
+        f -= ts
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = f / df
+        x = x - step
+        ok = np.abs(step) <= 1e-5
+        again = np.flatnonzero(~ok)
+        if again.size:  # a second step where the first was large
+            ja, wa, xa = j[again], w[again], x[again]
+            f, df = self.blend_ts_dts(ja, wa, xa)
+            f -= ts[again]
             with np.errstate(divide="ignore", invalid="ignore"):
                 step = f / df
-            x = x - step
-        ok = np.abs(step) <= 1e-7
+            x[again] = xa - step
+            ok[again] = np.abs(step) <= 1e-7
         if lo is not None:
             ok &= (x >= lo) & (x <= hi)
         return x, ok
