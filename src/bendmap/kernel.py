@@ -104,6 +104,9 @@ class LevelKernel:
         self._scl = self.scl.tolist()
         self._coef = [tuple(reversed(col)) for col in self.coef.T.tolist()]
         self._dcoef = [tuple(reversed(col)) for col in self.dcoef.T.tolist()]
+        self._tab_list = self._tab.tolist()
+        self._dtab_list = self._dtab.tolist()
+        self._grid0 = float(self.grid_theta[0])
 
     # ----- vectorised -----------------------------------------------------------------
     def interval(self, tl_g: np.ndarray):
@@ -309,9 +312,18 @@ class LevelKernel:
     def solve_theta_scalar(self, j: int, w: float, ts: float, lo: float, hi: float,
                            tol_deg: float = 1e-10, max_iter: int = 200) -> float:
         """Scalar :meth:`solve_theta_safe` in plain Python (bracketed Newton)."""
-        f_lo = self.blend_ts_scalar(j, w, lo) - ts
-        f_hi = self.blend_ts_scalar(j, w, hi) - ts
-        x = lo + (hi - lo) * min(max(-f_lo / (f_hi - f_lo), 0.0), 1.0) if f_hi > f_lo else lo
+        g = self.grid_theta.size
+        tab, dtab = self._tab_list, self._dtab_list
+        a = j * g
+        step = (g - 1) // 2
+        while step:  # the start of the vectorised path, in plain Python
+            c = a + step
+            if tab[c] + w * dtab[c] <= ts:
+                a = c
+            step //= 2
+        fa, fb = tab[a] + w * dtab[a], tab[a + 1] + w * dtab[a + 1]
+        t = min(max((ts - fa) / (fb - fa), 0.0), 1.0) if fb > fa else 0.5
+        x = min(max(self._grid0 + (a - j * g + t) * self._grid_h, lo), hi)
         for _ in range(max_iter):
             a, da = self.level_ts_dts_scalar(j, x)
             b, db = self.level_ts_dts_scalar(j + 1, x)
