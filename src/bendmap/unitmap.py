@@ -151,8 +151,9 @@ class UnitMap:
                                    "finite", reason="not_finite")
         t = min(max(tl, float(self.tl_g[0])), float(self.tl_g[-1]))
         j, w = self.kernel.interval_scalar(t)
-        lo = float(self.theta_onset_deg[j] + w * (self.theta_onset_deg[j + 1] - self.theta_onset_deg[j]))
-        hi = float(self.theta_max_deg[j] + w * (self.theta_max_deg[j + 1] - self.theta_max_deg[j]))
+        lo_l, hi_l = self._py[0], self._py[1]
+        lo = lo_l[j] + w * (lo_l[j + 1] - lo_l[j])
+        hi = hi_l[j] + w * (hi_l[j + 1] - hi_l[j])
         th = min(max(theta, lo), hi) if np.isfinite(theta) else lo
         closest = {"theta_deg": th, "tl_g": t,
                    "ts_g": self.kernel.blend_ts_scalar(j, w, th)}
@@ -164,7 +165,7 @@ class UnitMap:
                    f"(pre-bending region)")
         else:
             msg = f"theta={theta:g} deg is above the largest angle {hi:.4g} deg at T_l={tl:g} g"
-        return InfeasibleError(f"{self.label}: {msg}; feasible theta at this T_l: "
+        return InfeasibleError(f"{self.label}: {msg}; feasible theta at T_l={t:g} g: "
                                f"[{lo:.4g}, {hi:.4g}] deg", reason=REASONS[code], closest=closest)
 
     # ----- inverse -------------------------------------------------------------------
