@@ -314,16 +314,16 @@ class LevelKernel:
         """Scalar :meth:`solve_theta_safe` in plain Python (bracketed Newton)."""
         g = self.grid_theta.size
         tab, dtab = self._tab_list, self._dtab_list
-        a = j * g
+        cell = j * g
         step = (g - 1) // 2
         while step:  # the start of the vectorised path, in plain Python
-            c = a + step
+            c = cell + step
             if tab[c] + w * dtab[c] <= ts:
-                a = c
+                cell = c
             step //= 2
-        fa, fb = tab[a] + w * dtab[a], tab[a + 1] + w * dtab[a + 1]
+        fa, fb = tab[cell] + w * dtab[cell], tab[cell + 1] + w * dtab[cell + 1]
         t = min(max((ts - fa) / (fb - fa), 0.0), 1.0) if fb > fa else 0.5
-        x = min(max(self._grid0 + (a - j * g + t) * self._grid_h, lo), hi)
+        x = min(max(self._grid0 + (cell - j * g + t) * self._grid_h, lo), hi)
         for _ in range(max_iter):
             a, da = self.level_ts_dts_scalar(j, x)
             b, db = self.level_ts_dts_scalar(j + 1, x)
