@@ -39,6 +39,11 @@ def test_fit_prints_tables_and_r2_and_writes_map(capsys, small_csv, tmp_path):
     code, out, err = run(capsys, "fit", str(small_csv), "-o", str(out_path))
     assert code == 0, err
     assert "Onset of bending, n_units=1" in out
+    assert "paper T_s" in out
+    row_200 = next(line for line in out.splitlines() if line.strip().startswith("200  unit"))
+    assert row_200.split()[-2:] == ["273", "2.5"]  # Table 1, T_l = 200 g
+    row_100 = next(line for line in out.splitlines() if line.strip().startswith("100  unit"))
+    assert row_100.split()[-2:] == ["-", "-"]  # not published
     assert out.count("\n      ") >= 7  # one row per T_l level
     assert "n_units=1 bend   : mean R^2 0." in out and "(paper: 0.9961)" in out
     assert f"wrote {out_path}" in out

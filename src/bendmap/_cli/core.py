@@ -87,6 +87,17 @@ def _r2_summary(smap) -> dict:
     return out
 
 
+def _published_onsets(n: int) -> dict:
+    """(T_l, unit) -> (T_s, theta) of the paper's Tables 1-3 (empty for other sizes)."""
+    from bendmap import paper
+
+    if n not in (1, 2, 3):
+        return {}
+    t = paper.onset_table(n)
+    return {(float(tl), str(u)): (float(ts), float(th)) for tl, u, ts, th in zip(
+        t["tl_g"], t["unit"], t["ts_onset_g"], t["theta_after_deg"], strict=True)}
+
+
 def cmd_fit(args) -> int:
     from bendmap.fitting import FitSettings
     from bendmap.mapio import save_map
@@ -108,11 +119,16 @@ def cmd_fit(args) -> int:
                     "r2": summary})
         return 0
     for n, t in onsets.items():
-        print(f"Onset of bending, n_units={n} (T_s at onset [g], theta after bending [deg])")
-        print(f"  {'T_l [g]':>8}  {'unit':<9} {'T_s [g]':>8} {'theta [deg]':>11}")
+        published = _published_onsets(int(n))
+        print(f"Onset of bending, n_units={n} (paper: Table {n})")
+        print(f"  {'T_l [g]':>8}  {'unit':<9} {'T_s [g]':>8} {'theta [deg]':>11}   "
+              f"{'paper T_s':>9} {'theta':>6}")
         for tl, u, ts, th in zip(t["tl_g"], t["unit"], t["ts_onset_g"], t["theta_after_deg"],
                                  strict=True):
-            print(f"  {tl:8.0f}  {u:<9} {ts:8.0f} {th:11.2f}")
+            p_ts, p_th = published.get((float(tl), str(u)), (float("nan"), float("nan")))
+            paper_cols = (f"{p_ts:9.0f} {p_th:6.1f}" if np.isfinite(p_ts) else f"{'-':>9} "
+                          f"{'-':>6}")
+            print(f"  {tl:8.0f}  {u:<9} {ts:8.0f} {th:11.2f}   {paper_cols}")
     print("Curve fits (R^2 of T_s(theta) per curve)")
     for n, by_dir in summary.items():
         for d, s in by_dir.items():
