@@ -35,6 +35,19 @@ def test_round_trip_evaluates_identically(tmp_path):
     assert not list(tmp_path.glob(".map.json.*"))  # no temp file left behind
 
 
+def test_saved_file_has_the_usual_permissions(tmp_path):
+    import os
+    import stat
+
+    path = tmp_path / "perm.json"
+    old = os.umask(0o022)
+    try:
+        save_map(reference_map(), path)
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o644
+
+
 def test_file_records_versions_hash_and_settings(content):
     assert content["schema"] == "bendmap.statics_map"
     assert content["schema_version"] == SCHEMA_VERSION
