@@ -2,6 +2,8 @@
 
 import copy
 import json
+import os
+import stat
 
 import numpy as np
 import pytest
@@ -36,9 +38,6 @@ def test_round_trip_evaluates_identically(tmp_path):
 
 
 def test_saved_file_has_the_usual_permissions(tmp_path):
-    import os
-    import stat
-
     path = tmp_path / "perm.json"
     old = os.umask(0o022)
     try:
