@@ -8,10 +8,12 @@ from __future__ import annotations
 
 import importlib
 import importlib.util
+import sys
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from bendmap.errors import DataError
+from bendmap.errors import BendmapError, DataError
 from bendmap.hardware.angles import BASE_SENSOR, load_calibration
 from bendmap.hardware.config import BenchConfig, Section
 from bendmap.hardware.protocols import ForceCalibration, TendonActuator, TensionSensor, TlSource
@@ -30,15 +32,19 @@ __all__ = [
     "sim_robot_factory",
     "sim_bench_from_config",
     "tracker_from_config",
+    "LabDevices",
+    "lab_devices_from_config",
     "lab_bench_from_config",
+    "probe_device",
     "extras_installed",
     "devices_from_config",
 ]
 
-#: The simulated robot used by ``--sim`` unless ``[sim] robot`` names another factory.
-DEFAULT_SIM_ROBOT = "bendmap.twin:TwinRobot"
-_SIM_KEYS = {"robot", "seed", "stiffness_g_per_mm", "force_noise_g", "realtime", "travel_mm",
-             "tolerance_g", "calibration", "known_bend_deg", "calibration_ts_g"}
+#: The simulated robot used by ``--sim`` unless ``[sim] robot`` names a ``module:callable``.
+DEFAULT_SIM_ROBOT = "twin"
+_SIM_KEYS = {"robot", "seed", "noise", "noise_scale", "stiffness_g_per_mm", "force_noise_g",
+             "force_resolution_g", "realtime", "travel_mm", "tolerance_g", "calibration",
+             "known_bend_deg"}
 _GRBL_KEYS = {"kind", "url", "baudrate", "axis", "travel_mm", "safe_position_mm",
               "feed_mm_per_min", "gain_mm_per_g", "tolerance_g", "max_step_mm", "max_iterations",
               "timeout_s"}
@@ -67,12 +73,30 @@ def _sim_section(cfg: BenchConfig) -> Section:
     return s
 
 
+def _twin_noise(s: Section) -> Any:
+    from bendmap.twin.noise import noise_from_name
+
+    try:
+        return noise_from_name(s.string("noise", "default", choices=("default", "none")),
+                               s.number("noise_scale", 1.0, lo=0.0, hi=10.0))
+    except DataError as exc:
+        raise DataError(f"{s.source}: [sim] {exc}") from None
+
+
 def sim_robot_factory(cfg: BenchConfig) -> Callable[[int, int], Robot]:
-    """``factory(n_units, seed)`` from ``[sim] robot = "module:callable"``."""
-    spec = _sim_section(cfg).string("robot", DEFAULT_SIM_ROBOT)
+    """``factory(n_units, seed)``: the twin (``[sim] robot = "twin"``, with ``[sim] noise``),
+    or any ``"module:callable"`` called as ``callable(n_units=, seed=)``."""
+    s = _sim_section(cfg)
+    spec = s.string("robot", DEFAULT_SIM_ROBOT)
+    if spec == "twin":
+        from bendmap.twin.robot import TwinRobot
+
+        noise = _twin_noise(s)
+        return lambda n_units, seed: TwinRobot(n_units, noise=noise, seed=seed)
     module, _, attr = spec.partition(":")
     if not module or not attr:
-        raise DataError(f"{cfg.source}: [sim] robot = {spec!r}: expected 'module:callable'")
+        raise DataError(f"{cfg.source}: [sim] robot = {spec!r}: expected 'twin' or "
+                        "'module:callable'")
     try:
         obj = getattr(importlib.import_module(module), attr)
     except (ImportError, AttributeError) as exc:
@@ -85,16 +109,26 @@ def sim_robot_factory(cfg: BenchConfig) -> Callable[[int, int], Robot]:
 
 
 def sim_bench_from_config(cfg: BenchConfig, n_units: int) -> Bench:
-    """A simulated bench (``--sim``) for a robot of ``n_units``."""
+    """A simulated bench (``--sim``) for a robot of ``n_units``.
+
+    The force sensor's noise and resolution default to the twin's noise model (its
+    ``force_sd_g`` and ``force_resolution_g``).
+    """
     from bendmap.hardware.sim import sim_bench
 
     s = _sim_section(cfg)
     seed = s.integer("seed", 0, lo=0)
     robot = sim_robot_factory(cfg)(n_units, seed + n_units)
+    twin = s.string("robot", DEFAULT_SIM_ROBOT) == "twin"
+    noise = _twin_noise(s) if twin else None
     cal_path = s.path("calibration", cfg.folder, None)
     return sim_bench(robot, seed=seed,
                      stiffness_g_per_mm=s.number("stiffness_g_per_mm", 200.0, lo=0.0, lo_open=True),
-                     force_noise_g=s.number("force_noise_g", 0.3, lo=0.0, hi=100.0),
+                     force_noise_g=s.number("force_noise_g", noise.force_sd_g if noise else 0.3,
+                                            lo=0.0, hi=100.0),
+                     force_resolution_g=s.number(
+                         "force_resolution_g", (noise.force_resolution_g or 0.01) if noise else 0.1,
+                         lo=0.0, hi=50.0, lo_open=True),
                      travel_mm=s.numbers("travel_mm", [0.0, 100.0], length=2),  # type: ignore[arg-type]
                      tolerance_g=s.number("tolerance_g", 2.0, lo=0.0, lo_open=True),
                      calibration=None if cal_path is None else load_calibration(cal_path),
@@ -170,21 +204,32 @@ def tracker_from_config(cfg: BenchConfig, n_units: int) -> AuroraTracker:
     return tracker
 
 
-def lab_bench_from_config(cfg: BenchConfig, n_units: int, *,
-                          prompt: Callable[[str], str] = input) -> Bench:
-    """The real bench described by the configuration, for a robot of ``n_units``."""
+@dataclass(frozen=True)
+class LabDevices:
+    """The real devices a configuration describes (built, not connected)."""
+
+    tracker: AuroraTracker
+    sensor: TensionSensor
+    actuator: TendonActuator
+    loop: TensionLoop
+    safe_position_mm: float
+    tl_source: TlSource
+
+    def all(self) -> dict[str, Any]:
+        """Name -> device, in the order of :func:`devices_from_config`."""
+        return {"tracker": self.tracker, "tension": self.sensor, "actuator": self.actuator,
+                "tl_source": self.tl_source}
+
+
+def lab_devices_from_config(cfg: BenchConfig, n_units: int, *,
+                            prompt: Callable[[str], str] = input) -> LabDevices:
+    """The real devices of the configuration for a robot of ``n_units``."""
     from bendmap.hardware.tl_source import ActuatorTlSource, HangingWeights
 
     tracker = tracker_from_config(cfg, n_units)
-    t = cfg.section("tracker")
-    cal_path = t.path("calibration", cfg.folder, None)
-    if cal_path is None:
-        raise DataError(f"{t.source}: [tracker] calibration: missing (required); run "
-                        "'bendmap calibrate-tracker' first")
-    calibration = load_calibration(cal_path)
     sensor = _force_sensor(cfg.section("tension"))
     guide, loop, safe = _guide_and_loop(cfg.section("actuator"), sensor)
-    tl = cfg.section("tl_source")
+    tl = cfg.sections.get("tl_source", Section(cfg.source, "tl_source", {}))
     kind = tl.string("kind", "weights", choices=("weights", "actuator"))
     source: TlSource
     if kind == "weights":
@@ -194,16 +239,52 @@ def lab_bench_from_config(cfg: BenchConfig, n_units: int, *,
         tl.check_keys({"kind", "actuator", "tension"})
         _, tl_loop, _ = _guide_and_loop(tl.table("actuator"), _force_sensor(tl.table("tension")))
         source = ActuatorTlSource(tl_loop)
-    return Bench(n_units=n_units, tracker=tracker, sensor=sensor, actuator=guide,
-                 tl_source=source, loop=loop, calibration=calibration, safe_position_mm=safe)
+    return LabDevices(tracker, sensor, guide, loop, safe, source)
+
+
+def lab_bench_from_config(cfg: BenchConfig, n_units: int, *,
+                          prompt: Callable[[str], str] = input) -> Bench:
+    """The real bench described by the configuration, for a robot of ``n_units``."""
+    t = cfg.section("tracker")
+    cal_path = t.path("calibration", cfg.folder, None)
+    if cal_path is None:
+        raise DataError(f"{t.source}: [tracker] calibration: missing (required); run "
+                        "'bendmap calibrate-tracker' first")
+    calibration = load_calibration(cal_path)
+    d = lab_devices_from_config(cfg, n_units, prompt=prompt)
+    return Bench(n_units=n_units, tracker=d.tracker, sensor=d.sensor, actuator=d.actuator,
+                 tl_source=d.tl_source, loop=d.loop, calibration=calibration,
+                 safe_position_mm=d.safe_position_mm)
+
+
+def probe_device(device: Any) -> str:
+    """Open a device, take one reading (frame, tension or status), close it; a status line."""
+    try:
+        device.open()
+        try:
+            for reader in ("read_frame", "read", "status"):
+                if hasattr(device, reader):
+                    getattr(device, reader)()
+                    break
+        finally:
+            device.close()
+    except BendmapError as exc:
+        return f"not connected: {exc}"
+    return "connected"
+
+
+def _importable(module: str) -> bool:
+    try:
+        return importlib.util.find_spec(module) is not None
+    except (ImportError, ValueError):  # ValueError: already imported without a spec
+        return module in sys.modules
 
 
 def extras_installed() -> dict[str, bool]:
     """Which optional dependencies of the drivers are importable."""
     return {
-        "serial (pyserial; GRBL guide, force gauge)": importlib.util.find_spec("serial") is not None,
-        "aurora (scikit-surgerynditracker)":
-            importlib.util.find_spec("sksurgerynditracker") is not None,
+        "serial (pyserial; GRBL guide, force gauge)": _importable("serial"),
+        "aurora (scikit-surgerynditracker)": _importable("sksurgerynditracker"),
     }
 
 
