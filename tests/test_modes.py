@@ -6,9 +6,12 @@ import numpy as np
 import pytest
 
 from bendmap.errors import DataError, InfeasibleError
+from bendmap.fitting import FitSettings
 from bendmap.modes import Solution, given_from_pairs, solve
 from bendmap.reference import reference_map
+from bendmap.statics import map_from_sweeps
 from bendmap.units import unit_names
+from synth_sweeps import cubic_for, sweeps_of
 
 
 @pytest.fixture(scope="module")
@@ -119,3 +122,25 @@ def test_tl_out_of_range_in_forward_mode(smap):
     with pytest.raises(InfeasibleError, match="outside the calibrated levels"):
         smap.solve(2, tl=50.0, ts=900.0)
     assert np.isfinite(smap.solve(2, tl=100.0, ts=900.0).theta_deg["distal"])
+
+
+def test_two_angles_without_common_tl_on_known_curves():
+    curves = {(u, tl): cubic_for(tl, 1.0 + 0.2 * k) for tl in (100.0, 500.0, 1000.0)
+              for k, u in enumerate(unit_names(2))}
+    smap = map_from_sweeps(sweeps_of(curves, n_units=2), FitSettings(orders=(3,),
+                                                                     piecewise=False))
+    # the proximal unit needs more T_s at any angle: 5 deg distal with 15 deg proximal never
+    # share a T_s; 10 deg distal with 9.7 deg proximal do, at T_l = 692 g (from the cubics)
+    with pytest.raises(InfeasibleError, match=r"no T_l in \[100, 1000\] g gives one T_s for "
+                                              r"theta_distal=5 deg and theta_proximal=15 deg: "
+                                              r"T_s,distal - T_s,proximal spans \[-") as ei:
+        smap.solve(2, theta_distal=5.0, theta_proximal=15.0)
+    c = ei.value.closest
+    assert c["theta_distal_deg"] == pytest.approx(5.0, abs=1e-6)
+    assert set(c) == {"tl_g", "ts_g", "theta_distal_deg", "theta_proximal_deg"}
+    sol = smap.solve(2, theta_distal=10.0, theta_proximal=9.7)
+    assert sol.theta_deg["proximal"] == pytest.approx(9.7, abs=1e-6)
+    assert sol.theta_deg["distal"] == pytest.approx(10.0, abs=1e-6)
+    assert sol.tl_g == pytest.approx(10.3752 / 0.015, rel=1e-3)
+    p_d = np.polynomial.Polynomial(cubic_for(sol.tl_g, 1.0))
+    assert sol.ts_g == pytest.approx(p_d(10.0), rel=1e-9)

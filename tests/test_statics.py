@@ -56,20 +56,24 @@ def test_scalar_and_array_inverse_agree(smap):
     np.testing.assert_allclose(arr, sc, rtol=0, atol=1e-9)
 
 
-@settings(max_examples=150, deadline=None)
-@given(st.sampled_from(UNITS), st.floats(0.0, 1.0), st.floats(0.0, 1.0))
-def test_forward_inverts_inverse(n_unit, a, b):
+@settings(max_examples=200, deadline=None)
+@given(st.sampled_from(UNITS), st.floats(0.0, 1.0), st.floats(0.0, 1.0),
+       st.sampled_from(["bend", "release"]))
+def test_forward_inverts_inverse(n_unit, a, b, direction):
     n, unit = n_unit
     smap = reference_map()
-    um = smap.unit_map(n, unit)
+    um = smap.unit_map(n, unit, direction)
     tl = float(um.tl_g[0] + a * (um.tl_g[-1] - um.tl_g[0]))
     lo, hi = um.theta_range(tl)
     assert lo == pytest.approx(np.interp(tl, um.tl_g, um.theta_onset_deg), abs=1e-12)
     assert hi == pytest.approx(np.interp(tl, um.tl_g, um.theta_max_deg), abs=1e-12)
     theta = min(max(lo + b * (hi - lo), lo), hi)
-    ts = smap.ts_from_theta(theta, tl, n_units=n, unit=unit)
-    back = smap.theta_from_ts(tl, ts, n_units=n)[unit]
+    ts = smap.ts_from_theta(theta, tl, n_units=n, unit=unit, direction=direction)
+    back = smap.theta_from_ts(tl, ts, n_units=n, direction=direction)[unit]
     assert abs(back - theta) <= 1e-6
+    arr = smap.theta_from_ts(np.array([tl, tl]), np.array([ts, ts]), n_units=n,
+                             direction=direction)[unit]
+    assert np.all(np.abs(arr - theta) <= 1e-6)  # the vectorised path too
 
 
 def test_forward_below_onset_is_straight_and_saturates_at_stop(smap):
