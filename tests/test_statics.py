@@ -6,10 +6,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bendmap.errors import DataError, InfeasibleError
-from bendmap.fitting import ts_from_curve
+from bendmap.fitting import FitSettings, ts_from_curve
 from bendmap.reference import reference_map, reference_sweeps
 from bendmap.statics import REASONS, map_from_sweeps, sweeps_sha256
+from bendmap.sweeps import Sweeps, concat_sweeps
 from bendmap.units import unit_names
+from synth_sweeps import cubic_for, sweeps_of
 
 UNITS = [(n, u) for n in (1, 2, 3) for u in unit_names(n)]
 
@@ -54,24 +56,24 @@ def test_scalar_and_array_inverse_agree(smap):
     np.testing.assert_allclose(arr, sc, rtol=0, atol=1e-9)
 
 
-def _domain(smap, n, unit):
-    um = smap.unit_map(n, unit)
-    return um
-
-
-@settings(max_examples=150, deadline=None)
-@given(st.sampled_from(UNITS), st.floats(0.0, 1.0), st.floats(0.0, 1.0))
-def test_forward_inverts_inverse(n_unit, a, b):
+@settings(max_examples=200, deadline=None)
+@given(st.sampled_from(UNITS), st.floats(0.0, 1.0), st.floats(0.0, 1.0),
+       st.sampled_from(["bend", "release"]))
+def test_forward_inverts_inverse(n_unit, a, b, direction):
     n, unit = n_unit
     smap = reference_map()
-    um = smap.unit_map(n, unit)
+    um = smap.unit_map(n, unit, direction)
     tl = float(um.tl_g[0] + a * (um.tl_g[-1] - um.tl_g[0]))
-    lo = float(np.interp(tl, um.tl_g, um.theta_onset_deg))
-    hi = float(np.interp(tl, um.tl_g, um.theta_max_deg))
-    theta = lo + b * (hi - lo)
-    ts = smap.ts_from_theta(theta, tl, n_units=n, unit=unit)
-    back = smap.theta_from_ts(tl, ts, n_units=n)[unit]
+    lo, hi = um.theta_range(tl)
+    assert lo == pytest.approx(np.interp(tl, um.tl_g, um.theta_onset_deg), abs=1e-12)
+    assert hi == pytest.approx(np.interp(tl, um.tl_g, um.theta_max_deg), abs=1e-12)
+    theta = min(max(lo + b * (hi - lo), lo), hi)
+    ts = smap.ts_from_theta(theta, tl, n_units=n, unit=unit, direction=direction)
+    back = smap.theta_from_ts(tl, ts, n_units=n, direction=direction)[unit]
     assert abs(back - theta) <= 1e-6
+    arr = smap.theta_from_ts(np.array([tl, tl]), np.array([ts, ts]), n_units=n,
+                             direction=direction)[unit]
+    assert np.all(np.abs(arr - theta) <= 1e-6)  # the vectorised path too
 
 
 def test_forward_below_onset_is_straight_and_saturates_at_stop(smap):
@@ -84,8 +86,7 @@ def test_forward_below_onset_is_straight_and_saturates_at_stop(smap):
 def test_feasibility_boundaries(smap):
     um = smap.unit_map(3, "distal")
     tl = 600.0
-    lo = float(np.interp(tl, um.tl_g, um.theta_onset_deg))
-    hi = float(np.interp(tl, um.tl_g, um.theta_max_deg))
+    lo, hi = um.theta_range(tl)
     th = np.array([lo - 1e-9, lo, hi, hi + 1e-9, 10.0, 10.0])
     tls = np.array([tl, tl, tl, tl, 99.9, 1000.1])
     codes = smap.feasibility(th, tls, n_units=3, unit="distal")
@@ -138,3 +139,116 @@ def test_map_needs_two_levels():
     one = sw.take((sw.n_units == 1) & (sw.tl_g == 500.0))
     with pytest.raises(DataError, match=r"1 T_l level\(s\); the map needs at least 2"):
         map_from_sweeps(one)
+
+
+# ----- synthetic sweeps with known polynomial curves ---------------------------------------
+
+TLS = (100.0, 300.0, 600.0, 1000.0)
+
+
+@pytest.fixture(scope="module")
+def synth():
+    curves = {(u, tl): cubic_for(tl, 1.0 + 0.2 * k) for tl in TLS
+              for k, u in enumerate(unit_names(2))}
+    sw = sweeps_of(curves, n_units=2)
+    return curves, map_from_sweeps(sw, FitSettings(orders=(3,), piecewise=False))
+
+
+def test_map_recovers_polynomial_curves_exactly(synth):
+    curves, smap = synth
+    th = np.linspace(3.0, 19.0, 25)
+    for (unit, tl), coef in curves.items():
+        got = smap.ts_from_theta(th, tl, n_units=2, unit=unit)
+        np.testing.assert_allclose(got, np.polynomial.Polynomial(coef)(th), rtol=1e-10, atol=1e-7)
+    um = smap.unit_map(2, "distal")
+    np.testing.assert_allclose(um.theta_onset_deg, 3.0, atol=1e-9)
+    np.testing.assert_allclose(um.theta_max_deg, 19.0, atol=1e-12)
+    assert all(c.r2 == pytest.approx(1.0, abs=1e-12) for c in um.curves)
+
+
+def test_map_interpolates_linearly_between_known_curves(synth):
+    curves, smap = synth
+    p0 = np.polynomial.Polynomial(curves[("proximal", 300.0)])
+    p1 = np.polynomial.Polynomial(curves[("proximal", 600.0)])
+    th = np.array([4.0, 9.0, 17.5])
+    got = smap.ts_from_theta(th, 400.0, n_units=2, unit="proximal")
+    np.testing.assert_allclose(got, p0(th) + (1 / 3) * (p1(th) - p0(th)), rtol=1e-10)
+
+
+def test_forward_on_synthetic_map(synth):
+    curves, smap = synth
+    p = np.polynomial.Polynomial(curves[("distal", 600.0)])
+    out = smap.theta_from_ts(600.0, p(np.array([5.0, 12.0])), n_units=2)
+    np.testing.assert_allclose(out["distal"], [5.0, 12.0], atol=1e-9)
+    assert set(out) == {"distal", "proximal"}
+    # the proximal unit is stiffer (larger T_s at each angle), so it bends less
+    assert np.all(out["proximal"] < out["distal"])
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.sampled_from(UNITS), st.floats(100.0, 1000.0), st.floats(0.0, 4000.0),
+       st.floats(0.0, 500.0))
+def test_forward_is_monotone_in_ts(n_unit, tl, ts, dts):
+    n, unit = n_unit
+    smap = reference_map()
+    a = smap.theta_from_ts(tl, ts, n_units=n)[unit]
+    b = smap.theta_from_ts(tl, ts + dts, n_units=n)[unit]
+    assert b >= a - 1e-9
+
+
+def test_forward_arrays_shapes_nan_and_extrapolation(smap):
+    tl = np.array([[50.0, 400.0], [700.0, 1200.0]])
+    out = smap.theta_from_ts(tl, 1500.0, n_units=3, errors="nan")
+    for u in ("distal", "middle", "proximal"):
+        assert out[u].shape == (2, 2)
+        assert np.isnan(out[u][0, 0]) and np.isnan(out[u][1, 1])
+        assert np.isfinite(out[u][0, 1]) and np.isfinite(out[u][1, 0])
+        assert out[u][0, 1] == pytest.approx(smap.theta_from_ts(400.0, 1500.0, n_units=3)[u],
+                                             abs=1e-9)
+    ext = smap.theta_from_ts(1100.0, 2500.0, n_units=1, extrapolate=True)["unit"]
+    assert 0.0 < ext < 25.0
+    with pytest.raises(InfeasibleError, match=r"query 1: T_l=1200 g is outside") as ei:
+        smap.theta_from_ts(tl.ravel()[2:], 1500.0, n_units=3)
+    assert ei.value.closest == {"tl_g": 1000.0, "ts_g": 1500.0}
+    assert ei.value.reason == "tl_range"
+    with pytest.raises(InfeasibleError, match="must be finite"):
+        smap.theta_from_ts(np.nan, 1500.0, n_units=1)
+
+
+def test_release_branch_is_fitted_and_below_it_the_residual_angle(smap):
+    for n, u in UNITS:
+        um = smap.unit_map(n, u, "release")
+        assert all(c.direction == "release" for c in um.curves)
+        assert np.all(um.theta_max_deg > um.theta_onset_deg)
+    um = smap.unit_map(1, "unit", "release")
+    lo, hi = um.theta_range(500.0)
+    ts = smap.ts_from_theta((lo + hi) / 2, 500.0, n_units=1, unit="unit", direction="release")
+    back = smap.theta_from_ts(500.0, ts, n_units=1, direction="release")["unit"]
+    assert back == pytest.approx((lo + hi) / 2, abs=1e-6)
+    rest = smap.theta_from_ts(500.0, 0.0, n_units=1, direction="release")["unit"]
+    assert rest == pytest.approx(np.interp(500.0, um.tl_g, um.theta_rest_deg))
+    assert smap.directions(3) == ("bend", "release")
+
+
+def test_repeated_sweeps_per_level_use_median_onsets(synth):
+    curves, _ = synth
+    sw = sweeps_of(curves, n_units=2)
+    cols = sw.columns()
+    shifted = Sweeps(**{**cols, "sweep_id": cols["sweep_id"] + 100}, source="x")
+    both = concat_sweeps([sw, shifted])
+    smap = map_from_sweeps(both, FitSettings(orders=(3,), piecewise=False))
+    um = smap.unit_map(2, "distal")
+    assert um.curves[0].n_samples == 2 * map_from_sweeps(
+        sw, FitSettings(orders=(3,), piecewise=False)).unit_map(2, "distal").curves[0].n_samples
+    np.testing.assert_allclose(um.theta_onset_deg, 3.0, atol=1e-9)
+
+
+def test_no_onset_names_the_group():
+    sw = reference_sweeps()
+    one = sw.take((sw.n_units == 1) & (sw.direction == "bend"))
+    cols = one.columns()
+    flat = np.where(one.tl_g == 300.0, 0.0, cols["theta_deg"])
+    bad = Sweeps(**{**cols, "theta_deg": flat}, source="flat.csv")
+    with pytest.raises(DataError, match=r"flat\.csv: n_units=1, unit=unit, direction=bend, "
+                                        r"sweep_id=\d+: no bending onset at T_l=300 g"):
+        map_from_sweeps(bad)

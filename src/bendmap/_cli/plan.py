@@ -40,7 +40,7 @@ def register(subparsers: Any) -> None:
     src.add_argument("--path", metavar="PATH.csv", help="points x_mm, y_mm from the insertion point")
     src.add_argument("--path-kind", choices=("polyline", "spline"), default="polyline",
                      help="how to join the points of --path (default polyline)")
-    p.add_argument("--planner", default="algorithm1", metavar="NAME",
+    p.add_argument("--planner", default=None, metavar="NAME",
                    help="planner (default algorithm1; see --list-planners)")
     p.add_argument("--list-planners", action="store_true", help="print the planner names and exit")
     p.add_argument("--units", type=int, default=3, help="robot size (default 3)")
@@ -48,7 +48,14 @@ def register(subparsers: Any) -> None:
                    help="insertion increment [mm] (default a quarter unit height, 4.375)")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.add_argument("-o", "--output", metavar="PLAN.csv", help="write the plan as CSV")
-    p.add_argument("--figure", metavar="FIG.png", help="draw the insertion steps (Figure 11)")
+    p.add_argument("--figure", metavar="FIG.png",
+                   help="draw the insertion steps, four per panel (Figure 11)")
+    p.add_argument("--no-twin", action="store_true",
+                   help="do not verify the plan on the digital twin (no `reached` scores)")
+    p.add_argument("--approach", choices=("direct", "relax", "auto"), default=None,
+                   help="on the twin: go from step to step directly, release T_s to T_l before "
+                   "each step, or only before moves that unload the bend (default: the "
+                   "planner's own: direct for algorithm1, auto for actuator)")
     p.set_defaults(func=run)
 
 
@@ -64,13 +71,13 @@ def _reference_path(args: argparse.Namespace) -> Any:
 
 
 def _load_statics(map_path: str | None) -> Any:
-    from bendmap import statics
-
     if map_path is None:
         from bendmap.reference import reference_map
 
         return reference_map()
-    return statics.read_map(map_path)
+    from bendmap.mapio import load_map
+
+    return load_map(map_path)
 
 
 def _save_figure(plan: Any, path: Any, fig_path: str) -> None:
@@ -84,23 +91,41 @@ def _save_figure(plan: Any, path: Any, fig_path: str) -> None:
 
     from bendmap.planning.figure import plot_insertion
 
-    ax = plot_insertion(plan, path)
+    groups = [[k for k in range(first, first + 4) if k <= len(plan.steps)]
+              for first in range(1, len(plan.steps) + 1, 4)]
+    fig, axes = plt.subplots(len(groups), 1, figsize=(6.5, 3.2 * len(groups)), squeeze=False,
+                             sharex=True, layout="constrained")
+    for group, ax in zip(groups, axes[:, 0], strict=True):
+        plot_insertion(plan, path, steps=group, show_reached=True, ax=ax)
+        ax.set_title(f"{plan.planner}: steps {group[0]}-{group[-1]}"
+                     + (" (dashed: reached on the twin)" if plan.steps[0].reached else ""))
     folder = os.path.dirname(os.path.abspath(fig_path))
     suffix = os.path.splitext(fig_path)[1] or ".png"
     fd, tmp = tempfile.mkstemp(prefix=".fig.", suffix=suffix, dir=folder)
     os.close(fd)
     try:
-        ax.figure.savefig(tmp, dpi=150, bbox_inches="tight")
+        fig.savefig(tmp, dpi=150, bbox_inches="tight")
         os.replace(tmp, fig_path)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
     finally:
-        plt.close(ax.figure)
+        plt.close(fig)
 
 
-def _emit(plan: Any, args: argparse.Namespace, path: Any, *, evaluate: bool) -> None:
+def _verified(plan: Any, path: Any, args: argparse.Namespace) -> tuple[Any, str]:
+    """The plan verified on a fresh noise-free twin, or unchanged with the reason why not."""
+    if args.no_twin:
+        return plan, "not verified (--no-twin)"
+    from bendmap.planning.verify import verify_plan
+    from bendmap.twin.robot import TwinRobot
+
+    return verify_plan(plan, path, TwinRobot, approach=args.approach), ""
+
+
+def _emit(plan: Any, args: argparse.Namespace, path: Any, *, evaluate: bool,
+          note: str = "") -> None:
     from bendmap.sweeps import atomic_write_text
 
     if args.output:
@@ -114,10 +139,15 @@ def _emit(plan: Any, args: argparse.Namespace, path: Any, *, evaluate: bool) -> 
                     "mean_pct", "max_pct")
             data = {"steps": [{k: s[k] for k in keep} for s in data["steps"]],
                     "summary": data["summary"]}
+        else:
+            approach = args.approach or plan.info.get("approach", "direct")
+            data["verification"] = note or f"digital twin, approach {approach}"
         print_json(data)
     else:
         print(f"planner: {plan.planner}" if not evaluate else "evaluated configuration")
         print(plan.format_table())
+        if note:
+            print(f"reached: {note}")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -134,7 +164,7 @@ def run(args: argparse.Namespace) -> int:
         if len(ops) != 2:
             raise DataError("usage: bendmap plan evaluate CONFIG.csv (--arc-radius MM | --path "
                             "PATH.csv); give exactly one CONFIG.csv")
-        if args.planner != "algorithm1":
+        if args.planner is not None:
             raise DataError("plan evaluate scores a given configuration; --planner does not apply")
         from bendmap.geometry import PAPER_UNIT
         from bendmap.planning.evaluate import plan_from_columns, read_config_csv
@@ -148,9 +178,10 @@ def run(args: argparse.Namespace) -> int:
     if len(ops) > 1:
         raise DataError(f"expected at most one MAP.json (or `evaluate CONFIG.csv`), got "
                         f"{' '.join(ops)}")
-    planner = get_planner(args.planner)
+    planner = get_planner(args.planner or "algorithm1")
     path = _reference_path(args)
     statics = _load_statics(ops[0] if ops else None)
-    plan = planner(path, statics, n_units=args.units, step_mm=args.step_mm)
-    _emit(plan, args, path, evaluate=False)
+    plan, note = _verified(planner(path, statics, n_units=args.units, step_mm=args.step_mm), path,
+                           args)
+    _emit(plan, args, path, evaluate=False, note=note)
     return 0

@@ -1,0 +1,97 @@
+"""``bendmap plot`` and ``bendmap report`` from the command line."""
+
+from __future__ import annotations
+
+import pytest
+from matplotlib.image import imread
+
+from _viz_synth import synthetic_sweeps
+from bendmap.cli import main
+from bendmap.sweeps import write_sweeps
+
+
+@pytest.fixture(scope="module")
+def sweeps_csv(tmp_path_factory):
+    p = tmp_path_factory.mktemp("cli") / "sweeps.csv"
+    write_sweeps(p, synthetic_sweeps(sizes=(1, 2), n_samples=20, noise_deg=0.05))
+    return p
+
+
+def test_plot_sweeps_and_loops_files(sweeps_csv, tmp_path, capsys):
+    out = tmp_path / "s.png"
+    assert main(["plot", "sweeps", "--sweeps", str(sweeps_csv), "--units", "2", "--no-fits",
+                 "-o", str(out)]) == 0
+    assert imread(out).shape[1] > 2 * imread(out).shape[0]  # two panels side by side
+    assert f"wrote {out}" in capsys.readouterr().out
+    svg = tmp_path / "l.svg"
+    assert main(["plot", "loops", "--sweeps", str(sweeps_csv), "--tl", "100,1000",
+                 "-o", str(svg)]) == 0
+    text = svg.read_text()
+    assert "<svg" in text and text.count("<g id=\"axes_") == 2
+
+
+def test_plot_errors_are_one_line(sweeps_csv, tmp_path, capsys):
+    assert main(["plot", "loops", "--sweeps", str(sweeps_csv), "--tl", "150",
+                 "-o", str(tmp_path / "x.png")]) == 2
+    assert "no sweeps for n_units=1 at T_l = 150 g" in capsys.readouterr().err
+    assert main(["plot", "loops", "--sweeps", str(sweeps_csv), "-o", str(tmp_path / "x.jpg")]) == 2
+    assert "unknown figure file type '.jpg'; valid: .png, .svg" in capsys.readouterr().err
+    assert main(["plot", "loops", "--sweeps", str(sweeps_csv), "--tl", "1,a",
+                 "-o", str(tmp_path / "x.png")]) == 2
+    assert "--tl: expected comma-separated numbers, got '1,a'" in capsys.readouterr().err
+
+
+def test_report_command_writes_html_and_markdown(sweeps_csv, tmp_path, capsys):
+    out = tmp_path / "rep"
+    assert main(["report", "--sweeps", str(sweeps_csv), "-o", str(out), "--skip",
+                 "validation"]) == 0
+    page = (out / "report.html").read_text()
+    md = (out / "report.md").read_text()
+    assert "Not computed: skipped on request (--skip validation)" in page
+    # the 3-unit plan cannot be made from 1- and 2-unit sweeps, and the page says so
+    assert "the statics map has no 3-unit curves" in page
+    assert page.count("data:image/png;base64,") == len(list((out / "figures").glob("*.png"))) >= 4
+    assert "## Sweeps: T_s vs theta (Figures 3-5)" in md
+    assert "wrote" in capsys.readouterr().out
+    assert main(["report", "--sweeps", str(sweeps_csv), "-o", str(out), "--skip", "fits"]) == 2
+    assert "cannot skip fits; valid: validation, plans" in capsys.readouterr().err
+
+
+def test_export_command_writes_c_and_table(tmp_path, capsys):
+    out = tmp_path / "c"
+    assert main(["export", "--c", str(out), "--table", "--table-points", "64",
+                 "--prefix", "tdcr"]) == 0
+    printed = capsys.readouterr().out
+    assert sorted(p.name for p in out.iterdir()) == ["tdcr_map.c", "tdcr_map.h", "tdcr_table.c"]
+    bound = float(printed.split("interpolation error bound ")[1].split(" g")[0])
+    assert bound > 0 and "64 angles per level" in printed
+    assert f"{bound:.4g} gf over all maps" in (out / "tdcr_table.c").read_text()
+    assert main(["export", "--c", str(out), "--prefix", "9x"]) == 2
+    assert "prefix '9x' must be a C identifier" in capsys.readouterr().err
+    assert main(["export", str(tmp_path / "missing.json"), "--c", str(out)]) == 2
+    assert "missing.json" in capsys.readouterr().err
+
+
+def test_export_from_a_saved_map_equals_the_embedded_one(tmp_path, capsys):
+    from bendmap.mapio import save_map
+    from bendmap.reference import reference_map
+
+    save_map(reference_map(), tmp_path / "map.json")
+    assert main(["export", str(tmp_path / "map.json"), "--c", str(tmp_path / "a")]) == 0
+    assert main(["export", "--c", str(tmp_path / "b")]) == 0
+    capsys.readouterr()
+    a = (tmp_path / "a" / "bendmap_map.c").read_text().split("\n", 1)[1]
+    b = (tmp_path / "b" / "bendmap_map.c").read_text().split("\n", 1)[1]
+    assert a == b  # the same tables, whether the map was saved and loaded or built
+
+
+def test_plot_plan_and_shape(tmp_path, capsys):
+    assert main(["plot", "plan", "--planner", "algorithm1", "-o", str(tmp_path / "p.png")]) == 0
+    img = imread(tmp_path / "p.png")
+    assert img.shape[1] > 2.5 * img.shape[0]  # three panels, Figure 11 a-c
+    assert main(["plot", "shape", "--units", "3", "--tl", "300", "--ts", "500,3000",
+                 "-o", str(tmp_path / "s.svg")]) == 0
+    assert (tmp_path / "s.svg").read_text().startswith("<?xml")
+    assert main(["plot", "shape", "--units", "3", "--tl", "300,400", "--ts", "500",
+                 "-o", str(tmp_path / "s.png")]) == 2
+    assert "give one --tl G and one or more --ts G" in capsys.readouterr().err
