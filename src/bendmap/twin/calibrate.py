@@ -76,6 +76,9 @@ class Variant:
     adds: str
     free: tuple[str, ...]
     fixed: tuple[tuple[str, float], ...] = ()
+    #: Halton starts of this variant (None: the run's default; 0: only warm starts, for
+    #: slow check variants).
+    halton_starts: int | None = None
 
 
 _BASE = ("friction_radius_mm", "clearance_deg", "rod_k_nmm_per_deg")
@@ -101,6 +104,10 @@ VARIANTS: tuple[Variant, ...] = (
     Variant("as_built_wedging_preload", "as_built_wedging + tension-independent friction",
             (*_GRADUAL, *_WEDGE, *_AS_BUILT, *(f"ws_{k}" for k in POSITIONS[1:]),
              "preload_nmm")),
+    Variant("as_built_wedging_no_slip", "as_built_wedging with kinetic = static friction",
+            tuple(k for k in (*_GRADUAL, *_WEDGE, *_AS_BUILT,
+                              *(f"ws_{k}" for k in POSITIONS[1:])) if k != "kinetic_ratio"),
+            (("kinetic_ratio", 1.0),), halton_starts=0),
 )
 
 

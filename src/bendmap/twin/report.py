@@ -29,10 +29,13 @@ def run_calibration(n_starts: int = CALIBRATION_STARTS) -> tuple[list[FitResult]
     selected one."""
     results: list[FitResult] = []
     for v in VARIANTS:
+        if v.halton_starts == 0:
+            continue
         nested = [r for r in results if set(r.variant.free) <= set(v.free)
                   and set(r.variant.fixed) <= set(v.fixed) | {(k, 0.0) for k in v.free}]
         warm = min(nested, key=lambda r: r.rss).params if nested else None
-        results.append(fit_variant(v, n_starts=n_starts, warm=warm))
+        starts = n_starts if v.halton_starts is None else v.halton_starts
+        results.append(fit_variant(v, n_starts=starts, warm=warm))
     # second pass: every variant also starts from the overall best fit, projected onto it
     # (ingredients it lacks switched off), so a simpler variant is not judged by a worse basin
     best = min(results, key=lambda r: r.rss)
@@ -42,6 +45,8 @@ def run_calibration(n_starts: int = CALIBRATION_STARTS) -> tuple[list[FitResult]
         again = fit_variant(r.variant, n_starts=0, warm=best.params)
         if again.rss < r.rss:
             results[i] = replace(again, n_starts=r.n_starts + 1)
+    results += [fit_variant(v, n_starts=0, warm=best.params) for v in VARIANTS
+                if v.halton_starts == 0]
     return results, select_model(results)
 
 
