@@ -30,6 +30,7 @@ the adequate variants (all, if none is), the simplest whose AICc is within
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -113,9 +114,9 @@ VARIANTS: tuple[Variant, ...] = (
 
 def params_from_vector(variant: Variant, x: np.ndarray, base: TwinParams) -> TwinParams:
     """Parameters of ``variant`` with free values ``x`` (order of ``variant.free``)."""
-    values = dict(variant.fixed)
+    values: dict[str, Any] = dict(variant.fixed)
     values.update(zip(variant.free, (float(v) for v in x), strict=True))
-    factors = {}
+    factors: dict[str, Any] = {}
     for prefix, name in (("fs", "friction_scale"), ("rs", "rod_scale"), ("ws", "wedge_scale")):
         f = list(getattr(base, name))
         for i, pos in enumerate(POSITIONS):

@@ -188,5 +188,5 @@ def save_twin_params(path: str | os.PathLike[str], p: TwinParams, *,
 
 def shipped_twin_params() -> TwinParams:
     """The calibrated parameters shipped as ``bendmap/data/twin_params.json``."""
-    text = resources.files("bendmap").joinpath("data", "twin_params.json").read_text("utf-8")
+    text = resources.files("bendmap").joinpath("data/twin_params.json").read_text("utf-8")
     return _params_from_doc(json.loads(text), "bendmap/data/twin_params.json")
