@@ -12,6 +12,7 @@ from bendmap.twin.calibrate import (
     VARIANTS,
     FitResult,
     error_table,
+    fit_variant,
     params_from_vector,
     residuals_from_params,
     select_model,
@@ -119,3 +120,17 @@ def test_params_from_vector_sets_position_factors():
     assert p.friction_radius_mm == 4.0 and p.variant == v.name
     assert p.friction_scale == (1.0, 1.0, 1.0, 1.0, 0.8, 1.0)
     np.testing.assert_array_equal(vector_from_params(v, p), x)
+
+
+def test_shipped_parameters_are_a_fixed_point_of_the_calibration():
+    # the full rerun is `python3 scripts/calibrate_twin.py --check` (minutes); here: the
+    # optimiser started at the shipped point of the selected variant stays there
+    v = [x for x in VARIANTS if x.name == P.variant][0]
+    again = fit_variant(v, n_starts=0, warm=P)
+    doc = _shipped_doc()
+    shipped = [s for s in doc["selection"] if s["variant"] == P.variant][0]
+    # it may polish a little (iteration cap), never get worse; clearance and engagement
+    # trade off along a flat valley, so compare what the twin predicts, not raw values
+    assert shipped["rss"] * 0.99 <= again.rss <= shipped["rss"] * (1 + 1e-9)
+    for a, b in zip(error_table(again.params), doc["error_table"], strict=True):
+        assert abs(a["ts_rel_rms_pct"] - b["ts_rel_rms_pct"]) < 0.5
