@@ -16,6 +16,8 @@ unit jumps further (stick-slip). The stop is at 19.1 deg. ``scatter`` multiplies
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from bendmap.sweeps import sweeps_from_columns
@@ -98,8 +100,9 @@ class FrictionRobot:
         return np.asarray(out)
 
 
+@lru_cache(maxsize=32)
 def double_sweeps(n_units=1, *, levels=LEVELS_G, step_g=10.0, release=True, **robot_kw):
-    """Bend (and release) sweeps of the double, in the sweep table format."""
+    """Bend (and release) sweeps of the double, in the sweep table format (cached)."""
     robot = FrictionRobot(n_units, **robot_kw)
     cols = {k: [] for k in ("n_units", "unit", "direction", "tl_g", "ts_g", "theta_deg",
                             "sweep_id", "sample")}

@@ -34,3 +34,51 @@ def test_bad_options_exit_2_with_one_line(capsys, argv, message):
     err = capsys.readouterr().err
     assert err.startswith("bendmap validate: error: ") and message in err
     assert err.count("\n") == 1
+
+
+def _json_run(capsys, *argv):
+    import json
+
+    assert main(["validate", *argv, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_json_output_and_files_round_trip(capsys, tmp_path):
+    from bendmap.validation_io import read_result_csv, read_result_json
+
+    doc = _json_run(capsys, "--robot", "twin", "--units", "2", "--unit", "proximal",
+                    "--grid", "10x400", "--approach", "mixed", "--seed", "4",
+                    "--window-samples", "3", "--settle-samples", "1", "-o", str(tmp_path))
+    assert set(doc["summary"]) >= {"mean_abs_error_deg", "mean_pct_error", "std_pct_error"}
+    assert [(r["unit"], r["approach"], r["branch"]) for r in doc["rows"]] == [
+        ("proximal", "bend", "bend"), ("proximal", "release", "release")]
+    assert doc["method"] == "bendmap" and doc["approach"] == "mixed"
+    mean = sum(r["abs_error_deg"] for r in doc["rows"]) / 2
+    assert doc["summary"]["mean_abs_error_deg"] == pytest.approx(mean)
+    stem = tmp_path / "validation_n2_bendmap_mixed"
+    for back in (read_result_csv(f"{stem}.csv"), read_result_json(f"{stem}.json")):
+        assert back.meta["seed"] == 4
+        assert [r.theta_measured_deg for r in back.rows] == [
+            r["theta_measured_deg"] for r in doc["rows"]]
+    assert "| **proximal** | average |" in (tmp_path / "validation_n2_bendmap_mixed.md"
+                                           ).read_text()
+
+
+def test_same_seed_same_result_and_paper_method_from_above(capsys):
+    args = ("--units", "1", "--grid", "12x400", "--approach", "release", "--seed", "7",
+            "--window-samples", "2", "--settle-samples", "0")
+    a = _json_run(capsys, *args)
+    b = _json_run(capsys, *args)
+    assert a == b
+    paper = _json_run(capsys, *args, "--method", "paper")
+    # the paper's bending-branch T_s, applied from above, leaves the joint far above target
+    assert paper["rows"][0]["theta_measured_deg"] > 12.0 + 1.0
+    assert paper["summary"]["mean_abs_error_deg"] > 3 * a["summary"]["mean_abs_error_deg"]
+
+
+def test_markdown_output_beside_published(capsys):
+    assert main(["validate", "--units", "1", "--grid", "8x150", "--noise-free",
+                 "--window-samples", "1", "--settle-samples", "0"]) == 0
+    out = capsys.readouterr().out
+    assert "### n = 1: method `bendmap`, approach `bend`, robot `twin`" in out
+    assert "| 1 | bendmap | bend |" in out and "| 0.3 |" in out and "| 2.7 |" in out

@@ -181,3 +181,25 @@ def test_readers_reject_malformed_files(coarse_map, tmp_path):
     paths["json"].write_text(json.dumps(doc))
     with pytest.raises(DataError, match="missing field 'rows'"):
         read_result_json(paths["json"])
+
+
+def test_noise_free_twin_errors_are_the_maps_prediction_error():
+    """On the noise-free twin, the protocol adds nothing to the map's own prediction error."""
+    from bendmap.twin.noise import NOISE_FREE
+    from bendmap.twin.robot import TwinRobot
+    from bendmap.validation_setup import methods_for_sweeps
+
+    paper, _ = methods_for_sweeps()
+    s = ValidationSettings(theta_deg=(8.0, 14.0), tl_g=(400.0,), **FAST)
+    res = run_validation(TwinRobot(2, noise=NOISE_FREE), paper, s)
+    for r in res.rows:
+        twin = TwinRobot(2, noise=NOISE_FREE)
+        twin.apply(r.tl_g, r.tl_g)
+        twin.apply(r.tl_g, r.ts_g)
+        true = twin.true_theta_deg()[r.unit]
+        # what the map predicts at the commanded T_s is the target itself
+        pred = paper.statics.theta_from_ts(r.tl_g, r.ts_g, n_units=2)[r.unit]
+        assert pred == pytest.approx(r.theta_target_deg, abs=1e-6)
+        assert r.theta_measured_deg == pytest.approx(true, abs=1e-9)
+        assert r.abs_error_deg == pytest.approx(abs(true - pred), abs=1e-6)
+    assert 0.0 < res.summary()["mean_abs_error_deg"] < 1.0

@@ -23,7 +23,7 @@ import numpy as np
 
 from bendmap.errors import DataError
 from bendmap.hysteresis import BranchSettings, HysteresisMap, branch_points
-from bendmap.surface import SurfaceFit, _design, theta_by_bisection
+from bendmap.surface import SurfaceFit, _design, lsq_coef, theta_by_bisection
 from bendmap.sweeps import Sweeps
 
 __all__ = ["LevelsBranch", "select_branch_models", "levels_lolo_rms"]
@@ -96,7 +96,7 @@ def _surface_lolo_rms(statics: Any, fit: SurfaceFit, n: int, unit: str, directio
     for i, sel in _held_out(statics, n, unit, direction, th, tl):
         lev = statics.unit_map(n, unit, direction).tl_g[i]
         rest = tl != lev
-        coef = np.linalg.lstsq(_design(th[rest], tl[rest], p, q), ts[rest], rcond=None)[0]
+        coef = lsq_coef(_design(th[rest], tl[rest], p, q), ts[rest])
         err.append(_design(th[sel], tl[sel], p, q) @ coef - ts[sel])
     e = np.concatenate(err) if err else np.zeros(0)
     return float(np.sqrt(np.mean(e ** 2))) if e.size else float("nan")

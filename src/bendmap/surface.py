@@ -27,7 +27,7 @@ import numpy as np
 from bendmap.errors import DataError
 
 __all__ = ["SurfaceFit", "surface_from_points", "check_orders", "DEFAULT_ORDERS",
-           "theta_by_bisection"]
+           "theta_by_bisection", "lsq_coef"]
 
 _U_MID_DEG, _U_HALF_DEG = 10.0, 10.0
 _V_MID_G, _V_HALF_G = 550.0, 450.0
@@ -148,6 +148,16 @@ def _columns(p: int, q: int, p_max: int) -> np.ndarray:
     return np.asarray([j * (p_max + 1) + i for j in range(q + 1) for i in range(p + 1)])
 
 
+def lsq_coef(a: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Least-squares coefficients of ``a @ c ~ y`` by the normal equations.
+
+    The design's columns are monomials of coordinates scaled to about [-1, 1], so the Gram
+    matrix stays well conditioned for the orders allowed; a small solve instead of an SVD or
+    QR of the tall matrix (those are slow when LAPACK threads compete for the cores).
+    """
+    return _solve(a.T @ a, a.T @ y)
+
+
 def _solve(gram: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     return np.asarray(np.linalg.lstsq(gram, rhs, rcond=None)[0])
 
@@ -212,7 +222,7 @@ def surface_from_points(theta_deg: np.ndarray, tl_g: np.ndarray, ts_g: np.ndarra
                         f"for any candidate order in {pairs}")
     _, p, q, _ = best
     a = _design(th, tl, p, q)
-    coef = np.asarray(np.linalg.lstsq(a, ts, rcond=None)[0])
+    coef = lsq_coef(a, ts)
     rms = float(np.sqrt(np.mean((a @ coef - ts) ** 2)))
     cv = best[0] if use_cv else float("nan")
     return SurfaceFit(coef=coef, theta_order=p, tl_order=q, rms_g=rms, cv_rms_g=cv,

@@ -100,11 +100,8 @@ def method_for(name: str, *, map_path: str | os.PathLike[str] | None = None,
             raise DataError(f"{path}: a hysteresis map; the paper method needs a statics map "
                             "(bendmap fit SWEEPS.csv -o MAP.json)")
         return BendmapMethod(load_hysteresis_map(path))
-    from bendmap import statics as statics_module
+    from bendmap.mapio import load_map
 
-    load_map = getattr(statics_module, "load_map", None)
-    if load_map is None:  # pragma: no cover - depends on the core's progress
-        raise DataError(f"{path}: this build of bendmap cannot read statics maps")
     statics = load_map(path)
     if name == "paper":
         return PaperMethod(statics)
