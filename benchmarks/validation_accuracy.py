@@ -63,8 +63,17 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     ap.add_argument("--scales", type=float, nargs="*", default=[])
     ap.add_argument("--sizes", type=int, nargs="+", default=[1, 2, 3])
+    ap.add_argument("--only-scales", action="store_true",
+                    help="skip the reference and floor tables")
     args = ap.parse_args()
     t0 = time.perf_counter()
+    for scale in args.scales:
+        noise = DEFAULT_NOISE.scaled(scale)
+        ms = methods_for_sweeps(sweeps_from_twin(noise=noise, sizes=tuple(args.sizes)))
+        _table(f"Scatter and noise x {scale:g} (sweeps and twin), seeds {args.seeds}",
+               _run(ms, args.sizes, ("bend",), args.seeds, noise))
+    if args.only_scales:
+        return
     methods = methods_for_sweeps(None)
     _table(f"Embedded reference maps, twin default noise, seeds {args.seeds}",
            _run(methods, args.sizes, ("bend", "mixed"), args.seeds, DEFAULT_NOISE))
@@ -73,11 +82,6 @@ def main() -> None:
            _run(clean, args.sizes, ("bend", "mixed"), [0], NOISE_FREE))
     _table("Embedded reference maps (noisy sweeps), noise-free twin",
            _run(methods, args.sizes, ("bend", "mixed"), [0], NOISE_FREE))
-    for scale in args.scales:
-        noise = DEFAULT_NOISE.scaled(scale)
-        ms = methods_for_sweeps(sweeps_from_twin(noise=noise, sizes=tuple(args.sizes)))
-        _table(f"Scatter and noise x {scale:g} (sweeps and twin), seeds {args.seeds}",
-               _run(ms, args.sizes, ("bend",), args.seeds, noise))
     print(f"\n(total {time.perf_counter() - t0:.0f} s)")
 
 

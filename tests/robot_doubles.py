@@ -11,7 +11,9 @@ branch that are both affine in T_l at a fixed angle, and a play operator between
 Below the clearance angle c the rod carries nothing, so the unit jumps from 0 to c at
 breakaway (the onset); with ``mu_static > mu`` breakaway from straight needs more T_s and the
 unit jumps further (stick-slip). The stop is at 19.1 deg. ``scatter`` multiplies mu by a seeded
-(1 + N(0, scatter)) at each relax(); ``noise_deg`` adds N(0, noise_deg) to each reading.
+(1 + N(0, scatter)) at each relax(), ``clearance_scatter_deg`` adds N(0, it) to the clearance
+angle (which shifts both branches rigidly in angle); ``noise_deg`` adds N(0, noise_deg) to
+each reading.
 """
 
 from __future__ import annotations
@@ -29,12 +31,15 @@ LEVELS_G = (100.0, 200.0, 300.0, 500.0, 700.0, 900.0, 1000.0)
 
 class FrictionRobot:
     def __init__(self, n_units=1, *, seed=0, scatter=0.0, noise_deg=0.0, mu=0.12, mu_k=0.05,
-                 mu_static=None, clearance_deg=2.5, k_g=(40.0, 34.0, 46.0)):
+                 mu_static=None, clearance_deg=2.5, k_g=(40.0, 34.0, 46.0),
+                 clearance_scatter_deg=0.0):
         self._n = n_units
         self._names = unit_names(n_units)
         self._rng = np.random.default_rng(seed)
         self.scatter, self.noise_deg = scatter, noise_deg
-        self.mu0, self.mu_k, self.c = mu, mu_k, clearance_deg
+        self.mu0, self.mu_k, self.c0 = mu, mu_k, clearance_deg
+        self.c = clearance_deg
+        self.clearance_scatter_deg = clearance_scatter_deg
         self.mu_static = mu if mu_static is None else mu_static
         self.k = np.asarray(k_g[:n_units], dtype=float)
         self.calls: list[tuple] = []
@@ -56,6 +61,7 @@ class FrictionRobot:
     def relax(self):
         self.calls.append(("relax",))
         self.mu = self.mu0 * (1.0 + self.scatter * self._rng.standard_normal())
+        self.c = self.c0 + self.clearance_scatter_deg * self._rng.standard_normal()
         self._tl = self._ts = 100.0
         self.theta = np.zeros(self._n)
 
@@ -106,22 +112,22 @@ def double_sweeps(n_units=1, *, levels=LEVELS_G, step_g=10.0, release=True, **ro
     robot = FrictionRobot(n_units, **robot_kw)
     cols = {k: [] for k in ("n_units", "unit", "direction", "tl_g", "ts_g", "theta_deg",
                             "sweep_id", "sample")}
-    sid = 0
-    for tl in levels:
+    for sid, tl in enumerate(levels):  # one trial per level: its bend and release halves
         robot.relax()
+        sample = 0
         top = max(robot.ts_bend(STOP_DEG, tl, k) for k in robot.k) + 3 * step_g
         up = np.arange(tl, top, step_g)
         phases = [("bend", up)] + ([("release", up[::-1])] if release else [])
         for direction, ts_path in phases:
-            for i, ts in enumerate(ts_path):
+            for ts in ts_path:
                 robot.apply(tl, ts)
                 th = robot.measure_theta_deg()
                 for u in robot.unit_names:
                     for k, v in (("n_units", n_units), ("unit", u), ("direction", direction),
                                  ("tl_g", tl), ("ts_g", ts), ("theta_deg", th[u]),
-                                 ("sweep_id", sid), ("sample", i)):
+                                 ("sweep_id", sid), ("sample", sample)):
                         cols[k].append(v)
-            sid += 1
+                sample += 1
     return sweeps_from_columns({k: np.asarray(v) for k, v in cols.items()})
 
 

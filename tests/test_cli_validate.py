@@ -69,7 +69,12 @@ def test_same_seed_same_result_and_paper_method_from_above(capsys):
             "--window-samples", "2", "--settle-samples", "0")
     a = _json_run(capsys, *args)
     b = _json_run(capsys, *args)
-    assert a == b
+    assert a == b and a["meta"]["recentre"] is True
+    plain = _json_run(capsys, *args, "--no-recentre")
+    assert plain["meta"]["recentre"] is False
+    # same twin trial, same overshoot; only the re-centring of the release command differs
+    assert plain["rows"][0]["theta_start_deg"] == a["rows"][0]["theta_start_deg"]
+    assert plain["rows"][0]["ts_g"] != a["rows"][0]["ts_g"]
     paper = _json_run(capsys, *args, "--method", "paper")
     # the paper's bending-branch T_s, applied from above, leaves the joint far above target
     assert paper["rows"][0]["theta_measured_deg"] > 12.0 + 1.0

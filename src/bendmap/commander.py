@@ -29,6 +29,7 @@ from dataclasses import dataclass, field, replace
 
 from bendmap.errors import DataError, InfeasibleError
 from bendmap.hysteresis import HysteresisMap, UnitBranches
+from bendmap.recentre import RecentreGains
 from bendmap.units import check_n_units, check_unit, unit_names
 
 __all__ = ["ChainState", "Command", "Commander", "UnreachableError"]
@@ -45,6 +46,8 @@ class ChainState:
     ``last_direction`` is ``None`` in the relaxed start state, else ``"bend"``/``"release"``
     (the branch of the last command). ``unit_direction`` is the same per unit: the branch on
     which that unit last moved (a unit held in its dead band keeps its previous entry).
+    ``offset_deg`` is this trial's measured angle minus the map's prediction per unit, as
+    last measured on branch ``offset_branch`` (empty until a measurement is committed).
     """
 
     tl_g: float
@@ -52,6 +55,8 @@ class ChainState:
     theta_deg: Mapping[str, float]
     last_direction: str | None = None
     unit_direction: Mapping[str, str | None] = field(default_factory=dict)
+    offset_deg: Mapping[str, float] = field(default_factory=dict)
+    offset_branch: str | None = None
 
     @property
     def relaxed(self) -> bool:
@@ -81,6 +86,9 @@ class Command:
         ``(ts_release, ts_bend)`` [gf] at the driving unit's present angle.
     note : str
         One line saying why.
+    offset_deg : dict
+        Re-centring: the offset from the map assumed per unit [deg] (the map was aimed at
+        ``target - offset``; ``predicted_theta_deg`` includes it). Empty when not re-centred.
     """
 
     unit: str
@@ -94,6 +102,7 @@ class Command:
     predicted_theta_deg: Mapping[str, float]
     dead_band_g: tuple[float, float]
     note: str
+    offset_deg: Mapping[str, float] = field(default_factory=dict)
 
 
 @dataclass
@@ -110,6 +119,9 @@ class Commander:
         How far past the target a detour bends before releasing [deg].
     allow_overshoot, allow_relax : bool
         Whether detours may be planned (else :class:`UnreachableError`).
+    recentre : RecentreGains or None
+        Re-centre each command on the offset measured in the present trial
+        (:mod:`bendmap.recentre`); None: never.
     """
 
     hmap: HysteresisMap
@@ -118,6 +130,7 @@ class Commander:
     overshoot_deg: float = 1.5
     allow_overshoot: bool = True
     allow_relax: bool = True
+    recentre: RecentreGains | None = None
     state: ChainState = field(init=False)
 
     def __post_init__(self) -> None:
@@ -214,11 +227,22 @@ class Commander:
             steps = self._detour(br, theta, tl, lo_r)
             branch, overshoot = "release", True
             note = "bend past the target, then release to it"
+        shift: dict[str, float] = {}
+        if (self.recentre is not None and st.offset_branch is not None and not relax_first
+                and not overshoot and branch != "hold"):
+            g = self.recentre.gain(st.offset_branch, branch)
+            shift = {u: g * float(st.offset_deg.get(u, 0.0)) for u in self._units}
+            lo, hi = (float(v) for v in br.theta_range_deg(tl, branch))
+            aim = min(max(theta - shift[unit], lo), hi)
+            steps = ((tl, br.ts_from_theta(aim, tl, branch)),)
+            start = {u: start[u] - float(st.offset_deg.get(u, 0.0)) for u in self._units}
+            note += f" (re-centred by {shift[unit]:+.2f} deg)"
+        pred = self._predict(start, steps)
         return Command(unit=unit, theta_target_deg=theta, tl_g=tl, ts_g=float(steps[-1][1]),
                        branch=branch, steps=steps, relax_first=relax_first,
                        via_overshoot=overshoot,
-                       predicted_theta_deg=self._predict(start, steps),
-                       dead_band_g=(band[0], band[1]), note=note)
+                       predicted_theta_deg={u: pred[u] + shift.get(u, 0.0) for u in pred},
+                       dead_band_g=(band[0], band[1]), note=note, offset_deg=shift)
 
     def commit(self, command: Command, measured_theta_deg: Mapping[str, float] | None = None
                ) -> ChainState:
@@ -238,6 +262,14 @@ class Commander:
         for u in self._units:
             if abs(theta[u] - before[u]) > self.tolerance_deg and command.branch != "hold":
                 per_unit[u] = command.branch
+        offsets, off_branch = dict(old.offset_deg), old.offset_branch
+        if command.relax_first:
+            offsets, off_branch = {}, None
+        if measured_theta_deg is not None and command.branch != "hold":
+            offsets = {u: theta[u] - (command.predicted_theta_deg[u]
+                                      - command.offset_deg.get(u, 0.0)) for u in self._units}
+            off_branch = command.branch
         self.state = replace(old, tl_g=command.tl_g, ts_g=command.ts_g, theta_deg=theta,
-                             last_direction=direction, unit_direction=per_unit)
+                             last_direction=direction, unit_direction=per_unit,
+                             offset_deg=offsets, offset_branch=off_branch)
         return self.state

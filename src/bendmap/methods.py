@@ -11,7 +11,9 @@ the chain's state. Two methods:
   over a :class:`~bendmap.hysteresis.HysteresisMap`): bending branch when approaching from
   below, releasing branch from above, a hold inside the dead band, detours where the target
   cannot be reached directly; both branches are smooth surfaces over (theta, T_l)
-  (:mod:`bendmap.surface`), chosen by leave-one-level-out cross-validation.
+  (:mod:`bendmap.surface`), chosen by leave-one-level-out cross-validation; once a trial's
+  offset from the map has been measured, later commands are re-centred on it
+  (:mod:`bendmap.recentre`).
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from typing import Any, Protocol
 from bendmap.commander import ChainState, Command, Commander
 from bendmap.errors import DataError
 from bendmap.hysteresis import HysteresisMap
+from bendmap.recentre import RecentreGains
 from bendmap.units import check_n_units, check_unit, unit_names
 
 __all__ = ["METHODS", "MethodCommander", "Method", "StaticsLike", "PaperMethod",
@@ -134,15 +137,17 @@ class PaperMethod:
 class BendmapMethod:
     """bendmap's direction-aware method over a hysteresis map.
 
-    ``tolerance_deg`` and ``overshoot_deg`` go to :class:`~bendmap.commander.Commander`.
+    ``tolerance_deg``, ``overshoot_deg`` and ``recentre`` (re-centring gains,
+    :mod:`bendmap.recentre`; None: off) go to :class:`~bendmap.commander.Commander`.
     """
 
     hmap: HysteresisMap
     tolerance_deg: float = 0.1
     overshoot_deg: float = 1.5
+    recentre: RecentreGains | None = None
     name: str = "bendmap"
 
     def commander(self, n_units: int) -> Commander:
         """A fresh commander for an ``n_units`` robot."""
         return Commander(self.hmap, n_units, tolerance_deg=self.tolerance_deg,
-                         overshoot_deg=self.overshoot_deg)
+                         overshoot_deg=self.overshoot_deg, recentre=self.recentre)

@@ -20,7 +20,7 @@ from typing import Any
 
 from bendmap.errors import DataError
 from bendmap.hysteresis import SCHEMA as HYSTERESIS_SCHEMA
-from bendmap.hysteresis import HysteresisMap, hysteresis_map_from_sweeps, load_hysteresis_map
+from bendmap.hysteresis import hysteresis_map_from_sweeps, load_hysteresis_map
 from bendmap.methods import BendmapMethod, Method, PaperMethod, check_method
 from bendmap.robot import Robot
 from bendmap.sweeps import Sweeps, read_sweeps
@@ -48,28 +48,36 @@ def robot_for(name: str, n_units: int, *, seed: int = 0, noise_free: bool = Fals
     return TwinRobot(n_units, noise=noise, seed=seed)
 
 
-def _bendmap_hmap(sweeps: Sweeps, statics: Any) -> HysteresisMap:
+def _bendmap_method(sweeps: Sweeps, statics: Any, recentre: bool = True) -> BendmapMethod:
+    from bendmap.recentre import recentre_gains_from_sweeps
     from bendmap.selection import select_branch_models
 
-    return select_branch_models(hysteresis_map_from_sweeps(sweeps), statics, sweeps)[0]
+    surfaces = hysteresis_map_from_sweeps(sweeps)
+    gains = recentre_gains_from_sweeps(surfaces, sweeps) if recentre else None
+    return BendmapMethod(select_branch_models(surfaces, statics, sweeps)[0], recentre=gains)
 
 
-@lru_cache(maxsize=1)
-def _reference_methods() -> tuple[PaperMethod, BendmapMethod]:
+@lru_cache(maxsize=2)
+def _reference_methods(recentre: bool) -> tuple[PaperMethod, BendmapMethod]:
     from bendmap.reference import reference_map, reference_sweeps
 
     statics = reference_map()
-    return PaperMethod(statics), BendmapMethod(_bendmap_hmap(reference_sweeps(), statics))
+    return PaperMethod(statics), _bendmap_method(reference_sweeps(), statics, recentre)
 
 
-def methods_for_sweeps(sweeps: Sweeps | None = None) -> tuple[PaperMethod, BendmapMethod]:
-    """Both methods built from ``sweeps`` (default: the embedded reference sweeps, cached)."""
+def methods_for_sweeps(sweeps: Sweeps | None = None, *, recentre: bool = True
+                       ) -> tuple[PaperMethod, BendmapMethod]:
+    """Both methods built from ``sweeps`` (default: the embedded reference sweeps, cached).
+
+    ``recentre``: bendmap's commander re-centres on the offsets it measures, with gains
+    estimated from the same sweeps (:func:`bendmap.recentre.recentre_gains_from_sweeps`).
+    """
     if sweeps is None:
-        return _reference_methods()
+        return _reference_methods(bool(recentre))
     from bendmap.statics import map_from_sweeps
 
     statics = map_from_sweeps(sweeps)
-    return PaperMethod(statics), BendmapMethod(_bendmap_hmap(sweeps, statics))
+    return PaperMethod(statics), _bendmap_method(sweeps, statics, recentre)
 
 
 def _map_schema(path: str) -> str:
@@ -82,7 +90,8 @@ def _map_schema(path: str) -> str:
 
 
 def method_for(name: str, *, map_path: str | os.PathLike[str] | None = None,
-               sweeps_path: str | os.PathLike[str] | None = None) -> Method:
+               sweeps_path: str | os.PathLike[str] | None = None,
+               recentre: bool = True) -> Method:
     """The named method, from a map file, a sweep file or the embedded reference.
 
     ``map_path`` may hold a statics map (``bendmap fit``; used by ``paper``, and by
@@ -92,7 +101,7 @@ def method_for(name: str, *, map_path: str | os.PathLike[str] | None = None,
     check_method(name)
     sweeps = read_sweeps(sweeps_path) if sweeps_path is not None else None
     if map_path is None:
-        paper, ours = methods_for_sweeps(sweeps)
+        paper, ours = methods_for_sweeps(sweeps, recentre=recentre)
         return paper if name == "paper" else ours
     path = os.fspath(map_path)
     if _map_schema(path) == HYSTERESIS_SCHEMA:
@@ -109,13 +118,13 @@ def method_for(name: str, *, map_path: str | os.PathLike[str] | None = None,
         from bendmap.reference import reference_sweeps
 
         sweeps = reference_sweeps()
-    return BendmapMethod(_bendmap_hmap(sweeps, statics))
+    return _bendmap_method(sweeps, statics, recentre)
 
 
 def demo_validation(*, seed: int = 0, sizes: Sequence[int] = (1, 2, 3),
                     approaches: Sequence[str] = ("bend", "mixed"),
                     methods: Sequence[str] = ("paper", "bendmap"), noise_free: bool = False,
-                    noise_scale: float = 1.0,
+                    noise_scale: float = 1.0, recentre: bool = True,
                     settings: ValidationSettings | None = None) -> list[ValidationResult]:
     """The paper's protocol on the twin for every size, approach and method.
 
@@ -130,7 +139,8 @@ def demo_validation(*, seed: int = 0, sizes: Sequence[int] = (1, 2, 3),
             for name in methods:
                 robot = robot_for("twin", n, seed=seed, noise_free=noise_free,
                                   noise_scale=noise_scale)
-                out.append(run_validation(robot, method_for(name), s, robot_name="twin",
+                out.append(run_validation(robot, method_for(name, recentre=recentre), s,
+                                          robot_name="twin",
                                           meta={"seed": seed, "noise_free": noise_free,
                                                 "noise_scale": noise_scale}))
     return out

@@ -52,6 +52,9 @@ def register(subparsers: Any) -> None:
                    help=f"inverse statics: {', '.join(METHODS)} (default bendmap)")
     p.add_argument("--sweeps", metavar="SWEEPS.csv",
                    help="sweeps to build the maps from (default: the embedded reference)")
+    p.add_argument("--no-recentre", action="store_true",
+                   help="bendmap method: do not re-centre commands on the offset measured in "
+                   "the present trial")
     p.add_argument("--seed", type=int, default=0, help="twin scatter/noise seed (default 0)")
     p.add_argument("--noise-free", action="store_true",
                    help="twin without trial scatter and sensor noise (the model-error floor)")
@@ -93,9 +96,11 @@ def run(args: argparse.Namespace) -> int:
         settle_samples=args.settle_samples, window_samples=args.window_samples)
     robot = robot_for(args.robot, args.units, seed=args.seed, noise_free=args.noise_free,
                       noise_scale=args.noise_scale)
-    method = method_for(method_name, map_path=args.map, sweeps_path=args.sweeps)
+    method = method_for(method_name, map_path=args.map, sweeps_path=args.sweeps,
+                        recentre=not args.no_recentre)
     meta = {"seed": args.seed, "noise_free": bool(args.noise_free),
-            "noise_scale": args.noise_scale, "map": args.map, "sweeps": args.sweeps}
+            "noise_scale": args.noise_scale, "map": args.map, "sweeps": args.sweeps,
+            "recentre": method_name == "bendmap" and not args.no_recentre}
     result = run_validation(robot, method, settings, robot_name=args.robot, meta=meta)
     if args.out:
         write_result(result, args.out)
@@ -106,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
         print_json({"summary": doc["summary"], "unit_summaries": doc["unit_summaries"],
                     "approach_summaries": doc["approach_summaries"],
                     "n_units": result.n_units, "method": result.method,
-                    "approach": settings.approach, "rows": doc["rows"]})
+                    "approach": settings.approach, "meta": doc["meta"], "rows": doc["rows"]})
     else:
         print(render_markdown(result))
         print(paper_comparison([result]))
