@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from bendmap._cli._common import print_json
-from bendmap.errors import BendmapError, DataError
+from bendmap.errors import DataError
 
 
 def register(subparsers: Any) -> None:
@@ -87,6 +87,10 @@ class _Progress:
     def __call__(self, event: Any) -> None:
         rec = {k: v for k, v in vars(event).items() if v not in (None, "")}
         rec["event"] = rec.pop("kind")
+        if self.mode == "text" and event.kind == "sample" and sys.stderr.isatty():
+            angles = " ".join(f"{u}={th:5.2f}" for u, th in (event.theta_deg or {}).items())
+            print(f"\r  {event.direction:7s} T_s={event.ts_g:7.1f} g  {angles} deg ",
+                  end="", file=sys.stderr, flush=True)
         if self.mode == "text" and event.kind in ("sweep_start", "sweep_end", "bad_frame"):
             if event.kind == "bad_frame":
                 print(f"  tracker: {event.message}", file=sys.stderr)
@@ -137,8 +141,7 @@ def run_acquire(args: argparse.Namespace) -> int:
     try:
         report = runner.run(state)
     except AcquisitionFault as exc:
-        progress.emit({"event": "fault", **{k: v for k, v in vars(exc.report).items()
-                                             if k != "details"}})
+        progress.emit({"event": "fault", **vars(exc.report)})
         raise
     finally:
         recorder.close()
@@ -198,7 +201,12 @@ def run_calibrate(args: argparse.Namespace) -> int:
 
 def run_devices(args: argparse.Namespace) -> int:
     """``bendmap devices``."""
-    from bendmap.hardware.build import devices_from_config, extras_installed, lab_bench_from_config
+    from bendmap.hardware.build import (
+        devices_from_config,
+        extras_installed,
+        lab_devices_from_config,
+        probe_device,
+    )
     from bendmap.hardware.config import load_config
 
     extras = extras_installed()
@@ -207,15 +215,10 @@ def run_devices(args: argparse.Namespace) -> int:
         cfg = load_config(args.config)
         devices = devices_from_config(cfg)
         if args.probe:
-            bench = lab_bench_from_config(cfg, cfg.n_units)
-            for row, dev in zip(devices, (bench.tracker, bench.sensor, bench.actuator,
-                                          bench.tl_source), strict=False):
-                try:
-                    dev.open()
-                    dev.close()
-                    row["status"] = "connected"
-                except BendmapError as exc:
-                    row["status"] = f"not connected: {exc}"
+            built = lab_devices_from_config(cfg, cfg.n_units).all()
+            for row in devices:
+                if row["device"] in built:
+                    row["status"] = probe_device(built[row["device"]])
     if args.json:
         print_json({"extras": extras, "devices": devices})
         return 0
