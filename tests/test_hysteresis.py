@@ -5,11 +5,10 @@ import json
 import numpy as np
 import pytest
 
+from bendmap.branches import BranchSettings, branch_samples
 from bendmap.commander import Commander, UnreachableError
 from bendmap.errors import DataError, InfeasibleError
 from bendmap.hysteresis import (
-    BranchSettings,
-    branch_samples,
     hysteresis_map_from_sweeps,
     load_hysteresis_map,
     save_hysteresis_map,

@@ -53,8 +53,8 @@ def test_levels_branch_is_the_papers_interpolation(data, tmp_path):
 
 def test_levels_lolo_matches_a_direct_computation(data):
     sweeps, statics, _ = data
+    from bendmap.branches import branch_points
     from bendmap.fitting import ts_from_curve
-    from bendmap.hysteresis import branch_points
 
     th, tl, ts = branch_points(sweeps, 2, "proximal", "bend")
     um = statics.unit_map(2, "proximal", "bend")

@@ -26,8 +26,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bendmap.branches import BranchSettings, branch_samples
 from bendmap.errors import DataError
-from bendmap.hysteresis import BranchSettings, HysteresisMap, branch_samples
+from bendmap.hysteresis import HysteresisMap
 from bendmap.sweeps import Sweeps
 from bendmap.units import check_direction
 

@@ -7,7 +7,7 @@ For each (n_units, unit, branch) two candidates predict ``T_s(theta, T_l)`` betw
 - ``surface``: one smooth surface over (theta, T_l) (:class:`bendmap.surface.SurfaceFit`).
 
 Both are scored the same way, by leave-one-level-out over the interior levels: each interior
-level's branch samples (:func:`bendmap.hysteresis.branch_points`) are predicted from the other
+level's branch samples (:func:`bendmap.branches.branch_points`) are predicted from the other
 levels only (for ``levels`` the two neighbours, whose curves never saw it; the surface is
 refitted without it, at its selected orders), on the angles both neighbours cover. The
 candidate with the smaller RMS [gf] is kept (``levels`` on ties, being the paper's).
@@ -21,8 +21,9 @@ from typing import Any
 
 import numpy as np
 
+from bendmap.branches import BranchSettings, branch_points
 from bendmap.errors import DataError
-from bendmap.hysteresis import BranchSettings, HysteresisMap, branch_points
+from bendmap.hysteresis import HysteresisMap
 from bendmap.surface import SurfaceFit, _design, lsq_coef, theta_by_bisection
 from bendmap.sweeps import Sweeps
 
