@@ -156,7 +156,7 @@ def test_outputs_round_trip_and_tables(coarse_map, tmp_path):
     assert "| **all units** | std |" in md
     assert md == render_markdown(res)
     table = paper_comparison([res])
-    assert "| 2 | bendmap | mixed |" in table and "| 6.6 |" in table
+    assert "| 2 | bendmap | mixed |" in table and "| 6.6 |" not in table and "| - |" in table
 
 
 def test_readers_reject_malformed_files(coarse_map, tmp_path):

@@ -218,13 +218,18 @@ def _summary_rows(label: str, summ: dict[str, Any]) -> list[str]:
 
 
 def paper_comparison(results: Iterable[ValidationResult]) -> str:
-    """Markdown table of each run's mean errors beside the published averages."""
+    """Markdown table of each run's mean errors beside the published averages.
+
+    The published averages (Section 3.1) belong to the bending approach; other approaches
+    show ``-`` there.
+    """
     out = ["| n | method | approach | mean abs. error [deg] | published [deg] | mean % error "
            "| std % error | published % | points |",
            "| ---: | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |"]
     for r in sorted(results, key=lambda r: (r.n_units, r.settings.approach, r.method)):
         summ = r.summary()
-        pub = PUBLISHED_VALIDATION.get(r.n_units, {})
+        # the published figures are for the paper's protocol (bending approach) only
+        pub = PUBLISHED_VALIDATION.get(r.n_units, {}) if r.settings.approach == "bend" else {}
         pub_abs = pub.get("mean_abs_error_deg", float("nan"))
         pub_pct = pub.get("mean_pct_error", float("nan"))
         out.append(f"| {r.n_units} | {r.method} | {r.settings.approach} | "
