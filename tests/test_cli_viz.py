@@ -43,12 +43,18 @@ def test_plot_errors_are_one_line(sweeps_csv, tmp_path, capsys):
 
 def test_report_command_writes_html_and_markdown(sweeps_csv, tmp_path, capsys):
     out = tmp_path / "rep"
-    assert main(["report", "--sweeps", str(sweeps_csv), "-o", str(out)]) == 0
+    assert main(["report", "--sweeps", str(sweeps_csv), "-o", str(out), "--skip",
+                 "validation"]) == 0
     page = (out / "report.html").read_text()
     md = (out / "report.md").read_text()
+    assert "Not computed: skipped on request (--skip validation)" in page
+    # the 3-unit plan cannot be made from 1- and 2-unit sweeps, and the page says so
+    assert "the statics map has no 3-unit curves" in page
     assert page.count("data:image/png;base64,") == len(list((out / "figures").glob("*.png"))) >= 4
     assert "## Sweeps: T_s vs theta (Figures 3-5)" in md
     assert "wrote" in capsys.readouterr().out
+    assert main(["report", "--sweeps", str(sweeps_csv), "-o", str(out), "--skip", "fits"]) == 2
+    assert "cannot skip fits; valid: validation, plans" in capsys.readouterr().err
 
 
 def test_export_command_writes_c_and_table(tmp_path, capsys):
@@ -64,6 +70,19 @@ def test_export_command_writes_c_and_table(tmp_path, capsys):
     assert "prefix '9x' must be a C identifier" in capsys.readouterr().err
     assert main(["export", str(tmp_path / "missing.json"), "--c", str(out)]) == 2
     assert "missing.json" in capsys.readouterr().err
+
+
+def test_export_from_a_saved_map_equals_the_embedded_one(tmp_path, capsys):
+    from bendmap.mapio import save_map
+    from bendmap.reference import reference_map
+
+    save_map(reference_map(), tmp_path / "map.json")
+    assert main(["export", str(tmp_path / "map.json"), "--c", str(tmp_path / "a")]) == 0
+    assert main(["export", "--c", str(tmp_path / "b")]) == 0
+    capsys.readouterr()
+    a = (tmp_path / "a" / "bendmap_map.c").read_text().split("\n", 1)[1]
+    b = (tmp_path / "b" / "bendmap_map.c").read_text().split("\n", 1)[1]
+    assert a == b  # the same tables, whether the map was saved and loaded or built
 
 
 def test_plot_plan_and_shape(tmp_path, capsys):

@@ -111,3 +111,24 @@ def test_write_report_html_markdown_and_figures(tmp_path, sweeps):
     assert len(_images(paths.html.read_text())) == len(paths.figures) == 2
     with pytest.raises(DataError, match="either sections or data"):
         write_report(tmp_path, sections, sweeps=sweeps)
+
+
+def test_table_digits_per_column():
+    t = Table("r2", ("n", "R²"), ((1, 0.99612),), digits=(0, 4))
+    assert "<td>1</td><td>0.9961</td>" in render_html([Section("s", tables=(t,))])
+    with pytest.raises(DataError, match="1 digits for 2 columns"):
+        Table("r2", ("n", "R²"), ((1, 0.9),), digits=(4,))
+
+
+def test_markdown_escapes_pipes_in_headers_and_cells():
+    from bendmap.report import render_markdown
+
+    t = Table("t", ("mean |error| [deg]", "x"), (("a|b", 1.0),))
+    md = render_markdown([Section("s", tables=(t,))])
+    assert "| mean \\|error\\| [deg] | x |" in md and "| a\\|b | 1.00 |" in md
+
+
+def test_written_files_are_readable_by_others(tmp_path, sweeps):
+    paths = write_report(tmp_path / "perm", [loops_section(sweeps)])
+    for p in (paths.html, paths.markdown, *paths.figures):
+        assert p.stat().st_mode & 0o777 == 0o644

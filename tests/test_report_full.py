@@ -3,6 +3,8 @@ beside computed ones, plans from the registered planners."""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -25,8 +27,21 @@ def smap():
 
 
 @pytest.fixture(scope="module")
-def sections(smap):
-    return {s.title.split(" (")[0].split(":")[0]: s for s in build_sections(statics_map=smap)}
+def small_validation():
+    """The protocol on a reduced grid (the full one runs in the demo), both methods."""
+    if not module_available("validation_setup"):
+        return None
+    from bendmap.validation import ValidationSettings
+    from bendmap.validation_setup import demo_validation
+
+    return demo_validation(seed=0, sizes=(2,), approaches=("bend", "mixed"),
+                           settings=ValidationSettings(theta_deg=(12.0,), tl_g=(400.0,)))
+
+
+@pytest.fixture(scope="module")
+def sections(smap, small_validation):
+    return {s.title.split(" (")[0].split(":")[0]: s
+            for s in build_sections(statics_map=smap, validation=small_validation)}
 
 
 def test_every_section_is_present_in_order(sections):
@@ -75,14 +90,27 @@ def test_plan_section_matches_the_planner(sections, smap):
     assert table.rows[0][7] == 1.11  # published rss at step 4
     html = render_html([sec])
     assert "Table 7 analogue, planner actuator" in html
+    verified = all(np.isfinite(r[-1]) for r in table.rows)  # reached rss column
+    assert verified == module_available("twin")
+    assert ("applied to the digital twin" in sec.paragraphs[0]) == verified
 
 
-def test_validation_section_status(sections):
+def test_validation_section_both_methods(sections, small_validation):
     sec = sections["Validation"]
-    if not module_available("validation_setup"):
+    if small_validation is None:
         assert sec.status == "not computed" and "bendmap.validation_setup" in sec.reason
-    else:
-        assert sec.status == "ok" and sec.tables
+        return
+    rows = {(r[1], r[2]): r for r in sec.tables[0].rows}
+    assert set(rows) == {("bend", "paper"), ("bend", "bendmap"), ("mixed", "paper"),
+                         ("mixed", "bendmap")}
+    for res in small_validation:
+        row = rows[(res.settings.approach, res.method)]
+        assert row[5] == pytest.approx(res.summary()["mean_abs_error_deg"])
+        assert row[3] == 2 * (2 if res.settings.approach == "mixed" else 1)  # 2 units
+    assert rows[("bend", "paper")][10:] == (0.7, 6.6)  # published 2-unit averages
+    (fig,) = sec.figures
+    assert fig.stem == "validation_2units"
+    assert "twin (seed 0)" in sec.paragraphs[0]
 
 
 def test_plot_adapters(smap):
@@ -96,7 +124,10 @@ def test_plot_adapters(smap):
     assert list(onsets[3]["unit"][:3]) == ["distal", "middle", "proximal"]
     rows = fit_rows_from_map(smap)
     assert len(rows) == sum(len(um.tl_g) for um in smap.unit_maps)
-    assert any("@" in r["model"] for r in rows if r["unit"] == "middle")  # two-piece middle unit
+    fits_in_order = [f for um in smap.unit_maps for f in um.curves]
+    for r, fit in zip(rows, fits_in_order, strict=True):
+        assert re.fullmatch(r"poly\d(\+poly\d @ \d+\.\d deg)?", r["model"]), r["model"]
+        assert ("@" in r["model"]) == (len(fit.pieces) == 2) and r["r2"] == fit.r2
     shapes = shapes_from_tensions(smap, 3, 300.0, [300.0, 3000.0])
     straight, bent = shapes.values()
     np.testing.assert_allclose(straight, [[0, 0], [17.5, 0], [35, 0], [52.5, 0]], atol=1e-9)

@@ -21,6 +21,7 @@ from bendmap.sweeps import Sweeps
 from bendmap.units import unit_names
 
 __all__ = [
+    "SKIPPABLE",
     "module_available",
     "sweeps_section",
     "loops_section",
@@ -98,7 +99,7 @@ def loops_section(sweeps: Sweeps | None, *, tl_levels_g: Sequence[float] = (100.
             continue
         figures.append(ReportFigure(
             stem=f"loops_{n}units",
-            caption=f"Bending (filled) and releasing (open) T_s vs theta, {n} unit(s), "
+            caption=f"Bending (filled, solid) and releasing (open, dashed) T_s vs theta, {n} unit(s), "
                     f"T_l = {', '.join(f'{v:g}' for v in levels)} g "
                     f"(the paper's {_PAPER_LOOP_FIG.get(n, 'figure')} analogue).",
             png=_png(plot_loops_grid(sweeps, n, tl_levels_g=levels))))
@@ -160,9 +161,10 @@ def fit_section(rows: Sequence[Mapping[str, Any]] | None, *, reason: str = "") -
         summary.append((n, len(r2), float(np.mean(r2)) if len(r2) else float("nan"),
                         float(np.min(r2)) if len(r2) else float("nan"), pub))
     t_sum = Table("Mean R² of the bending fits per robot size",
-                  ("n_units", "curves", "mean R²", "min R²", "published mean R²"), tuple(summary))
+                  ("n_units", "curves", "mean R²", "min R²", "published mean R²"), tuple(summary),
+                  digits=(0, 0, 4, 4, 4))
     t_all = Table("Every fitted curve", ("n_units", "unit", "direction", "T_l [gf]", "model", "R²",
-                                         "monotone"), per_curve)
+                                         "monotone"), per_curve, digits=(0, 0, 0, 0, 0, 4, 0))
     return Section(TITLE_FITS, tables=(t_sum, t_all))
 
 
@@ -193,8 +195,12 @@ def inverse_section(computed: Mapping[int, np.ndarray] | None, *, reason: str = 
     return Section(TITLE_INVERSE, tables=tuple(tables))
 
 
+SKIPPABLE = ("validation", "plans")
+
+
 def build_sections(*, sweeps: Sweeps | None = None, statics_map: Any = None,
-                   validation: Any = None, plans: Any = None) -> list[Section]:
+                   validation: Any = None, plans: Any = None,
+                   skip: tuple[str, ...] = ()) -> list[Section]:
     """Every section of the report, from the given data or the embedded reference data.
 
     Parameters
@@ -204,9 +210,18 @@ def build_sections(*, sweeps: Sweeps | None = None, statics_map: Any = None,
     statics_map : StaticsMap, optional
         Defaults to the map built from ``sweeps``.
     validation, plans : optional
-        Precomputed results; computed on the digital twin when left out and the modules exist.
+        Precomputed results; computed on the digital twin when left out and the modules exist
+        (validation with both methods built from ``sweeps`` when given).
+    skip : tuple of str
+        Sections not to compute (``validation``, ``plans``); they say so in the report.
     """
     from bendmap import report_gather as gather
+    from bendmap.errors import DataError
+
+    unknown = [s for s in skip if s not in SKIPPABLE]
+    if unknown:
+        raise DataError(f"report: cannot skip {', '.join(unknown)}; valid: {', '.join(SKIPPABLE)}")
+    given_sweeps = sweeps is not None
 
     sweeps, sweeps_reason = gather.sweeps_or_reason(sweeps)
     statics_map, map_reason = gather.map_or_reason(statics_map, sweeps, sweeps_reason)
@@ -219,5 +234,6 @@ def build_sections(*, sweeps: Sweeps | None = None, statics_map: Any = None,
         loops_section(sweeps, reason=sweeps_reason),
     ]
     sections += gather.result_sections(statics_map, map_reason, validation=validation,
-                                       plans=plans)
+                                       plans=plans, sweeps=sweeps, given_sweeps=given_sweeps,
+                                       skip=tuple(skip))
     return sections
