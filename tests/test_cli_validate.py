@@ -87,3 +87,22 @@ def test_markdown_output_beside_published(capsys):
     out = capsys.readouterr().out
     assert "### n = 1: method `bendmap`, approach `bend`, robot `twin`" in out
     assert "| 1 | bendmap | bend |" in out and "| 0.3 |" in out and "| 2.7 |" in out
+
+
+def test_statics_map_file_feeds_both_methods(capsys, tmp_path):
+    from bendmap.mapio import save_map
+    from bendmap.reference import reference_map
+
+    path = tmp_path / "map.json"
+    save_map(reference_map(), path)
+    base = ("--units", "1", "--grid", "12x400", "--noise-free", "--window-samples", "1",
+            "--settle-samples", "0", "--approach", "mixed")
+    paper = _json_run(capsys, str(path), *base, "--method", "paper")
+    ours = _json_run(capsys, str(path), *base)
+    assert paper["meta"]["map"] == str(path)
+    assert [r["branch"] for r in paper["rows"]] == ["bend", "bend"]
+    assert [r["branch"] for r in ours["rows"]] == ["bend", "release"]
+    # same map, same bending command for the approach from below
+    assert paper["rows"][0]["ts_g"] == pytest.approx(ours["rows"][0]["ts_g"], rel=0.05)
+    assert main(["validate", str(tmp_path / "missing.json"), "--units", "1"]) == 2
+    assert "missing.json: cannot read map" in capsys.readouterr().err
