@@ -28,6 +28,10 @@ def test_grid_parses_and_rejects():
     (["--units", "1", "--repetitions", "0"], "repetitions must be an integer in 1..100"),
     (["--units", "1", "--window-samples", "0"], "window_samples must be an integer in 1..10000"),
     (["--units", "1", "--seed", "-1"], "seed must be an integer in 0..4294967295"),
+    (["--units", "1", "--overshoot-deg", "0"], "overshoot_deg must be in 0..10, got 0.0"),
+    (["--units", "1", "--settle-s", "-1"], "settle_s must be in 0..60, got -1.0"),
+    (["--units", "1", "--settle-samples", "-2"], "settle_samples must be an integer in 0..1000"),
+    (["--units", "1", "--noise-scale", "20"], "noise scale 20.0 is outside 0..10"),
 ])
 def test_bad_options_exit_2_with_one_line(capsys, argv, message):
     assert main(["validate", *argv]) == 2
