@@ -76,7 +76,11 @@ def main() -> None:
         return
     methods = methods_for_sweeps(None)
     _table(f"Embedded reference maps, twin default noise, seeds {args.seeds}",
-           _run(methods, args.sizes, ("bend", "mixed"), args.seeds, DEFAULT_NOISE))
+           _run(methods, args.sizes, ("bend", "mixed", "sequence"), args.seeds, DEFAULT_NOISE))
+    _, plain = methods_for_sweeps(None, recentre=False)
+    _table(f"bendmap without re-centring, twin default noise, seeds {args.seeds}",
+           {(n, ap, "bendmap (no re-centring)"): v for (n, ap, _), v in _run(
+               (plain,), args.sizes, ("mixed", "sequence"), args.seeds, DEFAULT_NOISE).items()})
     clean = methods_for_sweeps(sweeps_from_twin(noise=NOISE_FREE, sizes=tuple(args.sizes)))
     _table("Model-error floor: noise-free twin, maps from noise-free sweeps",
            _run(clean, args.sizes, ("bend", "mixed"), [0], NOISE_FREE))

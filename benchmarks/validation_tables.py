@@ -18,13 +18,14 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
     t0 = time.perf_counter()
-    results = demo_validation(seed=args.seed)
+    results = demo_validation(seed=args.seed, approaches=("bend", "mixed", "sequence"))
     print("# Validation tables on the digital twin (generated)\n")
     print(f"Written by `python3 benchmarks/validation_tables.py --seed {args.seed}`: the "
           "paper's protocol (theta 8/12/16 deg x T_l 150/400/800 g) on the twin with its "
           f"default scatter and sensor noise (seed {args.seed}), maps from the embedded "
           "reference sweeps. `bend`: the paper's protocol; `mixed`: every point also "
-          "approached by releasing from 3 deg above. See docs/validation.md.\n")
+          "approached by releasing from 3 deg above; `sequence`: 8, 12, 16, 12, 8 deg in one "
+          "trial per unit and T_l. See docs/validation.md.\n")
     print(demo_report(results))
     print(f"\n(generated in {time.perf_counter() - t0:.0f} s)")
 

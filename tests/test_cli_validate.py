@@ -19,7 +19,7 @@ def test_grid_parses_and_rejects():
     (["--units", "1", "--grid", "8;12"], "--grid must look like THETAS x T_LS"),
     (["--units", "1", "--grid", "30x400"], "theta_deg: value 30 out of range 1e-09..19.1 deg"),
     (["--units", "1", "--approach", "sideways"], "unknown approach 'sideways'; valid: bend, "
-                                                 "release, mixed"),
+                                                 "release, mixed, sequence"),
     (["--units", "1", "--method", "magic"], "unknown method 'magic'; valid: paper, bendmap"),
     (["--units", "1", "--robot", "bench"], "unknown robot 'bench'; valid: twin"),
     (["--units", "2", "--unit", "middle"], "unknown unit 'middle' for n_units=2; valid: "

@@ -111,7 +111,8 @@ def test_points_not_commanded_are_recorded_not_dropped():
     (dict(theta_deg=(8, 8)), "theta_deg: values repeat"),
     (dict(theta_deg="abc"), "theta_deg must be a list of numbers"),
     (dict(tl_g=(-5,)), r"tl_g: value -5 out of range"),
-    (dict(approach="sideways"), "unknown approach 'sideways'; valid: bend, release, mixed"),
+    (dict(approach="sideways"), "unknown approach 'sideways'; valid: bend, release, mixed, "
+                                "sequence"),
     (dict(repetitions=0), r"repetitions must be an integer in 1..100, got 0"),
     (dict(repetitions=1.5), r"repetitions must be an integer in 1..100"),
     (dict(settle_samples=-1), r"settle_samples must be an integer in 0..1000"),
@@ -203,3 +204,20 @@ def test_noise_free_twin_errors_are_the_maps_prediction_error():
         assert r.theta_measured_deg == pytest.approx(true, abs=1e-9)
         assert r.abs_error_deg == pytest.approx(abs(true - pred), abs=1e-6)
     assert 0.0 < res.summary()["mean_abs_error_deg"] < 1.0
+
+
+def test_sequence_visits_up_and_back_down_without_relaxing():
+    hmap = hysteresis_map_from_sweeps(double_sweeps(1))
+    s = ValidationSettings(approach="sequence", tl_g=(400.0,), **FAST)
+    ours = run_validation(FrictionRobot(1), BendmapMethod(hmap), s)
+    assert [r.theta_target_deg for r in ours.rows] == [8.0, 12.0, 16.0, 12.0, 8.0]
+    assert [r.branch for r in ours.rows] == ["bend", "bend", "bend", "release", "release"]
+    # each step starts where the previous one ended
+    assert [r.theta_start_deg for r in ours.rows[1:]] == [
+        r.theta_measured_deg for r in ours.rows[:-1]]
+    assert ours.summary()["mean_abs_error_deg"] < 1e-3
+    robot = FrictionRobot(1)
+    paper = run_validation(robot, PaperMethod(ExactBendStatics(robot)), s)
+    assert [r.abs_error_deg < 1e-6 for r in paper.rows] == [True, True, True, False, False]
+    assert robot.calls.count(("relax",)) == 2  # the constructor's and the sequence's
+    assert set(paper.approach_summaries()) == {"sequence"}

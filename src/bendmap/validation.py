@@ -8,6 +8,9 @@ For every (unit, theta, T_l) point of the grid and every repetition, against any
    ``approach="release"``: first bend past the target by ``overshoot_deg`` (commanded by the
    same method, then measured), then go to the method's value for the target from above, as a
    surgeon's correction would; ``approach="mixed"``: every point both ways;
+   ``approach="sequence"``: per unit and T_l, one trial that visits the targets up the grid
+   and back down (8, 12, 16, 12, 8 deg for the paper's grid) without relaxing in between,
+   each target reached from the state the previous one left (the method sees that state);
 3. settle (``settle_s`` of waiting and ``settle_samples`` discarded readings), measure theta
    averaged over ``window_samples`` readings, and record target, commanded T_s, measured
    theta, absolute and percentage error.
@@ -37,7 +40,7 @@ __all__ = ["APPROACHES", "ValidationSettings", "ValidationRow", "ValidationResul
            "PAPER_TL_G"]
 
 #: Approach protocols accepted by ``--approach``.
-APPROACHES: tuple[str, ...] = ("bend", "release", "mixed")
+APPROACHES: tuple[str, ...] = ("bend", "release", "mixed", "sequence")
 #: The paper's validation grid (Section 3.1).
 PAPER_THETA_DEG: tuple[float, ...] = (8.0, 12.0, 16.0)
 PAPER_TL_G: tuple[float, ...] = (150.0, 400.0, 800.0)
@@ -79,7 +82,7 @@ class ValidationSettings:
         Units to validate (None: every unit of the robot).
     repetitions : int
         Trials per point (1..100).
-    approach : {"bend", "release", "mixed"}
+    approach : {"bend", "release", "mixed", "sequence"}
     overshoot_deg : float
         How far past the target the release approach bends first [deg] (0 < x <= 10).
     settle_s : float
@@ -192,7 +195,8 @@ class ValidationResult:
     def approach_summaries(self) -> dict[str, dict[str, Any]]:
         """Summary per approach present."""
         return {a: summary_from_rows([r for r in self.rows if r.approach == a])
-                for a in ("bend", "release") if any(r.approach == a for r in self.rows)}
+                for a in ("bend", "release", "sequence")
+                if any(r.approach == a for r in self.rows)}
 
 
 def _measure(robot: Robot, s: ValidationSettings, sleep: Callable[[float], None]
@@ -245,6 +249,31 @@ def _trial(robot: Robot, cmdr: Any, unit: str, theta: float, tl: float, approach
                          got, err, 100.0 * err / theta)
 
 
+def _sequence(robot: Robot, cmdr: Any, unit: str, tl: float, rep: int,
+              s: ValidationSettings, sleep: Callable[[float], None]) -> list[ValidationRow]:
+    path = s.theta_deg + tuple(reversed(s.theta_deg[:-1]))
+    robot.relax()
+    robot.apply(tl, tl)
+    cmdr.reset(tl)
+    rows, start, nan = [], 0.0, float("nan")
+    for theta in path:
+        try:
+            c = cmdr.command(unit, theta, tl)
+        except InfeasibleError as exc:
+            rows.append(ValidationRow(robot.n_units, unit, "sequence", rep, theta, tl, nan, "",
+                                      start, nan, nan, nan, status=exc.reason))
+            continue
+        _execute(robot, c)
+        measured = _measure(robot, s, sleep)
+        cmdr.commit(c, measured)
+        got = float(measured[unit])
+        err = abs(theta - got)
+        rows.append(ValidationRow(robot.n_units, unit, "sequence", rep, theta, tl, c.ts_g,
+                                  c.branch, start, got, err, 100.0 * err / theta))
+        start = got
+    return rows
+
+
 def run_validation(robot: Robot, method: Method, settings: ValidationSettings | None = None,
                    *, robot_name: str = "robot", meta: Mapping[str, Any] | None = None,
                    sleep: Callable[[float], None] = time.sleep) -> ValidationResult:
@@ -266,7 +295,8 @@ def run_validation(robot: Robot, method: Method, settings: ValidationSettings | 
     Returns
     -------
     ValidationResult
-        Rows ordered unit (distal first), theta, T_l, repetition, approach.
+        Rows ordered unit (distal first), theta, T_l, repetition, approach; for
+        ``sequence``: unit, T_l, repetition, then the visiting order.
     """
     s = settings or ValidationSettings()
     n = robot.n_units
@@ -274,6 +304,11 @@ def run_validation(robot: Robot, method: Method, settings: ValidationSettings | 
     units = tuple(check_unit(n, u) for u in units)
     approaches = ("bend", "release") if s.approach == "mixed" else (s.approach,)
     cmdr = method.commander(n)
+    if s.approach == "sequence":
+        seq = [row for u in units for tl in s.tl_g for rep in range(s.repetitions)
+               for row in _sequence(robot, cmdr, u, tl, rep, s, sleep)]
+        return ValidationResult(n_units=n, method=method.name, robot=robot_name, settings=s,
+                                rows=tuple(seq), meta=dict(meta or {}))
     rows = [_trial(robot, cmdr, u, th, tl, a, rep, s, sleep)
             for u in units for th in s.theta_deg for tl in s.tl_g
             for rep in range(s.repetitions) for a in approaches]
