@@ -127,3 +127,10 @@ def test_plan_on_twin_reached_and_map_file(tmp_path, capsys):
     assert main(["plan", "--arc-radius", "40", "--no-twin", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["verification"] == "not verified (--no-twin)" and "reached" not in data["steps"][5]
+
+
+def test_figure_file_type_checked(tmp_path, capsys):
+    fig = tmp_path / "fig11.pdf"
+    assert main(["plan", "evaluate", TABLE7, "--arc-radius", "40", "--figure", str(fig)]) == 2
+    assert "unknown figure file type 'pdf'; valid: .png, .svg" in capsys.readouterr().err
+    assert not fig.exists()

@@ -84,3 +84,32 @@ def test_shape_lines_and_bad_points():
         plot_shape({"x": np.zeros(3)})
     with pytest.raises(DataError, match="no shapes given"):
         plot_shape({})
+
+
+def test_plan_points_chain_geometry_and_reached():
+    from _planning_fakes import FakeRobot, FakeStatics
+    from bendmap.planning import arc_path
+    from bendmap.planning.algorithm1 import algorithm1
+    from bendmap.planning.verify import verify_plan
+    from bendmap.plots_data import plan_points
+
+    arc = arc_path(40, 82.3)
+    plan = algorithm1(arc, FakeStatics())
+    path_xy, planned, reached = plan_points(plan, arc)
+    assert reached is None and sorted(planned) == list(range(1, 13))
+    np.testing.assert_allclose(path_xy[0], [0.0, 0.0], atol=1e-12)
+    # step 4: base at -35 mm, then 12 sample points; the distal tip is the last point
+    chain = planned[4]
+    assert chain.shape == (13, 2)
+    np.testing.assert_allclose(chain[0], [-35.0, 0.0])
+    th = np.radians(plan.steps[3].theta_deg[2])
+    np.testing.assert_allclose(chain[-1], [17.5 * np.cos(th), 17.5 * np.sin(th)], atol=1e-9)
+
+    verified = verify_plan(plan, arc, lambda n: FakeRobot(n, bias_deg=3.0))
+    path_xy, planned, reached = plan_points(verified, arc)
+    ax = plot_plan(path_xy, planned, reached=reached, steps=[4])
+    dashed = [ln for ln in ax.lines if ln.get_linestyle() == "--"]
+    assert len(dashed) == 1
+    th = np.radians(plan.steps[3].theta_deg[2] - 3.0)
+    np.testing.assert_allclose(dashed[0].get_xydata()[-1],
+                               [17.5 * np.cos(th), 17.5 * np.sin(th)], atol=1e-9)

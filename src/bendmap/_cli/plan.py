@@ -81,37 +81,18 @@ def _load_statics(map_path: str | None) -> Any:
 
 
 def _save_figure(plan: Any, path: Any, fig_path: str) -> None:
-    import os
-    import tempfile
+    """Figure 11: the insertion steps, four per panel (dashed: reached on the twin)."""
+    from bendmap.plots import save_figure
+    from bendmap.plots_data import plan_points
+    from bendmap.plots_results import plot_plan_grid
 
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from bendmap.planning.figure import plot_insertion
-
-    groups = [[k for k in range(first, first + 4) if k <= len(plan.steps)]
-              for first in range(1, len(plan.steps) + 1, 4)]
-    fig, axes = plt.subplots(len(groups), 1, figsize=(6.5, 3.2 * len(groups)), squeeze=False,
-                             sharex=True, layout="constrained")
-    for group, ax in zip(groups, axes[:, 0], strict=True):
-        plot_insertion(plan, path, steps=group, show_reached=True, ax=ax)
-        ax.set_title(f"{plan.planner}: steps {group[0]}-{group[-1]}"
-                     + (" (dashed: reached on the twin)" if plan.steps[0].reached else ""))
-    folder = os.path.dirname(os.path.abspath(fig_path))
-    suffix = os.path.splitext(fig_path)[1] or ".png"
-    fd, tmp = tempfile.mkstemp(prefix=".fig.", suffix=suffix, dir=folder)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=150, bbox_inches="tight")
-        os.replace(tmp, fig_path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    finally:
-        plt.close(fig)
+    path_xy, planned, reached = plan_points(plan, path)
+    steps = sorted(planned)
+    groups = [steps[i:i + 4] for i in range(0, len(steps), 4)]
+    axes = plot_plan_grid(path_xy, planned, reached=reached, groups=groups)
+    fig = axes[0].figure
+    fig.suptitle(f"{plan.planner}: insertion steps")
+    save_figure(fig, fig_path, dpi=150)
 
 
 def _verified(plan: Any, path: Any, args: argparse.Namespace) -> tuple[Any, str]:
