@@ -84,10 +84,10 @@ def test_fit_section_means_against_published():
 
 
 def test_not_computed_sections_are_shown_with_reason():
-    sec = onset_section(None, reason="module bendmap.onset is not part of this installation")
+    sec = onset_section(None, reason="the statics map has no 2-unit curves")
     page = render_html([sec])
     assert 'data-status="not computed"' in page
-    assert "Not computed: module bendmap.onset is not part of this installation" in page
+    assert "Not computed: the statics map has no 2-unit curves" in page
     with pytest.raises(DataError, match="needs a reason"):
         Section("x", status="not computed")
     with pytest.raises(DataError, match="unknown status 'maybe'"):

@@ -18,7 +18,7 @@ from bendmap.plots_data import (
 )
 from bendmap.reference import reference_map
 from bendmap.report import render_html
-from bendmap.report_sections import build_sections, module_available
+from bendmap.report_sections import build_sections
 
 
 @pytest.fixture(scope="module")
@@ -29,8 +29,6 @@ def smap():
 @pytest.fixture(scope="module")
 def small_validation():
     """The protocol on a reduced grid (the full one runs in the demo), both methods."""
-    if not module_available("validation_setup"):
-        return None
     from bendmap.validation import ValidationSettings
     from bendmap.validation_setup import demo_validation
 
@@ -90,16 +88,12 @@ def test_plan_section_matches_the_planner(sections, smap):
     assert table.rows[0][7] == 1.11  # published rss at step 4
     html = render_html([sec])
     assert "Table 7 analogue, planner actuator" in html
-    verified = all(np.isfinite(r[-1]) for r in table.rows)  # reached rss column
-    assert verified == module_available("twin")
-    assert ("applied to the digital twin" in sec.paragraphs[0]) == verified
+    assert all(np.isfinite(r[-1]) for r in table.rows)  # reached rss column
+    assert "applied to the digital twin" in sec.paragraphs[0]
 
 
 def test_validation_section_both_methods(sections, small_validation):
     sec = sections["Validation"]
-    if small_validation is None:
-        assert sec.status == "not computed" and "bendmap.validation_setup" in sec.reason
-        return
     rows = {(r[1], r[2]): r for r in sec.tables[0].rows}
     assert set(rows) == {("bend", "paper"), ("bend", "bendmap"), ("mixed", "paper"),
                          ("mixed", "bendmap")}

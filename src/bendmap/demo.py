@@ -114,7 +114,7 @@ def run_demo(out_dir: str | os.PathLike[str], *, seed: int = DEMO_SEED,
     validation = stage("validation protocol on the twin",
                        lambda: demo_validation(seed=seed, sizes=tuple(sizes),
                                                approaches=tuple(approaches)))
-    plans, _note = stage("plan the paper's arc (verified on the twin)", lambda: default_plans(smap))
+    plans = stage("plan the paper's arc (verified on the twin)", lambda: default_plans(smap))
     sections = stage("build the report", lambda: build_sections(
         sweeps=sweeps, statics_map=smap, validation=validation, plans=plans))
 

@@ -2,7 +2,7 @@
 
 ``plans`` given to :func:`plan_section` is a mapping planner name -> ``(Plan, ReferencePath)``;
 when left out, the registered planners run on the paper's R = 40 mm, 82.3 deg arc with the
-given statics map, and are verified on the digital twin when :mod:`bendmap.twin` exists.
+given statics map, and are verified on the digital twin.
 """
 
 from __future__ import annotations
@@ -18,51 +18,32 @@ from bendmap.plots import figure_bytes
 from bendmap.plots_data import plan_points
 from bendmap.plots_results import plot_plan_grid
 from bendmap.report import ReportFigure, Section, Table
-from bendmap.report_sections import TITLE_PLAN, module_available
+from bendmap.report_sections import TITLE_PLAN
 
-__all__ = ["ARC_RADIUS_MM", "ARC_ANGLE_DEG", "twin_robot_factory", "default_plans", "plan_section"]
+__all__ = ["ARC_RADIUS_MM", "ARC_ANGLE_DEG", "default_plans", "plan_section"]
 
 ARC_RADIUS_MM = 40.0
 ARC_ANGLE_DEG = 82.3
 _REPORT_PLANNERS = ("algorithm1", "actuator")
 
 
-def twin_robot_factory() -> Any:
-    """``robot_for(n)`` giving a fresh noise-free twin of n units, or None without the twin."""
-    if not module_available("twin"):
-        return None
-    from bendmap.twin.robot import TwinRobot
-
-    return lambda n: TwinRobot(n)
-
-
-def default_plans(statics_map: Any) -> tuple[dict[str, tuple[Any, Any]], str]:
-    """Plans of the report's planners on the paper's arc, verified on the twin when present.
-
-    Returns the plans and a note saying whether they were verified.
-    """
+def default_plans(statics_map: Any) -> dict[str, tuple[Any, Any]]:
+    """Plans of the report's planners on the paper's arc, verified on the digital twin."""
     from bendmap.planning import arc_path
     from bendmap.planning.registry import get_planner
+    from bendmap.planning.verify import verify_plan
+    from bendmap.twin.robot import TwinRobot
 
     path = arc_path(ARC_RADIUS_MM, ARC_ANGLE_DEG)
-    robot_for = twin_robot_factory()
-    out = {}
-    for name in _REPORT_PLANNERS:
-        plan = get_planner(name)(path, statics_map, n_units=3)
-        if robot_for is not None:
-            from bendmap.planning.verify import verify_plan
-
-            plan = verify_plan(plan, path, robot_for)
-        out[name] = (plan, path)
-    note = ("Verified on the digital twin (noise-free, with history)." if robot_for is not None
-            else "Not verified on a robot: module bendmap.twin is not part of this installation.")
-    return out, note
+    return {name: (verify_plan(get_planner(name)(path, statics_map, n_units=3), path, TwinRobot),
+                   path)
+            for name in _REPORT_PLANNERS}
 
 
 def plan_section(plans: Mapping[str, tuple[Any, Any]] | None, statics_map: Any) -> Section:
     """Table 7 analogues per planner beside the published values, a summary and Figure 11."""
     if plans is None:
-        plans, _ = default_plans(statics_map)
+        plans = default_plans(statics_map)
     verified = all(s.reached is not None for plan, _ in plans.values() for s in plan.steps
                    if s.n_outside > 0)
     note = ("The planned tension schedules were applied to the digital twin step by step (with "

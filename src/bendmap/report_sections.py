@@ -2,13 +2,11 @@
 
 Each ``*_section`` function takes the computed values (or ``None`` with a reason) and returns
 a :class:`bendmap.report.Section`; published values come from :mod:`bendmap.paper`.
-:func:`build_sections` gathers the data from the package's modules; a section whose module is
-not part of this installation is rendered as "not computed" with that reason.
+:func:`build_sections` gathers the data from the package's modules (or the given data).
 """
 
 from __future__ import annotations
 
-import importlib.util
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -22,7 +20,6 @@ from bendmap.units import unit_names
 
 __all__ = [
     "SKIPPABLE",
-    "module_available",
     "sweeps_section",
     "loops_section",
     "onset_section",
@@ -40,15 +37,6 @@ TITLE_FITS = "Curve fits (fit quality)"
 TITLE_INVERSE = "Inverse statics at the paper's points (Tables 4-6, computed T_s)"
 TITLE_VALIDATION = "Validation: target vs measured angle (Tables 4-6, both methods)"
 TITLE_PLAN = "Path plan on the R = 40 mm arc (Table 7)"
-
-
-def module_available(name: str) -> bool:
-    """Whether ``bendmap.<name>`` is part of this installation."""
-    return importlib.util.find_spec(f"bendmap.{name}") is not None
-
-
-def _missing(title: str, module: str) -> Section:
-    return not_computed(title, f"module bendmap.{module} is not part of this installation")
 
 
 def _png(axes: Any) -> bytes:
@@ -206,15 +194,16 @@ def build_sections(*, sweeps: Sweeps | None = None, statics_map: Any = None,
     Parameters
     ----------
     sweeps : Sweeps, optional
-        Defaults to the embedded reference sweeps (``bendmap.reference``) when available.
+        Defaults to the embedded reference sweeps (``bendmap.reference``).
     statics_map : StaticsMap, optional
         Defaults to the map built from ``sweeps``.
     validation, plans : optional
-        Precomputed results; computed on the digital twin when left out and the modules exist
-        (validation with both methods built from ``sweeps`` when given).
+        Precomputed results; computed on the digital twin when left out (validation with both
+        methods built from ``sweeps`` when given).
     skip : tuple of str
         Sections not to compute (``validation``, ``plans``); they say so in the report.
     """
+    from bendmap import plots_data
     from bendmap import report_gather as gather
     from bendmap.errors import DataError
 
@@ -223,17 +212,16 @@ def build_sections(*, sweeps: Sweeps | None = None, statics_map: Any = None,
         raise DataError(f"report: cannot skip {', '.join(unknown)}; valid: {', '.join(SKIPPABLE)}")
     given_sweeps = sweeps is not None
 
-    sweeps, sweeps_reason = gather.sweeps_or_reason(sweeps)
-    statics_map, map_reason = gather.map_or_reason(statics_map, sweeps, sweeps_reason)
-    fits, onsets = gather.overlays_from_map(statics_map)
+    sweeps = gather.sweeps_or_reference(sweeps)
+    statics_map = gather.map_or_built(statics_map, sweeps)
     sections = [
-        sweeps_section(sweeps, fits=fits, onsets=onsets, reason=sweeps_reason),
-        onset_section(gather.onset_tables(statics_map), reason=map_reason),
-        fit_section(gather.fit_rows(statics_map), reason=map_reason),
-        inverse_section(gather.inverse_at_paper_points(statics_map), reason=map_reason),
-        loops_section(sweeps, reason=sweeps_reason),
+        sweeps_section(sweeps, fits=plots_data.fits_from_map(statics_map),
+                       onsets=plots_data.onsets_from_map(statics_map)),
+        onset_section(plots_data.onset_tables_from_map(statics_map)),
+        fit_section(plots_data.fit_rows_from_map(statics_map)),
+        inverse_section(plots_data.inverse_at_paper_points(statics_map)),
+        loops_section(sweeps),
     ]
-    sections += gather.result_sections(statics_map, map_reason, validation=validation,
-                                       plans=plans, sweeps=sweeps, given_sweeps=given_sweeps,
-                                       skip=tuple(skip))
+    sections += gather.result_sections(statics_map, validation=validation, plans=plans,
+                                       sweeps=sweeps, given_sweeps=given_sweeps, skip=tuple(skip))
     return sections

@@ -5,20 +5,6 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from bendmap.errors import DataError
-
-
-def load_map_file(path: Any) -> Any:
-    """A statics map from its JSON file (``bendmap.mapio``), with a clear error if absent."""
-    from bendmap.report_sections import module_available
-
-    if not module_available("mapio"):
-        raise DataError(f"{path}: reading a map file needs bendmap.mapio, which is not part of "
-                        "this installation")
-    from bendmap.mapio import load_map
-
-    return load_map(path)
-
 
 def register_export(sub: Any) -> None:
     """Add the ``export`` subcommand."""
@@ -40,7 +26,9 @@ def _export(args: argparse.Namespace) -> int:
     from bendmap.export import write_c
 
     if args.map:
-        smap = load_map_file(args.map)
+        from bendmap.mapio import load_map
+
+        smap = load_map(args.map)
     else:
         from bendmap.reference import reference_map
 

@@ -8,18 +8,10 @@ from typing import Any
 
 from bendmap.errors import DataError
 
-_MODULES = {"validation": "validation_setup", "plan": "planning", "shape": "geometry"}
-
 
 def plot_result(args: argparse.Namespace, load: Callable[..., tuple[Any, Any]],
                 floats: Callable[[str, str], list[float]]) -> Any:
     """Draw the result figure ``args.kind``; return one of its axes."""
-    from bendmap.report_sections import module_available
-
-    module = _MODULES[args.kind]
-    if not module_available(module):
-        raise DataError(f"plot {args.kind}: module bendmap.{module} is not part of this "
-                        "installation")
     _, statics_map = load(args, need_sweeps=False, need_map=True)
     from bendmap import plots_data
 
@@ -33,16 +25,13 @@ def plot_result(args: argparse.Namespace, load: Callable[..., tuple[Any, Any]],
     if args.kind == "plan":
         from bendmap.planning import arc_path
         from bendmap.planning.registry import get_planner
+        from bendmap.planning.verify import verify_plan
         from bendmap.plots_results import plot_plan_grid
-        from bendmap.report_results import twin_robot_factory
+        from bendmap.twin.robot import TwinRobot
 
         path = arc_path(args.arc_radius, args.arc_angle)
-        plan = get_planner(args.planner)(path, statics_map, n_units=3)
-        robot_for = twin_robot_factory()
-        if robot_for is not None:
-            from bendmap.planning.verify import verify_plan
-
-            plan = verify_plan(plan, path, robot_for)
+        plan = verify_plan(get_planner(args.planner)(path, statics_map, n_units=3), path,
+                           TwinRobot)
         path_xy, planned, reached = plots_data.plan_points(plan, path)
         return plot_plan_grid(path_xy, planned, reached=reached)[0]
     from bendmap.plots_results import plot_shape

@@ -7,7 +7,6 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from bendmap._cli._viz_export import load_map_file
 from bendmap.errors import DataError
 
 PLOT_KINDS = ("sweeps", "loops", "validation", "plan", "shape")
@@ -64,21 +63,16 @@ def _floats(text: str, name: str) -> list[float]:
 def _load(args: argparse.Namespace, *, need_sweeps: bool = True,
           need_map: bool = False) -> tuple[Any, Any]:
     """The sweeps (``--sweeps`` or the embedded ones) and the map (``--map`` or built)."""
-    from bendmap.report_gather import map_or_reason, sweeps_or_reason
+    from bendmap.mapio import load_map
+    from bendmap.report_gather import map_or_built, sweeps_or_reference
     from bendmap.sweeps import read_sweeps
 
     sweeps = read_sweeps(args.sweeps) if getattr(args, "sweeps", None) else None
-    statics_map = None
-    if getattr(args, "map_path", None):
-        statics_map = load_map_file(args.map_path)
+    statics_map = load_map(args.map_path) if getattr(args, "map_path", None) else None
     if need_sweeps or statics_map is None:
-        sweeps, reason = sweeps_or_reason(sweeps)
-        if sweeps is None:
-            raise DataError(f"no sweeps: give --sweeps FILE.csv ({reason})")
+        sweeps = sweeps_or_reference(sweeps)
     if need_map:
-        statics_map, reason = map_or_reason(statics_map, sweeps, "")
-        if statics_map is None:
-            raise DataError(f"no statics map: {reason}")
+        statics_map = map_or_built(statics_map, sweeps)
     return sweeps, statics_map
 
 
@@ -89,10 +83,7 @@ def _plot(args: argparse.Namespace) -> int:
     if suffix not in (".png", ".svg"):
         raise DataError(f"{args.output}: unknown figure file type {suffix!r}; valid: .png, .svg")
     if args.kind == "sweeps":
-        from bendmap.report_sections import module_available
-
-        with_fits = not args.no_fits and (args.map_path or module_available("statics"))
-        sweeps, statics_map = _load(args, need_map=bool(with_fits))
+        sweeps, statics_map = _load(args, need_map=not args.no_fits)
         fits = onsets = None
         if statics_map is not None:
             from bendmap.plots_data import fits_from_map, onsets_from_map
@@ -122,6 +113,7 @@ def _plot(args: argparse.Namespace) -> int:
 
 
 def _report(args: argparse.Namespace) -> int:
+    from bendmap.mapio import load_map
     from bendmap.report import write_report
     from bendmap.sweeps import read_sweeps
 
@@ -129,7 +121,7 @@ def _report(args: argparse.Namespace) -> int:
     if args.sweeps:
         data["sweeps"] = read_sweeps(args.sweeps)
     if args.map_path:
-        data["statics_map"] = load_map_file(args.map_path)
+        data["statics_map"] = load_map(args.map_path)
     data["skip"] = tuple(v.strip() for v in args.skip.split(",") if v.strip())
     paths = write_report(args.out, **data)
     print(f"wrote {paths.html}")
