@@ -102,6 +102,9 @@ def test_config_rejects_bent_inside_unit(tmp_path):
     ("step,theta_distal_deg,theta_middle_deg,theta_proximal_deg\n4,0,0\n",
      r"line 2: expected 4 fields, got 3"),
     ("step,theta_distal_deg,theta_middle_deg,theta_proximal_deg\n", r"no configuration rows"),
+    ("step,theta_distal_deg,theta_middle_deg,theta_proximal_deg,tl_g\n# c\n4,0,0,1,nan\n",
+     r"c.csv: line 3: column tl_g: must be finite, got 'nan'"),
+    ("# only a comment\n\n", r"c.csv: empty configuration file$"),
 ])
 def test_config_errors(tmp_path, text, match):
     f = tmp_path / "c.csv"

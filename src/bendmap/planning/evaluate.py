@@ -8,16 +8,14 @@ present; other columns (the paper's own figure, scores of a written plan) are no
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 import os
-from pathlib import Path
 
 import numpy as np
 
 from bendmap.errors import DataError
 from bendmap.geometry import PAPER_UNIT, UnitGeometry
+from bendmap.planning._csv import finite_cell, read_numbered_rows
 from bendmap.planning.insertion import (
     column_index_from_role,
     insertion_steps,
@@ -53,40 +51,20 @@ class ConfigTable:
 def read_config_csv(path: str | os.PathLike[str], *, n_units: int = 3) -> ConfigTable:
     """Read a configuration file for an ``n_units`` robot (see the module docstring)."""
     n = check_n_units(n_units)
-    name = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise DataError(f"{name}: cannot read configuration file: {exc.strerror or exc}") from None
-    numbered = [(i + 1, line) for i, line in enumerate(text.splitlines())
-                if line.strip() and not line.lstrip().startswith("#")]
-    if not numbered:
-        raise DataError(f"{name}: empty configuration file")
-    rows = list(csv.reader(io.StringIO("\n".join(line for _, line in numbered))))
-    header = [h.strip() for h in rows[0]]
+    name, header_line, header, rows = read_numbered_rows(path, what="configuration file")
     need = ("step", *theta_columns(n))
     missing = [c for c in need if c not in header]
     if missing:
-        raise DataError(f"{name}: line {numbered[0][0]}: missing column(s) {', '.join(missing)}; "
+        raise DataError(f"{name}: line {header_line}: missing column(s) {', '.join(missing)}; "
                         f"a configuration for {n} units needs {', '.join(need)}")
     optional = [c for c in ("tl_g", "ts_g") if c in header]
     steps, cols, tens, lines = [], [], [], []
-    for (lineno, _), row in zip(numbered[1:], rows[1:], strict=False):
+    for lineno, row in rows:
         if len(row) != len(header):
             raise DataError(f"{name}: line {lineno}: expected {len(header)} fields, got {len(row)}")
         rec = dict(zip(header, (v.strip() for v in row), strict=True))
-        values: dict[str, float] = {}
-        for col in (*need, *optional):
-            raw = rec[col]
-            if col in optional and raw == "":
-                values[col] = math.nan
-                continue
-            try:
-                values[col] = float(raw)
-            except ValueError:
-                raise DataError(f"{name}: line {lineno}: column {col}: not a number: {raw!r}") from None
-            if not math.isfinite(values[col]):
-                raise DataError(f"{name}: line {lineno}: column {col}: must be finite, got {raw!r}")
+        values = {col: math.nan if col in optional and rec[col] == ""
+                  else finite_cell(name, lineno, col, rec[col]) for col in (*need, *optional)}
         step = values["step"]
         if step != int(step) or step < 1:
             raise DataError(f"{name}: line {lineno}: column step: must be an integer >= 1, "

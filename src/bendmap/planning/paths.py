@@ -9,17 +9,15 @@ smooth cubic spline through points (:func:`polyline_path`, :func:`spline_path`,
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 import os
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 
 from bendmap.errors import DataError
+from bendmap.planning._csv import finite_cell, read_numbered_rows
 
 __all__ = [
     "ReferencePath",
@@ -281,36 +279,17 @@ def read_path_csv(path: str | os.PathLike[str], *, kind: str = "polyline") -> Po
     """
     if kind not in PATH_KINDS:
         raise DataError(f"unknown path kind {kind!r}; valid: {', '.join(PATH_KINDS)}")
-    name = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise DataError(f"{name}: cannot read path file: {exc.strerror or exc}") from None
-    numbered = [(i + 1, line) for i, line in enumerate(text.splitlines())
-                if line.strip() and not line.lstrip().startswith("#")]
-    if not numbered:
-        raise DataError(f"{name}: empty path file; expected a header x_mm,y_mm and points")
-    reader = csv.reader(io.StringIO("\n".join(line for _, line in numbered)))
-    rows = list(reader)
-    header = [h.strip() for h in rows[0]]
+    name, header_line, header, rows = read_numbered_rows(
+        path, what="path file", empty_hint="; expected a header x_mm,y_mm and points")
     if sorted(header) != ["x_mm", "y_mm"]:
-        raise DataError(f"{name}: line {numbered[0][0]}: columns must be x_mm, y_mm, got "
+        raise DataError(f"{name}: line {header_line}: columns must be x_mm, y_mm, got "
                         f"{', '.join(header)}")
     pts, lines = [], []
-    for (lineno, _), row in zip(numbered[1:], rows[1:], strict=False):
+    for lineno, row in rows:
         if len(row) != 2:
             raise DataError(f"{name}: line {lineno}: expected 2 fields (x_mm, y_mm), got {len(row)}")
-        point = {}
-        for col, raw in zip(header, row, strict=True):
-            try:
-                value = float(raw)
-            except ValueError:
-                raise DataError(f"{name}: line {lineno}: column {col}: not a number: "
-                                f"{raw.strip()!r}") from None
-            if not math.isfinite(value):
-                raise DataError(f"{name}: line {lineno}: column {col}: must be finite, got "
-                                f"{raw.strip()!r}")
-            point[col] = value
+        point = {col: finite_cell(name, lineno, col, raw)
+                 for col, raw in zip(header, row, strict=True)}
         pts.append((point["x_mm"], point["y_mm"]))
         lines.append(lineno)
     arr = np.asarray(pts, dtype=float).reshape(-1, 2)
