@@ -100,6 +100,16 @@ def new_axes_row(n: int, axes: Sequence[Axes] | np.ndarray | None = None, *,
     return np.asarray(fig.subplots(1, n, squeeze=False, sharey=sharey), dtype=object).ravel()
 
 
+def _finish_ts_theta(ax: Axes, title: str) -> Axes:
+    """Title, theta / T_s axis labels, grid and legend of a T_s vs theta figure."""
+    ax.set_title(title)
+    ax.set_xlabel(THETA_LABEL)
+    ax.set_ylabel(TS_LABEL)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small", loc="upper left")
+    return ax
+
+
 def _check_present(sweeps: Sweeps, n_units: int, unit: str, direction: str) -> list[SweepKey]:
     keys = [k for k in sweeps.keys()
             if k.n_units == n_units and k.unit == unit and k.direction == direction]
@@ -150,12 +160,7 @@ def plot_sweeps(sweeps: Sweeps, n_units: int, unit: str, *, direction: str = "be
             ax.plot([th_after], [ts_on], "o", ms=7, mfc="white", mec=colour_for_tl(tl), mew=1.8,
                     label=f"_onset T_l={tl:g}")
     title = f"{n} unit{'s' if n > 1 else ''}" + ("" if n == 1 else f", {unit} unit")
-    ax.set_title(f"$T_s$ vs θ ({direction}), {title}")
-    ax.set_xlabel(THETA_LABEL)
-    ax.set_ylabel(TS_LABEL)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="small", loc="upper left")
-    return ax
+    return _finish_ts_theta(ax, f"$T_s$ vs θ ({direction}), {title}")
 
 
 def plot_sweeps_grid(sweeps: Sweeps, n_units: int, *, direction: str = "bend",
@@ -200,12 +205,8 @@ def plot_loop(sweeps: Sweeps, n_units: int, tl_g: float, *, ax: Axes | None = No
     if drawn == 0:
         raise DataError(f"{sweeps.source}: no sweeps for n_units={n} at T_l = {tl_g:g} g; "
                         f"levels present: {', '.join(f'{v:g}' for v in sweeps.levels(n))}")
-    ax.set_title(f"bending-releasing, {n} unit{'s' if n > 1 else ''}, $T_l$ = {tl_g:g} g")
-    ax.set_xlabel(THETA_LABEL)
-    ax.set_ylabel(TS_LABEL)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="small", loc="upper left")
-    return ax
+    return _finish_ts_theta(ax, f"bending-releasing, {n} unit{'s' if n > 1 else ''}, "
+                                f"$T_l$ = {tl_g:g} g")
 
 
 def plot_loops_grid(sweeps: Sweeps, n_units: int, *,
