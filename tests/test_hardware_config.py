@@ -67,15 +67,19 @@ def test_bad_toml_and_missing_file(tmp_path):
         load_config(tmp_path / "nope.toml")
 
 
+def _save_tracker_calibration(path):
+    from bendmap.hardware.angles import save_calibration
+    from bendmap.hardware.sim import sim_bench
+    from sim_robots import LinearRobot
+
+    save_calibration(path, sim_bench(LinearRobot(3)).calibration)
+
+
 def test_lab_bench_built_without_connecting(tmp_path):
     cfg_path = _lab(tmp_path)
     sim = load_config(EXAMPLES / "bench_sim.toml", sim=True)
     cfg = load_config(cfg_path)
-    cal = tmp_path / "tracker_calibration.json"
-    from bendmap.hardware.angles import save_calibration
-    from bendmap.hardware.sim import sim_bench
-    from sim_robots import LinearRobot
-    save_calibration(cal, sim_bench(LinearRobot(3)).calibration)
+    _save_tracker_calibration(tmp_path / "tracker_calibration.json")
     bench = lab_bench_from_config(cfg, 3, prompt=lambda m: "y")
     assert isinstance(bench.tracker, AuroraTracker) and isinstance(bench.sensor, NetFTSensor)
     assert isinstance(bench.actuator, GrblGuide) and isinstance(bench.tl_source, HangingWeights)
@@ -88,28 +92,20 @@ def test_lab_bench_built_without_connecting(tmp_path):
     assert sim.n_units == 3
 
 
-def test_lab_section_errors(tmp_path):
+@pytest.mark.parametrize("old, new, match", [
+    ('kind = "netft"', 'kind = "strain"', r"\[tension\] kind = 'strain': not one of netft, gauge"),
+    ('calibration = "tracker_calibration.json"', "",
+     r"\[tracker\] calibration: missing \(required\); run 'bendmap calibrate-tracker' first"),
+    ("middle = 11\n", "", r"\[tracker.port_handles\] middle: missing \(required\)"),
+    ("travel_mm = [0.0, 80.0]", "travel_mm = [80.0, 0.0]",
+     r"\[actuator\] travel_mm = \[80.0, 0.0\]: min must be < max"),
+])
+def test_lab_section_errors(tmp_path, old, new, match):
     text = _lab(tmp_path).read_text()
-    from bendmap.hardware.angles import save_calibration
-    from bendmap.hardware.sim import sim_bench
-    from sim_robots import LinearRobot
-    save_calibration(tmp_path / "tracker_calibration.json", sim_bench(LinearRobot(3)).calibration)
-    bad = text.replace('kind = "netft"', 'kind = "strain"')
-    (tmp_path / "bench.toml").write_text(bad)
-    with pytest.raises(DataError, match=r"\[tension\] kind = 'strain': not one of netft, gauge"):
-        lab_bench_from_config(load_config(tmp_path / "bench.toml"), 3)
-    bad = text.replace('calibration = "tracker_calibration.json"', "")
-    (tmp_path / "bench.toml").write_text(bad)
-    with pytest.raises(DataError, match=r"\[tracker\] calibration: missing \(required\); run "
-                                        "'bendmap calibrate-tracker' first"):
-        lab_bench_from_config(load_config(tmp_path / "bench.toml"), 3)
-    bad = text.replace("middle = 11\n", "")
-    (tmp_path / "bench.toml").write_text(bad)
-    with pytest.raises(DataError, match=r"\[tracker.port_handles\] middle: missing \(required\)"):
-        lab_bench_from_config(load_config(tmp_path / "bench.toml"), 3)
-    bad = text.replace("travel_mm = [0.0, 80.0]", "travel_mm = [80.0, 0.0]")
-    (tmp_path / "bench.toml").write_text(bad)
-    with pytest.raises(DataError, match=r"\[actuator\] travel_mm = \[80.0, 0.0\]: min must be < max"):
+    assert old in text
+    _save_tracker_calibration(tmp_path / "tracker_calibration.json")
+    (tmp_path / "bench.toml").write_text(text.replace(old, new))
+    with pytest.raises(DataError, match=match):
         lab_bench_from_config(load_config(tmp_path / "bench.toml"), 3)
 
 
