@@ -2,6 +2,8 @@
 
 import copy
 import json
+import os
+import stat
 
 import numpy as np
 import pytest
@@ -33,6 +35,16 @@ def test_round_trip_evaluates_identically(tmp_path):
     assert back.theta_from_ts(420.0, 1500.0, n_units=3) == smap.theta_from_ts(420.0, 1500.0,
                                                                                n_units=3)
     assert not list(tmp_path.glob(".map.json.*"))  # no temp file left behind
+
+
+def test_saved_file_has_the_usual_permissions(tmp_path):
+    path = tmp_path / "perm.json"
+    old = os.umask(0o022)
+    try:
+        save_map(reference_map(), path)
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o644
 
 
 def test_file_records_versions_hash_and_settings(content):

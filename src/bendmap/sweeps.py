@@ -396,9 +396,15 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
     folder = path.parent if str(path.parent) else Path(".")
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
     try:
-        # mkstemp makes the file private (0600); give it the mode of the file it replaces,
-        # or the usual 0644 for a new one
-        os.chmod(tmp, path.stat().st_mode & 0o7777 if path.exists() else 0o644)
+        # mkstemp makes the file private (0600): give it the mode of the file it replaces, or
+        # the usual mode under the umask for a new one
+        if path.exists():
+            mode = path.stat().st_mode & 0o7777
+        else:
+            umask = os.umask(0)
+            os.umask(umask)
+            mode = 0o666 & ~umask
+        os.chmod(tmp, mode)
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
