@@ -71,8 +71,8 @@ def _load(args: argparse.Namespace, *, need_sweeps: bool = True,
     statics_map = load_map(args.map_path) if getattr(args, "map_path", None) else None
     if need_sweeps or statics_map is None:
         sweeps = sweeps_or_reference(sweeps)
-    if need_map:
-        statics_map = map_or_built(statics_map, sweeps)
+        if need_map:
+            statics_map = map_or_built(statics_map, sweeps)
     return sweeps, statics_map
 
 
