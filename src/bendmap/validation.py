@@ -216,61 +216,67 @@ def _execute(robot: Robot, command: Any) -> None:
         robot.apply(tl, ts)
 
 
-def _trial(robot: Robot, cmdr: Any, unit: str, theta: float, tl: float, approach: str,
-           rep: int, s: ValidationSettings, sleep: Callable[[float], None]) -> ValidationRow:
-    robot.relax()
-    robot.apply(tl, tl)
-    cmdr.reset(tl)
-    start = 0.0
-    nan = float("nan")
-    try:
-        if approach == "release":
-            over = theta + s.overshoot_deg
-            try:
-                c0 = cmdr.command(unit, over, tl)
-            except InfeasibleError as exc:
-                if exc.reason != "above_max" or not exc.closest:
-                    raise
-                c0 = cmdr.command(unit, float(exc.closest["theta_deg"]), tl)
-            _execute(robot, c0)
-            measured0 = _measure(robot, s, sleep)
-            cmdr.commit(c0, measured0)
-            start = measured0[unit]
-        c = cmdr.command(unit, theta, tl)
-    except InfeasibleError as exc:
-        return ValidationRow(robot.n_units, unit, approach, rep, theta, tl, nan, "", start,
-                             nan, nan, nan, status=exc.reason)
+def _step(robot: Robot, cmdr: Any, unit: str, theta: float, tl: float,
+          s: ValidationSettings, sleep: Callable[[float], None]) -> tuple[Any, dict[str, float]]:
+    """Command, apply, settle, measure and commit one target; returns (command, measured)."""
+    c = cmdr.command(unit, theta, tl)
     _execute(robot, c)
     measured = _measure(robot, s, sleep)
     cmdr.commit(c, measured)
+    return c, measured
+
+
+def _row(robot: Robot, unit: str, approach: str, rep: int, theta: float, tl: float,
+         start: float, c: Any = None, measured: Mapping[str, float] | None = None,
+         status: str = "ok") -> ValidationRow:
+    nan = float("nan")
+    if c is None or measured is None:
+        return ValidationRow(robot.n_units, unit, approach, rep, theta, tl, nan, "", start,
+                             nan, nan, nan, status=status)
     got = float(measured[unit])
     err = abs(theta - got)
     return ValidationRow(robot.n_units, unit, approach, rep, theta, tl, c.ts_g, c.branch, start,
                          got, err, 100.0 * err / theta)
 
 
-def _sequence(robot: Robot, cmdr: Any, unit: str, tl: float, rep: int,
-              s: ValidationSettings, sleep: Callable[[float], None]) -> list[ValidationRow]:
-    path = s.theta_deg + tuple(reversed(s.theta_deg[:-1]))
+def _start(robot: Robot, cmdr: Any, tl: float) -> None:
     robot.relax()
     robot.apply(tl, tl)
     cmdr.reset(tl)
-    rows, start, nan = [], 0.0, float("nan")
-    for theta in path:
+
+
+def _trial(robot: Robot, cmdr: Any, unit: str, theta: float, tl: float, approach: str,
+           rep: int, s: ValidationSettings, sleep: Callable[[float], None]) -> ValidationRow:
+    _start(robot, cmdr, tl)
+    start = 0.0
+    try:
+        if approach == "release":
+            over = theta + s.overshoot_deg
+            try:
+                cmdr.command(unit, over, tl)
+            except InfeasibleError as exc:
+                if exc.reason != "above_max" or not exc.closest:
+                    raise
+                over = float(exc.closest["theta_deg"])
+            start = _step(robot, cmdr, unit, over, tl, s, sleep)[1][unit]
+        c, measured = _step(robot, cmdr, unit, theta, tl, s, sleep)
+    except InfeasibleError as exc:
+        return _row(robot, unit, approach, rep, theta, tl, start, status=exc.reason)
+    return _row(robot, unit, approach, rep, theta, tl, start, c, measured)
+
+
+def _sequence(robot: Robot, cmdr: Any, unit: str, tl: float, rep: int,
+              s: ValidationSettings, sleep: Callable[[float], None]) -> list[ValidationRow]:
+    _start(robot, cmdr, tl)
+    rows, start = [], 0.0
+    for theta in s.theta_deg + tuple(reversed(s.theta_deg[:-1])):
         try:
-            c = cmdr.command(unit, theta, tl)
+            c, measured = _step(robot, cmdr, unit, theta, tl, s, sleep)
         except InfeasibleError as exc:
-            rows.append(ValidationRow(robot.n_units, unit, "sequence", rep, theta, tl, nan, "",
-                                      start, nan, nan, nan, status=exc.reason))
+            rows.append(_row(robot, unit, "sequence", rep, theta, tl, start, status=exc.reason))
             continue
-        _execute(robot, c)
-        measured = _measure(robot, s, sleep)
-        cmdr.commit(c, measured)
-        got = float(measured[unit])
-        err = abs(theta - got)
-        rows.append(ValidationRow(robot.n_units, unit, "sequence", rep, theta, tl, c.ts_g,
-                                  c.branch, start, got, err, 100.0 * err / theta))
-        start = got
+        rows.append(_row(robot, unit, "sequence", rep, theta, tl, start, c, measured))
+        start = float(measured[unit])
     return rows
 
 
