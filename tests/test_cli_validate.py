@@ -19,7 +19,7 @@ def test_grid_parses_and_rejects():
     (["--units", "1", "--grid", "8;12"], "--grid must look like THETAS x T_LS"),
     (["--units", "1", "--grid", "30x400"], "theta_deg: value 30 out of range 1e-09..19.1 deg"),
     (["--units", "1", "--approach", "sideways"], "unknown approach 'sideways'; valid: bend, "
-                                                 "release, mixed"),
+                                                 "release, mixed, sequence"),
     (["--units", "1", "--method", "magic"], "unknown method 'magic'; valid: paper, bendmap"),
     (["--units", "1", "--robot", "bench"], "unknown robot 'bench'; valid: twin"),
     (["--units", "2", "--unit", "middle"], "unknown unit 'middle' for n_units=2; valid: "
@@ -28,9 +28,85 @@ def test_grid_parses_and_rejects():
     (["--units", "1", "--repetitions", "0"], "repetitions must be an integer in 1..100"),
     (["--units", "1", "--window-samples", "0"], "window_samples must be an integer in 1..10000"),
     (["--units", "1", "--seed", "-1"], "seed must be an integer in 0..4294967295"),
+    (["--units", "1", "--overshoot-deg", "0"], "overshoot_deg must be in 0..10, got 0.0"),
+    (["--units", "1", "--settle-s", "-1"], "settle_s must be in 0..60, got -1.0"),
+    (["--units", "1", "--settle-samples", "-2"], "settle_samples must be an integer in 0..1000"),
+    (["--units", "1", "--noise-scale", "20"], "noise scale 20.0 is outside 0..10"),
 ])
 def test_bad_options_exit_2_with_one_line(capsys, argv, message):
     assert main(["validate", *argv]) == 2
     err = capsys.readouterr().err
     assert err.startswith("bendmap validate: error: ") and message in err
     assert err.count("\n") == 1
+
+
+def _json_run(capsys, *argv):
+    import json
+
+    assert main(["validate", *argv, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_json_output_and_files_round_trip(capsys, tmp_path):
+    from bendmap.validation_io import read_result_csv, read_result_json
+
+    doc = _json_run(capsys, "--robot", "twin", "--units", "2", "--unit", "proximal",
+                    "--grid", "10x400", "--approach", "mixed", "--seed", "4",
+                    "--window-samples", "3", "--settle-samples", "1", "-o", str(tmp_path))
+    assert set(doc["summary"]) >= {"mean_abs_error_deg", "mean_pct_error", "std_pct_error"}
+    assert [(r["unit"], r["approach"], r["branch"]) for r in doc["rows"]] == [
+        ("proximal", "bend", "bend"), ("proximal", "release", "release")]
+    assert doc["method"] == "bendmap" and doc["approach"] == "mixed"
+    mean = sum(r["abs_error_deg"] for r in doc["rows"]) / 2
+    assert doc["summary"]["mean_abs_error_deg"] == pytest.approx(mean)
+    stem = tmp_path / "validation_n2_bendmap_mixed"
+    for back in (read_result_csv(f"{stem}.csv"), read_result_json(f"{stem}.json")):
+        assert back.meta["seed"] == 4
+        assert [r.theta_measured_deg for r in back.rows] == [
+            r["theta_measured_deg"] for r in doc["rows"]]
+    assert "| **proximal** | average |" in (tmp_path / "validation_n2_bendmap_mixed.md"
+                                           ).read_text()
+
+
+def test_same_seed_same_result_and_paper_method_from_above(capsys):
+    args = ("--units", "1", "--grid", "12x400", "--approach", "release", "--seed", "7",
+            "--window-samples", "2", "--settle-samples", "0")
+    a = _json_run(capsys, *args)
+    b = _json_run(capsys, *args)
+    assert a == b and a["meta"]["recentre"] is True
+    plain = _json_run(capsys, *args, "--no-recentre")
+    assert plain["meta"]["recentre"] is False
+    # same twin trial, same overshoot; only the re-centring of the release command differs
+    assert plain["rows"][0]["theta_start_deg"] == a["rows"][0]["theta_start_deg"]
+    assert plain["rows"][0]["ts_g"] != a["rows"][0]["ts_g"]
+    paper = _json_run(capsys, *args, "--method", "paper")
+    # the paper's bending-branch T_s, applied from above, leaves the joint far above target
+    assert paper["rows"][0]["theta_measured_deg"] > 12.0 + 1.0
+    assert paper["summary"]["mean_abs_error_deg"] > 3 * a["summary"]["mean_abs_error_deg"]
+
+
+def test_markdown_output_beside_published(capsys):
+    assert main(["validate", "--units", "1", "--grid", "8x150", "--noise-free",
+                 "--window-samples", "1", "--settle-samples", "0"]) == 0
+    out = capsys.readouterr().out
+    assert "### n = 1: method `bendmap`, approach `bend`, robot `twin`" in out
+    assert "| 1 | bendmap | bend |" in out and "| 0.3 |" in out and "| 2.7 |" in out
+
+
+def test_statics_map_file_feeds_both_methods(capsys, tmp_path):
+    from bendmap.mapio import save_map
+    from bendmap.reference import reference_map
+
+    path = tmp_path / "map.json"
+    save_map(reference_map(), path)
+    base = ("--units", "1", "--grid", "12x400", "--noise-free", "--window-samples", "1",
+            "--settle-samples", "0", "--approach", "mixed")
+    paper = _json_run(capsys, str(path), *base, "--method", "paper")
+    ours = _json_run(capsys, str(path), *base)
+    assert paper["meta"]["map"] == str(path)
+    assert [r["branch"] for r in paper["rows"]] == ["bend", "bend"]
+    assert [r["branch"] for r in ours["rows"]] == ["bend", "release"]
+    # same map, same bending command for the approach from below
+    assert paper["rows"][0]["ts_g"] == pytest.approx(ours["rows"][0]["ts_g"], rel=0.05)
+    assert main(["validate", str(tmp_path / "missing.json"), "--units", "1"]) == 2
+    assert "missing.json: cannot read map" in capsys.readouterr().err

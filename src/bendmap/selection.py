@@ -7,7 +7,7 @@ For each (n_units, unit, branch) two candidates predict ``T_s(theta, T_l)`` betw
 - ``surface``: one smooth surface over (theta, T_l) (:class:`bendmap.surface.SurfaceFit`).
 
 Both are scored the same way, by leave-one-level-out over the interior levels: each interior
-level's branch samples (:func:`bendmap.hysteresis.branch_points`) are predicted from the other
+level's branch samples (:func:`bendmap.branches.branch_points`) are predicted from the other
 levels only (for ``levels`` the two neighbours, whose curves never saw it; the surface is
 refitted without it, at its selected orders), on the angles both neighbours cover. The
 candidate with the smaller RMS [gf] is kept (``levels`` on ties, being the paper's).
@@ -21,9 +21,10 @@ from typing import Any
 
 import numpy as np
 
+from bendmap.branches import BranchSettings, branch_points
 from bendmap.errors import DataError
-from bendmap.hysteresis import BranchSettings, HysteresisMap, branch_points
-from bendmap.surface import SurfaceFit, _design, theta_by_bisection
+from bendmap.hysteresis import HysteresisMap
+from bendmap.surface import SurfaceFit, _design, lsq_coef, theta_by_bisection
 from bendmap.sweeps import Sweeps
 
 __all__ = ["LevelsBranch", "select_branch_models", "levels_lolo_rms"]
@@ -96,7 +97,7 @@ def _surface_lolo_rms(statics: Any, fit: SurfaceFit, n: int, unit: str, directio
     for i, sel in _held_out(statics, n, unit, direction, th, tl):
         lev = statics.unit_map(n, unit, direction).tl_g[i]
         rest = tl != lev
-        coef = np.linalg.lstsq(_design(th[rest], tl[rest], p, q), ts[rest], rcond=None)[0]
+        coef = lsq_coef(_design(th[rest], tl[rest], p, q), ts[rest])
         err.append(_design(th[sel], tl[sel], p, q) @ coef - ts[sel])
     e = np.concatenate(err) if err else np.zeros(0)
     return float(np.sqrt(np.mean(e ** 2))) if e.size else float("nan")
