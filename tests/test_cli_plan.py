@@ -120,9 +120,10 @@ def test_plan_on_twin_reached_and_map_file(tmp_path, capsys):
         r = s["reached"]
         assert set(r) >= {"theta_deg", "rss_mm", "mean_mm", "max_mm"}
         assert set(r["theta_deg"]) == {"distal", "middle", "proximal"}
-    # the monotone schedule stays on the bending branch: the twin reaches the plan closely
+    # the monotone schedule stays on the bending branch: the twin reaches the plan closely, up
+    # to its stick-slip steps (about 1 deg just below the stop, i.e. < 1 mm of rss here)
     for s in data["steps"][3:]:
-        assert abs(s["reached"]["rss_mm"] - s["rss_mm"]) < 0.5
+        assert abs(s["reached"]["rss_mm"] - s["rss_mm"]) < 1.0
     assert "reached_rss_mean_mm" in data["summary"]
     assert main(["plan", "--arc-radius", "40", "--no-twin", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)

@@ -70,8 +70,38 @@ def test_one_piece_when_a_polynomial_is_adequate():
     assert fit.f_test_p is not None and fit.f_test_p > 1e-3
 
 
-def test_non_monotone_fit_is_flagged():
-    y = 800.0 + 30.0 * (TH - 11.0) ** 2  # falls, then rises: no monotone candidate
+def _isotonic(y):
+    """Pool-adjacent-violators: the least-squares non-decreasing sequence."""
+    blocks = []  # [mean, count]
+    for v in y:
+        blocks.append([float(v), 1])
+        while len(blocks) > 1 and blocks[-2][0] > blocks[-1][0]:
+            m2, c2 = blocks.pop()
+            m1, c1 = blocks.pop()
+            blocks.append([(m1 * c1 + m2 * c2) / (c1 + c2), c1 + c2])
+    return np.concatenate([np.full(c, m) for m, c in blocks])
+
+
+def test_non_monotone_data_get_a_slope_constrained_fit():
+    y = 800.0 + 30.0 * (TH - 11.0) ** 2  # falls, then rises: no monotone unconstrained candidate
+    fit = fit_curve(TH, y, FitSettings(piecewise=False))
+    assert fit.monotone and fit.min_slope_g_per_deg > 0
+    # the falling part is flattened, so the fit is worse than the free parabola (R^2 = 1), but
+    # close to the best any non-decreasing function can do (isotonic regression, a lower bound)
+    rss = float(np.sum((ts_from_curve(fit, TH) - y) ** 2))
+    iso = _isotonic(y)
+    rss_iso = float(np.sum((iso - y) ** 2))
+    assert fit.r2 < 0.99
+    assert rss_iso <= rss < 1.5 * rss_iso
+    ts = ts_from_curve(fit, TH)
+    assert np.all(np.diff(ts) > 0)
+
+
+def test_non_monotone_fit_is_flagged_when_the_constrained_fit_fails(monkeypatch):
+    from bendmap import lsq
+
+    monkeypatch.setattr(lsq, "monotone_lstsq", lambda *a, **k: None)
+    y = 800.0 + 30.0 * (TH - 11.0) ** 2
     fit = fit_curve(TH, y, FitSettings(piecewise=False))
     assert not fit.monotone
     assert fit.min_slope_g_per_deg < 0

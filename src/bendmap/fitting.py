@@ -6,8 +6,9 @@ Method (``docs/statics.md``):
   piece's theta range mapped linearly, as ``numpy.polynomial`` does with ``domain``/``window``);
 - the order (``FitSettings.orders``, 3..5) is chosen by an information criterion, AICc by
   default (BIC or k-fold cross-validation on request), among candidates that are monotone
-  (T_s rising with theta) on the range; if none is, the best by the criterion is kept and the
-  fit is flagged ``monotone=False``;
+  (T_s rising with theta) on the range; if none is, each order is refitted under the
+  constraint dT_s/dtheta >= 0.1 % of the mean slope on a 129-point grid (SLSQP), and only if
+  that fails too is the best unconstrained fit kept and flagged ``monotone=False``;
 - a two-piece fit (continuous at a fitted breakpoint, orders chosen the same way) replaces the
   single polynomial when a nested F-test rejects the single polynomial at
   ``FitSettings.piecewise_alpha`` *and* the residual RMS drops by at least
@@ -269,6 +270,8 @@ def fit_curve(theta_deg, ts_g, settings: FitSettings | None = None, *,
         pieces = (Piece(lo, hi, tuple(map(float, beta))),)
         singles.append((score(x, rss), rss, pieces, None, x.shape[1]))
     best = _pick(singles, lo, hi)
+    if not best[5]:  # no unconstrained polynomial is monotone: fit under a slope constraint
+        best = _pick(singles + _monotone_singles(th, ts, lo, hi, st, score), lo, hi)
     p_value = None
     if st.piecewise:
         two = _two_piece(th, ts, lo, hi, st, score)
@@ -288,6 +291,22 @@ def fit_curve(theta_deg, ts_g, settings: FitSettings | None = None, *,
                     r2=1.0 - rss / tss if tss > 0 else 1.0, rmse_g=math.sqrt(rss / n),
                     n_samples=n, monotone=slope > 0, min_slope_g_per_deg=slope,
                     f_test_p=p_value, criterion=st.criterion)
+
+
+def _monotone_singles(th, ts, lo, hi, st, score):
+    """Single polynomials fitted under dT_s/dtheta >= a small positive slope on the range."""
+    # 0.1 % of the mean slope over the range, in gf per unit of u
+    min_slope = 1e-3 * max(float(np.ptp(ts)), 1.0) / 2.0
+    out = []
+    for p in st.orders:
+        x = lsq.design_single(th, lo, hi, p)
+        fit = lsq.monotone_lstsq(x, ts, p, min_slope=min_slope)
+        if fit is None:
+            continue
+        beta, rss = fit
+        out.append((score(x, rss), rss, (Piece(lo, hi, tuple(map(float, beta))),), None,
+                    x.shape[1]))
+    return out
 
 
 def _pick(cands, lo, hi):

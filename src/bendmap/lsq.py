@@ -102,3 +102,31 @@ def cv_error(x, y, folds):
         r = y[te] - x[te] @ beta
         err += float(r @ r)
     return err / n
+
+
+def monotone_lstsq(x, y, p: int, *, min_slope: float, n_grid: int = 129):
+    """Least squares of a power-basis polynomial in ``u`` (design ``x``, order ``p``) under
+    ``dy/du >= min_slope`` at ``n_grid`` points of [-1, 1] (SLSQP, from the unconstrained fit).
+
+    Returns ``(beta, rss)``, or None when the constrained problem does not converge.
+    """
+    from scipy.optimize import minimize  # only for the rare non-monotone fallback
+
+    u = np.linspace(-1.0, 1.0, n_grid)
+    k = np.arange(1, p + 1)
+    d = np.zeros((n_grid, p + 1))
+    d[:, 1:] = k * u[:, None] ** (k - 1)
+    xtx, xty = x.T @ x, x.T @ y
+    beta0, _ = lstsq(x, y)
+    scale = float(y @ y) or 1.0
+
+    res = minimize(lambda b: (b @ xtx @ b - 2.0 * b @ xty) / scale, beta0,
+                   jac=lambda b: 2.0 * (xtx @ b - xty) / scale, method="SLSQP",
+                   constraints=[{"type": "ineq", "fun": lambda b: d @ b - min_slope,
+                                 "jac": lambda b: d}],
+                   options={"maxiter": 500, "ftol": 1e-12})
+    beta = res.x
+    if not res.success or float((d @ beta).min()) < 0.5 * min_slope:
+        return None
+    r = y - x @ beta
+    return beta, float(r @ r)

@@ -38,7 +38,7 @@ def sweeps_from_twin(params: TwinParams | None = None, *, sizes: tuple[int, ...]
                      noise: NoiseModel = DEFAULT_NOISE, seed: int = REFERENCE_SEED,
                      record_every_g: float = 6.0, step_g: float = 1.0,
                      ramp_rate_g_per_s: float = 10.0, frame_rate_hz: float = 40.0,
-                     max_ts_g: float = 8000.0) -> Sweeps:
+                     max_ts_g: float = 8000.0, overtravel_g: float = 30.0) -> Sweeps:
     """Simulate bending-releasing sweeps and return them as a sweep table.
 
     Parameters
@@ -62,11 +62,18 @@ def sweeps_from_twin(params: TwinParams | None = None, *, sizes: tuple[int, ...]
         ``device_frame`` of each sample.
     max_ts_g : float
         T_s at which a sweep turns back even if a unit has not reached the stop [gf].
+    overtravel_g : float
+        T_s travel past the moment every unit reached the stop before the ramp turns back
+        [gf], as an operator keeps pulling a little to be sure: the sweep then holds several
+        samples at the stop, so the stop is seen through sensor noise (a running median), not
+        a single sample.
     """
     p = shipped_twin_params() if params is None else params
     sizes = tuple(check_n_units(n) for n in sizes)
     if not sizes or not tl_levels_g:
         raise DataError("sweeps_from_twin: need at least one size and one T_l level")
+    if overtravel_g < 0:
+        raise DataError(f"overtravel_g must be >= 0 g, got {overtravel_g!r}")
     if step_g <= 0 or record_every_g < step_g:
         raise DataError(f"need 0 < step_g <= record_every_g, got {step_g!r}, {record_every_g!r}")
     rng = np.random.default_rng(seed)
@@ -86,6 +93,7 @@ def sweeps_from_twin(params: TwinParams | None = None, *, sizes: tuple[int, ...]
     every = max(1, int(round(record_every_g / step_g)))
     sample = np.zeros(n_sim, int)
     travel = np.zeros(n_sim)
+    past_stop = np.full(n_sim, -1.0)  # T_s travel since every unit reached the stop [gf]
     rows: list[tuple[np.ndarray, ...]] = []
 
     def record(mask: np.ndarray, direction: str) -> None:
@@ -111,7 +119,8 @@ def sweeps_from_twin(params: TwinParams | None = None, *, sizes: tuple[int, ...]
         res = step_joints(js, theta, tl_sim[owner], ts[owner], up[owner])
         theta = res.theta_deg
         all_stop = np.minimum.reduceat(np.abs(theta), starts) >= js.max_deg - 1e-9
-        turn = up & (all_stop | (ts >= max_ts_g))
+        past_stop = np.where(up & all_stop, np.maximum(past_stop, 0.0) + step_g, past_stop)
+        turn = up & ((past_stop > overtravel_g) | (ts >= max_ts_g))
         finish = down & (ts <= tl_sim)
         tick = step % every == 0
         record(up & (tick | turn), "bend")
