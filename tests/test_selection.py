@@ -28,7 +28,9 @@ def test_choice_follows_the_smaller_leave_one_level_out_error(data):
         _, unit, direction = key.split(":")
         s, lv = entry["surface_lolo_rms_g"], entry["levels_lolo_rms_g"]
         assert np.isfinite(s) and np.isfinite(lv) and 0 < s < 100 and 0 < lv < 100
-        assert entry["chosen"] == ("surface" if s < lv else "levels")
+        s_deg, l_deg = entry["surface_lolo_rms_deg"], entry["levels_lolo_rms_deg"]
+        assert 0 < s_deg < 5 and 0 < l_deg < 5  # angle errors the T_s errors cause [deg]
+        assert entry["chosen"] == ("surface" if s_deg < l_deg else "levels")
         model = getattr(chosen.branches(2, unit), direction)
         assert isinstance(model, SurfaceFit if entry["chosen"] == "surface" else LevelsBranch)
 
@@ -69,6 +71,21 @@ def test_levels_lolo_matches_a_direct_computation(data):
     direct = np.sqrt(np.mean(np.concatenate(sq)))
     assert levels_lolo_rms(statics, 2, "proximal", "bend", th, tl, ts) == pytest.approx(
         direct, rel=1e-12)
+    # in angle: each residual divided by the blended slope dT_s/dtheta (floored)
+    from bendmap.fitting import dts_dtheta_from_curve
+    from bendmap.selection import SLOPE_FLOOR_G_PER_DEG
+
+    sq = []
+    for i in range(1, um.tl_g.size - 1):
+        a, b = um.curves[i - 1], um.curves[i + 1]
+        sel = (tl == um.tl_g[i]) & (th >= max(a.theta_min_deg, b.theta_min_deg)) & (
+            th <= min(a.theta_max_deg, b.theta_max_deg))
+        w = (um.tl_g[i] - um.tl_g[i - 1]) / (um.tl_g[i + 1] - um.tl_g[i - 1])
+        pred = (1 - w) * ts_from_curve(a, th[sel]) + w * ts_from_curve(b, th[sel])
+        slope = (1 - w) * dts_dtheta_from_curve(a, th[sel]) + w * dts_dtheta_from_curve(b, th[sel])
+        sq.append(((pred - ts[sel]) / np.maximum(slope, SLOPE_FLOOR_G_PER_DEG)) ** 2)
+    assert levels_lolo_rms(statics, 2, "proximal", "bend", th, tl, ts, in_deg=True) == (
+        pytest.approx(np.sqrt(np.mean(np.concatenate(sq))), rel=1e-12))
     assert 1.0 < direct < 100.0
 
 

@@ -9,8 +9,12 @@ For each (n_units, unit, branch) two candidates predict ``T_s(theta, T_l)`` betw
 Both are scored the same way, by leave-one-level-out over the interior levels: each interior
 level's branch samples (:func:`bendmap.branches.branch_points`) are predicted from the other
 levels only (for ``levels`` the two neighbours, whose curves never saw it; the surface is
-refitted without it, at its selected orders), on the angles both neighbours cover. The
-candidate with the smaller RMS [gf] is kept (``levels`` on ties, being the paper's).
+refitted without it, at its selected orders), on the angles both neighbours cover. Each T_s
+residual is turned into the angle error it causes, residual / (dT_s/dtheta) with the slope of
+the neighbours' blended curves (floored at ``SLOPE_FLOOR_G_PER_DEG``): a T_s error where the
+curve is flat (a soft unit, low angles) costs more angle than the same error where it is steep,
+and the angle is what a user commands. The candidate with the smaller angle RMS [deg] is kept
+(``levels`` on ties, being the paper's); the T_s RMS [gf] is reported beside it.
 :func:`select_branch_models` returns the map with the chosen models and the scores.
 """
 
@@ -27,7 +31,10 @@ from bendmap.hysteresis import HysteresisMap
 from bendmap.surface import SurfaceFit, _design, lsq_coef, theta_by_bisection
 from bendmap.sweeps import Sweeps
 
-__all__ = ["LevelsBranch", "select_branch_models", "levels_lolo_rms"]
+__all__ = ["LevelsBranch", "select_branch_models", "levels_lolo_rms", "SLOPE_FLOOR_G_PER_DEG"]
+
+#: Smallest dT_s/dtheta used to turn a T_s residual into an angle error [gf/deg].
+SLOPE_FLOOR_G_PER_DEG = 5.0
 
 
 @dataclass(frozen=True)
@@ -74,33 +81,53 @@ def _held_out(statics: Any, n: int, unit: str, direction: str, th: np.ndarray,
     return out
 
 
-def levels_lolo_rms(statics: Any, n: int, unit: str, direction: str, th: np.ndarray,
-                    tl: np.ndarray, ts: np.ndarray) -> float:
-    """Leave-one-level-out RMS [gf] of the paper's interpolation (neighbour curves only)."""
-    from bendmap.fitting import ts_from_curve
-
+def _blend(statics: Any, n: int, unit: str, direction: str, i: int, th: np.ndarray,
+           fn: Any) -> np.ndarray:
+    """``fn`` (a curve function) of level ``i``'s neighbours, blended linearly over T_l."""
     um = statics.unit_map(n, unit, direction)
-    err = []
-    for i, sel in _held_out(statics, n, unit, direction, th, tl):
-        w = (um.tl_g[i] - um.tl_g[i - 1]) / (um.tl_g[i + 1] - um.tl_g[i - 1])
-        pred = ((1 - w) * ts_from_curve(um.curves[i - 1], th[sel])
-                + w * ts_from_curve(um.curves[i + 1], th[sel]))
-        err.append(pred - ts[sel])
+    w = (um.tl_g[i] - um.tl_g[i - 1]) / (um.tl_g[i + 1] - um.tl_g[i - 1])
+    return (1 - w) * fn(um.curves[i - 1], th) + w * fn(um.curves[i + 1], th)
+
+
+def _rms(err: list[np.ndarray]) -> float:
     e = np.concatenate(err) if err else np.zeros(0)
     return float(np.sqrt(np.mean(e ** 2))) if e.size else float("nan")
 
 
+def _per_deg(statics: Any, n: int, unit: str, direction: str, i: int,
+             th: np.ndarray) -> np.ndarray:
+    """1 / (dT_s/dtheta) of the blended neighbour curves [deg/gf] (slope floored)."""
+    from bendmap.fitting import dts_dtheta_from_curve
+
+    slope = _blend(statics, n, unit, direction, i, th, dts_dtheta_from_curve)
+    return 1.0 / np.maximum(slope, SLOPE_FLOOR_G_PER_DEG)
+
+
+def levels_lolo_rms(statics: Any, n: int, unit: str, direction: str, th: np.ndarray,
+                    tl: np.ndarray, ts: np.ndarray, *, in_deg: bool = False) -> float:
+    """Leave-one-level-out RMS of the paper's interpolation (neighbour curves only), of T_s
+    [gf], or with ``in_deg`` of the angle error it causes [deg] (see the module docstring)."""
+    from bendmap.fitting import ts_from_curve
+
+    err = []
+    for i, sel in _held_out(statics, n, unit, direction, th, tl):
+        e = _blend(statics, n, unit, direction, i, th[sel], ts_from_curve) - ts[sel]
+        err.append(e * _per_deg(statics, n, unit, direction, i, th[sel]) if in_deg else e)
+    return _rms(err)
+
+
 def _surface_lolo_rms(statics: Any, fit: SurfaceFit, n: int, unit: str, direction: str,
-                      th: np.ndarray, tl: np.ndarray, ts: np.ndarray) -> float:
+                      th: np.ndarray, tl: np.ndarray, ts: np.ndarray, *,
+                      in_deg: bool = False) -> float:
     p, q = fit.theta_order, fit.tl_order
     err = []
     for i, sel in _held_out(statics, n, unit, direction, th, tl):
         lev = statics.unit_map(n, unit, direction).tl_g[i]
         rest = tl != lev
         coef = lsq_coef(_design(th[rest], tl[rest], p, q), ts[rest])
-        err.append(_design(th[sel], tl[sel], p, q) @ coef - ts[sel])
-    e = np.concatenate(err) if err else np.zeros(0)
-    return float(np.sqrt(np.mean(e ** 2))) if e.size else float("nan")
+        e = _design(th[sel], tl[sel], p, q) @ coef - ts[sel]
+        err.append(e * _per_deg(statics, n, unit, direction, i, th[sel]) if in_deg else e)
+    return _rms(err)
 
 
 def select_branch_models(hmap: HysteresisMap, statics: Any, sweeps: Sweeps,
@@ -120,8 +147,9 @@ def select_branch_models(hmap: HysteresisMap, statics: Any, sweeps: Sweeps,
     Returns
     -------
     (HysteresisMap, dict)
-        The map with the chosen models, and per ``"n:unit:branch"`` the two scores [gf]
-        (``surface_lolo_rms_g``, ``levels_lolo_rms_g``) and ``chosen``.
+        The map with the chosen models, and per ``"n:unit:branch"`` the scores in angle [deg]
+        (``surface_lolo_rms_deg``, ``levels_lolo_rms_deg``; these decide) and in T_s [gf]
+        (``surface_lolo_rms_g``, ``levels_lolo_rms_g``), and ``chosen``.
     """
     settings = settings or hmap.settings
     units = {}
@@ -136,8 +164,12 @@ def select_branch_models(hmap: HysteresisMap, statics: Any, sweeps: Sweeps,
                 th, tl, ts = branch_points(sweeps, n, unit, direction, settings)
                 s_rms = _surface_lolo_rms(statics, fit, n, unit, direction, th, tl, ts)
                 l_rms = levels_lolo_rms(statics, n, unit, direction, th, tl, ts)
-                entry.update(surface_lolo_rms_g=s_rms, levels_lolo_rms_g=l_rms)
-                if not s_rms < l_rms:
+                s_deg = _surface_lolo_rms(statics, fit, n, unit, direction, th, tl, ts,
+                                          in_deg=True)
+                l_deg = levels_lolo_rms(statics, n, unit, direction, th, tl, ts, in_deg=True)
+                entry.update(surface_lolo_rms_g=s_rms, levels_lolo_rms_g=l_rms,
+                             surface_lolo_rms_deg=s_deg, levels_lolo_rms_deg=l_deg)
+                if not s_deg < l_deg:
                     entry["chosen"] = "levels"
                     chosen[direction] = LevelsBranch(statics, n, unit, direction, l_rms)
             report[f"{n}:{unit}:{direction}"] = entry
