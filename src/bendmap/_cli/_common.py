@@ -9,6 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from bendmap.errors import DataError
+
 
 def _clean(obj: Any) -> Any:
     if isinstance(obj, dict):
@@ -28,3 +30,11 @@ def print_json(obj: Any) -> None:
     """Print ``obj`` as JSON (NaN/inf become null, numpy values become Python values)."""
     json.dump(_clean(obj), sys.stdout, indent=2, sort_keys=False)
     sys.stdout.write("\n")
+
+
+def floats_from_text(text: str, what: str) -> tuple[float, ...]:
+    """Parse ``"1,2.5,3"`` (blank items ignored); ``what`` names the option in the error."""
+    try:
+        return tuple(float(v) for v in text.split(",") if v.strip())
+    except ValueError:
+        raise DataError(f"{what}: expected comma-separated numbers, got {text!r}") from None

@@ -6,11 +6,11 @@ import argparse
 from collections.abc import Callable
 from typing import Any
 
+from bendmap._cli._common import floats_from_text
 from bendmap.errors import DataError
 
 
-def plot_result(args: argparse.Namespace, load: Callable[..., tuple[Any, Any]],
-                floats: Callable[[str, str], list[float]]) -> Any:
+def plot_result(args: argparse.Namespace, load: Callable[..., tuple[Any, Any]]) -> Any:
     """Draw the result figure ``args.kind``; return one of its axes."""
     _, statics_map = load(args, need_sweeps=False, need_map=True)
     from bendmap import plots_data
@@ -36,8 +36,9 @@ def plot_result(args: argparse.Namespace, load: Callable[..., tuple[Any, Any]],
         return plot_plan_grid(path_xy, planned, reached=reached)[0]
     from bendmap.plots_results import plot_shape
 
-    tl = floats(args.tl, "tl")
+    tl = floats_from_text(args.tl, "--tl")
     if len(tl) != 1 or not args.ts:
         raise DataError("plot shape: give one --tl G and one or more --ts G (comma separated)")
-    shapes = plots_data.shapes_from_tensions(statics_map, args.units, tl[0], floats(args.ts, "ts"))
+    ts = floats_from_text(args.ts, "--ts")
+    shapes = plots_data.shapes_from_tensions(statics_map, args.units, tl[0], ts)
     return plot_shape(shapes, title=f"{args.units}-unit robot at $T_l$ = {tl[0]:g} g")

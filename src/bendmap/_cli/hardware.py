@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from bendmap._cli._common import print_json
+from bendmap._cli._common import floats_from_text, print_json
 from bendmap.errors import DataError
 
 
@@ -66,10 +66,7 @@ def _int_list(text: str, what: str) -> tuple[int, ...]:
 
 
 def _float_list(text: str, what: str) -> tuple[float, ...]:
-    try:
-        vals = tuple(float(v) for v in text.split(","))
-    except ValueError:
-        raise DataError(f"{what} must be comma-separated numbers, got {text!r}") from None
+    vals = floats_from_text(text, what)
     if any(not (0 < v <= 20000) for v in vals):
         raise DataError(f"{what}: every level must be in (0, 20000] g, got {text!r}")
     return vals

@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from bendmap._cli._common import print_json
+from bendmap._cli._common import floats_from_text, print_json
 from bendmap.errors import DataError
 
 
@@ -58,20 +58,13 @@ def _params(path: str | None) -> Any:
     return shipped_twin_params() if path is None else load_twin_params(path)
 
 
-def _floats(text: str, what: str) -> list[float]:
-    try:
-        return [float(v) for v in text.split(",") if v.strip()]
-    except ValueError:
-        raise DataError(f"{what}: expected comma-separated numbers, got {text!r}") from None
-
-
 def run_simulate(args: argparse.Namespace) -> int:
     from bendmap.sweeps import write_sweeps
     from bendmap.twin.generate import PAPER_TL_LEVELS_G, REFERENCE_SEED, sweeps_from_twin
     from bendmap.twin.noise import noise_from_name
 
-    sizes = tuple(int(v) for v in _floats(args.units, "--units"))
-    levels = PAPER_TL_LEVELS_G if args.tl is None else tuple(_floats(args.tl, "--tl"))
+    sizes = tuple(int(v) for v in floats_from_text(args.units, "--units"))
+    levels = PAPER_TL_LEVELS_G if args.tl is None else tuple(floats_from_text(args.tl, "--tl"))
     seed = REFERENCE_SEED if args.seed is None else args.seed
     sw = sweeps_from_twin(_params(args.params), sizes=sizes, tl_levels_g=levels,
                           noise=noise_from_name(args.noise, args.noise_scale), seed=seed,

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from bendmap._cli._common import floats_from_text
 from bendmap.errors import DataError
 
 HELP_GRID = ("target grid as THETAS x T_LS, e.g. 8,12,16x150,400,800 (deg x gf; the paper's "
@@ -13,8 +14,8 @@ HELP_GRID = ("target grid as THETAS x T_LS, e.g. 8,12,16x150,400,800 (deg x gf; 
 
 def _floats(text: str, what: str) -> tuple[float, ...]:
     try:
-        return tuple(float(v) for v in text.split(",") if v.strip())
-    except ValueError:
+        return floats_from_text(text, what)
+    except DataError:
         raise DataError(f"--grid: {what} list {text!r} is not a comma-separated list of "
                         "numbers") from None
 

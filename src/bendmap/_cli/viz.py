@@ -7,6 +7,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from bendmap._cli._common import floats_from_text
 from bendmap.errors import DataError
 
 PLOT_KINDS = ("sweeps", "loops", "validation", "plan", "shape")
@@ -53,13 +54,6 @@ def register(sub: Any) -> None:
     register_export(sub)
 
 
-def _floats(text: str, name: str) -> list[float]:
-    try:
-        return [float(v) for v in text.split(",") if v.strip()]
-    except ValueError:
-        raise DataError(f"--{name}: expected comma-separated numbers, got {text!r}") from None
-
-
 def _load(args: argparse.Namespace, *, need_sweeps: bool = True,
           need_map: bool = False) -> tuple[Any, Any]:
     """The sweeps (``--sweeps`` or the embedded ones) and the map (``--map`` or built)."""
@@ -101,11 +95,11 @@ def _plot(args: argparse.Namespace) -> int:
     elif args.kind == "loops":
         sweeps, _ = _load(args)
         ax = plots.plot_loops_grid(sweeps, args.units,
-                                   tl_levels_g=_floats(args.tl, "tl"))[0]
+                                   tl_levels_g=floats_from_text(args.tl, "--tl"))[0]
     else:
         from bendmap._cli._viz_results import plot_result
 
-        ax = plot_result(args, _load, _floats)
+        ax = plot_result(args, _load)
     fig: Any = ax.figure
     plots.save_figure(fig, args.output)
     print(f"wrote {args.output}")
