@@ -6,7 +6,12 @@ import pytest
 from bendmap.errors import DataError
 from bendmap.hysteresis import hysteresis_map_from_sweeps, save_hysteresis_map
 from bendmap.methods import BendmapMethod, PaperMethod
-from bendmap.selection import LevelsBranch, levels_lolo_rms, select_branch_models
+from bendmap.selection import (
+    SURFACE_MARGIN,
+    LevelsBranch,
+    levels_lolo_rms,
+    select_branch_models,
+)
 from bendmap.statics import map_from_sweeps
 from bendmap.surface import SurfaceFit
 from bendmap.validation import ValidationSettings, run_validation
@@ -30,7 +35,7 @@ def test_choice_follows_the_smaller_leave_one_level_out_error(data):
         assert np.isfinite(s) and np.isfinite(lv) and 0 < s < 100 and 0 < lv < 100
         s_deg, l_deg = entry["surface_lolo_rms_deg"], entry["levels_lolo_rms_deg"]
         assert 0 < s_deg < 5 and 0 < l_deg < 5  # angle errors the T_s errors cause [deg]
-        assert entry["chosen"] == ("surface" if s_deg < l_deg else "levels")
+        assert entry["chosen"] == ("surface" if s_deg < (1 - SURFACE_MARGIN) * l_deg else "levels")
         model = getattr(chosen.branches(2, unit), direction)
         assert isinstance(model, SurfaceFit if entry["chosen"] == "surface" else LevelsBranch)
 

@@ -13,8 +13,10 @@ refitted without it, at its selected orders), on the angles both neighbours cove
 residual is turned into the angle error it causes, residual / (dT_s/dtheta) with the slope of
 the neighbours' blended curves (floored at ``SLOPE_FLOOR_G_PER_DEG``): a T_s error where the
 curve is flat (a soft unit, low angles) costs more angle than the same error where it is steep,
-and the angle is what a user commands. The candidate with the smaller angle RMS [deg] is kept
-(``levels`` on ties, being the paper's); the T_s RMS [gf] is reported beside it.
+and the angle is what a user commands. The surface replaces the paper's curves only when its
+angle RMS [deg] is at least ``SURFACE_MARGIN`` (10 %) below theirs: with five held-out levels the
+scores scatter by several per cent, so a smaller gain is no evidence. The T_s RMS [gf] is
+reported beside it.
 :func:`select_branch_models` returns the map with the chosen models and the scores.
 """
 
@@ -31,10 +33,13 @@ from bendmap.hysteresis import HysteresisMap
 from bendmap.surface import SurfaceFit, _design, lsq_coef, theta_by_bisection
 from bendmap.sweeps import Sweeps
 
-__all__ = ["LevelsBranch", "select_branch_models", "levels_lolo_rms", "SLOPE_FLOOR_G_PER_DEG"]
+__all__ = ["LevelsBranch", "select_branch_models", "levels_lolo_rms", "SLOPE_FLOOR_G_PER_DEG",
+           "SURFACE_MARGIN"]
 
 #: Smallest dT_s/dtheta used to turn a T_s residual into an angle error [gf/deg].
 SLOPE_FLOOR_G_PER_DEG = 5.0
+#: Relative gain in leave-one-level-out angle RMS the surface needs to replace the paper's curves.
+SURFACE_MARGIN = 0.10
 
 
 @dataclass(frozen=True)
@@ -133,7 +138,8 @@ def _surface_lolo_rms(statics: Any, fit: SurfaceFit, n: int, unit: str, directio
 def select_branch_models(hmap: HysteresisMap, statics: Any, sweeps: Sweeps,
                          settings: BranchSettings | None = None
                          ) -> tuple[HysteresisMap, dict[str, dict[str, Any]]]:
-    """Keep, per unit and branch, the interpolation with the smaller leave-one-level-out RMS.
+    """Keep, per unit and branch, the paper's interpolation unless the surface's leave-one-level-out
+    angle RMS is clearly (``SURFACE_MARGIN``) smaller.
 
     Parameters
     ----------
@@ -169,7 +175,7 @@ def select_branch_models(hmap: HysteresisMap, statics: Any, sweeps: Sweeps,
                 l_deg = levels_lolo_rms(statics, n, unit, direction, th, tl, ts, in_deg=True)
                 entry.update(surface_lolo_rms_g=s_rms, levels_lolo_rms_g=l_rms,
                              surface_lolo_rms_deg=s_deg, levels_lolo_rms_deg=l_deg)
-                if not s_deg < l_deg:
+                if not s_deg < (1.0 - SURFACE_MARGIN) * l_deg:
                     entry["chosen"] = "levels"
                     chosen[direction] = LevelsBranch(statics, n, unit, direction, l_rms)
             report[f"{n}:{unit}:{direction}"] = entry
