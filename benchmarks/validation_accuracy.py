@@ -13,9 +13,13 @@ and, with ``--scales``, how the paper method's error grows with the twin's scatt
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 from bendmap.paper import PUBLISHED_VALIDATION
 from bendmap.validation import ValidationSettings, run_validation

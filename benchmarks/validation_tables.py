@@ -8,7 +8,11 @@ Writes Markdown to stdout (docs/validation_tables.md is this script's output):
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 from bendmap.validation_setup import demo_report, demo_validation
 
