@@ -53,3 +53,24 @@ def test_reference_dataset_is_valid_small_and_reproducible_byte_for_byte():
 def test_generator_rejects_bad_sampling():
     with pytest.raises(DataError, match="need 0 < step_g <= record_every_g"):
         sweeps_from_twin(sizes=(1,), record_every_g=0.5, step_g=1.0)
+
+
+def _bend_tail_at_stop(sw, n, unit, tl):
+    """Bend samples at the end of a sweep that sit at the stop (noise-free: exactly 19.1 deg)."""
+    from bendmap.sweeps import SweepKey
+
+    _, th = sw.curve(SweepKey(n, unit, "bend", tl))
+    at = np.isclose(th, 19.1, atol=1e-6)
+    return int(np.argmin(at[::-1])) if not at.all() else at.size
+
+
+def test_overtravel_records_several_samples_at_the_stop():
+    kw = dict(sizes=(1,), tl_levels_g=(100.0, 900.0), noise=NOISE_FREE)
+    pulled = sweeps_from_twin(**kw, overtravel_g=30.0)
+    turned = sweeps_from_twin(**kw, overtravel_g=0.0)
+    for tl in (100.0, 900.0):
+        # 30 g past the stop at 6 g per sample: the turning sample and 5 more hold the stop
+        assert _bend_tail_at_stop(pulled, 1, "unit", tl) >= 5
+        assert _bend_tail_at_stop(turned, 1, "unit", tl) == 1
+    with pytest.raises(DataError, match="overtravel_g must be >= 0 g, got -1.0"):
+        sweeps_from_twin(sizes=(1,), overtravel_g=-1.0)
