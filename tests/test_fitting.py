@@ -162,3 +162,14 @@ def test_bad_fit_input():
         fit_curve(np.full(20, 5.0), np.arange(20.0))
     with pytest.raises(DataError, match=r"theta range \[5, 4\] deg is empty"):
         fit_curve(TH, TH, theta_range_deg=(5.0, 4.0))
+
+
+def test_two_piece_search_with_repeated_end_angles_stays_inside_the_range():
+    # a noise-free stuck start: many samples at exactly the lower end of the range
+    th = np.concatenate([np.full(60, 3.0), np.linspace(3.0, 19.0, 100)])
+    ts = 400.0 + 50.0 * (th - 3.0) + 40.0 * np.maximum(th - 11.0, 0.0)
+    ts[:60] += np.linspace(0.0, 30.0, 60)  # T_s rising while stuck
+    with np.errstate(all="raise"):  # no division by a zero-width piece
+        fit = fit_curve(th, ts, FitSettings(piecewise=True), theta_range_deg=(3.0, 19.0))
+    assert fit.breakpoint_deg is None or 3.0 < fit.breakpoint_deg < 19.0
+    assert np.isfinite(ts_from_curve(fit, np.linspace(3.0, 19.0, 50))).all()

@@ -327,7 +327,10 @@ def _two_piece(th, ts, lo, hi, st, score):
     srt = np.sort(th)
     if n < 2 * need + 1:
         return None
-    b_lo, b_hi = srt[need - 1], srt[n - need]
+    # a breakpoint strictly inside (lo, hi): noise-free sweeps repeat angles (stuck samples), so
+    # the sample quantiles can sit exactly on an end of the range
+    eps = 1e-6 * (hi - lo)
+    b_lo, b_hi = max(float(srt[need - 1]), lo + eps), min(float(srt[n - need]), hi - eps)
     if not b_hi > b_lo:
         return None
 
