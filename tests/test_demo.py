@@ -5,6 +5,7 @@ import pytest
 from bendmap.demo import run_demo, text_from_table
 from bendmap.mapio import load_map
 from bendmap.report import Table
+from bendmap.report_results import _REPORT_PLANNERS
 from bendmap.sweeps import read_sweeps
 
 
@@ -37,7 +38,9 @@ def test_demo_writes_sweeps_map_tables_and_report(demo):
 def test_demo_prints_tables_beside_published_values(demo):
     _, result, text = demo
     assert "Table 1 analogue" in text and "published" in text
-    assert "Table 7 analogue" in text or "Table 7" in text
+    for name in _REPORT_PLANNERS:  # one Table 7 analogue per planner, beside the published rss
+        assert f"Table 7 analogue, planner {name}" in text
+    assert "published rss [mm]" in text
     names = [name for name, _ in result.timings_s]
     assert names[0] == "load the reference sweeps" and "validation protocol on the twin" in names
 

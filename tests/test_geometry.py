@@ -55,7 +55,7 @@ def test_geometry_validation(kwargs, match):
 
 
 def test_geometry_is_frozen():
-    with pytest.raises(AttributeError):
+    with pytest.raises(AttributeError, match="cannot assign to field 'height_mm'"):
         PAPER_UNIT.height_mm = 1.0  # type: ignore[misc]
 
 

@@ -136,7 +136,8 @@ def test_resume_continues_exactly_where_it_stopped(tmp_path):
     whole = tmp_path / "whole.csv"
     _run(whole, _quiet)
     part = tmp_path / "part.csv"
-    with pytest.raises(AcquisitionFault):
+    with pytest.raises(AcquisitionFault, match=r"during sweep 1 \(n_units=1, T_l=300 g\) at sample "
+                                               r"\d+: tracker: 5 bad frames in a row"):
         _run(part, lambda n: _with_tracker(n, after=80))  # fails in the releasing branch of sweep 1
     st = resume_state(part, PLAN)
     assert st.partial.last_direction == "release"
@@ -150,7 +151,8 @@ def test_resume_continues_exactly_where_it_stopped(tmp_path):
 
 def test_resume_with_wrong_order_is_refused(tmp_path):
     p = tmp_path / "s.csv"
-    with pytest.raises(AcquisitionFault):
+    with pytest.raises(AcquisitionFault, match=r"during sweep 0 \(n_units=1, T_l=100 g\) at sample "
+                                               r"\d+: tracker: 5 bad frames in a row"):
         _run(p, lambda n: _with_tracker(n, after=5))
     st = resume_state(p, PLAN)
     other = Plan(sweeps=(PlannedSweep(1, 1, 300.0), PlannedSweep(0, 1, 100.0),

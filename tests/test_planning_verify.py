@@ -13,7 +13,16 @@ ARC = arc_path(40, 82.3)
 
 
 def test_fake_robot_is_a_robot():
-    assert isinstance(FakeRobot(2), Robot)
+    r = FakeRobot(2)
+    assert isinstance(r, Robot)
+    r.relax()  # the Robot contract: T_s = T_l, every unit straight
+    assert r.tensions_g[0] == r.tensions_g[1]
+    assert r.measure_theta_deg() == {"distal": 0.0, "proximal": 0.0}
+    r.apply(500.0, 1200.0)  # proximal onset at 1.2 * 500 + 300 = 900 g, distal 900 g later
+    assert r.tensions_g == (500.0, 1200.0)
+    th = r.measure_theta_deg()
+    assert th["distal"] == 0.0
+    assert th["proximal"] == pytest.approx(1.0 + 0.004 * 500.0 + (1200.0 - 900.0) / 60.0)
 
 
 def test_ideal_robot_reaches_the_plan():

@@ -31,7 +31,7 @@ def test_round_trip(tmp_path):
 
 def test_arrays_are_read_only(tmp_path):
     s = read_sweeps(_write(tmp_path, [HEADER, *_rows()]))
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="read-only"):
         s.ts_g[0] = 1.0
 
 
