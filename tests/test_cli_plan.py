@@ -104,7 +104,7 @@ def test_plan_other_planner_and_path_csv(tmp_path, capsys):
 
 def test_plan_map_file_unreadable(tmp_path, capsys):
     assert main(["plan", str(tmp_path / "nope.json"), "--arc-radius", "40"]) == 2
-    assert "nope.json" in capsys.readouterr().err
+    assert "nope.json: cannot read map file: No such file" in capsys.readouterr().err
 
 
 def test_plan_on_twin_reached_and_map_file(tmp_path, capsys):

@@ -69,7 +69,7 @@ def test_export_command_writes_c_and_table(tmp_path, capsys):
     assert main(["export", "--c", str(out), "--prefix", "9x"]) == 2
     assert "prefix '9x' must be a C identifier" in capsys.readouterr().err
     assert main(["export", str(tmp_path / "missing.json"), "--c", str(out)]) == 2
-    assert "missing.json" in capsys.readouterr().err
+    assert "missing.json: cannot read map file: No such file" in capsys.readouterr().err
 
 
 def test_export_from_a_saved_map_equals_the_embedded_one(tmp_path, capsys):
@@ -91,7 +91,11 @@ def test_plot_plan_and_shape(tmp_path, capsys):
     assert img.shape[1] > 2.5 * img.shape[0]  # three panels, Figure 11 a-c
     assert main(["plot", "shape", "--units", "3", "--tl", "300", "--ts", "500,3000",
                  "-o", str(tmp_path / "s.svg")]) == 0
-    assert (tmp_path / "s.svg").read_text().startswith("<?xml")
+    svg = (tmp_path / "s.svg").read_text()
+    assert svg.startswith("<?xml")
+    # one labelled shape per --ts value, under the title naming the robot and T_l
+    assert "<!-- $T_s$ = 500 g -->" in svg and "<!-- $T_s$ = 3000 g -->" in svg
+    assert "<!-- 3-unit robot at $T_l$ = 300 g -->" in svg
     assert main(["plot", "shape", "--units", "3", "--tl", "300,400", "--ts", "500",
                  "-o", str(tmp_path / "s.png")]) == 2
     assert "give one --tl G and one or more --ts G" in capsys.readouterr().err

@@ -107,11 +107,27 @@ def test_non_monotone_fit_is_flagged_when_the_constrained_fit_fails(monkeypatch)
     assert fit.min_slope_g_per_deg < 0
 
 
-def test_monotone_candidate_preferred():
+def test_monotone_candidate_preferred(monkeypatch):
+    from bendmap import lsq
+
     rng = np.random.default_rng(9)
     y = 500.0 + 80.0 * (TH - 3.0) + rng.normal(0, 2.0, TH.size)
     fit = fit_curve(TH, y)
-    assert fit.monotone and fit.min_slope_g_per_deg > 0
+    assert fit.monotone and fit.min_slope_g_per_deg == pytest.approx(80.0, rel=0.1)
+    # a quintic wiggle: the free quintic fits to the noise but falls somewhere; a free cubic
+    # does not fall, so it is chosen (no slope-constrained fit needed) despite its larger error
+    wiggle = 0.02 * np.polynomial.Polynomial.fromroots([4.0, 7.0, 11.0, 15.0, 18.0])(TH)
+    y = 500.0 + 20.0 * (TH - 3.0) + wiggle + rng.normal(0, 2.0, TH.size)
+
+    def no_constrained_fit(*a, **k):
+        raise AssertionError("the slope-constrained fit is not needed here")
+
+    monkeypatch.setattr(lsq, "monotone_lstsq", lambda *a, **k: None)
+    free5 = fit_curve(TH, y, FitSettings(orders=(5,), piecewise=False))
+    monkeypatch.setattr(lsq, "monotone_lstsq", no_constrained_fit)
+    fit = fit_curve(TH, y, FitSettings(piecewise=False))
+    assert not free5.monotone and free5.rmse_g < 3.0  # the best-scoring fit, but it falls
+    assert fit.monotone and fit.orders != (5,) and fit.rmse_g > 3 * free5.rmse_g
 
 
 def test_f_survival_function_matches_scipy():

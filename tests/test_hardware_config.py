@@ -1,4 +1,6 @@
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -130,8 +132,13 @@ def test_devices_listing(capsys):
     assert "actuator: grbl at /dev/ttyACM0" in out
 
 
-def test_env_helper_exists():
-    assert "PYTHONPATH" in _env()
+def test_devices_command_as_a_subprocess_matches_in_process(capsys):
+    args = ["devices", "--config", str(EXAMPLES / "bench_lab.toml")]
+    assert main(args) == 0
+    here = capsys.readouterr().out
+    out = subprocess.run([sys.executable, "-m", "bendmap", *args], capture_output=True,
+                         text=True, check=True, env=_env())
+    assert out.stdout == here and "actuator: grbl at /dev/ttyACM0" in here
 
 
 def test_devices_probe_opens_and_reads_every_device(tmp_path, monkeypatch, capsys):

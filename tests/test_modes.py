@@ -121,7 +121,10 @@ def test_given_from_pairs():
 def test_tl_out_of_range_in_forward_mode(smap):
     with pytest.raises(InfeasibleError, match="outside the calibrated levels"):
         smap.solve(2, tl=50.0, ts=900.0)
-    assert np.isfinite(smap.solve(2, tl=100.0, ts=900.0).theta_deg["distal"])
+    sol = smap.solve(2, tl=100.0, ts=900.0)  # the lowest calibrated level is inside
+    fwd = smap.theta_from_ts(100.0, 900.0, n_units=2)
+    assert np.isfinite(sol.theta_deg["distal"])
+    assert sol.theta_deg == pytest.approx(fwd, abs=1e-9)
 
 
 def test_two_angles_without_common_tl_on_known_curves():

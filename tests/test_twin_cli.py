@@ -38,8 +38,15 @@ def test_twin_step_load_differs_from_slow_ramp(capsys):
 
 
 def test_twin_text_and_errors(capsys):
+    js = _json(capsys, ["twin", "--units", "1", "--tl", "300", "--ts", "900", "--json"])
     assert main(["twin", "--units", "1", "--tl", "300", "--ts", "900"]) == 0
-    assert "unit" in capsys.readouterr().out
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("n_units=1  T_l=300 g  T_s=900 g  (slow ramp")
+    # the text shows the same angle and regime as --json
+    name, label, eq, theta, unit, regime = lines[1].split()
+    assert (name, label, eq, unit, regime) == ("unit", "theta", "=", "deg", js["regime"]["unit"])
+    assert float(theta) == pytest.approx(js["theta_deg"]["unit"], abs=5e-4)
+    assert len(lines) == 2
     assert main(["twin", "--units", "1", "--tl", "300"]) == 2
     assert "give both --tl and --ts" in capsys.readouterr().err
     assert main(["twin", "--units", "1", "--history", "300-900"]) == 2

@@ -82,6 +82,7 @@ def test_below_breakaway_a_joint_does_not_move():
 def test_static_regime_well_below_the_limit():
     js = joint_set_from_params(P, [1])
     res = theta_from_history(js, np.array([[300.0, 300.0], [300.0, 320.0]]))
+    assert np.all(res.theta_deg == 0.0) and not res.slipped.any()  # 20 g above T_l: stuck
     assert regimes_from_state(js, res.theta_deg, res.m_t, res.normal_n, res.slipped) == ["static"]
 
 
