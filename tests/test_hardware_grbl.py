@@ -1,6 +1,6 @@
 import pytest
 
-from bendmap.errors import DeviceError
+from bendmap.errors import DataError, DeviceError
 from bendmap.hardware.grbl import GrblGuide, parse_status
 from hw_fakes import FakeGrbl
 
@@ -102,7 +102,8 @@ def test_silent_controller_raises(grbl):
 
 
 def test_bad_config_and_unopened():
-    with pytest.raises(Exception, match="travel_mm must be"):
+    with pytest.raises(DataError, match=r"GRBL travel_mm must be \(min, max\) with min < max, "
+                                        r"got \(5, 1\)"):
         GrblGuide("loop://", travel_mm=(5, 1))
     with pytest.raises(DeviceError, match="not open; call open"):
         GrblGuide("loop://").status()

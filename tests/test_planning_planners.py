@@ -23,6 +23,23 @@ def test_free_joint_bound_is_about_5p8_mm(plans):
     bound = plans["bound"]
     assert bound.summary(4)["rss_mean_mm"] == pytest.approx(5.82, abs=0.02)
     assert all(np.isnan(s.tl_g) for s in bound.steps)
+    # independently: per step, the best of a dense grid of outside joint angles in [0, 19.1]
+    from bendmap.planning.insertion import insertion_steps
+    from bendmap.planning.scoring import rss_from_theta
+
+    grid_min = []
+    for s, step in zip(bound.steps, insertion_steps(ARC), strict=True):
+        n = step.n_outside
+        if n == 0:
+            continue
+        axes = np.meshgrid(*[np.linspace(0.0, 19.1, {1: 2001, 2: 301, 3: 51}[n])] * n,
+                           indexing="ij")
+        cfg = np.zeros((axes[0].size, 3))
+        for r in range(n):
+            cfg[:, r] = axes[r].ravel()
+        grid_min.append(float(rss_from_theta(cfg, step).min()))
+        assert grid_min[-1] - 0.01 < s.rss_mm <= grid_min[-1] + 1e-9, s.step
+    assert bound.summary(4)["rss_mean_mm"] == pytest.approx(np.mean(grid_min), abs=0.01)
 
 
 def test_nothing_beats_the_free_joint_bound(plans):

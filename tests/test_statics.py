@@ -207,6 +207,11 @@ def test_forward_arrays_shapes_nan_and_extrapolation(smap):
                                              abs=1e-9)
     ext = smap.theta_from_ts(1100.0, 2500.0, n_units=1, extrapolate=True)["unit"]
     assert 0.0 < ext < 25.0
+    # the extrapolated forward map inverts the extrapolated inverse map
+    assert smap.ts_from_theta(ext, 1100.0, n_units=1, unit="unit", extrapolate=True) == \
+        pytest.approx(2500.0, abs=1e-6)
+    with pytest.raises(InfeasibleError, match="T_l=1100 g is outside"):
+        smap.theta_from_ts(1100.0, 2500.0, n_units=1)  # not without the opt-in
     with pytest.raises(InfeasibleError, match=r"query 1: T_l=1200 g is outside") as ei:
         smap.theta_from_ts(tl.ravel()[2:], 1500.0, n_units=3)
     assert ei.value.closest == {"tl_g": 1000.0, "ts_g": 1500.0}

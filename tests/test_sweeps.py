@@ -21,11 +21,14 @@ def test_round_trip(tmp_path):
     p = _write(tmp_path, [HEADER, *_rows()])
     s = read_sweeps(p)
     assert len(s) == 10
+    np.testing.assert_array_equal(s.ts_g, 200.0 + 10.0 * np.arange(10))  # as written above
+    np.testing.assert_array_equal(s.theta_deg, 0.5 * np.arange(10))
     out = tmp_path / "o.csv"
     write_sweeps(out, s)
     s2 = read_sweeps(out)
-    np.testing.assert_array_equal(s2.ts_g, s.ts_g)
-    np.testing.assert_array_equal(s2.unit, s.unit)
+    for col in ("n_units", "unit", "direction", "tl_g", "ts_g", "theta_deg", "sweep_id",
+                "sample"):
+        np.testing.assert_array_equal(getattr(s2, col), getattr(s, col))
     assert s2.keys() == s.keys()
 
 
