@@ -82,6 +82,7 @@ def test_inverse_with_map_file_and_default_unit(capsys, tmp_path):
     code, out, _ = run(capsys, "inverse", str(path), "--units", "1", "--theta", "10", "--tl",
                        "250")
     assert code == 0 and out.startswith("T_s = ") and " g  (n_units=1, unit=unit" in out
+    assert float(out.split()[2]) == pytest.approx(d["ts_g"], abs=0.005)  # the same T_s, 2 dp
 
 
 @pytest.mark.parametrize("n", [1, 2, 3])

@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 
 from bendmap.cli import main
-from bendmap.paper import path_plan_table
+from bendmap.paper import PUBLISHED_PLAN_MEAN_MM, path_plan_table
+from bendmap.planning.registry import planner_names
 
 TABLE7 = str(resources.files("bendmap").joinpath("data", "paper", "table7_path_plan_arc.csv"))
 
@@ -33,9 +34,14 @@ def test_evaluate_text_and_output(tmp_path, capsys):
     out = tmp_path / "scored.csv"
     assert main(["plan", "--arc-radius", "40", "evaluate", TABLE7, "-o", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "evaluated configuration" in text and "rss mean 6.24 mm" in text
     rows = out.read_text().splitlines()
     assert rows[0].split(",")[:3] == ["step", "depth_mm", "n_outside"] and len(rows) == 10
+    rss = [float(r.split(",")[rows[0].split(",").index("rss_mm")]) for r in rows[1:]]
+    mean = sum(rss) / len(rss)
+    # the printed summary is the mean of the written scores, close to the paper's 6.29 mm
+    assert "evaluated configuration" in text and f"rss mean {mean:.2f} mm" in text
+    assert f"max {max(rss):.2f} mm" in text
+    assert abs(mean - PUBLISHED_PLAN_MEAN_MM) < 0.1
 
 
 def test_list_planners_subprocess():
@@ -43,6 +49,7 @@ def test_list_planners_subprocess():
                          capture_output=True, text=True, check=True, env=_env())
     names = out.stdout.split()
     assert names[:2] == ["algorithm1", "actuator"]
+    assert names == list(planner_names())  # every registered planner, in registry order
 
 
 @pytest.mark.parametrize("argv, match", [

@@ -18,12 +18,22 @@ def test_json_round_trip(tmp_path):
     p = TwinParams(kinetic_ratio=0.7, friction_scale=(1.0, 1.1, 0.9, 1.0, 1.0, 1.2), variant="x")
     save_twin_params(tmp_path / "p.json", p, extra={"note": 1})
     assert load_twin_params(tmp_path / "p.json") == p
+    assert json.loads((tmp_path / "p.json").read_text())["note"] == 1  # extras are kept
 
 
 def test_shipped_params_are_the_selected_variant():
     p = shipped_twin_params()
     assert p.mu_static == 0.28 and p.max_bend_deg == 19.1
     assert p.variant != "default"
+    # the variant model selection kept: a known variant, adequate in the shipped selection
+    from importlib import resources
+
+    from bendmap.twin.calibrate import VARIANTS
+
+    assert p.variant in {v.name for v in VARIANTS}
+    doc = json.loads(resources.files("bendmap").joinpath("data", "twin_params.json").read_text())
+    (entry,) = [s for s in doc["selection"] if s["variant"] == p.variant]
+    assert entry["adequate"] is True
 
 
 def test_errors(tmp_path):

@@ -5,7 +5,7 @@ import re
 from dataclasses import replace
 from importlib import resources
 
-from bendmap.twin.calibrate import VARIANTS, FitResult, error_table
+from bendmap.twin.calibrate import IC_TOLERANCE, VARIANTS, FitResult, error_table, select_model
 from bendmap.twin.params import load_twin_params, shipped_twin_params
 from bendmap.twin.report import params_equal, report_markdown, write_calibration
 
@@ -41,6 +41,17 @@ def test_shipped_report_is_what_the_writer_writes(tmp_path):
     assert doc == json.loads(_shipped("twin_params.json"))
     assert load_twin_params(pj) == P
     assert doc["error_table"] == error_table(P)
+
+
+def test_selection_rule_on_the_shipped_criteria_keeps_the_shipped_variant():
+    results, chosen = _shipped_results()
+    assert select_model(results) is chosen
+    # the rule: the simplest adequate variant within IC_TOLERANCE of the lowest adequate AICc
+    adequate = [r for r in results if r.adequate]
+    best = min(r.aicc for r in adequate)
+    assert chosen.adequate and chosen.aicc <= best + IC_TOLERANCE
+    assert all(len(r.variant.free) >= len(chosen.variant.free) for r in adequate
+               if r.aicc <= best + IC_TOLERANCE)
 
 
 def test_report_marks_exactly_the_chosen_variant():
