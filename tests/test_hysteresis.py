@@ -134,6 +134,17 @@ def test_commander_detours_and_refusals():
     c = cmd.command("unit", 0.5 * (lo_bend + lo_rel), 800.0)
     assert c.via_overshoot and c.branch == "release" and len(c.steps) == 2
     assert _run(robot, c)["unit"] == pytest.approx(c.theta_target_deg, abs=1e-6)
+    # just below the onset angle: the detour peaks overshoot_deg (1.5 deg) above the target
+    near = Commander(hmap, 1)
+    near.reset(800.0)
+    c2 = near.command("unit", lo_bend - 0.2, 800.0)
+    assert c2.via_overshoot and near.overshoot_deg == 1.5
+    robot.relax()
+    robot.apply(800.0, 800.0)
+    robot.apply(*c2.steps[0])
+    assert robot.measure_theta_deg()["unit"] == pytest.approx(lo_bend + 1.3, abs=1e-6)
+    robot.apply(*c2.steps[1])
+    assert robot.measure_theta_deg()["unit"] == pytest.approx(lo_bend - 0.2, abs=1e-6)
     strict = Commander(hmap, 1, allow_overshoot=False, allow_relax=False)
     strict.reset(800.0)
     with pytest.raises(UnreachableError, match="without first going past it") as err:

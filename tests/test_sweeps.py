@@ -92,6 +92,30 @@ def test_atomic_write_keeps_old_file_on_failure(tmp_path, monkeypatch):
     assert [f.name for f in tmp_path.iterdir()] == ["s.csv"]
 
 
+def test_atomic_write_syncs_the_data_before_the_rename(tmp_path, monkeypatch):
+    import os
+
+    from bendmap.sweeps import atomic_write_text
+
+    calls = []
+    real_fsync, real_replace = os.fsync, os.replace
+
+    def fsync(fd):
+        calls.append(("fsync", os.fstat(fd).st_size))
+        real_fsync(fd)
+
+    def replace(src, dst):
+        calls.append(("replace", os.path.basename(dst)))
+        real_replace(src, dst)
+
+    monkeypatch.setattr(os, "fsync", fsync)
+    monkeypatch.setattr(os, "replace", replace)
+    atomic_write_text(tmp_path / "a.txt", "hello\n")
+    # the whole content is on disk before the new name points at it
+    assert calls[:2] == [("fsync", 6), ("replace", "a.txt")]
+    assert (tmp_path / "a.txt").read_text() == "hello\n"
+
+
 def test_curve_in_recorded_order():
     cols = {
         "n_units": [1] * 8, "unit": ["unit"] * 8, "direction": ["bend"] * 8,

@@ -12,9 +12,11 @@ from bendmap.methods import BendmapMethod, PaperMethod, check_method
 from bendmap.validation import (
     PAPER_THETA_DEG,
     PAPER_TL_G,
+    ValidationRow,
     ValidationSettings,
     check_approach,
     run_validation,
+    summary_from_rows,
 )
 from bendmap.validation_io import (
     paper_comparison,
@@ -93,6 +95,26 @@ def test_protocol_sequence_settle_and_window():
     assert calls[2][0] == "apply" and calls[2][2] > 400.0
     assert calls[3:] == [("measure", 3), ("measure", 7)]
     assert slept == [1.5]
+
+
+def test_summary_means_and_sample_standard_deviations():
+    def row(err, pct, status="ok"):
+        return ValidationRow(1, "unit", "bend", 0, 10.0, 400.0, 900.0, "bend", 0.0,
+                             10.0 + err, err, pct, status)
+
+    nan = float("nan")
+    rows = [row(1.0, 10.0), row(2.0, 20.0), row(4.0, 40.0), row(nan, nan, "above_max")]
+    s = summary_from_rows(rows)
+    # by hand: mean 7/3, sum of squared deviations (16 + 1 + 25) / 9 over n - 1 = 2
+    assert s["mean_abs_error_deg"] == pytest.approx(7 / 3)
+    assert s["std_abs_error_deg"] == pytest.approx(math.sqrt(42 / 9 / 2))
+    assert s["mean_pct_error"] == pytest.approx(70 / 3)
+    assert s["std_pct_error"] == pytest.approx(10 * math.sqrt(42 / 9 / 2))
+    assert s["max_abs_error_deg"] == 4.0
+    assert (s["n_points"], s["n_not_commanded"]) == (3, 1)
+    one = summary_from_rows(rows[:1])
+    assert (one["mean_abs_error_deg"], one["std_abs_error_deg"]) == (1.0, 0.0)
+    assert math.isnan(summary_from_rows(rows[3:])["mean_abs_error_deg"])
 
 
 def test_points_not_commanded_are_recorded_not_dropped():
