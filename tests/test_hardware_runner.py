@@ -1,3 +1,5 @@
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -130,6 +132,52 @@ def test_poor_quality_frames_are_rejected_counted_and_fault(tmp_path):
         _run(tmp_path / "s.csv", lambda n: _with_tracker(n, after=10, sensor="base", quality=0.9),
              plan=plan, settings=settings, events=events)
     assert [e.kind for e in events].count("bad_frame") == 3
+
+
+class MisreadingLoop:
+    """The bench's tension loop, whose reading is replaced after ``after`` pulls."""
+
+    def __init__(self, loop, after, reading):
+        self.loop, self.after, self.reading, self.count = loop, after, reading, 0
+
+    def pull_to(self, target_g):
+        sample = self.loop.pull_to(target_g)
+        self.count += 1
+        if self.count <= self.after:
+            return sample
+        return replace(sample, ts_g=self.reading(target_g))
+
+    def __getattr__(self, name):
+        return getattr(self.loop, name)
+
+
+def _misreading(after, reading):
+    def open_bench(n):
+        b = _quiet(n)
+        b.loop = MisreadingLoop(b.loop, after, reading)
+        return b
+    return open_bench
+
+
+@pytest.mark.parametrize("reading, match", [
+    (lambda target: target + 80.0,  # a slipped tendon: 80 g off, the limit is 50 g
+     r"T_s read 320\.0 g where 240\.0 g was commanded \(more than 50 g off\): tendon slip or "
+     r"sensor fault"),
+    (lambda target: 5100.0,  # beyond ts_max_g = 5000 g plus the 50 g jump allowance
+     r"T_s = 5100\.0 g exceeds the tension limit 5000 g \(\+50 g\)"),
+])
+def test_tension_faults_stop_the_run_and_release(tmp_path, reading, match):
+    p = tmp_path / "s.csv"
+    # pull 1 sets T_s = T_l, pulls 2-8 are samples 0..6 (100..220 g); sample 7 (240 g) misreads
+    with pytest.raises(AcquisitionFault, match=r"during sweep 0 \(n_units=1, T_l=100 g\) at "
+                                               r"sample 7: " + match) as info:
+        _run(p, _misreading(8, reading))
+    rep = info.value.report
+    assert rep.safe and "guide moved to its safe position 0 mm (T_s released)" in rep.actions[1]
+    # the bad reading is not recorded: every sample on disk was read within the limits
+    s = read_sweeps(p, min_samples=1)
+    assert len(s) == rep.samples_synced == 7
+    assert np.all(np.abs(s.ts_g - (100.0 + 20.0 * s.sample)) <= SETTINGS.ts_jump_g)
 
 
 def test_resume_continues_exactly_where_it_stopped(tmp_path):
