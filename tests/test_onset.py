@@ -6,7 +6,9 @@ import pytest
 from bendmap.errors import DataError
 from bendmap.onset import Onset, OnsetSettings, onset_from_sweep, onset_table
 from bendmap.reference import reference_sweeps
+from bendmap.sweeps import Sweeps, concat_sweeps
 from bendmap.units import unit_names
+from synth_sweeps import cubic_for, sweeps_of
 
 
 def step_sweep(rng, *, ts_on=500.0, jump=3.0, noise=0.1, m=200):
@@ -94,6 +96,18 @@ def test_onset_table_rows_per_level_and_unit():
         assert np.all(t["ts_onset_g"] > t["tl_g"])
         assert np.all((t["theta_after_deg"] > 0) & (t["theta_after_deg"] < 19.1))
         assert np.all(t["n_sweeps"] == 1)
+
+
+def test_onset_table_reports_the_median_of_repeated_sweeps():
+    coef = cubic_for(400.0)
+    copies = []
+    for k, theta_on in enumerate((3.0, 4.0, 6.0)):  # onsets p(3) < p(4) < p(6)
+        cols = sweeps_of({("unit", 400.0): coef}, theta_on=theta_on).columns()
+        copies.append(Sweeps(**{**cols, "sweep_id": cols["sweep_id"] + k}, source="x"))
+    t = onset_table(concat_sweeps(copies), 1)
+    assert t["tl_g"].tolist() == [400.0] and t["n_sweeps"].tolist() == [3]
+    assert t["ts_onset_g"][0] == pytest.approx(np.polynomial.Polynomial(coef)(4.0), rel=1e-12)
+    assert t["theta_after_deg"][0] == pytest.approx(4.0, abs=1e-9)
 
 
 def test_onset_table_unknown_size():

@@ -69,6 +69,12 @@ def test_inverse_section_compares_every_published_point():
     assert t.rows[1][4] == pub["ts_g"][1] and t.rows[1][6] == pytest.approx(10.0)
     assert f"over {len(ours) - 1} feasible points" in t.note and "10.0 %" in t.note
     assert "–" in render_html([sec])  # the infeasible point
+    # a root-mean-square: errors of +30 % on one point and 0 % on the rest
+    alt = pub["ts_g"].copy()
+    alt[0] *= 1.3
+    (t,) = inverse_section({2: alt}).tables
+    rms = 30.0 / np.sqrt(len(alt))
+    assert f"relative RMS difference: {rms:.1f} % over {len(alt)} feasible points" in t.note
 
 
 def test_fit_section_means_against_published():

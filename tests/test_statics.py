@@ -248,6 +248,20 @@ def test_repeated_sweeps_per_level_use_median_onsets(synth):
     np.testing.assert_allclose(um.theta_onset_deg, 3.0, atol=1e-9)
 
 
+def test_repeated_sweeps_with_different_onsets_give_the_median_onset(synth):
+    curves, _ = synth
+    copies = []
+    for k, theta_on in enumerate((3.0, 4.0, 6.0)):  # the median trial bends at 4 deg
+        cols = sweeps_of(curves, n_units=2, theta_on=theta_on).columns()
+        copies.append(Sweeps(**{**cols, "sweep_id": cols["sweep_id"] + 100 * k}, source="x"))
+    smap = map_from_sweeps(concat_sweeps(copies), FitSettings(orders=(3,), piecewise=False))
+    for unit in unit_names(2):
+        um = smap.unit_map(2, unit)
+        want = [np.polynomial.Polynomial(curves[(unit, tl)])(4.0) for tl in TLS]
+        np.testing.assert_allclose(um.ts_onset_g, want, rtol=1e-9)  # not the mean, not the max
+        np.testing.assert_allclose(um.theta_onset_deg, 4.0, atol=1e-9)
+
+
 def test_no_onset_names_the_group():
     sw = reference_sweeps()
     one = sw.take((sw.n_units == 1) & (sw.direction == "bend"))
