@@ -1,3 +1,5 @@
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -132,11 +134,58 @@ def test_poor_quality_frames_are_rejected_counted_and_fault(tmp_path):
     assert [e.kind for e in events].count("bad_frame") == 3
 
 
+class MisreadingLoop:
+    """The bench's tension loop, whose reading is replaced after ``after`` pulls."""
+
+    def __init__(self, loop, after, reading):
+        self.loop, self.after, self.reading, self.count = loop, after, reading, 0
+
+    def pull_to(self, target_g):
+        sample = self.loop.pull_to(target_g)
+        self.count += 1
+        if self.count <= self.after:
+            return sample
+        return replace(sample, ts_g=self.reading(target_g))
+
+    def __getattr__(self, name):
+        return getattr(self.loop, name)
+
+
+def _misreading(after, reading):
+    def open_bench(n):
+        b = _quiet(n)
+        b.loop = MisreadingLoop(b.loop, after, reading)
+        return b
+    return open_bench
+
+
+@pytest.mark.parametrize("reading, match", [
+    (lambda target: target + 80.0,  # a slipped tendon: 80 g off, the limit is 50 g
+     r"T_s read 320\.0 g where 240\.0 g was commanded \(more than 50 g off\): tendon slip or "
+     r"sensor fault"),
+    (lambda target: 5100.0,  # beyond ts_max_g = 5000 g plus the 50 g jump allowance
+     r"T_s = 5100\.0 g exceeds the tension limit 5000 g \(\+50 g\)"),
+])
+def test_tension_faults_stop_the_run_and_release(tmp_path, reading, match):
+    p = tmp_path / "s.csv"
+    # pull 1 sets T_s = T_l, pulls 2-8 are samples 0..6 (100..220 g); sample 7 (240 g) misreads
+    with pytest.raises(AcquisitionFault, match=r"during sweep 0 \(n_units=1, T_l=100 g\) at "
+                                               r"sample 7: " + match) as info:
+        _run(p, _misreading(8, reading))
+    rep = info.value.report
+    assert rep.safe and "guide moved to its safe position 0 mm (T_s released)" in rep.actions[1]
+    # the bad reading is not recorded: every sample on disk was read within the limits
+    s = read_sweeps(p, min_samples=1)
+    assert len(s) == rep.samples_synced == 7
+    assert np.all(np.abs(s.ts_g - (100.0 + 20.0 * s.sample)) <= SETTINGS.ts_jump_g)
+
+
 def test_resume_continues_exactly_where_it_stopped(tmp_path):
     whole = tmp_path / "whole.csv"
     _run(whole, _quiet)
     part = tmp_path / "part.csv"
-    with pytest.raises(AcquisitionFault):
+    with pytest.raises(AcquisitionFault, match=r"during sweep 1 \(n_units=1, T_l=300 g\) at sample "
+                                               r"\d+: tracker: 5 bad frames in a row"):
         _run(part, lambda n: _with_tracker(n, after=80))  # fails in the releasing branch of sweep 1
     st = resume_state(part, PLAN)
     assert st.partial.last_direction == "release"
@@ -150,7 +199,8 @@ def test_resume_continues_exactly_where_it_stopped(tmp_path):
 
 def test_resume_with_wrong_order_is_refused(tmp_path):
     p = tmp_path / "s.csv"
-    with pytest.raises(AcquisitionFault):
+    with pytest.raises(AcquisitionFault, match=r"during sweep 0 \(n_units=1, T_l=100 g\) at sample "
+                                               r"\d+: tracker: 5 bad frames in a row"):
         _run(p, lambda n: _with_tracker(n, after=5))
     st = resume_state(p, PLAN)
     other = Plan(sweeps=(PlannedSweep(1, 1, 300.0), PlannedSweep(0, 1, 100.0),

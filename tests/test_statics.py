@@ -207,6 +207,11 @@ def test_forward_arrays_shapes_nan_and_extrapolation(smap):
                                              abs=1e-9)
     ext = smap.theta_from_ts(1100.0, 2500.0, n_units=1, extrapolate=True)["unit"]
     assert 0.0 < ext < 25.0
+    # the extrapolated forward map inverts the extrapolated inverse map
+    assert smap.ts_from_theta(ext, 1100.0, n_units=1, unit="unit", extrapolate=True) == \
+        pytest.approx(2500.0, abs=1e-6)
+    with pytest.raises(InfeasibleError, match="T_l=1100 g is outside"):
+        smap.theta_from_ts(1100.0, 2500.0, n_units=1)  # not without the opt-in
     with pytest.raises(InfeasibleError, match=r"query 1: T_l=1200 g is outside") as ei:
         smap.theta_from_ts(tl.ravel()[2:], 1500.0, n_units=3)
     assert ei.value.closest == {"tl_g": 1000.0, "ts_g": 1500.0}
@@ -241,6 +246,20 @@ def test_repeated_sweeps_per_level_use_median_onsets(synth):
     assert um.curves[0].n_samples == 2 * map_from_sweeps(
         sw, FitSettings(orders=(3,), piecewise=False)).unit_map(2, "distal").curves[0].n_samples
     np.testing.assert_allclose(um.theta_onset_deg, 3.0, atol=1e-9)
+
+
+def test_repeated_sweeps_with_different_onsets_give_the_median_onset(synth):
+    curves, _ = synth
+    copies = []
+    for k, theta_on in enumerate((3.0, 4.0, 6.0)):  # the median trial bends at 4 deg
+        cols = sweeps_of(curves, n_units=2, theta_on=theta_on).columns()
+        copies.append(Sweeps(**{**cols, "sweep_id": cols["sweep_id"] + 100 * k}, source="x"))
+    smap = map_from_sweeps(concat_sweeps(copies), FitSettings(orders=(3,), piecewise=False))
+    for unit in unit_names(2):
+        um = smap.unit_map(2, unit)
+        want = [np.polynomial.Polynomial(curves[(unit, tl)])(4.0) for tl in TLS]
+        np.testing.assert_allclose(um.ts_onset_g, want, rtol=1e-9)  # not the mean, not the max
+        np.testing.assert_allclose(um.theta_onset_deg, 4.0, atol=1e-9)
 
 
 def test_no_onset_names_the_group():

@@ -21,17 +21,20 @@ def test_round_trip(tmp_path):
     p = _write(tmp_path, [HEADER, *_rows()])
     s = read_sweeps(p)
     assert len(s) == 10
+    np.testing.assert_array_equal(s.ts_g, 200.0 + 10.0 * np.arange(10))  # as written above
+    np.testing.assert_array_equal(s.theta_deg, 0.5 * np.arange(10))
     out = tmp_path / "o.csv"
     write_sweeps(out, s)
     s2 = read_sweeps(out)
-    np.testing.assert_array_equal(s2.ts_g, s.ts_g)
-    np.testing.assert_array_equal(s2.unit, s.unit)
+    for col in ("n_units", "unit", "direction", "tl_g", "ts_g", "theta_deg", "sweep_id",
+                "sample"):
+        np.testing.assert_array_equal(getattr(s2, col), getattr(s, col))
     assert s2.keys() == s.keys()
 
 
 def test_arrays_are_read_only(tmp_path):
     s = read_sweeps(_write(tmp_path, [HEADER, *_rows()]))
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="read-only"):
         s.ts_g[0] = 1.0
 
 
@@ -87,6 +90,30 @@ def test_atomic_write_keeps_old_file_on_failure(tmp_path, monkeypatch):
         write_sweeps(p, s)
     assert p.read_bytes() == before
     assert [f.name for f in tmp_path.iterdir()] == ["s.csv"]
+
+
+def test_atomic_write_syncs_the_data_before_the_rename(tmp_path, monkeypatch):
+    import os
+
+    from bendmap.sweeps import atomic_write_text
+
+    calls = []
+    real_fsync, real_replace = os.fsync, os.replace
+
+    def fsync(fd):
+        calls.append(("fsync", os.fstat(fd).st_size))
+        real_fsync(fd)
+
+    def replace(src, dst):
+        calls.append(("replace", os.path.basename(dst)))
+        real_replace(src, dst)
+
+    monkeypatch.setattr(os, "fsync", fsync)
+    monkeypatch.setattr(os, "replace", replace)
+    atomic_write_text(tmp_path / "a.txt", "hello\n")
+    # the whole content is on disk before the new name points at it
+    assert calls[:2] == [("fsync", 6), ("replace", "a.txt")]
+    assert (tmp_path / "a.txt").read_text() == "hello\n"
 
 
 def test_curve_in_recorded_order():
