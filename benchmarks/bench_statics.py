@@ -102,6 +102,10 @@ def main(argv=None) -> int:
     t_fw = best(lambda: smap.theta_from_ts(tl, ts, n_units=3), max(2, args.repeat // 2))
     print(f"batched forward, all 3 units, {n} queries: {t_fw:.3f} s = "
           f"{n / t_fw / 1e6:.2f} M queries/s ({3 * n / t_fw / 1e6:.2f} M unit-solves/s)")
+    units = [smap.unit_map(3, u) for u in ("distal", "middle", "proximal")]
+    t_fwu = best(lambda: [m.theta_from_ts(tl, ts) for m in units], max(2, args.repeat // 2))
+    print(f"  same, unit by unit (UnitMap.theta_from_ts each): {t_fwu:.3f} s = "
+          f"{n / t_fwu / 1e6:.2f} M queries/s; chain speed-up {t_fwu / t_fw:.2f}x")
     back = um.theta_from_ts(tl, ts)
     print(f"  round trip max |theta - forward(inverse(theta))| = "
           f"{np.max(np.abs(back - theta)):.2e} deg")

@@ -127,8 +127,17 @@ class StaticsMap:
         raises (or gives NaN with ``errors="nan"``) unless ``extrapolate=True``.
         """
         n = check_n_units(n_units)
-        return {u: self.unit_map(n, u, direction).theta_from_ts(
-            tl_g, ts_g, errors=errors, extrapolate=extrapolate) for u in unit_names(n)}
+        maps = [self.unit_map(n, u, direction) for u in unit_names(n)]
+        if (np.ndim(tl_g) == 0 and np.ndim(ts_g) == 0) or errors not in ("raise", "nan") \
+                or not all(np.array_equal(m.tl_g, maps[0].tl_g) for m in maps):
+            return {m.unit: m.theta_from_ts(tl_g, ts_g, errors=errors, extrapolate=extrapolate)
+                    for m in maps}
+        # shared T_l levels: check the queries and find their level intervals once
+        shape, tl_c, ts_c, bad = maps[0].forward_queries(tl_g, ts_g, errors=errors,
+                                                          extrapolate=extrapolate)
+        intervals = maps[0].forward_intervals(tl_c)
+        return {m.unit: m.forward_solve(tl_c, ts_c, bad, intervals).reshape(shape)
+                for m in maps}
 
     def solve(self, n_units: int, given: dict | None = None, **kwargs):
         """Control modes (Section 3.3): two of thetas / T_l / T_s given, the rest solved.

@@ -226,6 +226,22 @@ class UnitMap:
             tl1, ts1 = float(tl_g), float(ts_g)
             if self._py[2] <= tl1 <= self._py[3] and 0.0 <= ts1 < np.inf:
                 return self._forward_scalar(tl1, ts1)
+        shape, tl_c, ts_c, bad = self.forward_queries(tl_g, ts_g, errors=errors,
+                                                      extrapolate=extrapolate)
+        res = self.forward_solve(tl_c, ts_c, bad, self.forward_intervals(tl_c)).reshape(shape)
+        return float(res) if res.ndim == 0 else res
+
+    def forward_intervals(self, tl_c) -> list:
+        """``kernel.interval`` of each block of checked T_l (:meth:`forward_queries`)."""
+        return [self.kernel.interval(tl_c[a:a + _CHUNK]) for a in range(0, tl_c.size, _CHUNK)]
+
+    def forward_queries(self, tl_g, ts_g, *, errors: str = "raise", extrapolate: bool = False):
+        """Checked forward queries: ``(shape, tl_c, ts_c, bad)`` (flat arrays, shape (n,)).
+
+        ``bad`` marks the queries that give NaN (not finite, or T_l outside the levels without
+        ``extrapolate``); there ``tl_c``/``ts_c`` hold harmless values. Raises as
+        :meth:`theta_from_ts` does.
+        """
         tl, ts = np.broadcast_arrays(np.asarray(tl_g, dtype=float), np.asarray(ts_g, dtype=float))
         shape = tl.shape
         tl, ts = tl.ravel(), ts.ravel()
@@ -245,20 +261,25 @@ class UnitMap:
             raise InfeasibleError(f"{where}T_l={t:g} g is outside the calibrated levels "
                                   f"[{lo:g}, {hi:g}] g", reason="tl_range",
                                   closest={"tl_g": min(max(t, lo), hi), "ts_g": v})
-        tl_c = np.where(bad, self.tl_g[0], tl)
-        ts_c = np.where(bad, 0.0, ts)
-        out = np.empty(tl.size)
+        return shape, np.where(bad, self.tl_g[0], tl), np.where(bad, 0.0, ts), bad
+
+    def forward_solve(self, tl_c, ts_c, bad, intervals) -> np.ndarray:
+        """Angles [deg] of checked queries (:meth:`forward_queries`), flat, NaN where ``bad``.
+
+        ``intervals``: :meth:`forward_intervals` of ``tl_c``; a chain whose units share their
+        T_l levels computes them once for all its units.
+        """
+        out = np.empty(tl_c.size)
         parts = []
-        for a in range(0, tl.size, _CHUNK):  # cache-sized blocks
+        for a, (j, w) in zip(range(0, tl_c.size, _CHUNK), intervals, strict=True):
             b = a + _CHUNK
-            out[a:b], rest = self._forward_block(tl_c[a:b], ts_c[a:b])
+            out[a:b], rest = self._forward_block(ts_c[a:b], j, w)
             parts.append(rest + a)
         slow = np.concatenate(parts) if parts else np.empty(0, dtype=np.intp)
         if slow.size:  # the few the fast path left, in one batch
             out[slow] = self._forward_careful(tl_c[slow], ts_c[slow])
         out[bad] = np.nan
-        res = out.reshape(shape)
-        return float(res) if res.ndim == 0 else res
+        return out
 
     def _forward_scalar(self, tl: float, ts: float) -> float:
         k = self.kernel
@@ -272,14 +293,14 @@ class UnitMap:
             return hi
         return k.solve_theta_scalar(j, w, ts, lo, hi)
 
-    def _forward_block(self, tl, ts):
+    def _forward_block(self, ts, j, w):
         """Fast forward: solve on the extended curve, then clamp (monotone curves).
 
-        Returns the angles and the indices left to :meth:`_forward_careful`: those the
-        Newton steps did not settle and those within 1e-9 deg of a bound.
+        ``j``, ``w``: the T_l interval of each query (``kernel.interval``). Returns the angles
+        and the indices left to :meth:`_forward_careful`: those the Newton steps did not settle
+        and those within 1e-9 deg of a bound.
         """
         k = self.kernel
-        j, w = k.interval(tl)
         lo = k.levels_interp(j, w, self.theta_onset_deg)
         hi = k.levels_interp(j, w, self.theta_max_deg)
         x, ok = k.newton_theta(j, w, ts)
