@@ -135,7 +135,8 @@ class LevelKernel:
     def level_ts(self, j: np.ndarray, theta: np.ndarray) -> np.ndarray:
         """T_s [gf] of level ``j`` at ``theta`` (arrays of one shape)."""
         p = self._piece(j, theta)
-        u = (theta - self.cen[p]) * self.scl[p]
+        u = theta - self.cen[p]
+        u *= self.scl[p]
         c = self.coef
         r = c[-1][p]
         for i in range(c.shape[0] - 2, -1, -1):
@@ -146,14 +147,17 @@ class LevelKernel:
     def level_ts_dts(self, j: np.ndarray, theta: np.ndarray):
         """T_s [gf] and dT_s/dtheta [gf/deg] of level ``j`` at ``theta``."""
         p = self._piece(j, theta)
-        u = (theta - self.cen[p]) * self.scl[p]
+        u = theta - self.cen[p]
+        u *= self.scl[p]
         c, d = self.coef, self.dcoef
-        r = c[-1][p]
+        r = c[-1][p]  # in place: the same operations as r = r * u + c[i], fewer temporaries
         for i in range(c.shape[0] - 2, -1, -1):
-            r = r * u + c[i][p]
+            r *= u
+            r += c[i][p]
         dr = d[-1][p]
         for i in range(d.shape[0] - 2, -1, -1):
-            dr = dr * u + d[i][p]
+            dr *= u
+            dr += d[i][p]
         return r, dr
 
     def blend_ts(self, j, w, theta) -> np.ndarray:
@@ -168,7 +172,13 @@ class LevelKernel:
     def blend_ts_dts(self, j, w, theta):
         a, da = self.level_ts_dts(j, theta)
         b, db = self.level_ts_dts(j + 1, theta)
-        return a + w * (b - a), da + w * (db - da)
+        b -= a  # in place: a + w * (b - a), da + w * (db - da)
+        b *= w
+        b += a
+        db -= da
+        db *= w
+        db += da
+        return b, db
 
     def levels_interp(self, j, w, values: np.ndarray) -> np.ndarray:
         """Linear interpolation over T_l of a per-level quantity."""
