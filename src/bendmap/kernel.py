@@ -226,22 +226,25 @@ class LevelKernel:
         tab, dtab = self._tab, self._dtab
         idx = j * g  # flat index of the lower end of the cell, level j
         step = (g - 1) // 2
-        while step:
-            cand = idx + step
-            f = np.take(dtab, cand)
+        while step:  # the tables shifted by step: tab[step:][idx] is tab[idx + step]
+            f = np.take(dtab[step:], idx)
             f *= w
-            f += np.take(tab, cand)
+            f += np.take(tab[step:], idx)
             idx += step * (f <= ts)
             step //= 2
         fa = np.take(dtab, idx)
         fa *= w
         fa += np.take(tab, idx)
-        fb = np.take(dtab, idx + 1)
+        fb = np.take(dtab[1:], idx)
         fb *= w
-        fb += np.take(tab, idx + 1)
+        fb += np.take(tab[1:], idx)
+        fb -= fa
         with np.errstate(divide="ignore", invalid="ignore"):
-            t = np.clip((ts - fa) / (fb - fa), 0.0, 1.0)
-        t = np.where(np.isfinite(t), t, 0.5)
+            t = np.subtract(ts, fa, out=fa)
+            t /= fb
+        np.maximum(t, 0.0, out=t)  # clip to [0, 1], NaN (a flat cell) stays NaN
+        np.minimum(t, 1.0, out=t)
+        t[np.isnan(t)] = 0.5
         cell_lo = self.grid_theta[0] + (idx - j * g) * self._grid_h
         return cell_lo + t * self._grid_h, cell_lo, cell_lo + self._grid_h
 

@@ -74,6 +74,7 @@ class UnitMap:
     curves: tuple[CurveFit, ...]
     kernel: LevelKernel = field(init=False, repr=False, compare=False)
     _py: tuple = field(init=False, repr=False, compare=False)  # plain-Python copies (scalars)
+    _lev: tuple = field(init=False, repr=False, compare=False)  # (values, differences)
 
     def __post_init__(self) -> None:
         for name in ("tl_g", "ts_onset_g", "theta_onset_deg", "theta_max_deg", "theta_rest_deg"):
@@ -94,6 +95,9 @@ class UnitMap:
             raise DataError(f"{where}: theta_max_deg must exceed theta_onset_deg at every level")
         object.__setattr__(self, "curves", tuple(self.curves))
         object.__setattr__(self, "kernel", LevelKernel(self.tl_g, self.curves))
+        object.__setattr__(self, "_lev", tuple(
+            (v, np.diff(v)) for v in (self.theta_onset_deg, self.theta_max_deg,
+                                      self.theta_rest_deg)))
         object.__setattr__(self, "_py", (
             self.theta_onset_deg.tolist(), self.theta_max_deg.tolist(), float(self.tl_g[0]),
             float(self.tl_g[-1]), self.theta_rest_deg.tolist()))
@@ -301,11 +305,18 @@ class UnitMap:
         and those within 1e-9 deg of a bound.
         """
         k = self.kernel
-        lo = k.levels_interp(j, w, self.theta_onset_deg)
-        hi = k.levels_interp(j, w, self.theta_max_deg)
+        (on, don), (mx, dmx), (rs, drs) = self._lev
+        lo = np.take(don, j)  # on[j] + w * (on[j + 1] - on[j]), the differences precomputed
+        lo *= w
+        lo += np.take(on, j)
+        hi = np.take(dmx, j)
+        hi *= w
+        hi += np.take(mx, j)
         x, ok = k.newton_theta(j, w, ts)
-        below = x < lo
-        out = np.where(below, k.levels_interp(j, w, self.theta_rest_deg), np.minimum(x, hi))
+        rest = np.take(drs, j)
+        rest *= w
+        rest += np.take(rs, j)
+        out = np.where(x < lo, rest, np.minimum(x, hi))
         slow = ~ok | (np.abs(x - lo) <= 1e-9) | (np.abs(x - hi) <= 1e-9)
         return out, np.flatnonzero(slow)
 
