@@ -125,6 +125,9 @@ class StaticsMap:
         of the broadcast shape). Below a unit's onset it stays at rest (0 deg on the bending
         branch); beyond its stop it saturates at theta_max. T_l outside the calibrated levels
         raises (or gives NaN with ``errors="nan"``) unless ``extrapolate=True``.
+        When the units share their T_l levels (as calibrated sweeps do), array queries are
+        checked and located among the levels once for the whole chain; the angles are the
+        same, bit for bit, as each unit's own :meth:`UnitMap.theta_from_ts`.
         """
         n = check_n_units(n_units)
         maps = [self.unit_map(n, u, direction) for u in unit_names(n)]
