@@ -124,7 +124,7 @@ def test_calibration_saved_and_reused(tmp_path):
     with pytest.raises(DataError, match=r"cal.json: not a tracker calibration \(schema 'other/9'"):
         load_calibration(p)
     p.write_text("{")
-    with pytest.raises(DataError, match="cal.json, line 1: not JSON"):
+    with pytest.raises(DataError, match="cal.json, line 1, column 2: not valid JSON"):
         load_calibration(p)
 
 

@@ -99,7 +99,7 @@ def test_malformed_content_rejected(content, edit, match):
 def test_bad_files(tmp_path):
     p = tmp_path / "m.json"
     p.write_text("{not json", encoding="utf-8")
-    with pytest.raises(DataError, match=r"m\.json: not valid JSON \(line 1, column 2"):
+    with pytest.raises(DataError, match=r"m\.json, line 1, column 2: not valid JSON"):
         load_map(p)
     p.write_text("[1, 2]", encoding="utf-8")
     with pytest.raises(DataError, match=r"m\.json: not a statics map"):

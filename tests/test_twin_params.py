@@ -45,7 +45,7 @@ def test_errors(tmp_path):
         TwinParams(friction_scale=(1.0, 1.0))
     bad = tmp_path / "bad.json"
     bad.write_text("{\n oops")
-    with pytest.raises(DataError, match=r"bad.json, line 2: not valid JSON"):
+    with pytest.raises(DataError, match=r"bad.json, line 2, column 2: not valid JSON"):
         load_twin_params(bad)
     bad.write_text(json.dumps({"schema": "other"}))
     with pytest.raises(DataError, match="not a twin parameter file"):

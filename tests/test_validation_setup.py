@@ -39,7 +39,7 @@ def test_method_from_a_hysteresis_map_file(sweeps, tmp_path):
         method_for("paper", map_path=path)
     bad = tmp_path / "bad.json"
     bad.write_text("{not json")
-    with pytest.raises(DataError, match="bad.json: cannot read map"):
+    with pytest.raises(DataError, match=r"bad.json, line 1, column 2: not valid JSON"):
         method_for("bendmap", map_path=bad)
     with pytest.raises(DataError, match="unknown method 'best'"):
         method_for("best")

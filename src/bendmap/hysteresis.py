@@ -260,11 +260,9 @@ def save_hysteresis_map(path: str | os.PathLike[str], hmap: HysteresisMap) -> No
 
 def load_hysteresis_map(path: str | os.PathLike[str]) -> HysteresisMap:
     """Read a map written by :func:`save_hysteresis_map` (DataError on anything malformed)."""
-    try:
-        with open(path, encoding="utf-8") as fh:
-            doc = json.loads(fh.read())
-    except (OSError, json.JSONDecodeError) as exc:
-        raise DataError(f"{path}: cannot read hysteresis map ({exc})") from None
+    from bendmap.fileio import json_from_file
+
+    doc = json_from_file(path, "hysteresis map")
     if not isinstance(doc, dict) or doc.get("schema") != SCHEMA:
         got = doc.get("schema") if isinstance(doc, dict) else type(doc).__name__
         raise DataError(f"{path}: field 'schema' is {got!r}; expected {SCHEMA!r}")

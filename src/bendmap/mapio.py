@@ -217,16 +217,6 @@ def load_map(path: str | os.PathLike[str]) -> StaticsMap:
         When the file cannot be read, is not JSON, has another schema or an unknown schema
         version, or a field is missing or malformed (the message names file and field).
     """
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise DataError(f"{path}: cannot read map file: {exc.strerror or exc}") from None
-    except UnicodeDecodeError as exc:
-        raise DataError(f"{path}: not a UTF-8 text file ({exc.reason})") from None
-    try:
-        d = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise DataError(f"{path}: not valid JSON (line {exc.lineno}, column {exc.colno}: "
-                        f"{exc.msg})") from None
-    return map_from_dict(d, source=str(path))
+    from bendmap.fileio import json_from_file
+
+    return map_from_dict(json_from_file(path, "map file"), source=str(Path(path)))

@@ -314,14 +314,10 @@ def read_sweeps(path: str | os.PathLike[str], *,
 
     Raises :class:`~bendmap.errors.DataError` naming file, line, column, value and valid range.
     """
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise DataError(f"{path}: cannot read sweep file: {exc.strerror or exc}") from None
-    except UnicodeDecodeError as exc:
-        raise DataError(f"{path}: not a UTF-8 text file ({exc.reason})") from None
-    return _sweeps_from_text(text, str(path), min_samples=min_samples)
+    from bendmap.fileio import text_from_file
+
+    text = text_from_file(path, "sweep file")
+    return _sweeps_from_text(text, str(Path(path)), min_samples=min_samples)
 
 
 def _sweeps_from_text(text: str, source: str, *, min_samples: int) -> Sweeps:

@@ -153,20 +153,16 @@ def result_from_dict(doc: Any, where: str = "<memory>") -> ValidationResult:
 
 def read_result_json(path: str | os.PathLike[str]) -> ValidationResult:
     """Read a result written by :func:`write_result` (``.json``)."""
-    try:
-        with open(path, encoding="utf-8") as fh:
-            doc = json.load(fh)
-    except (OSError, json.JSONDecodeError) as exc:
-        raise DataError(f"{path}: cannot read validation JSON ({exc})") from None
-    return result_from_dict(doc, str(path))
+    from bendmap.fileio import json_from_file
+
+    return result_from_dict(json_from_file(path, "validation JSON"), str(path))
 
 
 def read_result_csv(path: str | os.PathLike[str]) -> ValidationResult:
     """Read a result written by :func:`write_result` (``.csv``)."""
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise DataError(f"{path}: cannot read validation CSV ({exc.strerror})") from None
+    from bendmap.fileio import text_from_file
+
+    text = text_from_file(path, "validation CSV")
     lines = text.splitlines()
     if not lines or not lines[0].startswith("# "):
         raise DataError(f"{path}, line 1: expected the '# {{...}}' header comment")

@@ -11,7 +11,6 @@
 
 from __future__ import annotations
 
-import json
 import os
 from collections.abc import Iterable, Sequence
 from dataclasses import replace
@@ -81,11 +80,9 @@ def methods_for_sweeps(sweeps: Sweeps | None = None, *, recentre: bool = True
 
 
 def _map_schema(path: str) -> str:
-    try:
-        with open(path, encoding="utf-8") as fh:
-            doc = json.load(fh)
-    except (OSError, json.JSONDecodeError) as exc:
-        raise DataError(f"{path}: cannot read map ({exc})") from None
+    from bendmap.fileio import json_from_file
+
+    doc = json_from_file(path, "map")
     return str(doc.get("schema", "")) if isinstance(doc, dict) else ""
 
 

@@ -350,11 +350,7 @@ def save_calibration(path: str | os.PathLike[str], calibration: AngleCalibration
 
 def load_calibration(path: str | os.PathLike[str]) -> AngleCalibration:
     """Read a calibration written by :func:`save_calibration`."""
-    p = Path(path)
-    try:
-        data = json.loads(p.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise DataError(f"{p}: cannot read tracker calibration: {exc.strerror or exc}") from None
-    except json.JSONDecodeError as exc:
-        raise DataError(f"{p}, line {exc.lineno}: not JSON ({exc.msg})") from None
-    return AngleCalibration.from_dict(data, source=str(p))
+    from bendmap.fileio import json_from_file
+
+    data = json_from_file(path, "tracker calibration")
+    return AngleCalibration.from_dict(data, source=str(Path(path)))

@@ -9,7 +9,6 @@ import csv
 import io
 import math
 import os
-from pathlib import Path
 
 from bendmap.errors import DataError
 
@@ -24,10 +23,9 @@ def read_numbered_rows(path: str | os.PathLike[str], *, what: str, empty_hint: s
     of an empty file.
     """
     name = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise DataError(f"{name}: cannot read {what}: {exc.strerror or exc}") from None
+    from bendmap.fileio import text_from_file
+
+    text = text_from_file(path, what)
     numbered = [(i + 1, line) for i, line in enumerate(text.splitlines())
                 if line.strip() and not line.lstrip().startswith("#")]
     if not numbered:

@@ -159,14 +159,9 @@ def twin_params_from_dict(d: dict[str, Any], *, source: str = "<dict>") -> TwinP
 
 def load_twin_params(path: str | os.PathLike[str]) -> TwinParams:
     """Read parameters from a JSON file written by :func:`save_twin_params`."""
-    path = Path(path)
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise DataError(f"{path}: cannot read twin parameters: {exc.strerror or exc}") from None
-    except json.JSONDecodeError as exc:
-        raise DataError(f"{path}, line {exc.lineno}: not valid JSON ({exc.msg})") from None
-    return _params_from_doc(doc, str(path))
+    from bendmap.fileio import json_from_file
+
+    return _params_from_doc(json_from_file(path, "twin parameters"), str(Path(path)))
 
 
 def _params_from_doc(doc: Any, source: str) -> TwinParams:
