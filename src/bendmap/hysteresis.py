@@ -34,7 +34,7 @@ from bendmap.sweeps import Sweeps, atomic_write_text
 from bendmap.units import check_direction, check_n_units, check_unit, unit_names
 
 __all__ = ["BranchModel", "UnitBranches", "HysteresisMap", "hysteresis_map_from_sweeps",
-           "save_hysteresis_map", "load_hysteresis_map"]
+           "save_hysteresis_map", "load_hysteresis_map", "hysteresis_map_from_dict"]
 
 SCHEMA = "bendmap.hysteresis/1"
 
@@ -262,9 +262,13 @@ def load_hysteresis_map(path: str | os.PathLike[str]) -> HysteresisMap:
     """Read a map written by :func:`save_hysteresis_map` (DataError on anything malformed)."""
     from bendmap.fileio import json_from_file
 
-    doc = json_from_file(path, "hysteresis map")
+    return hysteresis_map_from_dict(json_from_file(path, "hysteresis map"), source=str(path))
+
+
+def hysteresis_map_from_dict(doc: Any, *, source: str = "<memory>") -> HysteresisMap:
+    """The map of a parsed hysteresis-map document (``source`` names it in errors)."""
     if not isinstance(doc, dict) or doc.get("schema") != SCHEMA:
         got = doc.get("schema") if isinstance(doc, dict) else type(doc).__name__
-        raise DataError(f"{path}: field 'schema' is {got!r}; expected {SCHEMA!r}")
+        raise DataError(f"{source}: field 'schema' is {got!r}; expected {SCHEMA!r}")
     units = [UnitBranches.from_dict(d) for d in doc.get("units", [])]
     return HysteresisMap(units={(u.n_units, u.unit): u for u in units})

@@ -191,19 +191,21 @@ class LevelKernel:
         j = min(max(j, 0), self.n_levels - 2)
         return j, (tl - self._tl[j]) * self._inv_dtl_list[j]
 
-    def level_ts_scalar(self, j: int, theta: float) -> float:
+    def _piece_u_scalar(self, j: int, theta: float) -> tuple[int, float]:
+        """Piece index and scaled variable of ``theta`` on level ``j``."""
         b0, b1, b2 = self._brk[j]
         p = 4 * j + (theta > b0) + (theta > b1) + (theta > b2)
-        u = (theta - self._cen[p]) * self._scl[p]
+        return p, (theta - self._cen[p]) * self._scl[p]
+
+    def level_ts_scalar(self, j: int, theta: float) -> float:
+        p, u = self._piece_u_scalar(j, theta)
         r = 0.0
         for c in self._coef[p]:
             r = r * u + c
         return r
 
     def level_ts_dts_scalar(self, j: int, theta: float) -> tuple[float, float]:
-        b0, b1, b2 = self._brk[j]
-        p = 4 * j + (theta > b0) + (theta > b1) + (theta > b2)
-        u = (theta - self._cen[p]) * self._scl[p]
+        p, u = self._piece_u_scalar(j, theta)
         r = 0.0
         for c in self._coef[p]:
             r = r * u + c

@@ -23,12 +23,12 @@ from bendmap.fitting import CurveFit, FitSettings, Piece
 from bendmap.onset import OnsetSettings
 from bendmap.statics import StaticsMap, UnitMap
 from bendmap.sweeps import atomic_write_text
+from bendmap.unitmap import LEVEL_FIELDS
 
 __all__ = ["SCHEMA", "SCHEMA_VERSION", "map_to_dict", "map_from_dict", "save_map", "load_map"]
 
 SCHEMA = "bendmap.statics_map"
 SCHEMA_VERSION = 1
-_LEVEL_FIELDS = ("tl_g", "ts_onset_g", "theta_onset_deg", "theta_max_deg", "theta_rest_deg")
 _CURVE_FLOATS = ("theta_min_deg", "theta_max_deg", "r2", "rmse_g", "min_slope_g_per_deg")
 
 
@@ -50,7 +50,7 @@ def map_to_dict(smap: StaticsMap) -> dict[str, Any]:
     for um in smap.unit_maps:
         levels = []
         for i, curve in enumerate(um.curves):
-            lev: dict[str, Any] = {name: float(getattr(um, name)[i]) for name in _LEVEL_FIELDS}
+            lev: dict[str, Any] = {name: float(getattr(um, name)[i]) for name in LEVEL_FIELDS}
             lev["curve"] = _curve_to_dict(curve)
             levels.append(lev)
         units.append({"n_units": um.n_units, "unit": um.unit, "direction": um.direction,
@@ -158,20 +158,16 @@ def map_from_dict(d: Any, *, source: str = "<memory>") -> StaticsMap:
         n = f.get(u, "n_units", w, "int")
         unit = f.get(u, "unit", w, "str")
         direction = f.get(u, "direction", w, "str")
-        cols: dict[str, list] = {k: [] for k in _LEVEL_FIELDS}
+        cols: dict[str, list] = {k: [] for k in LEVEL_FIELDS}
         curves = []
         for j, lev in enumerate(f.get(u, "levels", w, "list")):
             wl = f"{w}.levels[{j}]"
-            for k in _LEVEL_FIELDS:
+            for k in LEVEL_FIELDS:
                 cols[k].append(f.get(lev, k, wl, "float"))
             curves.append(_curve(f.get(lev, "curve", wl, "dict"), f, f"{wl}.curve", n, unit,
                                  direction, cols["tl_g"][-1]))
         try:
-            maps.append(UnitMap(n, unit, direction, tl_g=np.asarray(cols["tl_g"]),
-                                ts_onset_g=np.asarray(cols["ts_onset_g"]),
-                                theta_onset_deg=np.asarray(cols["theta_onset_deg"]),
-                                theta_max_deg=np.asarray(cols["theta_max_deg"]),
-                                theta_rest_deg=np.asarray(cols["theta_rest_deg"]),
+            maps.append(UnitMap(n, unit, direction, **{k: np.asarray(v) for k, v in cols.items()},
                                 curves=tuple(curves)))
         except DataError as exc:
             raise f.fail(w, str(exc)) from None

@@ -20,7 +20,7 @@ from bendmap.errors import DataError
 from bendmap.fitting import CurveFit, FitSettings, fit_curve
 from bendmap.onset import OnsetSettings, branch_from_sweep, onsets_of_level
 from bendmap.sweeps import Sweeps
-from bendmap.unitmap import REASONS, UnitMap
+from bendmap.unitmap import LEVEL_FIELDS, REASONS, UnitMap
 from bendmap.units import check_direction, check_n_units, check_unit, unit_names
 
 __all__ = ["REASONS", "UnitMap", "StaticsMap", "map_from_sweeps", "sweeps_sha256"]
@@ -179,8 +179,8 @@ def map_from_sweeps(sweeps: Sweeps, settings: FitSettings | None = None, *,
         groups = [g for g in groups if g[2] in tuple(check_direction(d) for d in directions)]
     maps = []
     for n, unit, direction in groups:
-        rows: dict[str, list] = {k: [] for k in ("tl", "ts_on", "th_on", "th_max", "rest",
-                                                 "curve")}
+        rows: dict[str, list] = {k: [] for k in LEVEL_FIELDS}
+        curves = []
         part = sweeps.take(sweeps.mask(n_units=n, unit=unit, direction=direction))
         for tl in part.levels(n, direction):
             tl = float(tl)
@@ -204,20 +204,16 @@ def map_from_sweeps(sweeps: Sweeps, settings: FitSettings | None = None, *,
                 raise DataError(f"{sweeps.source}: n_units={n}, unit={unit}, direction="
                                 f"{direction}, T_l={tl:g} g: {exc}") from None
             fit = _with_key(fit, n, unit, direction, tl)
-            rows["tl"].append(tl)
-            rows["ts_on"].append(float(np.median([o.ts_onset_g for o in on])))
-            rows["th_on"].append(th_on)
-            rows["th_max"].append(th_max)
-            rows["rest"].append(0.0 if direction == "bend" else float(
+            rows["tl_g"].append(tl)
+            rows["ts_onset_g"].append(float(np.median([o.ts_onset_g for o in on])))
+            rows["theta_onset_deg"].append(th_on)
+            rows["theta_max_deg"].append(th_max)
+            rows["theta_rest_deg"].append(0.0 if direction == "bend" else float(
                 np.median([o.baseline_deg for o in on])))
-            rows["curve"].append(fit)
+            curves.append(fit)
         try:
-            maps.append(UnitMap(n, unit, direction, tl_g=np.asarray(rows["tl"]),
-                                ts_onset_g=np.asarray(rows["ts_on"]),
-                                theta_onset_deg=np.asarray(rows["th_on"]),
-                                theta_max_deg=np.asarray(rows["th_max"]),
-                                theta_rest_deg=np.asarray(rows["rest"]),
-                                curves=tuple(rows["curve"])))
+            maps.append(UnitMap(n, unit, direction, **{k: np.asarray(v) for k, v in rows.items()},
+                                curves=tuple(curves)))
         except DataError as exc:
             raise DataError(f"{sweeps.source}: {exc}") from None
     if not maps:

@@ -29,7 +29,10 @@ from bendmap.errors import DataError, InfeasibleError
 from bendmap.fitting import CurveFit
 from bendmap.kernel import LevelKernel
 
-__all__ = ["REASONS", "UnitMap"]
+__all__ = ["REASONS", "LEVEL_FIELDS", "UnitMap"]
+
+#: The per-level columns of a :class:`UnitMap`, one value per calibrated T_l level.
+LEVEL_FIELDS = ("tl_g", "ts_onset_g", "theta_onset_deg", "theta_max_deg", "theta_rest_deg")
 
 REASONS: tuple[str, ...] = ("ok", "below_onset", "above_max", "tl_range", "not_finite")
 _ERRORS = ("raise", "nan")
@@ -77,7 +80,7 @@ class UnitMap:
     _lev: tuple = field(init=False, repr=False, compare=False)  # (values, differences)
 
     def __post_init__(self) -> None:
-        for name in ("tl_g", "ts_onset_g", "theta_onset_deg", "theta_max_deg", "theta_rest_deg"):
+        for name in LEVEL_FIELDS:
             object.__setattr__(self, name, _ro(getattr(self, name)))
         L = self.tl_g.size
         where = f"n_units={self.n_units}, unit={self.unit}, direction={self.direction}"

@@ -19,7 +19,7 @@ from typing import Any
 
 from bendmap.errors import DataError
 from bendmap.hysteresis import SCHEMA as HYSTERESIS_SCHEMA
-from bendmap.hysteresis import hysteresis_map_from_sweeps, load_hysteresis_map
+from bendmap.hysteresis import hysteresis_map_from_dict, hysteresis_map_from_sweeps
 from bendmap.methods import BendmapMethod, Method, PaperMethod, check_method
 from bendmap.robot import Robot
 from bendmap.sweeps import Sweeps, read_sweeps
@@ -79,13 +79,6 @@ def methods_for_sweeps(sweeps: Sweeps | None = None, *, recentre: bool = True
     return PaperMethod(statics), _bendmap_method(sweeps, statics, recentre)
 
 
-def _map_schema(path: str) -> str:
-    from bendmap.fileio import json_from_file
-
-    doc = json_from_file(path, "map")
-    return str(doc.get("schema", "")) if isinstance(doc, dict) else ""
-
-
 def method_for(name: str, *, map_path: str | os.PathLike[str] | None = None,
                sweeps_path: str | os.PathLike[str] | None = None,
                recentre: bool = True) -> Method:
@@ -100,15 +93,17 @@ def method_for(name: str, *, map_path: str | os.PathLike[str] | None = None,
     if map_path is None:
         paper, ours = methods_for_sweeps(sweeps, recentre=recentre)
         return paper if name == "paper" else ours
+    from bendmap.fileio import json_from_file
+    from bendmap.mapio import map_from_dict
+
     path = os.fspath(map_path)
-    if _map_schema(path) == HYSTERESIS_SCHEMA:
+    doc = json_from_file(path, "map")  # read once: its schema says which kind of map it is
+    if isinstance(doc, dict) and doc.get("schema") == HYSTERESIS_SCHEMA:
         if name == "paper":
             raise DataError(f"{path}: a hysteresis map; the paper method needs a statics map "
                             "(bendmap fit SWEEPS.csv -o MAP.json)")
-        return BendmapMethod(load_hysteresis_map(path))
-    from bendmap.mapio import load_map
-
-    statics = load_map(path)
+        return BendmapMethod(hysteresis_map_from_dict(doc, source=path))
+    statics = map_from_dict(doc, source=path)
     if name == "paper":
         return PaperMethod(statics)
     if sweeps is None:

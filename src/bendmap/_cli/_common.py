@@ -38,3 +38,14 @@ def floats_from_text(text: str, what: str) -> tuple[float, ...]:
         return tuple(float(v) for v in text.split(",") if v.strip())
     except ValueError:
         raise DataError(f"{what}: expected comma-separated numbers, got {text!r}") from None
+
+
+def statics_map_from_arg(path: str | None) -> Any:
+    """The statics map in ``path`` (``bendmap fit`` JSON), or the embedded reference map."""
+    if path is None:
+        from bendmap.reference import reference_map
+
+        return reference_map()
+    from bendmap.mapio import load_map
+
+    return load_map(path)

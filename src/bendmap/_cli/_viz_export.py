@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from bendmap._cli._common import statics_map_from_arg
+
 
 def register_export(sub: Any) -> None:
     """Add the ``export`` subcommand."""
@@ -25,14 +27,7 @@ def register_export(sub: Any) -> None:
 def _export(args: argparse.Namespace) -> int:
     from bendmap.export import write_c
 
-    if args.map:
-        from bendmap.mapio import load_map
-
-        smap = load_map(args.map)
-    else:
-        from bendmap.reference import reference_map
-
-        smap = reference_map()
+    smap = statics_map_from_arg(args.map or None)
     paths = write_c(smap, args.c_dir, prefix=args.prefix, table=args.table,
                     table_points=args.table_points)
     print(f"wrote {paths.header}")

@@ -10,21 +10,14 @@ import argparse
 
 import numpy as np
 
-from bendmap._cli._common import print_json
+from bendmap._cli._common import print_json, statics_map_from_arg
 from bendmap.errors import DataError
 from bendmap.units import DIRECTIONS, check_n_units, check_unit, unit_names
 
 __all__ = ["register"]
 
 
-def _load(path):
-    if path is None:
-        from bendmap.reference import reference_map
-
-        return reference_map()
-    from bendmap.mapio import load_map
-
-    return load_map(path)
+_load = statics_map_from_arg
 
 
 def _add_map_args(p: argparse.ArgumentParser) -> None:

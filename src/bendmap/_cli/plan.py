@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from bendmap._cli._common import print_json
+from bendmap._cli._common import print_json, statics_map_from_arg
 from bendmap.errors import DataError
 
 USAGE = """bendmap plan [MAP.json] (--arc-radius MM [--arc-angle DEG] | --path PATH.csv) [options]
@@ -70,14 +70,7 @@ def _reference_path(args: argparse.Namespace) -> Any:
     return arc_path(args.arc_radius, args.arc_angle)
 
 
-def _load_statics(map_path: str | None) -> Any:
-    if map_path is None:
-        from bendmap.reference import reference_map
-
-        return reference_map()
-    from bendmap.mapio import load_map
-
-    return load_map(map_path)
+_load_statics = statics_map_from_arg
 
 
 def _save_figure(plan: Any, path: Any, fig_path: str) -> None:
