@@ -1,5 +1,6 @@
 import pytest
 
+from bendmap import fileio
 from bendmap.errors import DataError
 from bendmap.fileio import atomic_write_text, folder_for_output, json_from_file, text_from_file
 
@@ -82,3 +83,16 @@ def test_text_table_aligns_text_and_writes_markdown():
     assert md == ["| a | b\\|c |", "| ---: | --- |", "| 1 | y\\|z |"]
     with pytest.raises(DataError, match="text_table: row 0 has 1 cells, expected 2"):
         text_table(("a", "b"), [["1"]])
+
+
+def test_csv_text_writes_floats_that_read_back_equal_and_non_finite_as_empty():
+    import csv as _csv
+    rows = [[1, 0.1 + 0.2, "a,b"], [2, float("nan"), "x"], [3, float("-inf"), ""]]
+    text = fileio.csv_text(("i", "v", "s"), rows, comment='{"k": 1}')
+    lines = text.splitlines()
+    assert lines[0] == '# {"k": 1}'
+    back = list(_csv.reader(lines[1:]))
+    assert back[0] == ["i", "v", "s"]
+    assert float(back[1][1]) == 0.1 + 0.2 and back[1][2] == "a,b"
+    assert back[2][1] == "" and back[3][1] == ""
+    assert "#" not in fileio.csv_text(("i",), [[1]])

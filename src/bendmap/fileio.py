@@ -10,10 +10,11 @@ import csv
 import hashlib
 import io
 import json
+import math
 import os
 import sys
 import tempfile
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -21,7 +22,7 @@ from bendmap.errors import DataError
 
 __all__ = ["text_from_file", "json_from_file", "toml_from_file", "csv_rows_from_text",
            "atomic_write_text", "atomic_write_bytes", "atomic_write_many", "folder_for_output",
-           "sha256_of_file", "text_table"]
+           "sha256_of_file", "text_table", "csv_text"]
 
 
 def text_from_file(path: str | os.PathLike[str], what: str) -> str:
@@ -223,6 +224,27 @@ def sha256_of_file(path: str | os.PathLike[str]) -> str:
         for chunk in iter(lambda: fh.read(1 << 20), b""):
             h.update(chunk)
     return h.hexdigest()
+
+
+def csv_text(header: Sequence[str], rows: Iterable[Sequence[Any]], *,
+             comment: str | None = None) -> str:
+    """CSV text of a header and rows: floats written with ``repr`` (they read back equal), a
+    non-finite float as an empty field, anything else with ``str``; ``comment`` (one line) is
+    written first as ``# comment``."""
+    buf = io.StringIO()
+    if comment is not None:
+        buf.write("# " + comment + "\n")
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    for r in rows:
+        w.writerow([_csv_cell(v) for v in r])
+    return buf.getvalue()
+
+
+def _csv_cell(v: Any) -> Any:
+    if isinstance(v, float):
+        return repr(v) if math.isfinite(v) else ""
+    return v
 
 
 def text_table(header: Sequence[str], rows: Sequence[Sequence[str]], *, markdown: bool = False,

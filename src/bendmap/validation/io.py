@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from bendmap.errors import DataError
-from bendmap.fileio import atomic_write_many, folder_for_output, text_table
+from bendmap.fileio import atomic_write_many, csv_text, folder_for_output, text_table
 from bendmap.published import PUBLISHED_VALIDATION
 from bendmap.validation.protocol import ValidationResult, ValidationRow, ValidationSettings
 
@@ -77,15 +77,8 @@ def _header(result: ValidationResult) -> dict[str, Any]:
 
 def result_to_csv_text(result: ValidationResult) -> str:
     """CSV text: one ``# {json header}`` comment line, a header row, one row per trial."""
-    buf = io.StringIO()
-    buf.write("# " + json.dumps(_header(result), sort_keys=True) + "\n")
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(ROW_COLUMNS)
-    for r in result.rows:
-        w.writerow(["" if isinstance(v, float) and not math.isfinite(v) else
-                    (repr(v) if isinstance(v, float) else v)
-                    for v in (getattr(r, c) for c in ROW_COLUMNS)])
-    return buf.getvalue()
+    return csv_text(ROW_COLUMNS, ([getattr(r, c) for c in ROW_COLUMNS] for r in result.rows),
+                    comment=json.dumps(_header(result), sort_keys=True))
 
 
 def write_result(result: ValidationResult, out_dir: str | os.PathLike[str],

@@ -9,8 +9,6 @@
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import math
 import os
@@ -20,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from bendmap.errors import DataError
-from bendmap.fileio import atomic_write_text, folder_for_output
+from bendmap.fileio import atomic_write_text, csv_text, folder_for_output
 from bendmap.validation.io import _json_safe
 from bendmap.validation.sections import SectionValidationResult, SectionValidationRow
 
@@ -71,14 +69,8 @@ def section_result_from_dict(doc: Any, where: str = "<memory>") -> SectionValida
 
 def section_result_to_csv_text(result: SectionValidationResult) -> str:
     """One row per (target, section); floats with ``repr``, NaN as an empty field."""
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(SECTION_ROW_COLUMNS)
-    for r in result.rows:
-        w.writerow(["" if isinstance(v, float) and not math.isfinite(v) else
-                    (repr(v) if isinstance(v, float) else v)
-                    for v in (getattr(r, c) for c in SECTION_ROW_COLUMNS)])
-    return buf.getvalue()
+    return csv_text(SECTION_ROW_COLUMNS,
+                    ([getattr(r, c) for c in SECTION_ROW_COLUMNS] for r in result.rows))
 
 
 def _f(v: float, nd: int) -> str:
