@@ -57,3 +57,10 @@ def sections3():
     """``(robot, map)``: three sections of three units, a small fast map (coarse sweeps)."""
     desc = _sections_robot(3)
     return desc, _sections_map(desc, 5.0, 30.0)
+
+
+@pytest.fixture(scope="session")
+def sections4():
+    """``(robot, map)``: four sections of three units (the 12-unit robot), a small fast map."""
+    desc = _sections_robot(4)
+    return desc, _sections_map(desc, 5.0, 30.0)

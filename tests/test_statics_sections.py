@@ -61,10 +61,9 @@ def test_infeasible_and_bad_input(smap):
         smap.forward(50, [900, 900])
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
-@given(tl=st.lists(st.floats(150, 450), min_size=2, max_size=2),
-       f=st.lists(st.floats(1.9, 3.2), min_size=2, max_size=2))
-def test_round_trip_inverse_then_forward(smap, tl, f):
+def _round_trip(smap, tl, f, *, batched=False):
+    """Bends of random tensions (every unit bent, inside its range), solved back: forward of
+    the solution within 0.01 deg; infeasible draws are discarded (hypothesis ``assume``)."""
     tl_a, ts_a = np.array(tl), np.array(tl) * np.array(f)
     fw = smap.forward(tl_a, ts_a, errors="nan")
     assume(np.isfinite(fw.theta_deg).all())
@@ -73,8 +72,19 @@ def test_round_trip_inverse_then_forward(smap, tl, f):
         ts = smap.ts_from_section_bend(fw.section_bend_deg, tl_a)
     except InfeasibleError:
         assume(False)
-    back = smap.forward(tl_a, ts).section_bend_deg
-    np.testing.assert_allclose(back, fw.section_bend_deg, atol=0.01)
+    np.testing.assert_allclose(smap.forward(tl_a, ts).section_bend_deg, fw.section_bend_deg,
+                               atol=0.01)
+    if batched:
+        ts_b = smap.ts_from_section_bends(fw.section_bend_deg[None], tl_a)[0]
+        np.testing.assert_allclose(smap.forward(tl_a, ts_b).section_bend_deg,
+                                   fw.section_bend_deg, atol=0.01)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
+@given(tl=st.lists(st.floats(150, 450), min_size=2, max_size=2),
+       f=st.lists(st.floats(1.9, 3.2), min_size=2, max_size=2))
+def test_round_trip_inverse_then_forward(smap, tl, f):
+    _round_trip(smap, tl, f)
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
@@ -82,17 +92,7 @@ def test_round_trip_inverse_then_forward(smap, tl, f):
        f=st.lists(st.floats(1.9, 3.2), min_size=3, max_size=3))
 def test_round_trip_inverse_then_forward_three_sections(sections3, tl, f):
     """S = 3: the sections solved together return every bend within 0.01 deg (feasible)."""
-    smap3 = sections3[1]
-    tl_a, ts_a = np.array(tl), np.array(tl) * np.array(f)
-    fw = smap3.forward(tl_a, ts_a, errors="nan")
-    assume(np.isfinite(fw.theta_deg).all())
-    assume((np.abs(fw.theta_deg) > 0.5).all() and (np.abs(fw.theta_deg) < 18.5).all())
-    try:
-        ts = smap3.ts_from_section_bend(fw.section_bend_deg, tl_a)
-    except InfeasibleError:
-        assume(False)
-    back = smap3.forward(tl_a, ts).section_bend_deg
-    np.testing.assert_allclose(back, fw.section_bend_deg, atol=0.01)
+    _round_trip(sections3[1], tl, f)
 
 
 def test_json_round_trip_bit_for_bit(smap, tmp_path):
@@ -155,3 +155,50 @@ def test_scalar_path_matches_forward_and_its_jacobian_finite_differences(smap):
 def test_repr_is_short(smap):
     text = repr(smap)
     assert len(text) < 200 and text.startswith(f"SectionsMap(sections={len(smap.section_maps)}, ")
+
+
+def test_batched_jacobian_equals_the_scalar_path(smap):
+    from bendmap.statics.section_chain import forward_jacobian_scalar, theta_jacobian_from_chain
+
+    rng = np.random.default_rng(1)
+    tl = rng.uniform(150, 450, (60, 2))
+    ts = tl * rng.uniform(0.5, 3.0, (60, 2))
+    theta, bends, jac = theta_jacobian_from_chain(smap.chain, tl, ts)
+    np.testing.assert_array_equal(theta, smap.forward(tl, ts, errors="nan").theta_deg)
+    checked = 0
+    for q in range(60):
+        t1, b1, j1 = forward_jacobian_scalar(smap.chain, tl[q].tolist(), ts[q].tolist())
+        if np.isfinite(b1).all():
+            np.testing.assert_allclose(bends[q], b1, atol=1e-9)
+            np.testing.assert_allclose(jac[q], j1, atol=1e-9)
+            checked += 1
+    assert checked > 40 and np.abs(jac[:, 1, 0]).max() > 1e-3  # coupled: off-diagonal terms
+
+
+def test_batched_inverse_equals_the_one_query_inverse(smap):
+    tl = np.array([[400.0, 400.0], [300.0, 300.0], [500.0, 200.0], [400.0, 400.0]])
+    ts = np.array([[1100.0, 900.0], [800.0, 1000.0], [200.0, 900.0], [400.0, 400.0]])
+    targets = smap.forward(tl, ts).section_bend_deg
+    targets[3] = [80.0, 10.0]
+    got = smap.ts_from_section_bends(targets, tl, errors="nan")
+    for q in range(3):
+        np.testing.assert_allclose(got[q], smap.ts_from_section_bend(targets[q], tl[q]),
+                                   atol=1e-3)
+        np.testing.assert_allclose(smap.forward(tl[q], got[q]).section_bend_deg, targets[q],
+                                   atol=1e-4)
+    assert np.isnan(got[3]).all()  # 80 deg is beyond the distal section's stops
+    with pytest.raises(InfeasibleError, match="no T_s of the sections reaches them"):
+        smap.ts_from_section_bends(targets, tl)
+    one_tl = smap.ts_from_section_bends(targets[:2], 400.0)
+    np.testing.assert_allclose(one_tl[0], got[0], atol=1e-3)
+    with pytest.raises(DataError, match="section_bend_deg: 3 values given for a map of 2"):
+        smap.ts_from_section_bends([[10.0, 10.0, 10.0]], 400.0)
+
+
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
+@given(tl=st.lists(st.floats(150, 450), min_size=4, max_size=4),
+       f=st.lists(st.floats(1.9, 3.2), min_size=4, max_size=4))
+def test_round_trip_inverse_then_forward_four_sections(sections4, tl, f):
+    """S = 4 (the 12-unit robot): inverse then forward within 0.01 deg where feasible, by the
+    one-query and the batched inverse alike."""
+    _round_trip(sections4[1], tl, f, batched=True)

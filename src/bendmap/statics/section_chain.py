@@ -25,12 +25,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from bendmap.statics.section_pass import theta_from_pass
 from bendmap.statics.unitmap import UnitMap
 
 Floats = NDArray[np.float64]
 
 __all__ = ["PASSES", "SectionChain", "theta_from_chain", "forward_jacobian_scalar",
-           "start_ts_scalar"]
+           "start_ts_scalar", "theta_jacobian_from_chain"]
 
 #: Forward passes: the tendons' motion directions from the previous pass' angles.
 PASSES = 3
@@ -89,27 +90,8 @@ class SectionChain:
 # ----- batched ---------------------------------------------------------------------------
 def _pass(chain: SectionChain, tl: Floats, ts: Floats, h_s: Floats) -> Floats:
     """One base-outward pass at fixed tendon directions ``h_s`` (Q, S): angles (Q, J)."""
-    arm = np.asarray(chain.arm_mm)
-    q = len(tl)
-    maps = chain.joint_maps()
-    theta = np.zeros((q, chain.n_joints))
-    wrap = np.zeros(q)  # [rad] of the joints proximal of the present one
-    entry = wrap
-    for m in range(chain.n_joints - 1, -1, -1):
-        j = chain.section_of_joint[m]
-        if m == chain.n_joints - 1 or chain.section_of_joint[m + 1] != j:
-            entry = wrap.copy()
-        w = np.repeat(wrap[:, None], j + 1, axis=1)
-        w[:, j] = entry
-        f = np.exp(-chain.mu * h_s[:, :j + 1] * w)
-        s_t, l_t = ts[:, :j + 1] * f, tl[:, :j + 1] / f
-        mom = (arm[:j + 1] * (s_t - l_t)).sum(1)
-        nor = (s_t + l_t).sum(1)
-        ts_eq, tl_eq = (nor + mom / arm[j]) / 2, (nor - mom / arm[j]) / 2
-        lo, hi = np.minimum(ts_eq, tl_eq), np.maximum(ts_eq, tl_eq)
-        theta[:, m] = np.sign(ts_eq - tl_eq) * maps[m].theta_from_ts(lo, hi, errors="nan")
-        wrap = wrap + np.deg2rad(np.abs(np.nan_to_num(theta[:, m])))
-    return theta
+    return theta_from_pass(chain.joint_maps(), chain.section_of_joint, chain.arm_mm, chain.mu,
+                           tl, ts, h_s)[0]
 
 
 def _directions(chain: SectionChain, theta: Floats) -> Floats:
@@ -118,21 +100,38 @@ def _directions(chain: SectionChain, theta: Floats) -> Floats:
     return np.sign(np.cumsum(bends[:, ::-1], 1)[:, ::-1])
 
 
-def theta_from_chain(chain: SectionChain, tl: Floats, ts: Floats) -> Floats:
-    """Every joint's angle [deg] (Q, J) at tensions ``tl``, ``ts`` (Q, S) [gf]; NaN where a
-    joint's equivalent pair is outside its section's calibrated levels."""
-    h_s = np.sign(ts - tl)  # first pass: the larger tendon of a pair is hauled in
-    theta = _pass(chain, tl, ts, h_s)
-    if chain.mu <= 0:
-        return theta
-    for _ in range(PASSES - 1):
+def _passes(chain: SectionChain, tl: Floats, ts: Floats, jacobian: bool
+            ) -> tuple[Floats, Floats]:
+    """Angles (Q, J) and d theta / d T_s (Q, J, S, or (Q, J, 0) without ``jacobian``): the
+    first pass with the larger tendon of a pair hauled in, then a pass again only for the
+    queries whose directions changed."""
+    args = (chain.joint_maps(), chain.section_of_joint, chain.arm_mm, chain.mu)
+    h_s = np.sign(ts - tl)
+    theta, dtheta = theta_from_pass(*args, tl, ts, h_s, jacobian)
+    for _ in range(PASSES - 1 if chain.mu > 0 else 0):
         h_new = _directions(chain, theta)
         redo = np.flatnonzero((h_new != h_s).any(1))
         if not redo.size:
             break
-        theta[redo] = _pass(chain, tl[redo], ts[redo], h_new[redo])
+        theta[redo], dtheta[redo] = theta_from_pass(*args, tl[redo], ts[redo], h_new[redo],
+                                                    jacobian)
         h_s = h_new
-    return theta
+    return theta, dtheta
+
+
+def theta_from_chain(chain: SectionChain, tl: Floats, ts: Floats) -> Floats:
+    """Every joint's angle [deg] (Q, J) at tensions ``tl``, ``ts`` (Q, S) [gf]; NaN where a
+    joint's equivalent pair is outside its section's calibrated levels."""
+    return _passes(chain, tl, ts, False)[0]
+
+
+def theta_jacobian_from_chain(chain: SectionChain, tl: Floats, ts: Floats
+                              ) -> tuple[Floats, Floats, Floats]:
+    """:func:`theta_from_chain` with the exact Jacobian: angles (Q, J) [deg], section bends
+    (Q, S) [deg] and d bend / d T_s (Q, S, S) [deg/gf] (the scalar path's, batched)."""
+    theta, dtheta = _passes(chain, tl, ts, True)
+    starts = np.asarray(chain.starts)
+    return theta, np.add.reduceat(theta, starts, axis=1), np.add.reduceat(dtheta, starts, axis=1)
 
 
 # ----- one query, plain Python, with the Jacobian -------------------------------------------

@@ -27,10 +27,10 @@ from bendmap.naming import section_unit_names, unit_names
 from bendmap.statics.map import StaticsMap, map_from_sweeps
 from bendmap.statics.section_chain import (
     SectionChain,
-    forward_jacobian_scalar,
     start_ts_scalar,
     theta_from_chain,
 )
+from bendmap.statics.section_newton import MAX_ITER, newton_scalar, ts_from_bends_batched
 from bendmap.statics.unitmap import UnitMap
 from bendmap.sweeps.sections import coupling_samples, section_sweeps, units_per_section_of
 from bendmap.sweeps.table import Sweeps
@@ -156,7 +156,7 @@ class SectionsMap:
                    for j in range(self.n_sections)]
         else:
             ts0 = self._check(ts_start_g, "ts_start_g").astype(float).tolist()
-        ts, bends = _newton(self.chain, target.tolist(), tl.tolist(), ts0, tol_deg)
+        ts, bends = newton_scalar(self.chain, target.tolist(), tl.tolist(), ts0, tol_deg)
         if bends is not None:
             return np.asarray(ts)
         for start in (np.asarray(ts0, float), self._isolated_starts(target, tl)):
@@ -166,6 +166,34 @@ class SectionsMap:
         raise InfeasibleError(f"section bends {target.tolist()} deg at tl_g={tl.tolist()} g: no "
                               "T_s of the sections reaches them on the calibrated branches",
                               reason="infeasible", closest={"ts_g": ts, "tl_g": tl.tolist()})
+
+    def ts_from_section_bends(self, section_bend_deg: ArrayLike, tl_g: ArrayLike, *,
+                              tol_deg: float = 1e-5, errors: str = "raise") -> np.ndarray:
+        """:meth:`ts_from_section_bend` of many queries at once: bends (Q, S) [deg], ``tl_g``
+        (Q, S), (S,) or one for all [gf] -> T_s (Q, S) [gf].
+
+        One batched Newton for all queries (:func:`ts_from_bends_batched`); the few it leaves
+        take the one-query path. Infeasible queries raise, or give NaN rows with
+        ``errors="nan"``.
+        """
+        target = np.atleast_2d(self._check(section_bend_deg, "section_bend_deg")).astype(float)
+        tl = np.array(np.broadcast_to(self._check(tl_g, "tl_g"), target.shape), float)
+        if target.ndim != 2 or not (np.isfinite(target).all() and np.isfinite(tl).all()
+                                    and (tl >= 0).all()):
+            raise DataError("ts_from_section_bends takes (Q, S) finite bends and T_l >= 0")
+        ts0 = np.array([[start_ts_scalar(self.chain, j, float(b[j]), float(t[j]))
+                         for j in range(self.n_sections)] for b, t in zip(target, tl, strict=True)])
+        ts, ok = ts_from_bends_batched(self.chain, target, tl, ts0.reshape(target.shape),
+                                       tol_deg, min_batch=max(4, len(target) // 50))
+        for q in np.flatnonzero(~ok):
+            try:
+                ts[q] = self.ts_from_section_bend(target[q], tl[q], tol_deg=tol_deg,
+                                                  ts_start_g=ts[q])
+            except InfeasibleError:
+                if errors == "raise":
+                    raise
+                ts[q] = np.nan
+        return ts
 
     def _isolated_starts(self, target: np.ndarray, tl: np.ndarray) -> np.ndarray:
         """Each section's T_s [gf] bending it alone to its target (coupling ignored; T_l where
@@ -196,7 +224,7 @@ class SectionsMap:
         lowering the residual (the maps jump where a unit passes its onset, so full steps can
         2-cycle). None when it finds nothing within ``tol_deg``."""
         eye = np.eye(self.n_sections)
-        for _ in range(_MAX_ITER):
+        for _ in range(MAX_ITER):
             pts = np.vstack([ts, ts + 0.5 * eye])
             b = self.forward(np.broadcast_to(tl, pts.shape), pts, errors="nan").section_bend_deg
             r = b[0] - target
@@ -220,54 +248,6 @@ class SectionsMap:
         return None
 
 
-_MAX_ITER = 40
-_MAX_STEP_G = 400.0
-_MIN_SLOPE = 2e-3  # [deg/gf] floor of a section's own slope in the Newton step
-
-
-def _residual(chain: SectionChain, target: list[float], tl: list[float], ts: list[float],
-              guess: list[float] | None
-              ) -> tuple[float, list[float], list[float], list[list[float]]]:
-    """``(sum of squares [deg^2], residuals, angles, Jacobian)`` at ``ts``."""
-    theta, bends, jac = forward_jacobian_scalar(chain, tl, ts, guess)
-    r = [b - t for b, t in zip(bends, target, strict=True)]
-    norm = sum(v * v for v in r)
-    return (norm if norm == norm else math.inf), r, theta, jac
-
-
-def _newton(chain: SectionChain, target: list[float], tl: list[float], ts: list[float],
-            tol_deg: float) -> tuple[list[float], list[float] | None]:
-    """Damped Newton on the section bends; ``(ts, bends)``, bends None when not converged.
-
-    A section at rest or at its stops has a zero row (its bend does not move with T_s): its
-    own slope is floored at ``_MIN_SLOPE`` so the step still moves it the right way, and a
-    step that leaves the residual unchanged is accepted (crossing the flat part).
-    """
-    norm, r, theta, jac = _residual(chain, target, tl, ts, None)
-    n = len(ts)
-    for _ in range(_MAX_ITER):
-        if max(abs(v) for v in r) < tol_deg:
-            return ts, [a + b for a, b in zip(r, target, strict=True)]
-        a = np.asarray(jac)
-        for j in range(n):
-            a[j, j] = max(a[j, j], _MIN_SLOPE)
-        try:
-            step = np.linalg.solve(a, -np.asarray(r))
-        except np.linalg.LinAlgError:
-            step = -np.asarray(r) / np.diag(a)
-        step_l = np.clip(np.nan_to_num(step), -_MAX_STEP_G, _MAX_STEP_G).tolist()
-        for _ in range(12):  # backtracking: the first step that does not raise the residual
-            trial = [max(t + d, 0.0) for t, d in zip(ts, step_l, strict=True)]
-            t_norm, t_r, t_theta, t_jac = _residual(chain, target, tl, trial, theta)
-            if t_norm <= norm:
-                break
-            step_l = [0.5 * d for d in step_l]
-        else:
-            return ts, None
-        if trial == ts:
-            return ts, None
-        ts, norm, r, theta, jac = trial, t_norm, t_r, t_theta, t_jac
-    return ts, None
 
 
 def sections_map_from_sweeps(sweeps: Sweeps, arm_mm: tuple[float, ...], *,

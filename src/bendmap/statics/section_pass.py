@@ -1,0 +1,128 @@
+"""One batched base-outward pass of the composed multi-section chain, optionally with the
+exact Jacobian (``docs/multisection.md``, :mod:`bendmap.statics.section_chain`).
+
+The capstan factor of a pair crossing a joint is ``exp(-mu h W)`` with ``h`` in {-1, 0, +1}
+(the tendon's direction) and ``W`` the wrap [rad] proximal of the joint, so every pass-through
+pair's share of the joint's moment and normal force is ``E c+ + c0 + c- / E`` with
+``E = exp(-mu W)``: the coefficients ``c`` are prefix sums over the distal-to-proximal pairs,
+computed once per pass, and a joint costs a few (Q,) operations however many pairs cross it.
+The own pair is taken at the section's entry. The Jacobian (d theta / d T_s, forward mode
+through the loads, the capstan factors and the wraps; directions held fixed) follows the
+scalar path :func:`bendmap.statics.section_chain.forward_jacobian_scalar`.
+
+Units: tensions [gf], angles [deg], wraps [rad], arms [mm].
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from bendmap.statics.unitmap import UnitMap
+
+Floats = NDArray[np.float64]
+
+__all__ = ["theta_from_pass", "unit_theta_partials"]
+
+_DEG = np.pi / 180.0
+
+
+def _prefix(arm: Floats, tl: Floats, ts: Floats, h: Floats) -> Floats:
+    """(6, Q, S) coefficients of the pairs i < j: moment (E, 1, 1/E), normal force (E, 1, 1/E).
+
+    NaN directions make the ``1`` coefficients NaN (as ``exp(NaN)`` would)."""
+    hp, hm, hz, nan = (h == 1), (h == -1), (h == 0), h * 0.0
+    c = np.stack([arm * (ts * hp - tl * hm), arm * (ts - tl) * hz + nan, arm * (ts * hm - tl * hp),
+                  ts * hp + tl * hm, (ts + tl) * hz + nan, ts * hm + tl * hp])
+    out = np.zeros_like(c)
+    np.cumsum(c[..., :-1], axis=-1, out=out[..., 1:])
+    return out
+
+
+def unit_theta_partials(um: UnitMap, lo: Floats, hi: Floats, theta: Floats
+                        ) -> tuple[Floats, Floats]:
+    """``(d theta / d lo, d theta / d hi)`` [deg/gf] of one unit map at its forward solution
+    ``theta`` (Q,) of the pair ``lo`` = T_l, ``hi`` = T_s (Q,) [gf]: the slope of the rest or
+    stop angle over T_l below the onset or at the stop, the implicit derivative in between."""
+    k = um.kernel
+    j, w = k.interval(lo)
+    inv = 1.0 / np.diff(um.levels_g)[j]
+    on, mx, rs = um.theta_onset_deg, um.theta_max_deg, um.theta_rest_deg
+    below = hi < k.blend_ts(j, w, on[j] + w * (on[j + 1] - on[j]))
+    top = ~below & (hi >= k.blend_ts(j, w, mx[j] + w * (mx[j + 1] - mx[j])))
+    x = np.where(np.isfinite(theta), theta, 0.0)
+    a, da = k.level_ts_dts(j, x)
+    b, db = k.level_ts_dts(j + 1, x)
+    slope = da + w * (db - da)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mid = ~below & ~top & (slope > 0)
+        d_lo = np.where(mid, -(b - a) * inv / slope, 0.0)
+        d_hi = np.where(mid, 1.0 / slope, 0.0)
+    d_lo = np.where(below, (rs[j + 1] - rs[j]) * inv, d_lo)
+    d_lo = np.where(top, (mx[j + 1] - mx[j]) * inv, d_lo)
+    return d_lo, d_hi
+
+
+def _unit_theta(um: UnitMap, lo: Floats, hi: Floats) -> Floats:
+    """``um.theta_from_ts(lo, hi, errors="nan")`` of arrays without its argument checks."""
+    bad = ~(np.isfinite(lo) & np.isfinite(hi)) | (lo < um.levels_g[0]) | (lo > um.levels_g[-1])
+    lo_c = np.where(bad, um.levels_g[0], lo)
+    hi_c = np.where(bad, 0.0, hi)
+    return um.forward_solve(lo_c, hi_c, bad, um.forward_intervals(lo_c))
+
+
+def theta_from_pass(maps: Sequence[UnitMap], section_of_joint: Sequence[int],
+                    arm_mm: Sequence[float], mu: float, tl: Floats, ts: Floats, h: Floats,
+                    jacobian: bool = False) -> tuple[Floats, Floats]:
+    """Angles (Q, J) [deg] of one pass at fixed directions ``h`` (Q, S), and d theta / d T_s
+    (Q, J, S) [deg/gf] with ``jacobian=True`` (else an empty (Q, J, 0) array)."""
+    q, n_j, n_s = len(tl), len(maps), tl.shape[1]
+    arm = np.asarray(arm_mm, float)
+    c = _prefix(arm, tl, ts, h)
+    theta = np.zeros((q, n_j))
+    dtheta = np.zeros((q, n_j, n_s if jacobian else 0))
+    wrap = np.zeros(q)
+    dwrap = np.zeros((q, n_s))
+    eye = np.eye(n_s)
+    for m in range(n_j - 1, -1, -1):
+        j = section_of_joint[m]
+        if m == n_j - 1 or section_of_joint[m + 1] != j:  # the section's entry
+            f = np.exp(-mu * h[:, j] * wrap)
+            o_s, o_l = ts[:, j] * f, tl[:, j] / f
+            o_m, o_n = arm[j] * (o_s - o_l), o_s + o_l
+            if jacobian:
+                g_om = -mu * h[:, j] * arm[j] * (o_s + o_l)  # d / d entry
+                g_on = -mu * h[:, j] * (o_s - o_l)
+                d_own = f[:, None] * eye[j]
+                dentry = dwrap.copy()
+        e = np.exp(-mu * wrap)
+        ei = 1.0 / e
+        mom = e * c[0, :, j] + c[1, :, j] + ei * c[2, :, j] + o_m
+        nor = e * c[3, :, j] + c[4, :, j] + ei * c[5, :, j] + o_n
+        ts_eq, tl_eq = (nor + mom / arm[j]) / 2, (nor - mom / arm[j]) / 2
+        lo, hi = np.minimum(ts_eq, tl_eq), np.maximum(ts_eq, tl_eq)
+        sgn = np.sign(ts_eq - tl_eq)
+        th = _unit_theta(maps[m], lo, hi)
+        theta[:, m] = sgn * th
+        if jacobian:
+            hp = np.where(h[:, :j] == 1, e[:, None], np.where(h[:, :j] == -1, ei[:, None], 1.0))
+            d_n = d_own.copy()
+            d_n[:, :j] += hp
+            d_m = d_own * arm[j]
+            d_m[:, :j] += hp * arm[:j]
+            g_wm = -mu * (e * c[0, :, j] - ei * c[2, :, j])
+            g_wn = -mu * (e * c[3, :, j] - ei * c[5, :, j])
+            d_m += g_wm[:, None] * dwrap + g_om[:, None] * dentry
+            d_n += g_wn[:, None] * dwrap + g_on[:, None] * dentry
+            d_ts, d_tl = (d_n + d_m / arm[j]) / 2, (d_n - d_m / arm[j]) / 2
+            pos = (ts_eq >= tl_eq)[:, None]
+            f_lo, f_hi = unit_theta_partials(maps[m], lo, hi, th)
+            dth = sgn[:, None] * (f_lo[:, None] * np.where(pos, d_tl, d_ts)
+                                  + f_hi[:, None] * np.where(pos, d_ts, d_tl))
+            dtheta[:, m] = dth
+            fin = np.isfinite(th)[:, None]
+            dwrap = dwrap + np.where(fin, np.sign(theta[:, m])[:, None] * _DEG * dth, 0.0)
+        wrap = wrap + _DEG * np.abs(np.nan_to_num(theta[:, m]))
+    return theta, dtheta
