@@ -10,7 +10,9 @@
    (no propagation at all, so only the pass-through loads couple the sections), random ramps;
 4. the load path: one section of the twin brought to the same (T_l, T_s) with T_l held fixed
    while T_s ramps (the calibration's path) and with both ramped together from 200 g (the
-   path a proximal joint's equivalent pair follows when the distal tendons ramp).
+   path a proximal joint's equivalent pair follows when the distal tendons ramp);
+5. the section maps alone: each section's map against noise-free section sweeps at its own
+   calibration levels and at the midpoints between them (above 400 g), mean abs. unit error.
 """
 
 from __future__ import annotations
@@ -105,6 +107,35 @@ def load_path() -> None:
         print(f"| {tl:g}, {ts:g} | {np.round(a, 2).tolist()} | {np.round(b, 2).tolist()} |")
 
 
+def section_maps(desc):  # type: ignore[no-untyped-def]
+    import dataclasses
+
+    from bendmap.naming import unit_names
+    from bendmap.robot import RobotDescription
+    from bendmap.statics.sections import sections_map_from_sweeps
+    from bendmap.sweeps.sections import section_sweeps
+    from bendmap.twin.section_sweeps import section_sweeps_from_twin
+
+    def run(d):  # type: ignore[no-untyped-def]
+        return section_sweeps_from_twin(d, noise=NOISE_FREE, experiments=("section",))
+
+    at = run(desc)
+    smap = sections_map_from_sweeps(at, desc.hole_radius_mm, fit_mu=False)
+    mids = RobotDescription(tuple(dataclasses.replace(s, tl_levels_g=tuple(
+        float(v) for v in np.convolve(s.tl_levels_g, [0.5, 0.5], "valid") if v > 400))
+        for s in desc.sections))
+    print("\n| sweeps | per section (distal first), mean abs. unit error [deg] |\n| --- | --- |")
+    for name, sw in (("at the levels", at), ("between the levels", run(mids))):
+        errs = []
+        for j, k in enumerate(desc.units_per_section):
+            s = section_sweeps(sw, j)
+            e = [np.abs(smap.section_maps[j].unit_map(k, u, "bend").theta_from_ts(
+                s.tl_g[b], s.ts_g[b], errors="nan") - s.theta_deg[b])
+                for u in unit_names(k) for b in [(s.direction == "bend") & (s.unit == u)]]
+            errs.append(float(np.nanmean(np.concatenate(e))))
+        print(f"| {name} | {' / '.join(f'{v:.2f}' for v in errs)} |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--sections", type=int, default=4)
@@ -118,6 +149,7 @@ def main() -> None:
     extrapolation(smap)
     capstan(desc, smap)
     load_path()
+    section_maps(desc)
 
 
 if __name__ == "__main__":

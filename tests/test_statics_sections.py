@@ -193,6 +193,8 @@ def test_batched_inverse_equals_the_one_query_inverse(smap):
     np.testing.assert_allclose(one_tl[0], got[0], atol=1e-3)
     with pytest.raises(DataError, match="section_bend_deg: 3 values given for a map of 2"):
         smap.ts_from_section_bends([[10.0, 10.0, 10.0]], 400.0)
+    with pytest.raises(DataError, match="errors must be 'raise' or 'nan', got 'skip'"):
+        smap.ts_from_section_bends(targets[:1], 400.0, errors="skip")
 
 
 @settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])

@@ -176,6 +176,8 @@ class SectionsMap:
         take the one-query path. Infeasible queries raise, or give NaN rows with
         ``errors="nan"``.
         """
+        if errors not in ("raise", "nan"):
+            raise DataError(f"errors must be 'raise' or 'nan', got {errors!r}")
         target = np.atleast_2d(self._check(section_bend_deg, "section_bend_deg")).astype(float)
         tl = np.array(np.broadcast_to(self._check(tl_g, "tl_g"), target.shape), float)
         if target.ndim != 2 or not (np.isfinite(target).all() and np.isfinite(tl).all()
