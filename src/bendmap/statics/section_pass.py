@@ -73,6 +73,35 @@ def _unit_theta(um: UnitMap, lo: Floats, hi: Floats) -> Floats:
     return um.forward_solve(lo_c, hi_c, bad, um.forward_intervals(lo_c))
 
 
+def _own_pair(arm: Floats, j: int, mu: float, tl: Floats, ts: Floats, h: Floats,
+              wrap: Floats) -> tuple[Floats, ...]:
+    """Section ``j``'s own pair at its entry (wrap ``wrap``): moment, normal force, their
+    derivatives with respect to the entry's wrap, and d(T_s,j f) / d T_s (Q, S)."""
+    f = np.exp(-mu * h[:, j] * wrap)
+    o_s, o_l = ts[:, j] * f, tl[:, j] / f
+    d_own = np.zeros((len(f), tl.shape[1]))
+    d_own[:, j] = f
+    return (arm[j] * (o_s - o_l), o_s + o_l, -mu * h[:, j] * arm[j] * (o_s + o_l),
+            -mu * h[:, j] * (o_s - o_l), d_own)
+
+
+def _load_derivatives(arm: Floats, j: int, mu: float, h: Floats, e: Floats, cj: Floats,
+                      own: tuple[Floats, ...], dwrap: Floats, dentry: Floats
+                      ) -> tuple[Floats, Floats]:
+    """d T_s,eq / d T_s and d T_l,eq / d T_s (Q, S) at a joint of section ``j``: the pairs'
+    direct terms and those through the wrap (pass-through pairs) and the entry (own pair)."""
+    ei = 1.0 / e
+    g_om, g_on, d_own = own[2], own[3], own[4]
+    hp = np.where(h[:, :j] == 1, e[:, None], np.where(h[:, :j] == -1, ei[:, None], 1.0))
+    d_n = d_own.copy()
+    d_n[:, :j] += hp
+    d_m = d_own * arm[j]
+    d_m[:, :j] += hp * arm[:j]
+    d_m += (-mu * (e * cj[0] - ei * cj[2]))[:, None] * dwrap + g_om[:, None] * dentry
+    d_n += (-mu * (e * cj[3] - ei * cj[5]))[:, None] * dwrap + g_on[:, None] * dentry
+    return (d_n + d_m / arm[j]) / 2, (d_n - d_m / arm[j]) / 2
+
+
 def theta_from_pass(maps: Sequence[UnitMap], section_of_joint: Sequence[int],
                     arm_mm: Sequence[float], mu: float, tl: Floats, ts: Floats, h: Floats,
                     jacobian: bool = False) -> tuple[Floats, Floats]:
@@ -84,39 +113,22 @@ def theta_from_pass(maps: Sequence[UnitMap], section_of_joint: Sequence[int],
     theta = np.zeros((q, n_j))
     dtheta = np.zeros((q, n_j, n_s if jacobian else 0))
     wrap = np.zeros(q)
-    dwrap = np.zeros((q, n_s))
-    eye = np.eye(n_s)
+    dwrap = dentry = np.zeros((q, n_s))
     for m in range(n_j - 1, -1, -1):
         j = section_of_joint[m]
         if m == n_j - 1 or section_of_joint[m + 1] != j:  # the section's entry
-            f = np.exp(-mu * h[:, j] * wrap)
-            o_s, o_l = ts[:, j] * f, tl[:, j] / f
-            o_m, o_n = arm[j] * (o_s - o_l), o_s + o_l
-            if jacobian:
-                g_om = -mu * h[:, j] * arm[j] * (o_s + o_l)  # d / d entry
-                g_on = -mu * h[:, j] * (o_s - o_l)
-                d_own = f[:, None] * eye[j]
-                dentry = dwrap.copy()
+            own, dentry = _own_pair(arm, j, mu, tl, ts, h, wrap), dwrap
         e = np.exp(-mu * wrap)
-        ei = 1.0 / e
-        mom = e * c[0, :, j] + c[1, :, j] + ei * c[2, :, j] + o_m
-        nor = e * c[3, :, j] + c[4, :, j] + ei * c[5, :, j] + o_n
+        cj = c[:, :, j]
+        mom = e * cj[0] + cj[1] + cj[2] / e + own[0]
+        nor = e * cj[3] + cj[4] + cj[5] / e + own[1]
         ts_eq, tl_eq = (nor + mom / arm[j]) / 2, (nor - mom / arm[j]) / 2
         lo, hi = np.minimum(ts_eq, tl_eq), np.maximum(ts_eq, tl_eq)
         sgn = np.sign(ts_eq - tl_eq)
         th = _unit_theta(maps[m], lo, hi)
         theta[:, m] = sgn * th
         if jacobian:
-            hp = np.where(h[:, :j] == 1, e[:, None], np.where(h[:, :j] == -1, ei[:, None], 1.0))
-            d_n = d_own.copy()
-            d_n[:, :j] += hp
-            d_m = d_own * arm[j]
-            d_m[:, :j] += hp * arm[:j]
-            g_wm = -mu * (e * c[0, :, j] - ei * c[2, :, j])
-            g_wn = -mu * (e * c[3, :, j] - ei * c[5, :, j])
-            d_m += g_wm[:, None] * dwrap + g_om[:, None] * dentry
-            d_n += g_wn[:, None] * dwrap + g_on[:, None] * dentry
-            d_ts, d_tl = (d_n + d_m / arm[j]) / 2, (d_n - d_m / arm[j]) / 2
+            d_ts, d_tl = _load_derivatives(arm, j, mu, h, e, cj, own, dwrap, dentry)
             pos = (ts_eq >= tl_eq)[:, None]
             f_lo, f_hi = unit_theta_partials(maps[m], lo, hi, th)
             dth = sgn[:, None] * (f_lo[:, None] * np.where(pos, d_tl, d_ts)
