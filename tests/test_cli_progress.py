@@ -87,3 +87,36 @@ def test_long_commands_take_progress(cmd, capsys):
     with pytest.raises(SystemExit):
         main([*cmd, "--help"])
     assert "--progress" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("before, after", [(["-v"], []), ([], ["-v"]), (["-vv"], []),
+                                           ([], ["-vv"]), (["-q"], []), ([], ["-q"])])
+def test_quiet_and_verbose_before_or_after_the_subcommand(tmp_path, capsys, before, after):
+    out = tmp_path / "a.csv"
+    assert main([*before, *SIM, "-o", str(out), "--progress", *after]) == 0
+    err = capsys.readouterr().err
+    flag = (before + after)[0]
+    if flag == "-q":
+        assert err == ""
+    else:
+        assert err.startswith("bendmap simulate: simulating 2 sweeps on the twin (sizes 1)\n")
+        assert ("simulate: 2 of 2 sweeps done" in err) == (flag == "-vv")
+
+
+@pytest.mark.parametrize("argv", [["-q", *SIM, "-o", "x.csv", "-v"], [*SIM, "-q", "-v"]])
+def test_quiet_and_verbose_together_are_refused(capsys, argv):
+    with pytest.raises(SystemExit) as info:
+        main(argv)
+    err = capsys.readouterr().err
+    assert info.value.code == 2 and err.count("\n") == 1
+    assert "not allowed with argument" in err and "-q/--quiet" in err
+
+
+def test_every_subcommand_takes_quiet_and_verbose():
+    from bendmap._cli._progress import subparsers_of
+    from bendmap.cli import build_parser
+
+    subs = subparsers_of(build_parser())
+    assert len(subs) > 15 and any(p.prog == "bendmap plan evaluate" for p in subs)
+    for p in subs:
+        assert {"-q", "--quiet", "-v", "--verbose"} <= set(p._option_string_actions), p.prog

@@ -22,6 +22,7 @@ from collections.abc import Sequence
 
 from bendmap import __version__
 from bendmap._cli._common import OneLineParser
+from bendmap._cli._progress import add_talk, check_talk, subparsers_of
 from bendmap.errors import BendmapError
 
 __all__ = ["OneLineParser", "build_parser", "main"]
@@ -37,17 +38,15 @@ def build_parser() -> argparse.ArgumentParser:
         "discrete continuum robots.",
     )
     parser.add_argument("--version", action="version", version=f"bendmap {__version__}")
-    talk = parser.add_mutually_exclusive_group()
-    talk.add_argument("-q", "--quiet", action="store_true",
-                      help="errors only: no warnings, no progress")
-    talk.add_argument("-v", "--verbose", action="count", default=0,
-                      help="say what is being done (-vv: every step)")
+    add_talk(parser)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for info in sorted(pkgutil.iter_modules(_cli.__path__), key=lambda m: m.name):
         if info.name.startswith("_"):
             continue
         module = importlib.import_module(f"bendmap._cli.{info.name}")
         module.register(sub)
+    for p in subparsers_of(parser):  # -q/-v after the subcommand too, the same behaviour
+        add_talk(p, top=False)
     return parser
 
 
@@ -58,6 +57,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)
         return 2
+    clash = check_talk(args)
+    if clash:
+        parser.error(clash)
     from bendmap._cli._progress import logging_for
 
     try:

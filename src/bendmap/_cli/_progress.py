@@ -60,6 +60,41 @@ def add_progress(p: Any) -> None:
                    "a terminal)")
 
 
+def add_talk(p: Any, *, top: bool = True) -> None:
+    """``-q/--quiet`` and ``-v/--verbose`` (mutually exclusive). The top-level parser
+    (``top``) takes them with real defaults; every subcommand's parser takes them too with
+    ``default=argparse.SUPPRESS`` so that ``bendmap COMMAND -v`` equals ``bendmap -v COMMAND``
+    (a subparser only copies what was given)."""
+    talk = p.add_mutually_exclusive_group()
+    talk.add_argument("-q", "--quiet", action="store_true",
+                      default=False if top else argparse.SUPPRESS,
+                      help="errors only: no warnings, no progress")
+    talk.add_argument("-v", "--verbose", action="count", default=0 if top else argparse.SUPPRESS,
+                      help="say what is being done (-vv: every step)")
+
+
+def subparsers_of(parser: argparse.ArgumentParser) -> list[argparse.ArgumentParser]:
+    """Every parser below ``parser``: subcommands, theirs, and ``plan evaluate``."""
+    out: list[argparse.ArgumentParser] = []
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in dict.fromkeys(action.choices.values()):  # aliases once
+                out.append(sub)
+                out.extend(subparsers_of(sub))
+    evaluate = getattr(parser, "evaluate", None)
+    if isinstance(evaluate, argparse.ArgumentParser):
+        out.append(evaluate)
+        out.extend(subparsers_of(evaluate))
+    return out
+
+
+def check_talk(args: argparse.Namespace) -> str | None:
+    """The error when ``-q`` and ``-v`` were both given (before and after the subcommand)."""
+    if getattr(args, "quiet", False) and getattr(args, "verbose", 0):
+        return "argument -q/--quiet: not allowed with argument -v/--verbose"
+    return None
+
+
 def _level(args: argparse.Namespace) -> int:
     if getattr(args, "quiet", False):
         return logging.ERROR
