@@ -62,7 +62,8 @@ def test_list_planners_subprocess():
     (["plan", "evaluate", TABLE7, "--arc-radius", "-3"], "arc radius must be a finite number > 0"),
     (["plan", "a.json", "b.json", "--arc-radius", "40"], "expected at most one MAP.json"),
     (["plan", "--list-planners", "m.json"], "--list-planners takes no"),
-    (["plan", "--arc-radius", "40", "--planner", "zz"], "unknown planner 'zz'"),
+    (["plan", "--arc-radius", "40", "--planner", "straight"],
+     "--planner straight plans a multi-section robot: give --sections S, or one of algorithm1"),
     (["plan", "evaluate", "missing.csv", "--arc-radius", "40"], "missing.csv: cannot read"),
 ])
 def test_plan_errors_exit_2(argv, match, capsys):
@@ -156,8 +157,8 @@ def test_plan_figure_as_pdf(tmp_path, capsys):
     (["plan", "--sections", "9", "--arc-radius", "60"], "--sections 9 is outside 1..8"),
     (["plan", "--sections", "4", "--arc-radius", "60", "--arc-angle", "90"],
      "needs at least 210 mm"),
-    (["plan", "--sections", "2", "--arc-radius", "70", "--planner", "zz"],
-     "unknown planner 'zz' for a multi-section robot"),
+    (["plan", "--sections", "2", "--arc-radius", "70", "--planner", "algorithm1"],
+     "unknown planner 'algorithm1' for a multi-section robot; valid: sections-algorithm1"),
 ])
 def test_plan_sections_errors_exit_2(argv, match, capsys):
     assert main(argv) == 2

@@ -89,7 +89,8 @@ def test_one_spelling_per_concept(name, parser):
 def test_choices_are_listed():
     parsers = dict(PARSERS)
     for name, opt in (("validate", "--method"), ("validate", "--approach"),
-                      ("validate", "--robot"), ("plan", "--approach")):
+                      ("validate", "--robot"), ("plan", "--approach"), ("plan", "--planner"),
+                      ("plot", "--planner")):
         action = parsers[name]._option_string_actions[opt]
         assert action.choices, f"{name} {opt}"
 
@@ -103,7 +104,37 @@ def test_plan_approaches_are_the_verifiers():
     assert APPROACHES == VERIFY and SECTION_METHODS == SECTIONS and ROBOTS == ("twin", "bench")
 
 
+def test_planner_choices_are_the_registries():
+    from bendmap._cli.plan import PLANNER_NAMES, SECTIONS_PLANNER_NAMES
+    from bendmap.planning.registry import planner_names
+    from bendmap.planning.sections_registry import SECTIONS_PLANNERS
+
+    assert PLANNER_NAMES == planner_names()
+    assert SECTIONS_PLANNER_NAMES == tuple(SECTIONS_PLANNERS)
+    parsers = dict(PARSERS)
+    assert tuple(parsers["plan"]._option_string_actions["--planner"].choices) == (
+        PLANNER_NAMES + SECTIONS_PLANNER_NAMES)
+    assert tuple(parsers["plot"]._option_string_actions["--planner"].choices) == PLANNER_NAMES
+
+
+def test_building_the_parser_imports_no_planning():
+    import os
+    import subprocess
+    import sys
+
+    import bendmap
+
+    code = ("import sys; from bendmap.cli import build_parser; build_parser(); "
+            "print(sorted(m for m in sys.modules if m.startswith('bendmap.planning')))")
+    env = {**os.environ, "PYTHONPATH": os.path.dirname(bendmap.__path__[0])}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, env=env).stdout
+    assert out.strip() == "[]"
+
+
 @pytest.mark.parametrize("argv, option", [
+    (["plan", "--arc-radius", "40", "--planner", "magic"], "--planner"),
+    (["plot", "plan", "-o", "x.png", "--planner", "magic"], "--planner"),
     (["validate", "--units", "1", "--approach", "sideways"], "--approach"),
     (["validate", "--units", "1", "--method", "magic"], "--method"),
     (["validate", "--units", "1", "--robot", "lab"], "--robot"),

@@ -32,6 +32,14 @@ EVALUATE_USAGE = ("bendmap plan evaluate CONFIG.csv (--arc-radius MM [--arc-angl
 #: How the twin approaches each step's tensions (bendmap.planning.verify.APPROACHES).
 APPROACHES = ("direct", "relax", "auto")
 
+#: Planner names of bendmap.planning.registry (one section) and of
+#: bendmap.planning.sections_registry (``--sections``), kept here so that building the parser
+#: does not import planning (a test checks they equal the registries).
+PLANNER_NAMES = ("algorithm1", "actuator", "actuator-smooth", "monotone",
+                 "actuator-greedy-smooth")
+SECTIONS_PLANNER_NAMES = ("sections-algorithm1", "sections-warm", "sections-warm-smooth",
+                          "straight")
+
 #: The paper's reference arc angle [deg] (Figure 11), the default of --arc-angle.
 PAPER_ARC_ANGLE_DEG = 82.3
 
@@ -91,7 +99,10 @@ def register(subparsers: Any) -> None:
                    help="a statics map (default: the map of the embedded reference data)")
     _add_path_args(p)
     p.add_argument("--planner", default=None, metavar="NAME",
-                   help="planner (default algorithm1; see --list-planners)")
+                   choices=PLANNER_NAMES + SECTIONS_PLANNER_NAMES,
+                   help=f"planner: {', '.join(PLANNER_NAMES)} (default algorithm1); with "
+                   f"--sections: {', '.join(SECTIONS_PLANNER_NAMES)} (default sections-warm); "
+                   "see --list-planners")
     p.add_argument("--list-planners", action="store_true", help="print the planner names and exit")
     p.add_argument("--sections", type=int, default=None, metavar="S",
                    help="plan for the default multi-section robot of S sections of 3 units "
@@ -270,6 +281,9 @@ def run(args: argparse.Namespace) -> int:
     if len(ops) > 1:
         raise DataError(f"expected at most one MAP.json (or `evaluate CONFIG.csv`), got "
                         f"{' '.join(ops)}")
+    if args.planner in SECTIONS_PLANNER_NAMES:
+        raise DataError(f"--planner {args.planner} plans a multi-section robot: give --sections "
+                        f"S, or one of {', '.join(PLANNER_NAMES)}")
     planner = get_planner(args.planner or "algorithm1")
     path = _reference_path(args)
     statics = _load_statics(ops[0] if ops else None)

@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from bendmap._cli._common import add_map, add_out, add_units, floats_from_text, map_from_args
+from bendmap._cli.plan import PLANNER_NAMES
 from bendmap.errors import DataError
 
 PLOT_KINDS = ("sweeps", "loops", "validation", "plan", "shape")
@@ -40,7 +41,8 @@ def register(sub: Any) -> None:
                    help="plan: arc radius [mm] (default 40)")
     p.add_argument("--arc-angle", type=float, default=82.3, metavar="DEG",
                    help="plan: arc angle [deg] (default 82.3)")
-    p.add_argument("--planner", default="algorithm1", help="plan: planner name")
+    p.add_argument("--planner", default="algorithm1", metavar="NAME", choices=PLANNER_NAMES,
+                   help=f"plan: planner, one of {', '.join(PLANNER_NAMES)} (default algorithm1)")
     p.add_argument("--seed", type=int, default=0, help="validation: twin seed")
     add_out(p, "FIG.png", "the figure file: .png or .svg", required=True, type=Path)
     p.set_defaults(func=_plot)
