@@ -13,18 +13,23 @@ from bendmap._cli._common import add_map, add_out, add_units, floats_from_text, 
 from bendmap._cli.plan import PLANNER_NAMES
 from bendmap.errors import DataError
 
-PLOT_KINDS = ("sweeps", "loops", "validation", "plan", "shape")
+PLOT_KINDS = ("sweeps", "loops", "validation", "plan", "shape", "sections")
 
 
 def register(sub: Any) -> None:
     """Add the ``plot``, ``report`` and ``export`` subcommands."""
-    p = sub.add_parser("plot", help="draw a figure to a PNG or SVG file",
+    p = sub.add_parser("plot", help="draw a figure to a PNG, SVG or PDF file",
                        description="Draw a figure. KIND: sweeps (T_s vs theta per T_l level, "
                        "Figures 3-5), loops (bending-releasing, Figures 6-8), validation "
                        "(target vs measured angle), plan (insertion steps, Figure 11), shape "
-                       "(the robot's shape for given tensions).")
+                       "(the robot's shape for given tensions), sections (a multi-section "
+                       "robot's shape for given tensions per section, each section coloured, "
+                       "and/or the composed-vs-isolated section-bend error of `bendmap "
+                       "validate --sections S --json` outputs).")
     p.add_argument("kind", choices=PLOT_KINDS, metavar="KIND", help=", ".join(PLOT_KINDS))
-    add_map(p, "statics map (default: built from the sweeps)", old_option=True, type=Path)
+    add_map(p, "statics map (default: built from the sweeps); sections: a multi-section map "
+            "(default: the cached twin-fitted map of --sections, as `plan --sections`)",
+            old_option=True, type=Path)
     p.add_argument("--sweeps", type=Path, metavar="SWEEPS.csv",
                    help="sweep CSV (default: embedded reference sweeps)")
     add_units(p, "robot size, number of units (default 1)", default=1)
@@ -34,9 +39,19 @@ def register(sub: Any) -> None:
     p.add_argument("--no-fits", action="store_true", help="sweeps: do not overlay fits/onsets")
     p.add_argument("--tl", default=None, metavar="G,G,..",
                    help="T_l levels [g], comma separated (sweeps: those levels only, default "
-                   "all; loops: default 100,500,1000; shape: one value)")
+                   "all; loops: default 100,500,1000; shape: one value; sections: one per "
+                   "section, distal first, or one for all)")
     p.add_argument("--ts", metavar="G,G,..",
-                   help="shape: T_s [g], comma separated for several shapes")
+                   help="T_s [g], comma separated (shape: several shapes; sections: one per "
+                   "section, distal first)")
+    p.add_argument("--sections", type=int, default=None, metavar="S",
+                   help="sections: the default robot of S sections of 3 units (without MAP.json)")
+    p.add_argument("--robot-file", metavar="ROBOT.toml",
+                   help="sections: the robot (docs/multisection.md) drawn, and fitted without "
+                   "MAP.json")
+    p.add_argument("--validation", action="append", metavar="RESULT.json",
+                   help="sections: a `bendmap validate --sections S --json` output (repeat for "
+                   "each method and S); adds the composed-vs-isolated error panel")
     p.add_argument("--arc-radius", type=float, default=40.0, metavar="MM",
                    help="plan: arc radius [mm] (default 40)")
     p.add_argument("--arc-angle", type=float, default=82.3, metavar="DEG",
@@ -44,7 +59,7 @@ def register(sub: Any) -> None:
     p.add_argument("--planner", default="algorithm1", metavar="NAME", choices=PLANNER_NAMES,
                    help=f"plan: planner, one of {', '.join(PLANNER_NAMES)} (default algorithm1)")
     p.add_argument("--seed", type=int, default=0, help="validation: twin seed")
-    add_out(p, "FIG.png", "the figure file: .png or .svg", required=True, type=Path)
+    add_out(p, "FIG.png", "the figure file: .png, .svg or .pdf", required=True, type=Path)
     p.set_defaults(func=_plot)
 
     r = sub.add_parser("report", help="write the HTML + Markdown report",
@@ -92,6 +107,10 @@ def _plot(args: argparse.Namespace) -> int:
     if suffix.lstrip(".") not in FIGURE_FORMATS:
         raise DataError(f"{args.out}: unknown figure file type {suffix!r}; valid: "
                         f"{', '.join('.' + f for f in FIGURE_FORMATS)}")
+    given = [o for o, v in (("--sections", args.sections), ("--robot-file", args.robot_file),
+                            ("--validation", args.validation)) if v is not None]
+    if given and args.kind != "sections":
+        raise DataError(f"plot {args.kind}: {', '.join(given)} only apply to plot sections")
     if args.kind == "sweeps":
         ax = _plot_sweeps(args)
     elif args.kind == "loops":
@@ -99,6 +118,10 @@ def _plot(args: argparse.Namespace) -> int:
         ax = plots.plot_loops_grid(sweeps, args.units,
                                    tl_levels_g=floats_from_text(args.tl or "100,500,1000",
                                                                 "--tl"))[0]
+    elif args.kind == "sections":
+        from bendmap._cli._plot_sections import plot_sections
+
+        ax = plot_sections(args)
     else:
         from bendmap._cli._viz_results import plot_result
 
