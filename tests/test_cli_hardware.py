@@ -119,8 +119,9 @@ def test_devices_without_config_lists_extras(capsys):
     assert rep["extras"]["serial (pyserial; GRBL guide, force gauge)"] is True
 
 
+@pytest.mark.parametrize("progress", [False, True])
 def test_calibrate_tracker_on_the_lab_bench_with_the_vendor_library_mocked(tmp_path, monkeypatch,
-                                                                           capsys):
+                                                                           capsys, progress):
     import shutil
     from pathlib import Path
 
@@ -154,10 +155,17 @@ def test_calibrate_tracker_on_the_lab_bench_with_the_vendor_library_mocked(tmp_p
                 tmp_path / "bench.toml")
     cal = tmp_path / "tracker_calibration.json"
     assert main(["calibrate-tracker", "--config", str(tmp_path / "bench.toml"), "-o", str(cal),
-                 "--frames", "3"]) == 0
+                 "--frames", "3", *(["--progress"] if progress else [])]) == 0
     assert prompts[0].startswith("Let every unit hang straight")
     assert "onto its stop (19.1 deg)" in prompts[1]
-    assert "distal: scale 1.0000, out of plane 0.00 deg, relative to middle" in capsys.readouterr().out
+    out = capsys.readouterr()
+    assert "distal: scale 1.0000, out of plane 0.00 deg, relative to middle" in out.out
+    steps = [f"[{k}/6] calibrate-tracker: frame {(k - 1) % 3 + 1} of 3, robot "
+             f"{'straight' if k <= 3 else 'on the stops (19.1 deg)'}" for k in range(1, 7)]
+    assert out.err.splitlines() == ([
+        "recording 3 tracker frames, robot straight", *steps[:3],
+        "recording 3 tracker frames, robot on the stops (19.1 deg)", *steps[3:]]
+        if progress else [])
     c = load_calibration(cal)
     frame = TrackerFrame(0.0, 1, sim.poses_from_theta({"distal": 4.0, "middle": 8.0,
                                                        "proximal": 12.0}))

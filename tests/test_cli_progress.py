@@ -120,3 +120,36 @@ def test_every_subcommand_takes_quiet_and_verbose():
     assert len(subs) > 15 and any(p.prog == "bendmap plan evaluate" for p in subs)
     for p in subs:
         assert {"-q", "--quiet", "-v", "--verbose"} <= set(p._option_string_actions), p.prog
+
+
+def test_an_open_progress_line_is_ended_before_a_prompt():
+    stream = io.StringIO()
+    h = ProgressHandler(stream, in_place=True)
+    h.emit(logging.LogRecord("bendmap", logging.DEBUG, "", 0, "step", (), None))
+    h.end_line()
+    h.end_line()  # nothing open any more
+    h.close()
+    assert stream.getvalue() == "\r\x1b[Kstep\n"
+
+
+@pytest.mark.parametrize("flags", [[], ["--progress"], ["-v"], ["--progress", "-q"]])
+def test_calibrate_twin_script_shows_its_stages(monkeypatch, capsys, flags):
+    import importlib.util
+    from types import SimpleNamespace
+
+    path = Path(__file__).resolve().parents[1] / "scripts" / "calibrate_twin.py"
+    spec = importlib.util.spec_from_file_location("calibrate_twin_script", path)
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    fit = SimpleNamespace(variant=SimpleNamespace(name="base", free=("a", "b")), rss=1.5,
+                          bic=3.25, params=None)
+    monkeypatch.setattr(script, "run_calibration", lambda: ([fit, fit], fit))
+    monkeypatch.setattr(script, "params_equal", lambda a, b, rel: True)
+    assert script.main(["--check", *flags]) == 0
+    out = capsys.readouterr()
+    assert out.out.splitlines()[-2:] == ["selected: base", "reproduces the shipped parameters"]
+    stages = [f"calibrating the twin: fitting {len(script.VARIANTS)} model variants (up to "
+              f"{script.CALIBRATION_STARTS} starts each; minutes)", "calibrated: 2 fits, selected base"]
+    expected = {(): [], ("--progress",): stages, ("--progress", "-q"): [],
+                ("-v",): [f"bendmap calibrate_twin: {s}" for s in stages]}[tuple(flags)]
+    assert out.err.splitlines() == expected

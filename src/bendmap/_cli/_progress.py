@@ -45,12 +45,26 @@ class ProgressHandler(logging.Handler):
             self.stream.write(text + "\n")
         self.stream.flush()
 
+    def end_line(self) -> None:
+        """End the line rewritten in place (e.g. before a prompt on stdout)."""
+        if self.open_line:
+            self.stream.write("\n")
+            self.stream.flush()
+            self.open_line = False
+
     def close(self) -> None:
         if self.open_line:
             self.stream.write("\r\x1b[K")
             self.stream.flush()
             self.open_line = False
         super().close()
+
+
+def end_progress_line() -> None:
+    """End the in-place progress line of the ``bendmap`` logger, if one is open."""
+    for h in logging.getLogger(LOGGER).handlers:
+        if isinstance(h, ProgressHandler):
+            h.end_line()
 
 
 def add_progress(p: Any) -> None:

@@ -50,8 +50,12 @@ def register(subparsers: Any) -> None:
     add_out(c, "CAL.json", "the calibration file to write", required=True)
     c.add_argument("--sim", action="store_true", help="calibrate the simulated tracker")
     add_units(c, "robot size, number of units (default [experiment] n_units)")
-    c.add_argument("--frames", type=int, default=20, help="frames per pose (default 20)")
+    c.add_argument("--frames", type=int, default=20, metavar="K",
+                   help="tracker frames recorded per pose (default 20)")
     c.add_argument("--json", action="store_true", help="machine-readable output")
+    from bendmap._cli._progress import add_progress
+
+    add_progress(c)
     c.set_defaults(func=run_calibrate)
 
     d = subparsers.add_parser("devices", help="list the configured devices and installed extras")
@@ -153,6 +157,23 @@ def run_acquire(args: argparse.Namespace) -> int:
     return 0
 
 
+def _frames(tracker: Any, k: int, pose: str, done: int) -> list[Any]:
+    """``k`` tracker frames of one pose, each a progress step (of ``2 k``) on stderr."""
+    import logging
+
+    from bendmap._cli._progress import end_progress_line
+
+    log = logging.getLogger("bendmap.calibrate_tracker")
+    log.info("recording %d tracker frames, robot %s", k, pose)
+    out = []
+    for i in range(k):
+        out.append(tracker.read_frame())
+        log.debug("calibrate-tracker: frame %d of %d, robot %s", i + 1, k, pose,
+                  extra={"progress": (done + i + 1, 2 * k)})
+    end_progress_line()  # the next prompt starts on its own line
+    return out
+
+
 def run_calibrate(args: argparse.Namespace) -> int:
     """``bendmap calibrate-tracker``."""
     from bendmap.hardware.angles import calibration_from_frames, save_calibration
@@ -164,6 +185,10 @@ def run_calibrate(args: argparse.Namespace) -> int:
     if args.frames < 1:
         raise DataError(f"--frames must be >= 1, got {args.frames}")
     if args.sim:
+        import logging
+
+        logging.getLogger("bendmap.calibrate_tracker").info(
+            "calibrating the simulated tracker (%d units)", n)
         cal = sim_bench_from_config(cfg, n).calibration
     else:
         from bendmap.hardware.build import tracker_from_config
@@ -173,9 +198,9 @@ def run_calibrate(args: argparse.Namespace) -> int:
         tracker = tracker_from_config(cfg, n)
         with tracker:
             input("Let every unit hang straight (T_s = T_l, relaxed), then press Enter: ")
-            straight = [tracker.read_frame() for _ in range(args.frames)]
+            straight = _frames(tracker, args.frames, "straight", 0)
             input(f"Pull every unit onto its stop ({known:g} deg), then press Enter: ")
-            bent = [tracker.read_frame() for _ in range(args.frames)]
+            bent = _frames(tracker, args.frames, f"on the stops ({known:g} deg)", args.frames)
         cal = calibration_from_frames(unit_names(n), straight, [(known, bent)],
                                       note=f"{args.frames} frames straight and at {known:g} deg")
     save_calibration(args.out, cal)
