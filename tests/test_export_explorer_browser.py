@@ -3,15 +3,12 @@ from its sliders equal the Python map's (StaticsMap.theta_from_ts / ts_from_thet
 
 from __future__ import annotations
 
-import html
-import json
 import re
-import urllib.parse
 
 import numpy as np
 import pytest
 
-from _browser import chromium, needs_browser
+from _browser import chromium, needs_browser, page_check
 from bendmap.export.explorer import explorer_data_from_map, write_explorer
 from bendmap.geometry import joint_xy_from_theta
 from bendmap.naming import unit_names
@@ -54,12 +51,7 @@ def _positions(smap, rng):
 
 
 def _run(page, tmp_path, query):
-    url = page.resolve().as_uri() + "#check=" + urllib.parse.quote(json.dumps(query))
-    dom = chromium(tmp_path, "--dump-dom", url).stdout
-    body = re.search(r"<body[^>]*>", dom).group(0)
-    assert 'data-errors="0"' in body and 'data-check="done"' in body, body
-    text = re.search(r'<pre id="check-results">(.*?)</pre>', dom, re.S).group(1)
-    return json.loads(html.unescape(text))
+    return page_check(page, tmp_path, query)[0]
 
 
 def test_page_matches_python_at_slider_positions(smap, page, tmp_path):

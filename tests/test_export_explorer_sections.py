@@ -3,15 +3,12 @@ bends and shape equal SectionsMap.forward's to 1e-9 at slider positions of a 2-s
 
 from __future__ import annotations
 
-import html
-import json
 import re
-import urllib.parse
 
 import numpy as np
 import pytest
 
-from _browser import chromium, needs_browser
+from _browser import chromium, needs_browser, page_check
 from bendmap.errors import DataError
 from bendmap.export.explorer import explorer_data_from_map, explorer_html_from_map, write_explorer
 from bendmap.export.explorer_sections import (
@@ -47,11 +44,12 @@ def test_data_holds_every_section(smap):
     assert data["sections"][1]["ranges"]["tl_hi_g"] > data["sections"][0]["ranges"]["tl_hi_g"]
 
 
-def test_page_is_self_contained_and_says_forward_only(smap):
+def test_page_is_self_contained_and_explains_its_inverse_mode(smap):
     page = explorer_html_from_map(smap)
     assert not re.search(r"https?://|//cdn|<link|\bsrc=|@import|url\(", page, re.I)
     assert page.count("<script") == 2 and not re.search(r"__[A-Z]+__", page)
-    assert "the inverse mode (a target angle to T<sub>s</sub>) is for\nsingle-section maps" in page
+    assert "Inverse mode: a target bend (the sum of its units' angles) and T<sub>l</sub>\nper section" in page
+    assert "gf" not in page.split("<script")[0]  # gram-force is written g
 
 
 def test_wrong_type_refused():
@@ -75,19 +73,10 @@ def _positions(smap, rng):
     return [{"tl_g": tl, "ts_g": ts} for tl, ts in pos]
 
 
-def _run(page, tmp_path, query):
-    url = page.resolve().as_uri() + "#check=" + urllib.parse.quote(json.dumps(query))
-    dom = chromium(tmp_path, "--dump-dom", url).stdout
-    body = re.search(r"<body[^>]*>", dom).group(0)
-    assert 'data-errors="0"' in body and 'data-check="done"' in body, body
-    text = re.search(r'<pre id="check-results">(.*?)</pre>', dom, re.S).group(1)
-    return json.loads(html.unescape(text)), dom
-
-
 @needs_browser
 def test_page_matches_sections_forward(smap, page, tmp_path):
     controls = _positions(smap, np.random.default_rng(15))
-    out, _ = _run(page, tmp_path, {"controls": controls})
+    out, _ = page_check(page, tmp_path, {"controls": controls})
     got_all = out["controls"]
     assert len(got_all) == len(controls)
     finite = signs = outside = 0
@@ -126,6 +115,10 @@ def test_page_renders_the_whole_robot(smap, page, tmp_path):
     svg = re.search(r'<svg id="shape".*?</svg>', dom, re.S).group(0)
     assert svg.count("<line") == 6 + 1 and svg.count("<circle") == 6 + 1  # 6 units, a tip
     assert svg.count(SECTION_COLOURS[0]) == 3 and svg.count(SECTION_COLOURS[1]) == 3
-    assert dom.count("type=\"range\"") == 4  # a (T_l, T_s) pair per section
+    assert dom.count("type=\"range\"") == 6  # T_l, T_s and a target bend per section
+    inputs = re.findall(r"<input [^>]*>", dom)
+    bends = [i for i in inputs if re.search(r'id="bend-\d"', i)]
+    assert len(bends) == 2 and all("disabled" in i for i in bends)  # forward mode: off
+    assert not any("disabled" in i for i in inputs if re.search(r'id="ts-\d"', i))
     assert re.search(r"s2\.proximal</td><td>-?[0-9.]+</td><td>(bending|rest|at stop)</td>", dom)
     assert re.search(r">s1</td><td>[0-9.]+</td><td>[0-9.]+</td><td>-?[0-9.]+</td>", dom)

@@ -20,7 +20,8 @@ def register(subparsers: Any) -> None:
         "browser, with the C export's arithmetic: sliders for T_l and T_s [g] draw the "
         "robot's shape and list every unit's angle [deg], regime and feasibility; the inverse "
         "mode shows the T_s [g] that bends a chosen unit to a target angle. A multi-section map "
-        "gets a (T_l, T_s) slider pair per section (forward only).")
+        "gets a (T_l, T_s) slider pair per section, and an inverse mode: a target bend [deg] "
+        "per section gives every section's T_s [g].")
     p.add_argument("map", nargs="?", metavar="MAP.json",
                    help="statics map (default: the map of the embedded reference data)")
     p.add_argument("-o", "--out", default="explore.html", metavar="FILE.html",

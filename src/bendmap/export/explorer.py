@@ -8,7 +8,8 @@ shape (the planar kinematics of ``docs/conventions.md``) and list every unit's a
 (rest, bending, at stop) and feasibility; the inverse mode takes one unit's target angle and shows
 the T_s the map gives. No network: CSS and script are inline. A multi-section map
 (:class:`~bendmap.statics.sections.SectionsMap`) gets its own page
-(:mod:`bendmap.export.explorer_sections`): a (T_l, T_s) slider pair per section, forward only.
+(:mod:`bendmap.export.explorer_sections`): a (T_l, T_s) slider pair per section, and an inverse
+mode (a target bend per section).
 
 It lives in :mod:`bendmap.export` rather than :mod:`bendmap.viz` because it is an export of the
 map's coefficients to another runtime, like the C source, and shares its tables and arithmetic;

@@ -127,7 +127,8 @@ function chainThetaFromTs(n, dir, tl, ts) {
   }
   return {code: worst, units: units};
 }
-return {T, mapIndex, interval, lerp, feasibility, tsFromTheta, thetaFromTs, chainThetaFromTs};
+return {T, mapIndex, interval, lerp, levelTsDts, blendTs, feasibility, tsFromTheta, thetaFromTs,
+        chainThetaFromTs};
 }
 // planar kinematics (docs/conventions.md), unit height h [mm]: tip first, then the joint at
 // each unit's base

@@ -127,19 +127,28 @@ SECTIONS_TEMPLATE = _HEAD + """\
 page from every section's coefficients, with the arithmetic of the C export, composed as
 <code>SectionsMap.forward</code> does: each joint's equivalent tendon pair from the
 capstan-propagated tensions of every section whose tendons pass it, then its section's unit map.
-Units: tensions in gram-force (gf), angles in degrees. Sections are listed distal first.</p>
-<p class="src">Forward only: the inverse mode (a target angle to T<sub>s</sub>) is for
-single-section maps; for section bends use <code>SectionsMap.ts_from_section_bend</code> or
-<code>bendmap plan</code>.</p>
+Units: tensions in gram-force (g), angles in degrees. Sections are listed distal first.</p>
+<p class="src">Inverse mode: a target bend (the sum of its units' angles) and T<sub>l</sub>
+per section give every section's T<sub>s</sub>, solved together in the page as
+<code>SectionsMap.ts_from_section_bend</code> does (bends within 1e-5 deg), or say that no
+T<sub>s</sub> reaches them.</p>
 <div class="wrap">
-<div class="controls" id="sections"></div>
+<div class="controls">
+<fieldset><legend>Mode</legend>
+<label><input type="radio" name="mode" id="mode-forward" checked> forward: set T<sub>s</sub> per
+section</label>
+<label><input type="radio" name="mode" id="mode-inverse"> inverse: set a target bend per section</label>
+</fieldset>
+<div id="inverse-result"></div>
+<div id="sections"></div>
+</div>
 <svg id="shape" role="img"
  aria-label="the robot's shape: insertion channel in grey, sections in colour, tip in red"></svg>
 </div>
-<table><thead><tr><th>section</th><th>T<sub>l</sub> [gf]</th><th>T<sub>s</sub> [gf]</th>
+<table><thead><tr><th>section</th><th>T<sub>l</sub> [g]</th><th>T<sub>s</sub> [g]</th>
 <th>bend [deg]</th></tr></thead><tbody id="bends"></tbody></table>
 <table><thead><tr><th>unit</th><th>&theta; [deg]</th><th>regime</th>
-<th>equivalent T<sub>l</sub> [gf]</th><th>equivalent T<sub>s</sub> [gf]</th></tr></thead>
+<th>equivalent T<sub>l</sub> [g]</th><th>equivalent T<sub>s</sub> [g]</th></tr></thead>
 <tbody id="units"></tbody></table>
 <pre id="check-results"></pre>
 <script type="application/json" id="bendmap-data">__DATA__</script>

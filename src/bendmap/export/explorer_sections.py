@@ -9,8 +9,8 @@ base outward, the equivalent tendon pair of the capstan-propagated tensions of e
 whose tendons pass it, then its section's unit map (the C arithmetic of
 :mod:`bendmap.export.explorer_core`); up to ``PASSES`` passes for the tendons' directions. It
 draws the whole robot (sections coloured, distal first as in ``docs/conventions.md``) and lists
-every unit's angle and each section's bend. The inverse mode stays single-section
-(:mod:`bendmap.export.explorer`); the page says so.
+every unit's angle and each section's bend. Its inverse mode (a target bend and T_l per section
+-> T_s per section) is :mod:`bendmap.export.explorer_sections_inverse`.
 """
 
 from __future__ import annotations

@@ -15,10 +15,11 @@ path's bend, until the directions repeat (at most ``PASSES`` passes; one when ``
 from __future__ import annotations
 
 from bendmap.export.explorer_core import CORE
+from bendmap.export.explorer_sections_inverse import SECTIONS_INVERSE
 
 __all__ = ["SECTIONS_SCRIPT"]
 
-SECTIONS_SCRIPT = CORE + r"""
+_FORWARD = r"""
 (function () {
 "use strict";
 const D = JSON.parse(document.getElementById("bendmap-data").textContent);
@@ -77,37 +78,68 @@ function sectionsForward(tl, ts) {
   res.code = res.units.reduce((c, u) => (c === OK ? u.code : c), OK);
   return res;
 }
+"""
 
+_PAGE = r"""
 // ----- the page ---------------------------------------------------------------------
 const $ = (id) => document.getElementById(id);
 const fmt = (v, d) => (fin(v) ? v.toFixed(d) : "n/a");
 const state = {};
+const inverseMode = () => $("mode-inverse").checked;
 
+function slider(id, label, min, max) {
+  return "<label for='" + id + "'>" + label + " = <output id='" + id + "-out'></output></label>" +
+    "<input type='range' id='" + id + "' step='any' min='" + min + "' max='" + max + "'>";
+}
 function buildControls() {
-  $("sections").innerHTML = SEC.map((s, j) => "<fieldset style='border-color:" + s.colour +
-    "'><legend style='color:" + s.colour + "'>section " + s.name + " (" + s.n_units +
-    " units)</legend><label for='tl-" + j + "'>T<sub>l</sub> = <output id='tl-" + j +
-    "-out'></output> gf</label><input type='range' id='tl-" + j + "' step='any' min='" +
-    s.ranges.tl_lo_g + "' max='" + s.ranges.tl_hi_g + "'><label for='ts-" + j +
-    "'>T<sub>s</sub> = <output id='ts-" + j + "-out'></output> gf</label><input type='range' " +
-    "id='ts-" + j + "' step='any' min='0' max='" + s.ranges.ts_hi_g + "'></fieldset>").join("");
-  SEC.forEach((s, j) => ["tl-" + j, "ts-" + j].forEach((id) => {
+  $("sections").innerHTML = SEC.map((s, j) => {
+    const b = s.n_units * s.ranges.theta_hi_deg;
+    return "<fieldset style='border-color:" + s.colour + "'><legend style='color:" + s.colour +
+      "'>section " + s.name + " (" + s.n_units + " units)</legend>" +
+      slider("tl-" + j, "T<sub>l</sub> [g]", s.ranges.tl_lo_g, s.ranges.tl_hi_g) +
+      slider("ts-" + j, "T<sub>s</sub> [g]", 0, s.ranges.ts_hi_g) +
+      slider("bend-" + j, "target bend [deg]", -b, b) + "</fieldset>";
+  }).join("");
+  SEC.forEach((s, j) => ["tl-" + j, "ts-" + j, "bend-" + j].forEach((id) => {
     $(id).addEventListener("input", update);
     $(id).addEventListener("change", update);
   }));
+  ["mode-forward", "mode-inverse"].forEach((id) => $(id).addEventListener("change", update));
 }
 function update() {
+  const inv = inverseMode();
+  SEC.forEach((s, j) => { $("ts-" + j).disabled = inv; $("bend-" + j).disabled = !inv; });
+  state.mode = inv ? "inverse" : "forward";
   state.tl_g = SEC.map((s, j) => parseFloat($("tl-" + j).value));
-  state.ts_g = SEC.map((s, j) => parseFloat($("ts-" + j).value));
+  state.target_deg = SEC.map((s, j) => parseFloat($("bend-" + j).value));
+  state.inverse = null;
+  if (inv) {
+    state.inverse = sectionsInverse(state.target_deg, state.tl_g);
+    state.ts_g = state.inverse.ts_g || state.inverse.closest_ts_g || state.tl_g.slice();
+  } else {
+    state.ts_g = SEC.map((s, j) => parseFloat($("ts-" + j).value));
+  }
   state.fwd = sectionsForward(state.tl_g, state.ts_g);
   state.theta_deg = state.fwd.theta_deg;
   state.xy = state.theta_deg.every(fin) ? jointXyOf(state.theta_deg, D.unit_height_mm) : null;
   SEC.forEach((s, j) => {
     $("tl-" + j + "-out").textContent = fmt(state.tl_g[j], 1);
     $("ts-" + j + "-out").textContent = fmt(state.ts_g[j], 1);
+    $("bend-" + j + "-out").textContent = fmt(state.target_deg[j], 2);
   });
+  showInverse();
   showTables();
   draw();
+}
+function showInverse() {
+  const r = state.inverse, box = $("inverse-result");
+  if (!r) { box.textContent = "forward mode: the T_s sliders set the tensions"; return; }
+  const list = (v) => v.map((x, j) => SEC[j].name + " " + fmt(x, 2)).join(", ");
+  box.innerHTML = r.status === "ok" ?
+    "T<sub>s</sub> = <b>" + list(r.ts_g) + " g</b> <span class=ok>(feasible)</span>" :
+    "<span class=bad>infeasible</span>: no T<sub>s</sub> of the sections reaches these bends " +
+    "on the calibrated branches" + (r.closest_ts_g ? "; drawn at the closest found, T<sub>s</sub> = " +
+    list(r.closest_ts_g) + " g" : "");
 }
 function showTables() {
   const f = state.fwd, tip = state.theta_deg.reduce((a, b) => a + b, 0);
@@ -143,23 +175,32 @@ function draw() {
   svg.innerHTML = g;
 }
 
+"""
+
+_CHECK = r"""
 // ----- #check=JSON: drive the sliders with given positions (browser tests) ------------
 function setControls(q) {
+  $(q.target_deg ? "mode-inverse" : "mode-forward").checked = true;
   SEC.forEach((s, j) => {
     $("tl-" + j).value = String(q.tl_g[j]);
-    $("ts-" + j).value = String(q.ts_g[j]);
+    if (q.target_deg) $("bend-" + j).value = String(q.target_deg[j]);
+    else $("ts-" + j).value = String(q.ts_g[j]);
   });
   update();
-  return {tl_g: state.tl_g, ts_g: state.ts_g, theta_deg: state.theta_deg,
+  return {mode: state.mode, tl_g: state.tl_g, ts_g: state.ts_g, target_deg: state.target_deg,
+          inverse: state.inverse, theta_deg: state.theta_deg,
           section_bend_deg: state.fwd.section_bend_deg, code: state.fwd.code,
-          regime: state.fwd.units.map((u) => u.regime), xy: state.xy};
+          regime: state.fwd.units.map((u) => u.regime), xy: state.xy,
+          result_text: $("inverse-result").textContent};
 }
 function runCheck() {
   const m = /^#check=(.*)$/.exec(location.hash);
   if (!m) return;
   const q = JSON.parse(decodeURIComponent(m[1]));
   const raw = (r) => sectionsForward(r.tl_g, r.ts_g);
-  const out = {controls: (q.controls || []).map(setControls), raw: (q.raw || []).map(raw)};
+  const inverse = (r) => sectionsInverse(r.target_deg, r.tl_g);
+  const out = {controls: (q.controls || []).map(setControls), raw: (q.raw || []).map(raw),
+               inverse: (q.inverse || []).map(inverse)};
   $("check-results").textContent = JSON.stringify(out);
   document.body.dataset.check = "done";
 }
@@ -167,15 +208,18 @@ function runCheck() {
 window.addEventListener("error", () => {
   document.body.dataset.errors = String(Number(document.body.dataset.errors || 0) + 1);
 });
-window.bendmap = {sectionsForward, jointXyOf, state, REASONS};
+window.bendmap = {sectionsForward, sectionsInverse, jointXyOf, state, REASONS};
 buildControls();
 SEC.forEach((s, j) => {  // a bent robot to start with
   $("tl-" + j).value = String(Math.round(s.ranges.tl_lo_g + 0.25 * (s.ranges.tl_hi_g -
     s.ranges.tl_lo_g)));
   $("ts-" + j).value = String(Math.round(0.3 * s.ranges.ts_hi_g));
+  $("bend-" + j).value = String(Math.round(0.4 * s.n_units * s.ranges.theta_hi_deg));
 });
 update();
 runCheck();
 document.body.dataset.ready = "1";
 })();
 """
+
+SECTIONS_SCRIPT = CORE + _FORWARD + SECTIONS_INVERSE + _PAGE + _CHECK
