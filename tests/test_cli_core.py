@@ -259,3 +259,15 @@ def test_fit_clips_the_angle_range_at_the_stop(tmp_path):
         assert main(["fit", sweeps, "-o", str(out), *argv]) == 0
         top = max(float(um.theta_max_deg.max()) for um in load_map(out).unit_maps)
         assert top == stop
+
+
+def test_solve_refuses_a_multi_section_map(sections2, tmp_path, capsys):
+    from bendmap.statics.io_sections import save_sections_map
+
+    path = tmp_path / "sections.json"
+    save_sections_map(sections2[1], path)
+    assert main(["solve", str(path), "--units", "3", "--given", "tl=400",
+                 "--given", "ts=900"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "sections.json: a multi-section map; solve takes a " \
+        "single-section statics map (for sections use inverse --section-bend or forward)" in err

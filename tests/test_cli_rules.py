@@ -186,3 +186,14 @@ def test_plan_evaluate_has_its_own_help(capsys):
     with pytest.raises(SystemExit):
         main(["plan", "--help"])
     assert "--list-planners" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("name, parser", PARSERS, ids=IDS)
+def test_every_value_says_its_kind_and_every_command_what_it_does(name, parser):
+    assert parser.description, f"{name}: no description in its --help"
+    for action in _visible(parser):
+        if action.option_strings and action.nargs != 0 and not action.choices:
+            # argparse would show the option's name in capitals (SEED, NOISE_SCALE)
+            assert action.metavar, f"{name} {'/'.join(action.option_strings)}: no metavar"
+    seeds = [a for a in parser._actions if "--seed" in a.option_strings]
+    assert all(a.metavar == "N" for a in seeds), name

@@ -20,7 +20,8 @@ def register_export(sub: Any) -> None:
     p.add_argument("--table", action="store_true", help="also write the dense lookup table")
     p.add_argument("--table-points", type=int, default=1024,
                    metavar="K", help="angles per T_l level in the table (default 1024)")
-    p.add_argument("--prefix", default="bendmap", help="C identifier prefix (default bendmap)")
+    p.add_argument("--prefix", default="bendmap", metavar="NAME",
+                   help="C identifier prefix (default bendmap)")
     p.set_defaults(func=_export)
 
 

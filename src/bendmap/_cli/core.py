@@ -53,9 +53,10 @@ def _single(args, *names: str) -> tuple[int, list[float]]:
     return check_n_units(args.units), vals
 
 
-def _add_map_args(p: argparse.ArgumentParser) -> None:
+def _add_map_args(p: argparse.ArgumentParser, units_help: str = "robot size, number of units "
+                  "(required unless MAP.json is a sections map)") -> None:
     add_map(p)
-    add_units(p, "robot size, number of units (required unless MAP.json is a sections map)")
+    add_units(p, units_help)
     p.add_argument("--direction", choices=DIRECTIONS, default="bend",
                    help="branch of the map (default: bend)")
     p.add_argument("--json", action="store_true", help="machine-readable output")
@@ -85,9 +86,14 @@ def register(subparsers) -> None:
                    "(default: the paper unit's 19.1)")
     p.set_defaults(func=cmd_fit)
 
-    p = subparsers.add_parser("inverse", help="T_s that bends a unit to theta at T_l")
+    p = subparsers.add_parser(
+        "inverse", help="T_s that bends a unit to theta at T_l",
+        description="The T_s [g] that bends --unit to --theta [deg] at --tl [g] (one query), or "
+        "every row of --input QUERIES.csv; for a multi-section map, the T_s of every section "
+        "that bends the sections to --section-bend at --tl. Without MAP.json the map of the "
+        "embedded reference data is used.")
     _add_map_args(p)
-    p.add_argument("--unit", help="unit name (default for n = 1: unit)")
+    p.add_argument("--unit", metavar="NAME", help="unit name (default for n = 1: unit)")
     p.add_argument("--theta", type=float, default=None, metavar="DEG",
                    help="target angle of --unit [deg]")
     p.add_argument("--section-bend", default=None, metavar="DEG,..",
@@ -99,15 +105,23 @@ def register(subparsers) -> None:
     _add_batch_args(p, "n_units, unit, theta_deg, tl_g")
     p.set_defaults(func=cmd_inverse)
 
-    p = subparsers.add_parser("forward", help="angles of every unit at (T_l, T_s)")
+    p = subparsers.add_parser(
+        "forward", help="angles of every unit at (T_l, T_s)",
+        description="Every unit's angle [deg] at --tl and --ts [g] (one query), or every row "
+        "of --input QUERIES.csv; for a multi-section map, one T_l and T_s per section (distal "
+        "first) and every section's bend. Without MAP.json the map of the embedded reference "
+        "data is used.")
     _add_map_args(p)
     p.add_argument("--tl", metavar="G", help="T_l [g] (sections map: G,G,..)")
     p.add_argument("--ts", metavar="G", help="T_s [g] (sections map: G,G,..)")
     _add_batch_args(p, "n_units, tl_g, ts_g")
     p.set_defaults(func=cmd_forward)
 
-    p = subparsers.add_parser("solve", help="control modes: two of thetas, T_l, T_s given")
-    _add_map_args(p)
+    p = subparsers.add_parser(
+        "solve", help="control modes: two of thetas, T_l, T_s given",
+        description="Give two of a unit's angle, T_l and T_s (--given, twice) and get the "
+        "rest: the control modes of the map (bendmap.statics.modes).")
+    _add_map_args(p, "robot size, number of units (required)")
     p.add_argument("--given", action="append", default=[], metavar="NAME=VALUE",
                    help="a given value, twice: theta_<unit>=DEG [deg], tl=G [g], ts=G [g]")
     p.set_defaults(func=cmd_solve)
@@ -342,7 +356,10 @@ def cmd_solve(args) -> int:
     n = check_n_units(args.units)
     given = given_from_pairs(args.given, n)  # NAME=VALUE format first
     _check_given_count(args.given, n)
-    smap = _load(args.map)
+    smap = _load_any(args.map)
+    if not hasattr(smap, "solve"):
+        raise DataError(f"{args.map}: a multi-section map; solve takes a single-section statics "
+                        "map (for sections use inverse --section-bend or forward)")
     sol = smap.solve(n, given, direction=args.direction)
     if args.json:
         print_json({"theta_deg": sol.theta_deg, "tl_g": sol.tl_g, "ts_g": sol.ts_g,

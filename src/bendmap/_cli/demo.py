@@ -15,7 +15,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                        "methods and plan the paper's arc on the twin, and write sweeps, map, "
                        "tables and an HTML/Markdown report.")
     add_out(p, "DIR", "output folder (default: bendmap-demo)", old=(), default="bendmap-demo")
-    p.add_argument("--seed", type=int, default=0, help="twin seed of the validation runs")
+    p.add_argument("--seed", type=int, default=0, metavar="N",
+                   help="twin seed of the validation runs (default 0)")
     p.add_argument("--quick", action="store_true",
                    help="validate only the bending protocol (skip the mixed-direction one)")
     add_progress(p)

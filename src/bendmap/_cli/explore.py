@@ -23,7 +23,8 @@ def register(subparsers: Any) -> None:
         "gets a (T_l, T_s) slider pair per section, and an inverse mode: a target bend [deg] "
         "per section gives every section's T_s [g].")
     p.add_argument("map", nargs="?", metavar="MAP.json",
-                   help="statics map (default: the map of the embedded reference data)")
+                   help="a statics map or a multi-section map (default: the map of the "
+                   "embedded reference data)")
     p.add_argument("-o", "--out", default="explore.html", metavar="FILE.html",
                    help="the page to write (default explore.html)")
     p.set_defaults(func=cmd_explore)

@@ -58,7 +58,10 @@ def register(subparsers: Any) -> None:
     add_progress(c)
     c.set_defaults(func=run_calibrate)
 
-    d = subparsers.add_parser("devices", help="list the configured devices and installed extras")
+    d = subparsers.add_parser(
+        "devices", help="list the configured devices and installed extras",
+        description="List the optional extras (installed or not) and, with --config, the "
+        "devices of a bench configuration (--probe: try to open each).")
     d.add_argument("--config", metavar="BENCH.toml", help="bench configuration")
     d.add_argument("--probe", action="store_true", help="try to open every configured device")
     d.add_argument("--json", action="store_true", help="machine-readable output")

@@ -15,11 +15,11 @@ from bendmap.errors import DataError
 
 
 def _common(p: argparse.ArgumentParser, default_dir: str) -> None:
-    p.add_argument("--seed", type=int, default=0, help="study seed (default 0)")
+    p.add_argument("--seed", type=int, default=0, metavar="N", help="study seed (default 0)")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="a running Dask scheduler, e.g. tcp://HOST:8786 (default: a local "
                    "cluster on this machine)")
-    p.add_argument("--workers", type=int, help="local cluster: worker processes (default: "
+    p.add_argument("--workers", type=int, metavar="N", help="local cluster: worker processes (default: "
                    "one per core)")
     p.add_argument("--reduced", action="store_true",
                    help="a reduced protocol (fewer T_l levels, one validation point): quick looks")

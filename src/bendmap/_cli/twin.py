@@ -26,11 +26,11 @@ def register(subparsers: Any) -> None:
                    help="robot sizes, comma separated (default 1,2,3)")
     s.add_argument("--tl", default=None, metavar="G,G,..",
                    help="T_l levels [g] (default the paper's 100,200,300,500,700,900,1000)")
-    s.add_argument("--seed", type=int, default=None, metavar="S", help="random seed (default: the reference "
-                   "dataset's seed)")
+    s.add_argument("--seed", type=int, default=None, metavar="N",
+                   help="random seed (default: the reference dataset's seed)")
     s.add_argument("--noise", default="default", choices=("default", "none"),
                    help="trial scatter and sensor noise (default: default)")
-    s.add_argument("--noise-scale", type=float, default=1.0,
+    s.add_argument("--noise-scale", type=float, default=1.0, metavar="X",
                    help="multiply every noise level (default 1)")
     s.add_argument("--record-every", type=float, default=6.0, metavar="G",
                    help="T_s travel between samples [g] (default 6)")

@@ -56,7 +56,7 @@ def register(subparsers: Any) -> None:
                    help="--robot bench: the simulated bench of --config (hardware/sim devices)")
     p.add_argument("--tolerance-deg", type=float, default=0.1, metavar="DEG",
                    help="closed-loop: a target is reached within this [deg] (default 0.1)")
-    p.add_argument("--max-commands", type=int, default=8,
+    p.add_argument("--max-commands", type=int, default=8, metavar="N",
                    help="closed-loop: command budget per target (default 8)")
     add_units(p, "robot size, number of units (one section; required unless --sections)")
     p.add_argument("--sections", type=int, metavar="S",
@@ -66,7 +66,7 @@ def register(subparsers: Any) -> None:
                    help="multi-section robot description (instead of --sections)")
     p.add_argument("--unit", action="append", metavar="NAME",
                    help="validate only this unit (repeatable; default: every unit)")
-    p.add_argument("--grid", metavar="GRID", help=HELP_GRID)
+    p.add_argument("--grid", metavar="DEG,..xG,..", help=HELP_GRID)
     p.add_argument("--approach", default="bend", choices=APPROACHES,
                    help="how targets are approached (default bend)")
     p.add_argument("--method", default=None, choices=METHODS + SECTION_METHODS,
@@ -77,20 +77,22 @@ def register(subparsers: Any) -> None:
     p.add_argument("--no-recentre", action="store_true",
                    help="bendmap method: do not re-centre commands on the offset measured in "
                    "the present trial")
-    p.add_argument("--seed", type=int, default=0, help="twin scatter/noise seed (default 0)")
+    p.add_argument("--seed", type=int, default=0, metavar="N",
+                   help="twin scatter/noise seed (default 0)")
     p.add_argument("--noise-free", action="store_true",
                    help="twin without trial scatter and sensor noise (the model-error floor)")
-    p.add_argument("--noise-scale", type=float, default=1.0,
+    p.add_argument("--noise-scale", type=float, default=1.0, metavar="X",
                    help="multiply the twin's default scatter and sensor noise (default 1)")
-    p.add_argument("--repetitions", type=int, default=1, help="trials per point")
+    p.add_argument("--repetitions", type=int, default=1, metavar="N",
+                   help="trials per point (default 1)")
     p.add_argument("--overshoot-deg", type=float, default=3.0, metavar="DEG",
                    help="release approach: bend this far past the target first [deg] (default 3)")
     p.add_argument("--settle-s", type=float, default=0.0, metavar="SEC",
                    help="wait before measuring [s] (default 0)")
-    p.add_argument("--settle-samples", type=int, default=5,
-                   help="readings discarded before measuring")
-    p.add_argument("--window-samples", type=int, default=20,
-                   help="readings averaged into the measured angle")
+    p.add_argument("--settle-samples", type=int, default=5, metavar="N",
+                   help="readings discarded before measuring (default 5)")
+    p.add_argument("--window-samples", type=int, default=20, metavar="N",
+                   help="readings averaged into the measured angle (default 20)")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     add_out(p, "DIR", "write CSV, JSON and Markdown here")
     add_progress(p)

@@ -33,7 +33,7 @@ def register(sub: Any) -> None:
     p.add_argument("--sweeps", type=Path, metavar="SWEEPS.csv",
                    help="sweep CSV (default: embedded reference sweeps)")
     add_units(p, "robot size, number of units (default 1)", default=1)
-    p.add_argument("--unit", help="one unit only (sweeps; default: every unit)")
+    p.add_argument("--unit", metavar="NAME", help="one unit only (sweeps; default: every unit)")
     p.add_argument("--direction", default="bend", choices=("bend", "release"),
                    help="branch (sweeps; default bend)")
     p.add_argument("--no-fits", action="store_true", help="sweeps: do not overlay fits/onsets")
@@ -58,7 +58,8 @@ def register(sub: Any) -> None:
                    help="plan: arc angle [deg] (default 82.3)")
     p.add_argument("--planner", default="algorithm1", metavar="NAME", choices=PLANNER_NAMES,
                    help=f"plan: planner, one of {', '.join(PLANNER_NAMES)} (default algorithm1)")
-    p.add_argument("--seed", type=int, default=0, help="validation: twin seed")
+    p.add_argument("--seed", type=int, default=0, metavar="N",
+                   help="validation: twin seed (default 0)")
     add_out(p, "FIG.png", "the figure file: .png, .svg or .pdf", required=True, type=Path)
     p.set_defaults(func=_plot)
 
@@ -70,7 +71,7 @@ def register(sub: Any) -> None:
                    help="sweep CSV (default: embedded reference sweeps)")
     add_out(r, "DIR", "output folder (default bendmap-report)", old=(),
             default=Path("bendmap-report"), type=Path)
-    r.add_argument("--skip", default="", help="comma-separated sections not to compute: "
+    r.add_argument("--skip", default="", metavar="NAME,..", help="comma-separated sections not to compute: "
                    "validation, plans, sections (the report says they were skipped)")
     from bendmap._cli._progress import add_progress
 
