@@ -56,6 +56,9 @@ def test_page_is_self_contained(smap):
                     'id="check-results"', "window.bendmap"):
         assert element in page, element
     assert not re.search(r"__[A-Z]+__", page)  # every placeholder filled
+    # gram-force is written g, as everywhere (docs/cli.md); never gf in what the page shows
+    assert not re.search(r"\bgf\b", re.sub(r"<script.*?</script>", "", page, flags=re.S))
+    assert '" g</b>' in page and " gf<" not in page
 
 
 def test_ranges_follow_the_map(smap):

@@ -88,7 +88,7 @@ PAGE_TEMPLATE = _HEAD + """\
 <h1>bendmap explorer</h1>
 <p class="src">Map: __TITLE__ (sweeps sha256 __SHA__), bendmap __VERSION__. Evaluated in the
 page from the map's coefficients, with the arithmetic of the C export. Units: tensions in
-gram-force (gf), angles in degrees.</p>
+gram-force (g), angles in degrees.</p>
 <div class="wrap">
 <div class="controls">
 <label for="n">Robot size</label><select id="n"></select>
@@ -97,9 +97,9 @@ gram-force (gf), angles in degrees.</p>
 <label><input type="radio" name="mode" id="mode-forward" checked> forward: set T<sub>s</sub></label>
 <label><input type="radio" name="mode" id="mode-inverse"> inverse: set a unit's target angle</label>
 </fieldset>
-<label for="tl">T<sub>l</sub> = <output id="tl-out"></output> gf</label>
+<label for="tl">T<sub>l</sub> = <output id="tl-out"></output> g</label>
 <input type="range" id="tl" step="any">
-<label for="ts">T<sub>s</sub> = <output id="ts-out"></output> gf</label>
+<label for="ts">T<sub>s</sub> = <output id="ts-out"></output> g</label>
 <input type="range" id="ts" step="any">
 <fieldset id="inverse-box" disabled><legend>Inverse</legend>
 <label for="unit">Unit</label><select id="unit"></select>
@@ -111,8 +111,8 @@ gram-force (gf), angles in degrees.</p>
 <svg id="shape" role="img"
  aria-label="the robot's shape: insertion channel in grey, units distal to proximal, tip in red"></svg>
 </div>
-<table><thead><tr><th>unit</th><th>&theta; [deg]</th><th>regime</th><th>T<sub>s</sub> at onset [gf]</th>
-<th>T<sub>s</sub> at stop [gf]</th></tr></thead><tbody id="units"></tbody></table>
+<table><thead><tr><th>unit</th><th>&theta; [deg]</th><th>regime</th><th>T<sub>s</sub> at onset [g]</th>
+<th>T<sub>s</sub> at stop [g]</th></tr></thead><tbody id="units"></tbody></table>
 <pre id="check-results"></pre>
 <script type="application/json" id="bendmap-data">__DATA__</script>
 <script>

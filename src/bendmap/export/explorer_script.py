@@ -83,7 +83,7 @@ function update() {
 function showInverse(m) {
   const r = state.inverse, box = $("inverse-result");
   if (r.code === OK) {
-    box.innerHTML = "T<sub>s</sub> = <b>" + fmt(r.ts_g, 2) + " gf</b> <span class=ok>(feasible)</span>";
+    box.innerHTML = "T<sub>s</sub> = <b>" + fmt(r.ts_g, 2) + " g</b> <span class=ok>(feasible)</span>";
     return;
   }
   let why = REASONS[r.code];
