@@ -87,3 +87,69 @@ def test_long_commands_take_progress(cmd, capsys):
     with pytest.raises(SystemExit):
         main([*cmd, "--help"])
     assert "--progress" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("before, after", [(["-v"], []), ([], ["-v"]), (["-vv"], []),
+                                           ([], ["-vv"]), (["-q"], []), ([], ["-q"])])
+def test_quiet_and_verbose_before_or_after_the_subcommand(tmp_path, capsys, before, after):
+    out = tmp_path / "a.csv"
+    assert main([*before, *SIM, "-o", str(out), "--progress", *after]) == 0
+    err = capsys.readouterr().err
+    flag = (before + after)[0]
+    if flag == "-q":
+        assert err == ""
+    else:
+        assert err.startswith("bendmap simulate: simulating 2 sweeps on the twin (sizes 1)\n")
+        assert ("simulate: 2 of 2 sweeps done" in err) == (flag == "-vv")
+
+
+@pytest.mark.parametrize("argv", [["-q", *SIM, "-o", "x.csv", "-v"], [*SIM, "-q", "-v"]])
+def test_quiet_and_verbose_together_are_refused(capsys, argv):
+    with pytest.raises(SystemExit) as info:
+        main(argv)
+    err = capsys.readouterr().err
+    assert info.value.code == 2 and err.count("\n") == 1
+    assert "not allowed with argument" in err and "-q/--quiet" in err
+
+
+def test_every_subcommand_takes_quiet_and_verbose():
+    from bendmap._cli._progress import subparsers_of
+    from bendmap.cli import build_parser
+
+    subs = subparsers_of(build_parser())
+    assert len(subs) > 15 and any(p.prog == "bendmap plan evaluate" for p in subs)
+    for p in subs:
+        assert {"-q", "--quiet", "-v", "--verbose"} <= set(p._option_string_actions), p.prog
+
+
+def test_an_open_progress_line_is_ended_before_a_prompt():
+    stream = io.StringIO()
+    h = ProgressHandler(stream, in_place=True)
+    h.emit(logging.LogRecord("bendmap", logging.DEBUG, "", 0, "step", (), None))
+    h.end_line()
+    h.end_line()  # nothing open any more
+    h.close()
+    assert stream.getvalue() == "\r\x1b[Kstep\n"
+
+
+@pytest.mark.parametrize("flags", [[], ["--progress"], ["-v"], ["--progress", "-q"]])
+def test_calibrate_twin_script_shows_its_stages(monkeypatch, capsys, flags):
+    import importlib.util
+    from types import SimpleNamespace
+
+    path = Path(__file__).resolve().parents[1] / "scripts" / "calibrate_twin.py"
+    spec = importlib.util.spec_from_file_location("calibrate_twin_script", path)
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    fit = SimpleNamespace(variant=SimpleNamespace(name="base", free=("a", "b")), rss=1.5,
+                          bic=3.25, params=None)
+    monkeypatch.setattr(script, "run_calibration", lambda: ([fit, fit], fit))
+    monkeypatch.setattr(script, "params_equal", lambda a, b, rel: True)
+    assert script.main(["--check", *flags]) == 0
+    out = capsys.readouterr()
+    assert out.out.splitlines()[-2:] == ["selected: base", "reproduces the shipped parameters"]
+    stages = [f"calibrating the twin: fitting {len(script.VARIANTS)} model variants (up to "
+              f"{script.CALIBRATION_STARTS} starts each; minutes)", "calibrated: 2 fits, selected base"]
+    expected = {(): [], ("--progress",): stages, ("--progress", "-q"): [],
+                ("-v",): [f"bendmap calibrate_twin: {s}" for s in stages]}[tuple(flags)]
+    assert out.err.splitlines() == expected

@@ -45,6 +45,13 @@ class ProgressHandler(logging.Handler):
             self.stream.write(text + "\n")
         self.stream.flush()
 
+    def end_line(self) -> None:
+        """End the line rewritten in place (e.g. before a prompt on stdout)."""
+        if self.open_line:
+            self.stream.write("\n")
+            self.stream.flush()
+            self.open_line = False
+
     def close(self) -> None:
         if self.open_line:
             self.stream.write("\r\x1b[K")
@@ -53,11 +60,53 @@ class ProgressHandler(logging.Handler):
         super().close()
 
 
+def end_progress_line() -> None:
+    """End the in-place progress line of the ``bendmap`` logger, if one is open."""
+    for h in logging.getLogger(LOGGER).handlers:
+        if isinstance(h, ProgressHandler):
+            h.end_line()
+
+
 def add_progress(p: Any) -> None:
     """``--progress``: progress on stderr even when it is not a terminal."""
     p.add_argument("--progress", action="store_true",
                    help="progress on stderr even when it is not a terminal (default: only on "
                    "a terminal)")
+
+
+def add_talk(p: Any, *, top: bool = True) -> None:
+    """``-q/--quiet`` and ``-v/--verbose`` (mutually exclusive). The top-level parser
+    (``top``) takes them with real defaults; every subcommand's parser takes them too with
+    ``default=argparse.SUPPRESS`` so that ``bendmap COMMAND -v`` equals ``bendmap -v COMMAND``
+    (a subparser only copies what was given)."""
+    talk = p.add_mutually_exclusive_group()
+    talk.add_argument("-q", "--quiet", action="store_true",
+                      default=False if top else argparse.SUPPRESS,
+                      help="errors only: no warnings, no progress")
+    talk.add_argument("-v", "--verbose", action="count", default=0 if top else argparse.SUPPRESS,
+                      help="say what is being done (-vv: every step)")
+
+
+def subparsers_of(parser: argparse.ArgumentParser) -> list[argparse.ArgumentParser]:
+    """Every parser below ``parser``: subcommands, theirs, and ``plan evaluate``."""
+    out: list[argparse.ArgumentParser] = []
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in dict.fromkeys(action.choices.values()):  # aliases once
+                out.append(sub)
+                out.extend(subparsers_of(sub))
+    evaluate = getattr(parser, "evaluate", None)
+    if isinstance(evaluate, argparse.ArgumentParser):
+        out.append(evaluate)
+        out.extend(subparsers_of(evaluate))
+    return out
+
+
+def check_talk(args: argparse.Namespace) -> str | None:
+    """The error when ``-q`` and ``-v`` were both given (before and after the subcommand)."""
+    if getattr(args, "quiet", False) and getattr(args, "verbose", 0):
+        return "argument -q/--quiet: not allowed with argument -v/--verbose"
+    return None
 
 
 def _level(args: argparse.Namespace) -> int:

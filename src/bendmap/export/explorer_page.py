@@ -88,7 +88,7 @@ PAGE_TEMPLATE = _HEAD + """\
 <h1>bendmap explorer</h1>
 <p class="src">Map: __TITLE__ (sweeps sha256 __SHA__), bendmap __VERSION__. Evaluated in the
 page from the map's coefficients, with the arithmetic of the C export. Units: tensions in
-gram-force (gf), angles in degrees.</p>
+gram-force (g), angles in degrees.</p>
 <div class="wrap">
 <div class="controls">
 <label for="n">Robot size</label><select id="n"></select>
@@ -97,9 +97,9 @@ gram-force (gf), angles in degrees.</p>
 <label><input type="radio" name="mode" id="mode-forward" checked> forward: set T<sub>s</sub></label>
 <label><input type="radio" name="mode" id="mode-inverse"> inverse: set a unit's target angle</label>
 </fieldset>
-<label for="tl">T<sub>l</sub> = <output id="tl-out"></output> gf</label>
+<label for="tl">T<sub>l</sub> = <output id="tl-out"></output> g</label>
 <input type="range" id="tl" step="any">
-<label for="ts">T<sub>s</sub> = <output id="ts-out"></output> gf</label>
+<label for="ts">T<sub>s</sub> = <output id="ts-out"></output> g</label>
 <input type="range" id="ts" step="any">
 <fieldset id="inverse-box" disabled><legend>Inverse</legend>
 <label for="unit">Unit</label><select id="unit"></select>
@@ -111,8 +111,8 @@ gram-force (gf), angles in degrees.</p>
 <svg id="shape" role="img"
  aria-label="the robot's shape: insertion channel in grey, units distal to proximal, tip in red"></svg>
 </div>
-<table><thead><tr><th>unit</th><th>&theta; [deg]</th><th>regime</th><th>T<sub>s</sub> at onset [gf]</th>
-<th>T<sub>s</sub> at stop [gf]</th></tr></thead><tbody id="units"></tbody></table>
+<table><thead><tr><th>unit</th><th>&theta; [deg]</th><th>regime</th><th>T<sub>s</sub> at onset [g]</th>
+<th>T<sub>s</sub> at stop [g]</th></tr></thead><tbody id="units"></tbody></table>
 <pre id="check-results"></pre>
 <script type="application/json" id="bendmap-data">__DATA__</script>
 <script>
@@ -127,19 +127,28 @@ SECTIONS_TEMPLATE = _HEAD + """\
 page from every section's coefficients, with the arithmetic of the C export, composed as
 <code>SectionsMap.forward</code> does: each joint's equivalent tendon pair from the
 capstan-propagated tensions of every section whose tendons pass it, then its section's unit map.
-Units: tensions in gram-force (gf), angles in degrees. Sections are listed distal first.</p>
-<p class="src">Forward only: the inverse mode (a target angle to T<sub>s</sub>) is for
-single-section maps; for section bends use <code>SectionsMap.ts_from_section_bend</code> or
-<code>bendmap plan</code>.</p>
+Units: tensions in gram-force (g), angles in degrees. Sections are listed distal first.</p>
+<p class="src">Inverse mode: a target bend (the sum of its units' angles) and T<sub>l</sub>
+per section give every section's T<sub>s</sub>, solved together in the page as
+<code>SectionsMap.ts_from_section_bend</code> does (bends within 1e-5 deg), or say that no
+T<sub>s</sub> reaches them.</p>
 <div class="wrap">
-<div class="controls" id="sections"></div>
+<div class="controls">
+<fieldset><legend>Mode</legend>
+<label><input type="radio" name="mode" id="mode-forward" checked> forward: set T<sub>s</sub> per
+section</label>
+<label><input type="radio" name="mode" id="mode-inverse"> inverse: set a target bend per section</label>
+</fieldset>
+<div id="inverse-result"></div>
+<div id="sections"></div>
+</div>
 <svg id="shape" role="img"
  aria-label="the robot's shape: insertion channel in grey, sections in colour, tip in red"></svg>
 </div>
-<table><thead><tr><th>section</th><th>T<sub>l</sub> [gf]</th><th>T<sub>s</sub> [gf]</th>
+<table><thead><tr><th>section</th><th>T<sub>l</sub> [g]</th><th>T<sub>s</sub> [g]</th>
 <th>bend [deg]</th></tr></thead><tbody id="bends"></tbody></table>
 <table><thead><tr><th>unit</th><th>&theta; [deg]</th><th>regime</th>
-<th>equivalent T<sub>l</sub> [gf]</th><th>equivalent T<sub>s</sub> [gf]</th></tr></thead>
+<th>equivalent T<sub>l</sub> [g]</th><th>equivalent T<sub>s</sub> [g]</th></tr></thead>
 <tbody id="units"></tbody></table>
 <pre id="check-results"></pre>
 <script type="application/json" id="bendmap-data">__DATA__</script>
