@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import bendmap.statics.section_newton as section_newton
 import bendmap.statics.sections as sections_module
 from _browser import needs_browser, page_check
 from bendmap.errors import InfeasibleError
@@ -65,11 +66,9 @@ def test_the_script_ports_every_step_of_the_python_inverse():
     for name in ("startTs", "newton", "forwardJacobian", "search", "isolatedStarts", "brentq",
                  "cond2", "solveLinear"):
         assert f"function {name}(" in SECTIONS_INVERSE
-    # the constants of bendmap.statics.sections
-    assert sections_module._MAX_ITER == 40 and sections_module._MAX_STEP_G == 400.0
-    assert sections_module._MIN_SLOPE == 2e-3
-    assert "INV_ITER = 40, MAX_STEP_G = 400.0, MIN_SLOPE = 2e-3, BEND_TOL_DEG = 1e-5" in (
-        SECTIONS_INVERSE)
+    # the constants of bendmap.statics.section_newton, as the page declares them
+    assert (f"INV_ITER = {section_newton.MAX_ITER}, MAX_STEP_G = {section_newton.MAX_STEP_G!r}, "
+            f"MIN_SLOPE = {section_newton.MIN_SLOPE!r}, BEND_TOL_DEG = 1e-5") in SECTIONS_INVERSE
 
 
 @needs_browser

@@ -21,12 +21,17 @@ It runs inside the page's closure (:mod:`bendmap.export.explorer_sections_script
 
 from __future__ import annotations
 
+from bendmap.statics.section_newton import MAX_ITER, MAX_STEP_G, MIN_SLOPE
+
 __all__ = ["SECTIONS_INVERSE"]
+
+#: The Newton constants, taken from :mod:`bendmap.statics.section_newton` so the two cannot drift.
+_CONSTANTS = (f"const INV_ITER = {MAX_ITER}, MAX_STEP_G = {MAX_STEP_G!r}, "
+              f"MIN_SLOPE = {MIN_SLOPE!r}, BEND_TOL_DEG = 1e-5;\n")
 
 SECTIONS_INVERSE = r"""
 // ----- the inverse: SectionsMap.ts_from_section_bend, step for step ----------------------
-const INV_ITER = 40, MAX_STEP_G = 400.0, MIN_SLOPE = 2e-3, BEND_TOL_DEG = 1e-5;
-const EPS = 2.220446049250313e-16;
+""" + _CONSTANTS + r"""const EPS = 2.220446049250313e-16;
 const pyMax = (v) => v.reduce((m, x) => (x > m ? x : m));  // Python's max(): NaN-order rules
 const npMax = (v) => (v.some((x) => x !== x) ? NaN : Math.max(...v));  // numpy's max
 const zeros = (n) => new Array(n).fill(0.0);
