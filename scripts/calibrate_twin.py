@@ -1,15 +1,18 @@
 """Rerun the twin calibration (every variant, model selection) and write its outputs.
 
-    python3 scripts/calibrate_twin.py [--out DIR] [--check]
+    python3 scripts/calibrate_twin.py [--out DIR] [--check] [--refit VARIANT ...]
 
 Writes DIR/twin_params.json and DIR/twin_calibration.md (default DIR: the package data
 folder, i.e. it reproduces the shipped files). ``--check`` only compares the result with the
-shipped parameters and exits 1 if they differ.
+shipped parameters and exits 1 if they differ. ``--refit`` fits only the named variants,
+started from the shipped parameters, and keeps every other variant's row of the shipped run
+(for a machine too slow for the full run; the report says so).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -17,15 +20,30 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
 from bendmap.twin.params import shipped_twin_params  # noqa: E402
-from bendmap.twin.report import params_equal, run_calibration, write_calibration  # noqa: E402
+from bendmap.twin.report import (  # noqa: E402
+    CALIBRATION_STARTS,
+    params_equal,
+    refit_calibration,
+    results_from_doc,
+    run_calibration,
+    write_calibration,
+)
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=str(ROOT / "src" / "bendmap" / "data"))
     ap.add_argument("--check", action="store_true")
+    ap.add_argument("--refit", nargs="+", default=(), metavar="VARIANT")
     args = ap.parse_args(argv)
-    results, chosen = run_calibration()
+    refit = tuple(args.refit)
+    if refit:
+        shipped = shipped_twin_params()
+        doc = json.loads((ROOT / "src" / "bendmap" / "data" / "twin_params.json").read_text())
+        previous = results_from_doc(doc, shipped, CALIBRATION_STARTS)
+        results, chosen = refit_calibration(refit, previous, shipped)
+    else:
+        results, chosen = run_calibration()
     for r in results:
         print(f"{r.variant.name:12s} k={len(r.variant.free):2d} rss={r.rss:.4f} bic={r.bic:.1f}")
     print(f"selected: {chosen.variant.name}")
@@ -33,7 +51,7 @@ def main(argv: list[str] | None = None) -> int:
         same = params_equal(chosen.params, shipped_twin_params(), rel=1e-4)
         print("reproduces the shipped parameters" if same else "DIFFERS from the shipped parameters")
         return 0 if same else 1
-    pj, md = write_calibration(results, chosen, args.out)
+    pj, md = write_calibration(results, chosen, args.out, refit)
     print(f"wrote {pj} and {md}")
     return 0
 

@@ -188,7 +188,7 @@ def test_subprocess_error_has_no_traceback():
 @pytest.mark.parametrize("argv,match", [
     (("--tl", "-500", "--theta", "10"), r"--tl -500: a tendon tension must be a finite number "
                                         r">= 0 g"),
-    (("--tl", "500", "--theta", "-5"), r"theta=-5 deg at T_l=500 g extrapolates to "
+    (("--tl", "500", "--theta", "-10"), r"theta=-10 deg at T_l=500 g extrapolates to "
                                        r"T_s=-\d+\.?\d* g, below zero: no tension can reach it "
                                        r"\(calibrated: T_l 100\.\.1000 g, theta [\d.]+\.\.[\d.]+ "
                                        r"deg"),

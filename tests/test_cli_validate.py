@@ -73,9 +73,14 @@ def test_same_seed_same_result_and_paper_method_from_above(capsys):
     assert a == b and a["meta"]["recentre"] is True
     plain = _json_run(capsys, *args, "--no-recentre")
     assert plain["meta"]["recentre"] is False
-    # same twin trial, same overshoot; only the re-centring of the release command differs
+    # same twin trial, same overshoot; only the re-centring of the release command can
+    # differ, by the bend-to-release gain estimated from the reference sweeps (0 for one unit
+    # since the rod-seating recalibration: no carry-over found)
+    from bendmap.reference import reference_bendmap
+
     assert plain["rows"][0]["theta_start_deg"] == a["rows"][0]["theta_start_deg"]
-    assert plain["rows"][0]["ts_g"] != a["rows"][0]["ts_g"]
+    gain = reference_bendmap()[1].bend_to_release
+    assert (plain["rows"][0]["ts_g"] != a["rows"][0]["ts_g"]) == (gain != 0.0)
     paper = _json_run(capsys, *args, "--method", "paper")
     # the paper's bending-branch T_s, applied from above, leaves the joint far above target
     assert paper["rows"][0]["theta_measured_deg"] > 12.0 + 1.0

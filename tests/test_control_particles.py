@@ -20,10 +20,12 @@ def _events(robot, tl, ts_values):
 
 
 def test_stick_slip_steps_are_physics_not_the_ramp_increment():
-    coarse = _events(TwinRobot(1, step_g=1.0), 150.0, np.arange(150.0, 900.0, 2.0))
-    fine = _events(TwinRobot(1, step_g=0.1), 150.0, np.arange(150.0, 900.0, 2.0))
+    # at 400 g (at 150 g the seated twin's 0.4-1 deg steps are so many that the 1 g
+    # ramp's lag behind the exact events adds up to 0.02 deg over the ramp)
+    coarse = _events(TwinRobot(1, step_g=1.0), 400.0, np.arange(400.0, 1700.0, 2.0))
+    fine = _events(TwinRobot(1, step_g=0.1), 400.0, np.arange(400.0, 1700.0, 2.0))
     assert len(coarse) == len(fine) >= 8
-    # the same steps, 0.5..1.1 deg (the last one is cut short by the end of the ramp)
+    # the same steps, 1.1..1.7 deg (the last one is cut short by the end of the ramp)
     assert np.allclose(coarse[1:-1], fine[1:-1], atol=0.02)
     assert coarse[1:-1].min() > 0.4
 
@@ -49,8 +51,8 @@ def test_particles_weighted_by_readings_predict_the_twins_landings():
         robot.apply(400.0, ts)
         pc.advance(400.0, ts)
         pc.weigh(np.array([robot.measure_theta_deg(20)["unit"]]), 0.1 / np.sqrt(20))
-    paths = [((300.0, 1180.0), (400.0, 1180.0)), ((200.0, 1180.0), (400.0, 1180.0)),
-             ((400.0, 1260.0),)]
+    paths = [((250.0, 1180.0), (400.0, 1180.0)), ((200.0, 1180.0), (400.0, 1180.0)),
+             ((400.0, 1340.0),)]
     now = pc.theta_deg @ pc.weights
     assert now == pytest.approx(robot.true_theta_deg()["unit"], abs=0.1)
     pred = pc.predict(paths)[:, :, 0] @ pc.weights
@@ -61,8 +63,9 @@ def test_particles_weighted_by_readings_predict_the_twins_landings():
         for point in ((400.0, 1100.0), (400.0, 1180.0), *p):
             twin.apply(*point)
         miss.append(abs(twin.true_theta_deg()["unit"] - want))
-    # each path moves the joint 1.5-2.6 deg; after two readings of one stuck state the
-    # particles place the landing to a fifth of that (further readings narrow it: the loop)
+    # each path moves the joint 1.1-1.3 deg (each one step past a breakaway); after two
+    # readings of one stuck state the particles place the landing to a third of that
+    # (further readings narrow it: the loop)
     assert max(miss) < 0.4
     assert pc.weights.sum() == pytest.approx(1.0)
 

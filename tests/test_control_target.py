@@ -167,8 +167,8 @@ def test_tracker_faults_stop_relax_and_report(bendmap_method, kind, match):
     robot = FaultyTracker(kind, 2, 1, noise=DEFAULT_NOISE, seed=0)
     ctl = _controller(bendmap_method, max_commands=100, tolerance_deg=1e-6, noise_k=0.0)
     _start(robot, ctl, 400.0)
-    with pytest.raises(DeviceError, match=match):
-        ctl.reach(robot, "unit", 12.3, 400.0)
+    with pytest.raises(DeviceError, match=match):  # 12.6: the feed-forward lands ~1 deg off
+        ctl.reach(robot, "unit", 12.6, 400.0)
     assert robot.tensions_g[1] == robot.tensions_g[0]  # released: T_s back to T_l
     assert robot.reads <= 2 + 2 * ctl.settings.frozen_repeats  # 2 reads a measure: no loop
 

@@ -17,7 +17,10 @@ P = shipped_twin_params()
 CASES = {"shipped": P,
          "tension loss": P.with_values(tension_loss_per_unit=0.04),
          "overshoot": P.with_values(overshoot=0.7),
-         "equal friction": P.with_values(kinetic_ratio=1.0, preload_nmm=3.0)}
+         "equal friction": P.with_values(kinetic_ratio=1.0, preload_nmm=3.0),
+         "rod seating": P.with_values(seat_ratio=0.8, seat_g=150.0,
+                                      seat_scale=(1.0, 0.5, -0.9, -0.5, 1.5, 2.0)),
+         "no seating": P.with_values(seat_ratio=0.0)}
 
 
 def _joints(p, chains, seed):

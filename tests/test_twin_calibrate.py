@@ -79,8 +79,10 @@ def test_event_branch_matches_the_stepped_simulation():
             ts += 2.0
             robot.apply(tl[j], ts)
             th = robot.true_theta_deg()["unit"]
-        # the staircase mid-line lies within one stick-slip step of the first crossing
-        assert abs(ts - ts12[j]) < 40.0
+        # the staircase mid-line lies within one stick-slip step (the tread that crosses
+        # 12 deg; stepping lags the exact events by its T_s resolution) of the first crossing
+        k = int(np.argmax(ev.theta_deg[j] >= 12.0))
+        assert abs(ts - ts12[j]) < ev.ts_g[j, k] - ev.ts_g[j, k - 1]
 
 
 def test_branch_below_the_first_landing_is_infeasible():

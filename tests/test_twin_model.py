@@ -11,9 +11,11 @@ from bendmap.twin.model import (
     regimes_from_state,
     rod_energy_nmm,
     rod_moment_nmm,
+    seat_factor,
     settle,
     static_limit_nmm,
     theta_from_rod_moment,
+    wedge_moment_nmm,
 )
 from bendmap.twin.noise import DEFAULT_NOISE, scatter_from_noise
 from bendmap.twin.params import TwinParams, shipped_twin_params
@@ -23,9 +25,10 @@ P = shipped_twin_params()
 
 def _equilibrium_ok(js, theta, m_t, normal, tol=1e-6):
     """Eq. 2 holds with the friction moment inside its static limit, or the stop holds."""
-    m_f = m_t - rod_moment_nmm(js, theta)  # Eq. 2: M_t = M_d + M_f
+    f = seat_factor(js, m_t, normal)  # rod seating (None: seated)
+    m_f = m_t - rod_moment_nmm(js, theta, f)  # Eq. 2: M_t = M_d + M_f
     mfs, _ = friction_limits_nmm(js, normal)
-    limit = static_limit_nmm(js, theta, mfs, np.sign(m_f))  # + rod wedging against bending
+    limit = static_limit_nmm(js, theta, mfs, np.sign(m_f), f)  # + rod wedging against bending
     inside = np.abs(m_f) <= limit * (1 + tol) + tol
     at_stop = (np.abs(theta) >= js.max_deg - 1e-9) & (m_f * theta > 0)
     return inside | at_stop
@@ -86,11 +89,15 @@ def test_static_regime_well_below_the_limit():
     assert regimes_from_state(js, res.theta_deg, res.m_t, res.normal_n, res.slipped) == ["static"]
 
 
+SEATED = P.with_values(seat_ratio=0.8, seat_g=150.0, seat_scale=(1.0, 0.5, -0.9, -0.5, 1.5, 2.0))
+
+
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_equilibrium_holds_at_every_state_of_random_histories(seed):
+@pytest.mark.parametrize("p", [P, SEATED], ids=["shipped", "seating"])
+def test_equilibrium_holds_at_every_state_of_random_histories(seed, p):
     rng = np.random.default_rng(seed)
     sc = scatter_from_noise(DEFAULT_NOISE, rng, 3)
-    js = joint_set_from_params(P, [3], friction_mult=sc.friction, rod_mult=sc.rod,
+    js = joint_set_from_params(p, [3], friction_mult=sc.friction, rod_mult=sc.rod,
                                clearance_mult=sc.clearance)
     theta = np.zeros(3)
     tl = 300.0
@@ -134,3 +141,42 @@ def test_step_load_overshoots_the_slow_ramp():
 def test_params_reject_friction_arm_beyond_tendon_arm():
     with pytest.raises(ValueError, match="must be below the tendon arm"):
         TwinParams(friction_radius_mm=19.0, mu_static=0.5, arm_mm=8.5)
+
+
+def test_seating_scales_the_rod_moment_by_the_antagonist_tension():
+    js = joint_set_from_params(SEATED, [1, 3])  # unit; distal, middle, proximal of 3
+    s = SEATED.seat_ratio * np.array([1.0, -0.5, 1.5, 2.0])
+    np.testing.assert_array_equal(js.seat_ratio, s)
+    th = np.full(4, 14.0)
+    for tl, ts in ((100.0, 900.0), (900.0, 100.0), (400.0, 400.0)):
+        m_t, n = joint_loads(js, np.full(4, tl), np.full(4, ts))
+        f = seat_factor(js, m_t, n)
+        want = 1.0 + s * np.exp(-min(tl, ts) / SEATED.seat_g)  # the lower tension seats
+        np.testing.assert_allclose(f, want, rtol=1e-12)
+        np.testing.assert_allclose(rod_moment_nmm(js, th, f), want * rod_moment_nmm(js, th))
+        np.testing.assert_allclose(wedge_moment_nmm(js, th, f), want * wedge_moment_nmm(js, th))
+        back = theta_from_rod_moment(js, rod_moment_nmm(js, th, f), th, False, f)
+        np.testing.assert_allclose(back, th, atol=1e-9)
+    # seated (high antagonist tension): the factor tends to 1; no seating: no factor at all
+    m_t, n = joint_loads(js, np.full(4, 5000.0), np.full(4, 5200.0))
+    np.testing.assert_allclose(seat_factor(js, m_t, n), 1.0, atol=1e-12)
+    assert seat_factor(joint_set_from_params(P.with_values(seat_ratio=0.0), [1]), m_t[:1],
+                       n[:1]) is None
+
+
+def test_seating_makes_low_tension_bending_stiffer():
+    # the same angle needs more T_s above T_l at low T_l than without seating
+    base = P.with_values(seat_ratio=0.0)
+    one = P.with_values(seat_ratio=1.0, seat_g=100.0, seat_scale=(1.0,) * 6)
+    for tl, more in ((100.0, True), (2000.0, False)):
+        hist = np.array([[tl, tl], [tl, tl * 1.6 + 700.0]])
+        a = theta_from_history(joint_set_from_params(base, [1]), hist).theta_deg[0]
+        b = theta_from_history(joint_set_from_params(one, [1]), hist).theta_deg[0]
+        assert (a - b > 1.0) if more else abs(a - b) < 0.5
+
+
+def test_params_reject_a_seating_that_removes_the_rod_stiffness():
+    with pytest.raises(ValueError, match="seat_ratio\\*seat_scale = -1.2 must be above -1"):
+        P.with_values(seat_ratio=1.2, seat_scale=(1.0, -1.0, 1.0, 1.0, 1.0, 1.0))
+    with pytest.raises(ValueError, match="seat_scale=.* must be 6 factors in -10..10"):
+        P.with_values(seat_scale=(1.0, -11.0, 1.0, 1.0, 1.0, 1.0))

@@ -33,10 +33,11 @@ def test_shipped_report_is_what_the_writer_writes(tmp_path):
     results, chosen = _shipped_results()
     assert [tuple(r.variant.free) for r in results] == \
         [tuple(s["free"]) for s in json.loads(_shipped("twin_params.json"))["selection"]]
-    pj, md = write_calibration(results, chosen, tmp_path)
+    refit = tuple(json.loads(_shipped("twin_params.json")).get("refit", ()))
+    pj, md = write_calibration(results, chosen, tmp_path, refit)
     assert (pj.name, md.name) == ("twin_params.json", "twin_calibration.md")
     assert md.read_text("utf-8") == _shipped("twin_calibration.md")
-    assert report_markdown(results, chosen) == _shipped("twin_calibration.md")
+    assert report_markdown(results, chosen, refit) == _shipped("twin_calibration.md")
     doc = json.loads(pj.read_text("utf-8"))
     assert doc == json.loads(_shipped("twin_params.json"))
     assert load_twin_params(pj) == P

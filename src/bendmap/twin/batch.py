@@ -35,6 +35,7 @@ from bendmap.twin.model import (
     friction_limits_nmm,
     joint_loads,
     rod_moment_nmm,
+    seat_factor,
     settle,
     static_limit_nmm,
 )
@@ -90,11 +91,12 @@ def _first_slips(js: JointSet, theta: np.ndarray, tl: np.ndarray, ts: np.ndarray
     and the loads ``(M_t, N)`` there: the first iteration of
     :func:`~bendmap.twin.model.settle`, for every row at once."""
     m_t, normal = joint_loads(js, tl, ts, rising)
-    d = m_t - rod_moment_nmm(js, theta)
+    f = seat_factor(js, m_t, normal)
+    d = m_t - rod_moment_nmm(js, theta, f)
     s = np.sign(d)
     at_stop = (np.abs(theta) >= js.max_deg - _TOL) & (s * theta > 0)
     mfs, _ = friction_limits_nmm(js, normal)
-    limit = static_limit_nmm(js, theta, mfs, s)
+    limit = static_limit_nmm(js, theta, mfs, s, f)
     return (np.abs(d) > limit * (1 + _TOL) + _TOL) & ~at_stop & valid, m_t, normal
 
 

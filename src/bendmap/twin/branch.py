@@ -29,6 +29,8 @@ from bendmap.twin.model import (
     friction_limits_nmm,
     joint_loads,
     rod_moment_nmm,
+    seat_factor,
+    seat_factor_from_antagonist,
     wedge_moment_nmm,
 )
 
@@ -60,7 +62,8 @@ class BendEvents:
 def _breakaway_ts(js: JointSet, theta: np.ndarray, tl: np.ndarray) -> np.ndarray:
     """T_s [gf] at which a joint stuck at ``theta`` reaches its static limit (ramp up)."""
     f = (1.0 - js.loss) ** js.depth
-    md = rod_moment_nmm(js, theta) + wedge_moment_nmm(js, theta)
+    seat = seat_factor_from_antagonist(js, N_PER_G * tl / f)  # T_a = T_l at the joint
+    md = rod_moment_nmm(js, theta, seat) + wedge_moment_nmm(js, theta, seat)
     num = md + js.preload_nmm + N_PER_G * tl / f * (js.arm_mm + js.fric_mm)
     return num / (N_PER_G * f * (js.arm_mm - js.fric_mm))
 
@@ -92,7 +95,7 @@ def bend_events(js: JointSet, tl_g: np.ndarray, *, theta_max_deg: float | None =
         ts = np.maximum(_breakaway_ts(js, theta, tl), last + (min_step_g if ts_out else 1e-6))
         m_t, normal = joint_loads(js, tl, ts)
         _, mfk = friction_limits_nmm(js, normal)
-        new = _land(js, theta, m_t, mfk, np.ones(len(js)))
+        new = _land(js, theta, m_t, mfk, np.ones(len(js)), seat_factor(js, m_t, normal))
         new = np.maximum(new, theta)
         ts_out.append(np.where(active, ts, np.nan))
         th_out.append(np.where(active, new, np.nan))

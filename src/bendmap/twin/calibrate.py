@@ -66,6 +66,9 @@ _BOUNDS: dict[str, tuple[float, float]] = {
     **{f"fs_{k}": (0.6, 1.6) for k in POSITIONS[1:]},
     **{f"rs_{k}": (0.5, 2.0) for k in POSITIONS[1:]},
     **{f"ws_{k}": (0.0, 6.0) for k in POSITIONS[1:]},
+    "seat_ratio": (0.0, 3.0),
+    "seat_g": (20.0, 1000.0),
+    **{f"st_{k}": (-2.0, 4.0) for k in POSITIONS[1:]},
 }
 
 
@@ -86,6 +89,11 @@ _BASE = ("friction_radius_mm", "clearance_deg", "rod_k_nmm_per_deg")
 _GRADUAL = (*_BASE, "kinetic_ratio", "engage_deg")
 _WEDGE = ("wedge_deg", "wedge_k_nmm_per_deg")
 _AS_BUILT = tuple(f"{a}_{k}" for a in ("fs", "rs") for k in POSITIONS[1:])
+_AB_WEDGING = (*_GRADUAL, *_WEDGE, *_AS_BUILT, *(f"ws_{k}" for k in POSITIONS[1:]))
+_SEATING = ("seat_ratio", "seat_g")
+#: Prefix of a per-joint free factor -> the TwinParams tuple it sets.
+_FACTOR_FIELDS = {"fs": "friction_scale", "rs": "rod_scale", "ws": "wedge_scale",
+                  "st": "seat_scale"}
 VARIANTS: tuple[Variant, ...] = (
     Variant("coulomb", "friction proportional to N, one coefficient, hard rod engagement",
             _BASE, (("kinetic_ratio", 1.0), ("engage_deg", 0.0))),
@@ -105,6 +113,10 @@ VARIANTS: tuple[Variant, ...] = (
     Variant("as_built_wedging_preload", "as_built_wedging + tension-independent friction",
             (*_GRADUAL, *_WEDGE, *_AS_BUILT, *(f"ws_{k}" for k in POSITIONS[1:]),
              "preload_nmm")),
+    Variant("as_built_wedging_seating", "as_built_wedging + rod seating: rods stiffer until "
+            "the antagonist tension presses the joint home", (*_AB_WEDGING, *_SEATING)),
+    Variant("as_built_wedging_seating_per_joint", "as_built_wedging_seating, its strength "
+            "per joint", (*_AB_WEDGING, *_SEATING, *(f"st_{k}" for k in POSITIONS[1:]))),
     Variant("as_built_wedging_no_slip", "as_built_wedging with kinetic = static friction",
             tuple(k for k in (*_GRADUAL, *_WEDGE, *_AS_BUILT,
                               *(f"ws_{k}" for k in POSITIONS[1:])) if k != "kinetic_ratio"),
@@ -117,7 +129,7 @@ def params_from_vector(variant: Variant, x: np.ndarray, base: TwinParams) -> Twi
     values: dict[str, Any] = dict(variant.fixed)
     values.update(zip(variant.free, (float(v) for v in x), strict=True))
     factors: dict[str, Any] = {}
-    for prefix, name in (("fs", "friction_scale"), ("rs", "rod_scale"), ("ws", "wedge_scale")):
+    for prefix, name in _FACTOR_FIELDS.items():
         f = list(getattr(base, name))
         for i, pos in enumerate(POSITIONS):
             f[i] = values.pop(f"{prefix}_{pos}", f[i])
@@ -157,8 +169,8 @@ def vector_from_params(variant: Variant, p: TwinParams) -> np.ndarray:
     out = []
     for name in variant.free:
         prefix, _, key = name.partition("_")
-        if prefix in ("fs", "rs", "ws") and key in POSITIONS:
-            field = {"fs": "friction_scale", "rs": "rod_scale", "ws": "wedge_scale"}[prefix]
+        if prefix in _FACTOR_FIELDS and key in POSITIONS:
+            field = _FACTOR_FIELDS[prefix]
             out.append(getattr(p, field)[POSITIONS.index(key)])
         else:
             out.append(getattr(p, name))

@@ -8,7 +8,9 @@ static); when the limit is exceeded it slides (dynamic) with kinetic friction ``
 and lands where the kinetic equilibrium (plus an optional dynamic overshoot) puts it; at
 ``|theta| = theta_max`` the mechanical stop takes the excess. Past ``wedge_phi`` the rods
 wedge in their holes: a rod-hole friction moment ``M_w(theta)`` adds to the limit against
-bending further (outward), not against turning back.
+bending further (outward), not against turning back. With rod seating, the whole rod moment
+(rods and wedging) is ``(1 + s exp(-T_a / T_seat))`` times its seated value, where ``T_a`` is
+the antagonist (lower) tendon tension at the joint (:func:`seat_factor`).
 
 Every function works on arrays of joints (shape ``(J,)``) held in a :class:`JointSet`, so
 many joints of many simultaneous simulations are advanced together. Moments [N mm], forces
@@ -26,7 +28,8 @@ from bendmap.twin.params import POSITIONS, TwinParams
 
 __all__ = ["JointSet", "REGIMES", "joint_set_from_params", "rod_moment_nmm", "rod_energy_nmm",
            "wedge_moment_nmm", "theta_from_rod_moment", "joint_loads", "friction_limits_nmm",
-           "static_limit_nmm", "settle", "regimes_from_state"]
+           "static_limit_nmm", "seat_factor", "seat_factor_from_antagonist", "settle",
+           "regimes_from_state"]
 
 #: Friction regime names (Eq. 1), plus the mechanical stop.
 REGIMES: tuple[str, ...] = ("static", "quasi-static", "sliding", "stop")
@@ -42,8 +45,10 @@ class JointSet:
     the rod clearance and engagement width [deg], ``rod_k`` the rod stiffness [N mm/deg],
     ``wedge_phi`` the angle past the clearance where the rods start to wedge [deg] and
     ``wedge_k`` the growth of the wedging moment [N mm/deg],
-    ``depth`` the number of units between the joint and the proximal end (0 = proximal).
-    Scalars: ``arm_mm``, ``max_deg``, ``loss`` (per unit), ``overshoot``.
+    ``depth`` the number of units between the joint and the proximal end (0 = proximal),
+    ``seat_ratio`` the extra rod stiffness of an unseated joint [-] (0: no seating).
+    Scalars: ``arm_mm``, ``max_deg``, ``loss`` (per unit), ``overshoot``, ``seat_n`` the
+    antagonist tension over which the joint seats [N].
     """
 
     fric_mm: np.ndarray
@@ -59,17 +64,24 @@ class JointSet:
     max_deg: float
     loss: float
     overshoot: float
+    seat_ratio: np.ndarray | float = 0.0
+    seat_n: float = 1.0
 
     def __post_init__(self) -> None:
         n = len(self.fric_mm)
         for name in ("fric_mm", "preload_nmm", "kinetic", "clear_deg", "engage_deg", "rod_k",
-                     "wedge_phi", "wedge_k", "depth"):
+                     "wedge_phi", "wedge_k", "depth", "seat_ratio"):
             a = np.array(np.broadcast_to(np.asarray(getattr(self, name), float), (n,)))
             a.setflags(write=False)
             object.__setattr__(self, name, a)
 
     def __len__(self) -> int:
         return len(self.fric_mm)
+
+    @property
+    def seating(self) -> bool:
+        """Whether any joint has rod seating (``seat_ratio != 0``)."""
+        return bool(np.any(self.seat_ratio != 0))
 
 
 def positions_of_chain(n_units: int) -> list[str]:
@@ -104,6 +116,7 @@ def joint_set_from_params(p: TwinParams, chains: list[int], *,
     fs = np.asarray(p.friction_scale)[idx]
     rs = np.asarray(p.rod_scale)[idx]
     ss = np.asarray(p.wedge_scale)[idx]
+    seat = p.seat_ratio * np.asarray(p.seat_scale)[idx]
     one = np.ones(len(idx))
     fm = one if friction_mult is None else np.asarray(friction_mult, float)
     rm = one if rod_mult is None else np.asarray(rod_mult, float)
@@ -119,28 +132,52 @@ def joint_set_from_params(p: TwinParams, chains: list[int], *,
         wedge_k=p.wedge_k_nmm_per_deg * ss * rs * rm,
         depth=np.asarray(depth, float),
         arm_mm=p.arm_mm, max_deg=p.max_bend_deg, loss=p.tension_loss_per_unit,
-        overshoot=p.overshoot,
+        overshoot=p.overshoot, seat_ratio=seat, seat_n=p.seat_g * N_PER_G,
     )
 
 
-def rod_moment_nmm(js: JointSet, theta_deg: np.ndarray) -> np.ndarray:
-    """Rod moment ``M_d`` [N mm] at joint angles ``theta_deg`` (odd in theta)."""
+def seat_factor_from_antagonist(js: JointSet, t_a_n: np.ndarray) -> np.ndarray | None:
+    """Rod-moment factor ``1 + s exp(-T_a / T_seat)`` for an antagonist tension ``T_a`` [N]
+    (None when no joint has seating: factor 1)."""
+    if not js.seating:
+        return None
+    return 1.0 + js.seat_ratio * np.exp(-np.maximum(t_a_n, 0.0) / js.seat_n)
+
+
+def seat_factor(js: JointSet, m_t: np.ndarray, normal_n: np.ndarray) -> np.ndarray | None:
+    """:func:`seat_factor_from_antagonist` at the joint loads: ``T_a = (N - |M_t| / a) / 2``,
+    the lower of the two tendon tensions [N] (it presses the joint home)."""
+    if not js.seating:
+        return None
+    return seat_factor_from_antagonist(js, 0.5 * (normal_n - np.abs(m_t) / js.arm_mm))
+
+
+def _scaled(m: np.ndarray, factor: np.ndarray | None) -> np.ndarray:
+    return m if factor is None else factor * m
+
+
+def rod_moment_nmm(js: JointSet, theta_deg: np.ndarray,
+                   factor: np.ndarray | None = None) -> np.ndarray:
+    """Rod moment ``M_d`` [N mm] at joint angles ``theta_deg`` (odd in theta), times the
+    seating ``factor`` (:func:`seat_factor`; None: seated)."""
     th = np.asarray(theta_deg, float)
     phi = np.maximum(np.abs(th) - js.clear_deg, 0.0)
     w = js.engage_deg
     ws = np.where(w > 0, w, 1.0)
     m = np.where(phi < w, js.rod_k * phi**2 / (2 * ws), js.rod_k * (phi - w / 2))
-    return np.sign(th) * m
+    return _scaled(np.sign(th) * m, factor)
 
 
-def wedge_moment_nmm(js: JointSet, theta_deg: np.ndarray) -> np.ndarray:
-    """Rod-hole friction moment ``M_w >= 0`` resisting further bending [N mm]."""
+def wedge_moment_nmm(js: JointSet, theta_deg: np.ndarray,
+                     factor: np.ndarray | None = None) -> np.ndarray:
+    """Rod-hole friction moment ``M_w >= 0`` resisting further bending [N mm] (times the
+    seating ``factor``)."""
     phi = np.maximum(np.abs(np.asarray(theta_deg, float)) - js.clear_deg, 0.0)
-    return js.wedge_k * np.maximum(phi - js.wedge_phi, 0.0)
+    return _scaled(js.wedge_k * np.maximum(phi - js.wedge_phi, 0.0), factor)
 
 
-def rod_energy_nmm(js: JointSet, theta_deg: np.ndarray, wedge: np.ndarray | bool = False
-                   ) -> np.ndarray:
+def rod_energy_nmm(js: JointSet, theta_deg: np.ndarray, wedge: np.ndarray | bool = False,
+                   factor: np.ndarray | None = None) -> np.ndarray:
     """Integral of ``M_d`` (plus ``M_w`` where ``wedge``) from 0 to theta [N mm deg]."""
     phi = np.maximum(np.abs(np.asarray(theta_deg, float)) - js.clear_deg, 0.0)
     w = js.engage_deg
@@ -148,17 +185,20 @@ def rod_energy_nmm(js: JointSet, theta_deg: np.ndarray, wedge: np.ndarray | bool
     inner = js.rod_k * phi**3 / (6 * ws)
     outer = js.rod_k * (w**2 / 6 + ((phi - w / 2) ** 2 - w**2 / 4) / 2)
     second = np.where(wedge, js.wedge_k * np.maximum(phi - js.wedge_phi, 0.0) ** 2 / 2, 0.0)
-    return np.where(phi < w, inner, outer) + second
+    return _scaled(np.where(phi < w, inner, outer) + second, factor)
 
 
 def theta_from_rod_moment(js: JointSet, m_nmm: np.ndarray, theta_deg: np.ndarray,
-                          wedge: np.ndarray | bool = False) -> np.ndarray:
-    """The angle [deg] where ``M_d`` (plus ``M_w`` where ``wedge``) equals ``m_nmm``.
+                          wedge: np.ndarray | bool = False,
+                          factor: np.ndarray | None = None) -> np.ndarray:
+    """The angle [deg] where ``M_d`` (plus ``M_w`` where ``wedge``), times the seating
+    ``factor``, equals ``m_nmm``.
 
     Where ``m = 0`` any angle inside the clearance band balances; the joint stays at
     ``theta_deg`` clipped into the band.
     """
     m = np.asarray(m_nmm, float)
+    m = m if factor is None else m / factor
     am = np.abs(m)
     w = js.engage_deg
     knee = js.rod_k * w / 2
@@ -193,24 +233,24 @@ def friction_limits_nmm(js: JointSet, normal_n: np.ndarray) -> tuple[np.ndarray,
 
 
 def _land(js: JointSet, theta: np.ndarray, m_t: np.ndarray, mfk: np.ndarray,
-          s: np.ndarray) -> np.ndarray:
+          s: np.ndarray, factor: np.ndarray | None = None) -> np.ndarray:
     """Where a joint sliding from ``theta`` in direction ``s`` comes to rest [deg].
 
     Bending further (outward) the rods wedge; turning back they do not, unless the joint
     crosses straight and bends the other way.
     """
     out = s * theta >= 0
-    eq = theta_from_rod_moment(js, m_t - s * mfk, theta, out)
+    eq = theta_from_rod_moment(js, m_t - s * mfk, theta, out, factor)
     crossed = ~out & (eq * theta < 0)
-    eq = np.where(crossed, theta_from_rod_moment(js, m_t - s * mfk, theta, True), eq)
+    eq = np.where(crossed, theta_from_rod_moment(js, m_t - s * mfk, theta, True, factor), eq)
     out = out | crossed
     if js.overshoot > 0:
         drive = m_t - s * mfk
-        e0 = rod_energy_nmm(js, theta, out)
+        e0 = rod_energy_nmm(js, theta, out, factor)
         lo, hi = eq.copy(), eq + s * 4 * js.max_deg
         for _ in range(40):
             mid = 0.5 * (lo + hi)
-            work = drive * (mid - theta) - (rod_energy_nmm(js, mid, out) - e0)
+            work = drive * (mid - theta) - (rod_energy_nmm(js, mid, out, factor) - e0)
             ahead = work > 0  # kinetic energy left: the joint runs on past mid
             lo = np.where(ahead, mid, lo)
             hi = np.where(ahead, hi, mid)
@@ -219,11 +259,12 @@ def _land(js: JointSet, theta: np.ndarray, m_t: np.ndarray, mfk: np.ndarray,
 
 
 def static_limit_nmm(js: JointSet, theta_deg: np.ndarray, mfs: np.ndarray,
-                     direction: np.ndarray) -> np.ndarray:
+                     direction: np.ndarray, factor: np.ndarray | None = None) -> np.ndarray:
     """The static limit against motion in ``direction`` (+1/-1): ``M_f,max``, plus the
-    wedging moment when that motion bends the joint further [N mm]."""
+    wedging moment (times the seating ``factor``) when that motion bends the joint further
+    [N mm]."""
     outward = np.asarray(direction) * np.asarray(theta_deg) > 0
-    return mfs + np.where(outward, wedge_moment_nmm(js, theta_deg), 0.0)
+    return mfs + np.where(outward, wedge_moment_nmm(js, theta_deg, factor), 0.0)
 
 
 def settle(js: JointSet, theta_deg: np.ndarray, m_t: np.ndarray, normal_n: np.ndarray,
@@ -236,15 +277,16 @@ def settle(js: JointSet, theta_deg: np.ndarray, m_t: np.ndarray, normal_n: np.nd
     theta = np.array(theta_deg, float)
     slipped = np.zeros(len(theta), bool)
     mfs, mfk = friction_limits_nmm(js, normal_n)
+    f = seat_factor(js, m_t, normal_n)
     for _ in range(max_iter):
-        d = m_t - rod_moment_nmm(js, theta)
+        d = m_t - rod_moment_nmm(js, theta, f)
         s = np.sign(d)
         at_stop = (np.abs(theta) >= js.max_deg - _TOL) & (s * theta > 0)
-        limit = static_limit_nmm(js, theta, mfs, s)
+        limit = static_limit_nmm(js, theta, mfs, s, f)
         move = (np.abs(d) > limit * (1 + _TOL) + _TOL) & ~at_stop
         if not move.any():
             break
-        new = _land(js, theta, m_t, mfk, s)
+        new = _land(js, theta, m_t, mfk, s, f)
         theta = np.where(move, new, theta)
         slipped |= move
     return theta, slipped
@@ -255,9 +297,10 @@ def regimes_from_state(js: JointSet, theta_deg: np.ndarray, m_t: np.ndarray,
     """Eq. 1 regime of each joint: ``stop``, ``sliding`` (slid in the last increment),
     ``quasi-static`` (friction at its limit band, kinetic..static) or ``static``."""
     theta = np.asarray(theta_deg, float)
-    d = m_t - rod_moment_nmm(js, theta)
+    f = seat_factor(js, m_t, normal_n)
+    d = m_t - rod_moment_nmm(js, theta, f)
     mfs, mfk = friction_limits_nmm(js, normal_n)
-    fk_dir = static_limit_nmm(js, theta, mfs, np.sign(d)) - (mfs - mfk)
+    fk_dir = static_limit_nmm(js, theta, mfs, np.sign(d), f) - (mfs - mfk)
     out = []
     for th, di, fk, sl in zip(theta, d, fk_dir, slipped, strict=True):
         if abs(th) >= js.max_deg - 1e-6 and di * th > 0:

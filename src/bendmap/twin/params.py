@@ -26,7 +26,7 @@ POSITIONS: tuple[str, ...] = ("unit", "distal_2", "proximal_2", "distal_3", "mid
                               "proximal_3")
 
 _SCHEMA = "bendmap.twin_params/1"
-_FACTORS = ("friction_scale", "rod_scale", "wedge_scale")
+_FACTORS = ("friction_scale", "rod_scale", "wedge_scale", "seat_scale")
 
 
 @dataclass(frozen=True)
@@ -72,9 +72,17 @@ class TwinParams:
         Dynamic overshoot of a slip event, 0 (lands at the kinetic equilibrium, heavily
         damped) .. 1 (undamped: kinetic energy balance, as a frictionless-wire rigid-body
         simulation would give) [-].
-    friction_scale, rod_scale, wedge_scale : tuple of 6 floats
-        As-built multipliers of the joint friction, of the rod stiffness and of the rod-hole
-        wedging per joint, in the order of :data:`POSITIONS` [-].
+    seat_ratio : float
+        Rod seating: how much stiffer the rods (and their wedging) are while the joint is not
+        pressed home, relative to seated [-]; the rod moment is
+        ``(1 + seat_ratio exp(-T_a / seat_g)) M_d(theta)`` with ``T_a = min(T_s, T_l)`` the
+        antagonist tendon tension at the joint. 0 disables it.
+    seat_g : float
+        Antagonist tension over which the joint seats (the decay scale ``T_seat``) [gf].
+    friction_scale, rod_scale, wedge_scale, seat_scale : tuple of 6 floats
+        As-built multipliers of the joint friction, of the rod stiffness, of the rod-hole
+        wedging and of the rod seating per joint, in the order of :data:`POSITIONS` [-]
+        (``seat_scale`` may be negative: an assembly whose rods are softer unseated).
     variant : str
         Name of the model variant these values were calibrated for (model selection).
     """
@@ -92,9 +100,12 @@ class TwinParams:
     max_bend_deg: float = 19.1
     tension_loss_per_unit: float = 0.0
     overshoot: float = 0.0
+    seat_ratio: float = 0.0
+    seat_g: float = 100.0
     friction_scale: tuple[float, ...] = (1.0,) * 6
     rod_scale: tuple[float, ...] = (1.0,) * 6
     wedge_scale: tuple[float, ...] = (1.0,) * 6
+    seat_scale: tuple[float, ...] = (1.0,) * 6
     variant: str = "default"
 
     def __post_init__(self) -> None:
@@ -121,6 +132,8 @@ _RANGES: dict[str, tuple[float, float]] = {
     "max_bend_deg": (1.0, 45.0),
     "tension_loss_per_unit": (0.0, 0.5),
     "overshoot": (0.0, 1.0),
+    "seat_ratio": (0.0, 5.0),
+    "seat_g": (1.0, 5000.0),
 }
 
 
@@ -132,9 +145,14 @@ def check_twin_params(p: TwinParams) -> TwinParams:
             raise DataError(f"twin parameter {name}={v!r} is outside {lo:g}..{hi:g}")
     for name in _FACTORS:
         v = getattr(p, name)
-        if len(v) != len(POSITIONS) or not all(0.0 <= x <= 10.0 for x in v):
+        lo = -10.0 if name == "seat_scale" else 0.0
+        if len(v) != len(POSITIONS) or not all(lo <= x <= 10.0 for x in v):
             raise DataError(f"twin parameter {name}={v!r} must be {len(POSITIONS)} factors "
-                            f"in 0..10 (order: {', '.join(POSITIONS)})")
+                            f"in {lo:g}..10 (order: {', '.join(POSITIONS)})")
+    if 1.0 + p.seat_ratio * min(p.seat_scale) <= 0.0:
+        raise DataError(f"twin parameters: seat_ratio*seat_scale = "
+                        f"{p.seat_ratio * min(p.seat_scale):.3g} must be above -1, or an "
+                        "unseated joint's rods would have no stiffness")
     if p.mu_static * p.friction_radius_mm * max(p.friction_scale) >= p.arm_mm:
         raise DataError("twin parameters: friction moment arm mu_static*friction_radius_mm "
                         f"= {p.mu_static * p.friction_radius_mm:.3g} mm must be below the "

@@ -18,7 +18,8 @@ from bendmap.twin.calibrate import (
 )
 from bendmap.twin.params import TwinParams, save_twin_params
 
-__all__ = ["CALIBRATION_STARTS", "run_calibration", "report_markdown", "write_calibration"]
+__all__ = ["CALIBRATION_STARTS", "run_calibration", "refit_calibration", "results_from_doc",
+           "report_markdown", "write_calibration"]
 
 #: Starts per variant of the shipped calibration.
 CALIBRATION_STARTS = 3
@@ -50,6 +51,29 @@ def run_calibration(n_starts: int = CALIBRATION_STARTS) -> tuple[list[FitResult]
     return results, select_model(results)
 
 
+def results_from_doc(doc: dict, params: TwinParams, n_starts: int) -> list[FitResult]:
+    """The FitResults of a written run, rebuilt from its ``selection`` rows (every one carries
+    ``params``: only the selected variant's parameters enter a report)."""
+    by_name = {v.name: v for v in VARIANTS}
+    return [FitResult(by_name[s["variant"]], params, s["rss"], 0, s["aicc"], s["bic"],
+                      s["adequate"], n_starts) for s in doc["selection"] if s["variant"] in by_name]
+
+
+def refit_calibration(names: tuple[str, ...], previous: list[FitResult], warm: TwinParams
+                      ) -> tuple[list[FitResult], FitResult]:
+    """Fit only the variants ``names``, from ``warm`` (no Halton starts); every other variant
+    keeps its row of the ``previous`` run. Returns all rows (in :data:`VARIANTS` order) and
+    the selected one. For when the full run is too slow for the machine at hand."""
+    old = {r.variant.name: r for r in previous}
+    results = []
+    for v in VARIANTS:
+        if v.name in names:
+            results.append(fit_variant(v, n_starts=0, warm=warm))
+        elif v.name in old:
+            results.append(old[v.name])
+    return results, select_model(results)
+
+
 def _table_md(rows: list[dict]) -> list[str]:
     out = ["| table | n | rows | T_s rel. RMS [%] | worst point (unit, T_l, theta: paper -> twin) "
            "| worst [%] | theta after RMS [deg] |", "|---|---|---|---|---|---|---|"]
@@ -64,18 +88,27 @@ def _table_md(rows: list[dict]) -> list[str]:
     return out
 
 
-def report_markdown(results: list[FitResult], chosen: FitResult) -> str:
-    """The calibration report (Markdown)."""
+def report_markdown(results: list[FitResult], chosen: FitResult,
+                    refit: tuple[str, ...] = ()) -> str:
+    """The calibration report (Markdown); ``refit``: the variants refitted alone
+    (:func:`refit_calibration`)."""
+    starts = max(r.n_starts for r in results if r.variant.name not in refit)
     lines = ["# Twin calibration report", "",
              "Regenerate with `python3 scripts/calibrate_twin.py` (deterministic).", "",
              "Objective: relative T_s error of every row of Tables 1-6 and of the Table 7 "
              "points (the paper's map near the stop, reported as table 7, not a target), plus "
              f"theta after bending (Tables 1-3) divided by {THETA_SCALE_DEG:g} deg; least "
              "squares from "
-             f"{chosen.n_starts} Halton starts per variant, every table weighted alike. Model "
+             f"{starts} Halton starts per variant, every table weighted alike. Model "
              "selection: among the variants meeting the targets in every table (adequate), the "
-             f"simplest within {IC_TOLERANCE:g} of the lowest AICc is kept.", "",
-             "## Model selection", "",
+             f"simplest within {IC_TOLERANCE:g} of the lowest AICc is kept.", ""]
+    if refit:
+        lines += [f"Refitted alone in this run: {', '.join(refit)} (one least-squares run each, "
+                  "started from the previously shipped parameters; the full run of every "
+                  "variant from Halton starts was too slow for the shared machine). The other "
+                  "rows are those of the previous full run; regenerate them all with "
+                  "`python3 scripts/calibrate_twin.py` (no `--refit`).", ""]
+    lines += ["## Model selection", "",
              "| variant | adds | free params | RSS | AICc | BIC | adequate |",
              "|---|---|---|---|---|---|---|"]
     for r in results:
@@ -91,16 +124,17 @@ def report_markdown(results: list[FitResult], chosen: FitResult) -> str:
 
 
 def write_calibration(results: list[FitResult], chosen: FitResult,
-                      out_dir: str | os.PathLike[str]) -> tuple[Path, Path]:
+                      out_dir: str | os.PathLike[str], refit: tuple[str, ...] = ()
+                      ) -> tuple[Path, Path]:
     """Write ``twin_params.json`` (parameters + error table) and ``twin_calibration.md``."""
     out = Path(out_dir)
     pj, md = out / "twin_params.json", out / "twin_calibration.md"
-    save_twin_params(pj, chosen.params, extra={
+    save_twin_params(pj, chosen.params, extra={**({"refit": list(refit)} if refit else {}),
         "error_table": error_table(chosen.params),
         "selection": [{"variant": r.variant.name, "free": list(r.variant.free),
                        "rss": round(r.rss, 6), "aicc": round(r.aicc, 3), "bic": round(r.bic, 3),
                        "adequate": r.adequate} for r in results]})
-    atomic_write_text(md, report_markdown(results, chosen))
+    atomic_write_text(md, report_markdown(results, chosen, refit))
     return pj, md
 
 
