@@ -96,9 +96,11 @@ def test_on_the_twin_history_matters_and_relax_restores_the_map():
         # approached on the bending branch, the twin lands near where the map says
         assert abs(s.reached.rss_mm - s.rss_mm) < 1.0
         assert max(s.reached.theta_deg) <= 19.1 + 0.05
-    # step 8 lowers T_s after step 7: friction keeps the units bent on the direct approach
+    # step 8 lowers the tendon moment (T_s - T_l) after step 7: friction keeps the units
+    # bent on the direct approach
     s8d, s8r = direct.steps[7], relax.steps[7]
-    assert plan.steps[7].ts_g < plan.steps[6].ts_g
+    p7, p8 = plan.steps[6], plan.steps[7]
+    assert p8.ts_g - p8.tl_g < p7.ts_g - p7.tl_g
     assert s8d.reached.rss_mm > s8r.reached.rss_mm + 1.0
 
 
