@@ -4,6 +4,9 @@ import json
 import re
 from dataclasses import replace
 from importlib import resources
+from pathlib import Path
+
+import pytest
 
 from bendmap.twin.calibrate import IC_TOLERANCE, VARIANTS, FitResult, error_table, select_model
 from bendmap.twin.params import load_twin_params, shipped_twin_params
@@ -16,31 +19,44 @@ def _shipped(name):
     return resources.files("bendmap").joinpath("data", name).read_text("utf-8")
 
 
-def _shipped_results():
+#: The rod-seating candidate calibration (not shipped; docs/twin.md says why), kept beside the
+#: benchmarks with its report.
+_CANDIDATE = Path(__file__).resolve().parents[1] / "benchmarks" / "data"
+
+
+def _candidate(name):
+    return (_CANDIDATE / name.replace(".", "_seating.", 1)).read_text("utf-8")
+
+
+def _shipped_results(read=_shipped, params=P):
     """The FitResults of the shipped run, rebuilt from the selection stored beside the params
     (only the selected variant's parameters enter the report)."""
-    doc = json.loads(_shipped("twin_params.json"))
-    md = _shipped("twin_calibration.md")
+    doc = json.loads(read("twin_params.json"))
+    md = read("twin_calibration.md")
     n_starts = int(re.search(r"least squares from (\d+) Halton starts", md).group(1))
     by_name = {v.name: v for v in VARIANTS}
-    results = [FitResult(by_name[s["variant"]], P, s["rss"], 0, s["aicc"], s["bic"],
+    results = [FitResult(by_name[s["variant"]], params, s["rss"], 0, s["aicc"], s["bic"],
                          s["adequate"], n_starts) for s in doc["selection"]]
-    chosen = next(r for r in results if r.variant.name == P.variant)
+    chosen = next(r for r in results if r.variant.name == params.variant)
     return results, chosen
 
 
-def test_shipped_report_is_what_the_writer_writes(tmp_path):
-    results, chosen = _shipped_results()
+@pytest.mark.parametrize("which", ["shipped", "seating candidate"])
+def test_report_file_is_what_the_writer_writes(tmp_path, which):
+    read = _shipped if which == "shipped" else _candidate
+    params = P if which == "shipped" else load_twin_params(_CANDIDATE / "twin_params_seating.json")
+    results, chosen = _shipped_results(read, params)
     assert [tuple(r.variant.free) for r in results] == \
-        [tuple(s["free"]) for s in json.loads(_shipped("twin_params.json"))["selection"]]
-    pj, md = write_calibration(results, chosen, tmp_path)
+        [tuple(s["free"]) for s in json.loads(read("twin_params.json"))["selection"]]
+    refit = tuple(json.loads(read("twin_params.json")).get("refit", ()))
+    pj, md = write_calibration(results, chosen, tmp_path, refit)
     assert (pj.name, md.name) == ("twin_params.json", "twin_calibration.md")
-    assert md.read_text("utf-8") == _shipped("twin_calibration.md")
-    assert report_markdown(results, chosen) == _shipped("twin_calibration.md")
+    assert md.read_text("utf-8") == read("twin_calibration.md")
+    assert report_markdown(results, chosen, refit) == read("twin_calibration.md")
     doc = json.loads(pj.read_text("utf-8"))
-    assert doc == json.loads(_shipped("twin_params.json"))
-    assert load_twin_params(pj) == P
-    assert doc["error_table"] == error_table(P)
+    assert doc == json.loads(read("twin_params.json"))
+    assert load_twin_params(pj) == params
+    assert doc["error_table"] == error_table(params)
 
 
 def test_selection_rule_on_the_shipped_criteria_keeps_the_shipped_variant():
