@@ -28,7 +28,8 @@ from bendmap.planning.sections_result import SectionsPlanStep
 from bendmap.robot import RobotDescription
 
 __all__ = ["SectionsStep", "sections_insertion_steps", "theta_from_tensions", "rss_from_tensions",
-           "sections_plan_step", "unit_of", "STEPS_PER_UNIT", "REST_TL_G", "TENSION_LIMIT_G"]
+           "sections_plan_step", "sections_plan_steps", "unit_of", "STEPS_PER_UNIT", "REST_TL_G",
+           "TENSION_LIMIT_G"]
 
 #: Insertion steps per unit height (quarter-unit steps: 48 for 12 units).
 STEPS_PER_UNIT = 4
@@ -131,9 +132,12 @@ def rss_from_tensions(smap: object, step: SectionsStep, tl_g: np.ndarray, ts_g: 
 
 
 def sections_plan_step(smap: object, step: SectionsStep, tl_g: np.ndarray, ts_g: np.ndarray,
-                       unit: UnitGeometry) -> SectionsPlanStep:
-    """The plan row of one step at tensions ``(S,)`` [gf] (angles from the map)."""
-    theta = np.nan_to_num(theta_from_tensions(smap, step, tl_g, ts_g))
+                       unit: UnitGeometry, theta_deg: np.ndarray | None = None) -> SectionsPlanStep:
+    """The plan row of one step at tensions ``(S,)`` [gf] (angles from the map, unless the
+    map's ``theta_deg`` ``(J,)`` at these tensions is given)."""
+    if theta_deg is None:
+        theta_deg = smap.forward(tl_g, ts_g, errors="nan").theta_deg  # type: ignore[attr-defined]
+    theta = np.nan_to_num(np.where(step.outside, theta_deg, 0.0))
     sc = scores_from_theta(theta, step.insertion, unit=unit).as_dict()
     return SectionsPlanStep(step=step.step, depth_mm=step.insertion.depth_mm,
                             n_outside=step.n_outside, n_active=step.n_active,
@@ -141,3 +145,11 @@ def sections_plan_step(smap: object, step: SectionsStep, tl_g: np.ndarray, ts_g:
                             tl_g=tuple(float(v) for v in tl_g), ts_g=tuple(float(v) for v in ts_g),
                             rss_mm=sc["rss_mm"], mean_mm=sc["mean_mm"], max_mm=sc["max_mm"],
                             mean_pct=sc["mean_pct"], max_pct=sc["max_pct"])
+
+
+def sections_plan_steps(smap: object, steps: tuple[SectionsStep, ...], tl_g: np.ndarray,
+                        ts_g: np.ndarray, unit: UnitGeometry) -> tuple[SectionsPlanStep, ...]:
+    """The plan rows of every step at tensions ``(K, S)`` [gf], with one forward call."""
+    theta = smap.forward(tl_g, ts_g, errors="nan").theta_deg  # type: ignore[attr-defined]
+    return tuple(sections_plan_step(smap, st, a, b, unit, th)
+                 for st, a, b, th in zip(steps, tl_g, ts_g, theta, strict=True))

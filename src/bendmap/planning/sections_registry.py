@@ -17,6 +17,7 @@ from bendmap.errors import DataError
 from bendmap.planning.paths import ReferencePath
 from bendmap.planning.sections_algorithm1 import sections_algorithm1
 from bendmap.planning.sections_bound import sections_free_joint_bound
+from bendmap.planning.sections_ftl import sections_ftl_planner
 from bendmap.planning.sections_planners import sections_straight, sections_warm_planner
 from bendmap.planning.sections_result import SectionsPlan
 from bendmap.planning.sections_verify import verify_sections_plan
@@ -37,6 +38,12 @@ SECTIONS_PLANNERS: dict[str, tuple[str, Callable[..., SectionsPlan]]] = {
     "sections-warm-smooth": (f"sections-warm with |dT| <= {SMOOTH_MAX_DT_G:g} g per step",
                              partial(sections_warm_planner, max_dt_g=SMOOTH_MAX_DT_G,
                                      name="sections-warm-smooth")),
+    "sections-ftl": ("every active section's (T_l, T_s), every step solved at once: batched "
+                     "multi-start Levenberg-Marquardt, then follow-the-leader exchange between "
+                     "neighbouring steps, tensions <= 6 kg", sections_ftl_planner),
+    "sections-ftl-smooth": (f"sections-ftl with |dT| <= {SMOOTH_MAX_DT_G:g} g per step",
+                            partial(sections_ftl_planner, max_dt_g=SMOOTH_MAX_DT_G,
+                                    name="sections-ftl-smooth")),
     "straight": ("every section relaxed (T_s = T_l): the trivial schedule", sections_straight),
 }
 

@@ -1,0 +1,175 @@
+"""``sections-ftl``: every step's tensions of all active sections, every step solved at once.
+
+The planner asks the map few, large questions (:mod:`bendmap.planning.sections_batch`):
+
+1. **Coarse start** (one forward call): at every step, the relaxed state, lines of a common
+   ``T_s`` for all active sections at three ``T_l`` values, and a scrambled Sobol sample of the
+   active tensions' box; the best two starts of each step are kept.
+2. **Refinement**: bounded Levenberg-Marquardt on every (step, start) together
+   (:func:`batched_lm`), the better start kept.
+3. **Follow the leader**: the shape at depth ``d`` reuses the solution at ``d - step`` (and
+   ``d + step``): each step tries its neighbours' tensions (clipped to its bounds; a section
+   that has just left the channel starts relaxed), takes them when better and is refined
+   again; repeated until no step changes (at most ``ftl_rounds``).
+
+With ``max_dt_g`` (``sections-ftl-smooth``) the schedule is then made to respect
+``|dT| <= max_dt_g`` between consecutive steps: a forward pass clips each step into its
+predecessor's box, then red-black rounds refine the even and the odd steps in turn inside the
+box their two (fixed) neighbours leave them, which keeps the schedule feasible.
+
+Per step the work grows with the active sections (``2 S`` variables), never as a grid; the
+number of forward calls is a few dozen for the whole plan, whatever its length.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from bendmap.planning.paths import ReferencePath
+from bendmap.planning.sections_batch import StepBatch, batched_lm, costs_from_tensions
+from bendmap.planning.sections_insertion import (
+    REST_TL_G,
+    TENSION_LIMIT_G,
+    SectionsStep,
+    sections_insertion_steps,
+    sections_plan_steps,
+    unit_of,
+)
+from bendmap.planning.sections_result import SectionsPlan
+from bendmap.robot import RobotDescription
+
+__all__ = ["sections_ftl_planner", "bounds_of_steps"]
+
+_N_SOBOL = 64
+_LINE = 16
+_LINE_TL_G = (None, 500.0, 1000.0)  # None: the lowest level
+_STARTS = 2
+
+
+def bounds_of_steps(desc: RobotDescription, steps: tuple[SectionsStep, ...],
+                    limit_g: float) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds ``(K, 2 S)`` [gf] of ``(T_l, T_s)``: active sections in ``[lowest level,
+    min(highest level, limit_g)]`` (``T_s`` up to ``limit_g``), the others fixed relaxed."""
+    s = desc.n_sections
+    lv_lo = np.array([sec.tl_levels_g[0] for sec in desc.sections])
+    lv_hi = np.array([min(sec.tl_levels_g[-1], limit_g) for sec in desc.sections])
+    active = np.array([np.arange(s) < st.n_active for st in steps])
+    lo = np.where(np.tile(active, 2), np.concatenate([lv_lo, lv_lo]), REST_TL_G)
+    hi = np.where(np.tile(active, 2), np.concatenate([lv_hi, np.full(s, limit_g)]), REST_TL_G)
+    return lo, np.maximum(lo, hi)
+
+
+def _starts(batch: StepBatch, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Candidate starts ``(Q, 2 S)`` and their step index ``(Q,)``."""
+    from scipy.stats import qmc
+
+    s = batch.n_sections
+    lo, hi = batch.lo_g, batch.hi_g
+    unit_box = qmc.Sobol(2 * s, scramble=True, seed=seed).random(_N_SOBOL)
+    cands = [lo[:, None] + unit_box[None] * (hi - lo)[:, None]]  # (K, N, 2S)
+    relaxed = lo.copy()
+    relaxed[:, s:] = relaxed[:, :s]
+    cands.append(relaxed[:, None])
+    for tl in _LINE_TL_G:
+        line = np.repeat(relaxed[:, None], _LINE, axis=1)
+        if tl is not None:
+            line[..., :s] = np.clip(tl, lo[:, None, :s], hi[:, None, :s])
+        frac = np.linspace(0.0, 1.0, _LINE)[None, :, None]
+        line[..., s:] = line[..., :s] + frac * (hi[:, None, s:] - line[..., :s])
+        cands.append(line)
+    x = np.clip(np.concatenate(cands, axis=1), lo[:, None], hi[:, None])
+    k, n = x.shape[:2]
+    return x.reshape(k * n, -1), np.repeat(np.arange(k), n)
+
+
+def _best_starts(smap: object, batch: StepBatch, seed: int) -> np.ndarray:
+    """The ``_STARTS`` best coarse starts of every step, ``(_STARTS, K, 2 S)``."""
+    x, step_of = _starts(batch, seed)
+    cost = costs_from_tensions(smap, batch, step_of, x).reshape(len(batch.steps), -1)
+    order = np.argsort(cost, axis=1)[:, :_STARTS]
+    return np.stack([x.reshape(len(batch.steps), -1, x.shape[1])[np.arange(len(order)), order[:, i]]
+                     for i in range(_STARTS)])
+
+
+def _refine_multistart(smap: object, batch: StepBatch, starts: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    k = len(batch.steps)
+    rows = np.tile(np.arange(k), len(starts))
+    x, cost = batched_lm(smap, batch.select(rows), starts.reshape(-1, starts.shape[-1]))
+    x, cost = x.reshape(len(starts), k, -1), cost.reshape(len(starts), k)
+    pick = np.argmin(cost, axis=0)
+    return x[pick, np.arange(k)], cost[pick, np.arange(k)]
+
+
+def _follow_the_leader(smap: object, batch: StepBatch, x: np.ndarray, cost: np.ndarray,
+                       rounds: int) -> tuple[np.ndarray, np.ndarray]:
+    """Each step tries its neighbours' tensions; the better ones are refined again."""
+    k = len(x)
+    for _ in range(rounds):
+        prev = np.clip(np.roll(x, 1, axis=0), batch.lo_g, batch.hi_g)
+        nxt = np.clip(np.roll(x, -1, axis=0), batch.lo_g, batch.hi_g)
+        c = costs_from_tensions(smap, batch, np.tile(np.arange(k), 2),
+                                np.vstack([prev, nxt])).reshape(2, k)
+        c[0, 0] = c[1, -1] = np.inf  # no wrap-around
+        which = np.argmin(c, axis=0)
+        better = np.flatnonzero(c[which, np.arange(k)] < cost * (1 - 1e-6))
+        if not len(better):
+            break
+        cand = np.where((which == 0)[:, None], prev, nxt)[better]
+        xb, cb = batched_lm(smap, batch.select(better), cand)
+        x, cost = x.copy(), cost.copy()
+        x[better], cost[better] = xb, cb
+    return x, cost
+
+
+def _smooth(smap: object, batch: StepBatch, x: np.ndarray, max_dt_g: float, rounds: int
+            ) -> np.ndarray:
+    """The schedule made to respect ``|dT| <= max_dt_g`` from the relaxed start (module doc)."""
+    y = x.copy()
+    prev = np.full(x.shape[1], REST_TL_G)
+    for i in range(len(y)):
+        y[i] = np.clip(y[i], np.maximum(batch.lo_g[i], prev - max_dt_g),
+                       np.minimum(batch.hi_g[i], prev + max_dt_g))
+        prev = y[i]
+    k = len(y)
+    for _ in range(rounds):
+        for parity in (0, 1):
+            rows = np.arange(parity, k, 2)
+            before = np.vstack([np.full(x.shape[1], REST_TL_G), y])[rows]
+            after = np.vstack([y[1:], np.full(x.shape[1], np.nan)])[rows]
+            lo = np.maximum(batch.lo_g[rows], before - max_dt_g)
+            hi = np.minimum(batch.hi_g[rows], before + max_dt_g)
+            has_next = np.isfinite(after)
+            lo = np.where(has_next, np.maximum(lo, after - max_dt_g), lo)
+            hi = np.where(has_next, np.minimum(hi, after + max_dt_g), hi)
+            hi = np.maximum(lo, hi)
+            sub = StepBatch(tuple(batch.steps[i] for i in rows), lo, hi, batch.unit)
+            y[rows] = batched_lm(smap, sub, np.clip(y[rows], lo, hi))[0]
+    return y
+
+
+def sections_ftl_planner(path: ReferencePath, smap: object, desc: RobotDescription, *,
+                         step_mm: float | None = None, max_dt_g: float | None = None,
+                         tension_limit_g: float = TENSION_LIMIT_G, ftl_rounds: int = 4,
+                         seed: int = 0, name: str = "sections-ftl") -> SectionsPlan:
+    """Plan every step's tensions of all active sections (module docstring); ``smap`` is a
+    :class:`bendmap.statics.sections.SectionsMap` of ``desc``."""
+    start = time.perf_counter()
+    unit = unit_of(desc)
+    steps = sections_insertion_steps(path, desc, step_mm=step_mm)
+    out = [i for i, st in enumerate(steps) if st.n_outside]
+    lo, hi = bounds_of_steps(desc, tuple(steps[i] for i in out), tension_limit_g)
+    batch = StepBatch(tuple(steps[i] for i in out), lo, hi, unit)
+    x, cost = _refine_multistart(smap, batch, _best_starts(smap, batch, seed))
+    x, cost = _follow_the_leader(smap, batch, x, cost, ftl_rounds)
+    if max_dt_g is not None:
+        x = _smooth(smap, batch, x, max_dt_g, ftl_rounds)
+    tens = np.full((len(steps), 2 * desc.n_sections), REST_TL_G)
+    tens[out] = x
+    s = desc.n_sections
+    rows = sections_plan_steps(smap, steps, tens[:, :s], tens[:, s:], unit)
+    info: dict[str, float | str] = {"tension_limit_g": tension_limit_g,
+                                    "max_dt_g": float("nan") if max_dt_g is None else max_dt_g}
+    return SectionsPlan(name, desc.unit_names, rows, time.perf_counter() - start, info)

@@ -1,0 +1,80 @@
+import numpy as np
+import pytest
+
+from bendmap.planning.paths import arc_path, s_curve_path
+from bendmap.planning.sections_bound import sections_free_joint_bound
+from bendmap.planning.sections_ftl import bounds_of_steps, sections_ftl_planner
+from bendmap.planning.sections_insertion import REST_TL_G, sections_insertion_steps
+from bendmap.planning.sections_registry import SMOOTH_MAX_DT_G, get_sections_planner
+
+STEP_MM = 8.75
+ARC = arc_path(70, 90)
+
+
+class CountingMap:
+    """A map that counts its forward calls and queries."""
+
+    def __init__(self, smap):
+        self.smap, self.calls, self.queries = smap, 0, 0
+
+    def forward(self, tl_g, ts_g, **kw):
+        self.calls += 1
+        self.queries += int(np.prod(np.shape(tl_g)[:-1]))
+        return self.smap.forward(tl_g, ts_g, **kw)
+
+
+@pytest.fixture(scope="module")
+def plans(sections2):
+    desc, smap = sections2
+    return {name: get_sections_planner(name)(ARC, smap, desc, step_mm=STEP_MM)
+            for name in ("sections-algorithm1", "sections-ftl", "sections-ftl-smooth")}
+
+
+def test_ftl_beats_generalised_algorithm1_and_stays_above_the_bound(plans, sections2):
+    desc, _ = sections2
+    ftl = plans["sections-ftl"]
+    assert ftl.summary()["mean_rss_mm"] < 0.75 * plans["sections-algorithm1"].summary()["mean_rss_mm"]
+    bound = sections_free_joint_bound(ARC, desc, step_mm=STEP_MM)
+    for b, s in zip(bound, ftl.steps, strict=True):
+        assert b <= s.rss_mm + 1e-6, s.step
+
+
+def test_ftl_respects_limits_and_keeps_inside_sections_relaxed(plans):
+    for name in ("sections-ftl", "sections-ftl-smooth"):
+        for s in plans[name].steps:
+            assert max(s.tl_g + s.ts_g) <= 6000.0 and min(s.tl_g + s.ts_g) >= 100.0
+            for j in range(s.n_active, len(s.tl_g)):
+                assert s.tl_g[j] == s.ts_g[j] == REST_TL_G
+    smooth = plans["sections-ftl-smooth"].summary()
+    assert smooth["max_dt_g"] <= SMOOTH_MAX_DT_G + 1e-6
+    assert plans["sections-ftl"].summary()["max_dt_g"] > SMOOTH_MAX_DT_G  # the bound binds
+    assert smooth["mean_rss_mm"] < 2 * plans["sections-ftl"].summary()["mean_rss_mm"] + 1.0
+
+
+def test_ftl_asks_the_map_a_few_large_questions(sections2):
+    """The forward calls do not grow with the number of steps (quarter- vs half-unit steps)."""
+    desc, smap = sections2
+    counts = []
+    for step_mm in (STEP_MM, STEP_MM / 2):
+        cm = CountingMap(smap)
+        sections_ftl_planner(ARC, cm, desc, step_mm=step_mm)
+        counts.append((cm.calls, cm.queries))
+    assert counts[0][0] < 60 and counts[1][0] < 60
+    assert counts[1][1] > 1.5 * counts[0][1]  # twice the steps: more queries, not more calls
+
+
+def test_ftl_is_reproducible_and_seeded(sections2):
+    desc, smap = sections2
+    a = sections_ftl_planner(s_curve_path(70, 45), smap, desc, step_mm=STEP_MM)
+    b = sections_ftl_planner(s_curve_path(70, 45), smap, desc, step_mm=STEP_MM)
+    assert [s.ts_g for s in a.steps] == [s.ts_g for s in b.steps]
+
+
+def test_bounds_of_steps_fix_the_sections_still_inside(sections2):
+    desc, _ = sections2
+    steps = tuple(st for st in sections_insertion_steps(ARC, desc, step_mm=STEP_MM) if st.n_outside)
+    lo, hi = bounds_of_steps(desc, steps, 6000.0)
+    assert steps[0].n_active == 1 and lo[0, 1] == hi[0, 1] == lo[0, 3] == hi[0, 3] == REST_TL_G
+    assert steps[-1].n_active == 2 and (hi[-1] > lo[-1]).all()
+    assert lo[-1, 0] == desc.sections[0].tl_levels_g[0] and hi[-1, 2] == 6000.0
+    assert hi[-1, 1] == min(desc.sections[1].tl_levels_g[-1], 6000.0)
