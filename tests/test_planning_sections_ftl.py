@@ -52,15 +52,15 @@ def test_ftl_respects_limits_and_keeps_inside_sections_relaxed(plans):
 
 
 def test_ftl_asks_the_map_a_few_large_questions(sections2):
-    """The forward calls do not grow with the number of steps (quarter- vs half-unit steps)."""
+    """At most two forward calls per step (the sequential sweep) plus a fixed number for the
+    batched phases, each with many queries (half- vs quarter-unit steps)."""
     desc, smap = sections2
-    counts = []
     for step_mm in (STEP_MM, STEP_MM / 2):
         cm = CountingMap(smap)
-        sections_ftl_planner(ARC, cm, desc, step_mm=step_mm)
-        counts.append((cm.calls, cm.queries))
-    assert counts[0][0] < 60 and counts[1][0] < 60
-    assert counts[1][1] > 1.5 * counts[0][1]  # twice the steps: more queries, not more calls
+        plan = sections_ftl_planner(ARC, cm, desc, step_mm=step_mm)
+        n_steps = sum(s.n_outside > 0 for s in plan.steps)
+        assert cm.calls <= 2 * n_steps + 60
+        assert cm.queries > 100 * n_steps  # the coarse start alone asks ~100 per step
 
 
 def test_ftl_is_reproducible_and_seeded(sections2):

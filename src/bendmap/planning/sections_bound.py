@@ -16,14 +16,16 @@ from bendmap.planning.scoring import rss_from_outside_theta
 from bendmap.planning.sections_insertion import SectionsStep, sections_insertion_steps, unit_of
 from bendmap.robot import RobotDescription
 
-__all__ = ["sections_free_joint_bound"]
+__all__ = ["sections_free_joint_bound", "chord_turns_deg"]
 
 _FD_DEG = 1e-4
 _STOP_SLACK = 1.05
 
 
-def _chord_start(path: ReferencePath, st: SectionsStep, height_mm: float) -> np.ndarray:
-    """Relative angles (distal first) that put every outside unit on its path chord."""
+def chord_turns_deg(path: ReferencePath, st: SectionsStep, height_mm: float) -> np.ndarray:
+    """Relative joint angles ``(n_outside,)`` (distal first) [deg] that put every outside unit
+    on its path chord (one unit height of arc); the proximal one is the origin unit's chord
+    heading from +x."""
     n = st.n_outside
     base = st.insertion.depth_mm - n * height_mm + height_mm * np.arange(n + 1)  # proximal first
     xy = path.xy_from_s(np.minimum(base, path.length_mm))
@@ -52,7 +54,7 @@ def sections_free_joint_bound(path: ReferencePath, desc: RobotDescription, *,
             return float(r[0]), (r[1:] - r[0]) / _FD_DEG
 
         starts = [np.concatenate([warm, np.zeros(n - len(warm))]),
-                  _chord_start(path, st, unit.height_mm)]
+                  chord_turns_deg(path, st, unit.height_mm)]
         best = min((minimize(fun, np.clip(x0, -lim, lim), jac=True, method="L-BFGS-B",
                              bounds=[(-lim, lim)] * n) for x0 in starts), key=lambda r: r.fun)
         warm = best.x

@@ -29,6 +29,7 @@ import numpy as np
 
 from bendmap.planning.paths import ReferencePath
 from bendmap.planning.sections_batch import StepBatch, batched_lm, costs_from_tensions
+from bendmap.planning.sections_checks import check_tension_limits
 from bendmap.planning.sections_insertion import (
     REST_TL_G,
     TENSION_LIMIT_G,
@@ -103,6 +104,21 @@ def _refine_multistart(smap: object, batch: StepBatch, starts: np.ndarray
     return x[pick, np.arange(k)], cost[pick, np.arange(k)]
 
 
+def _sweep(smap: object, batch: StepBatch, x: np.ndarray, iterations: int) -> np.ndarray:
+    """Follow the leader, step after step: each step starts from its own solution, from the
+    previous step's (clipped to its bounds) and from the linear extrapolation of the two before,
+    takes ``iterations`` batched LM iterations from each, and keeps the best."""
+    y = x.copy()
+    for k in range(1, len(x)):
+        cands = [x[k], y[k - 1]]
+        if k > 1:
+            cands.append(2 * y[k - 1] - y[k - 2])
+        c = np.clip(np.array(cands), batch.lo_g[k], batch.hi_g[k])
+        xs, cost = batched_lm(smap, batch.select(np.full(len(c), k)), c, iterations=iterations)
+        y[k] = xs[int(np.argmin(cost))]
+    return y
+
+
 def _follow_the_leader(smap: object, batch: StepBatch, x: np.ndarray, cost: np.ndarray,
                        rounds: int) -> tuple[np.ndarray, np.ndarray]:
     """Each step tries its neighbours' tensions; the better ones are refined again."""
@@ -153,16 +169,19 @@ def _smooth(smap: object, batch: StepBatch, x: np.ndarray, max_dt_g: float, roun
 def sections_ftl_planner(path: ReferencePath, smap: object, desc: RobotDescription, *,
                          step_mm: float | None = None, max_dt_g: float | None = None,
                          tension_limit_g: float = TENSION_LIMIT_G, ftl_rounds: int = 4,
+                         sweep_iterations: int = 1,
                          seed: int = 0, name: str = "sections-ftl") -> SectionsPlan:
     """Plan every step's tensions of all active sections (module docstring); ``smap`` is a
     :class:`bendmap.statics.sections.SectionsMap` of ``desc``."""
     start = time.perf_counter()
+    tension_limit_g = check_tension_limits(desc, tension_limit_g, max_dt_g)
     unit = unit_of(desc)
     steps = sections_insertion_steps(path, desc, step_mm=step_mm)
     out = [i for i, st in enumerate(steps) if st.n_outside]
     lo, hi = bounds_of_steps(desc, tuple(steps[i] for i in out), tension_limit_g)
     batch = StepBatch(tuple(steps[i] for i in out), lo, hi, unit)
-    x, cost = _refine_multistart(smap, batch, _best_starts(smap, batch, seed))
+    x, _ = _refine_multistart(smap, batch, _best_starts(smap, batch, seed))
+    x, cost = batched_lm(smap, batch, _sweep(smap, batch, x, sweep_iterations))
     x, cost = _follow_the_leader(smap, batch, x, cost, ftl_rounds)
     if max_dt_g is not None:
         x = _smooth(smap, batch, x, max_dt_g, ftl_rounds)

@@ -18,6 +18,7 @@ import numpy as np
 
 from bendmap.planning.insertion import counted_sample_xy
 from bendmap.planning.paths import ReferencePath
+from bendmap.planning.sections_checks import check_tension_limits
 from bendmap.planning.sections_insertion import (
     REST_TL_G,
     TENSION_LIMIT_G,
@@ -132,6 +133,7 @@ def sections_warm_planner(path: ReferencePath, smap: object, desc: RobotDescript
                           name: str = "sections-warm") -> SectionsPlan:
     """Plan every step's tensions of all active sections together (module docstring)."""
     start = time.perf_counter()
+    tension_limit_g = check_tension_limits(desc, tension_limit_g, max_dt_g)
     unit = unit_of(desc)
     tl, ts = np.full(desc.n_sections, REST_TL_G), np.full(desc.n_sections, REST_TL_G)
     rows = []

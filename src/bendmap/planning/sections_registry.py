@@ -7,6 +7,7 @@ keyed by the robot description and the bendmap version (:func:`cached_sections_m
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import os
 from collections.abc import Callable
@@ -17,6 +18,7 @@ from bendmap.errors import DataError
 from bendmap.planning.paths import ReferencePath
 from bendmap.planning.sections_algorithm1 import sections_algorithm1
 from bendmap.planning.sections_bound import sections_free_joint_bound
+from bendmap.planning.sections_checks import kink_warnings, kinks_from_path
 from bendmap.planning.sections_ftl import sections_ftl_planner
 from bendmap.planning.sections_planners import sections_straight, sections_warm_planner
 from bendmap.planning.sections_result import SectionsPlan
@@ -89,7 +91,10 @@ def cached_sections_map(desc: RobotDescription, folder: str | os.PathLike[str]) 
 
 def plan_sections(name: str, path: ReferencePath, smap: object, desc: RobotDescription, *,
                   step_mm: float | None = None, verify: bool = True) -> SectionsPlan:
-    """Plan with ``name``, add the free-joint bound and (optionally) the twin's reached scores."""
+    """Plan with ``name``, add the free-joint bound, a warning for every stretch of the path the
+    robot cannot follow (:func:`kinks_from_path`) and (optionally) the twin's reached scores."""
     plan = get_sections_planner(name)(path, smap, desc, step_mm=step_mm)
     plan = plan.with_bound(list(sections_free_joint_bound(path, desc, step_mm=step_mm)))
+    warnings = kink_warnings(kinks_from_path(path, desc, step_mm=step_mm), plan)
+    plan = dataclasses.replace(plan, warnings=plan.warnings + warnings)
     return verify_sections_plan(plan, path, desc, step_mm=step_mm) if verify else plan

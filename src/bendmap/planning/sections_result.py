@@ -59,7 +59,9 @@ def _mean(values: list[float]) -> float:
 class SectionsPlan:
     """A multi-section plan: its steps, the robot's unit names and how it was made.
 
-    ``plan_seconds`` is the planner's wall time (the bound and verification excluded).
+    ``plan_seconds`` is the planner's wall time (the bound and verification excluded);
+    ``warnings`` are one-line notes on the request (e.g. path bends tighter than the robot can
+    follow, :func:`bendmap.planning.sections_checks.kink_warnings`).
     """
 
     planner: str
@@ -67,6 +69,7 @@ class SectionsPlan:
     steps: tuple[SectionsPlanStep, ...]
     plan_seconds: float = math.nan
     info: dict[str, float | str] = field(default_factory=dict)
+    warnings: tuple[str, ...] = ()
 
     @property
     def n_sections(self) -> int:
@@ -99,7 +102,8 @@ class SectionsPlan:
         return out
 
     def to_dict(self) -> dict[str, object]:
-        """JSON-ready: ``{"planner", "n_sections", "unit_names", "info", "steps", "summary"}``."""
+        """JSON-ready: ``{"planner", "n_sections", "unit_names", "info", "warnings", "steps",
+        "summary"}``."""
         steps = []
         for s in self.steps:
             row: dict[str, object] = {
@@ -114,7 +118,8 @@ class SectionsPlan:
                                   **{k: getattr(s.reached, k) for k in SCORE_FIELDS}}
             steps.append(row)
         return {"planner": self.planner, "n_sections": self.n_sections,
-                "unit_names": list(self.unit_names), "info": dict(self.info), "steps": steps,
+                "unit_names": list(self.unit_names), "info": dict(self.info),
+                "warnings": list(self.warnings), "steps": steps,
                 "summary": self.summary()}
 
     def to_csv_text(self) -> str:
@@ -150,6 +155,7 @@ class SectionsPlan:
         text.append(f"mean rss: planned {sm['mean_rss_mm']:.2f} mm, reached "
                     f"{sm['reached_mean_rss_mm']:.2f} mm, free-joint bound "
                     f"{sm['bound_mean_rss_mm']:.2f} mm; planned in {sm['plan_seconds']:.2f} s")
+        text.extend(f"warning: {w}" for w in self.warnings)
         return "\n".join(text)
 
 
