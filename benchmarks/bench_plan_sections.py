@@ -1,15 +1,22 @@
 """Multi-section planning (issue 13): every planner, planned and reached on the twin, against
-the free-joint bound, with its planning time, for S sections of three units.
+the free-joint bound, with its planning time; and how planning time grows with the sections.
 
     python benchmarks/bench_plan_sections.py [--sections 4] [--paths transoral,arc60,arc100,s100]
+    python benchmarks/bench_plan_sections.py --scaling 1,2,4,8 [--planners sections-ftl,...]
 
-The map is fitted from twin sweeps once and cached (``BENDMAP_CACHE``, else ``~/.cache``).
-Planning time is one run per planner and path (wall time of the planner alone).
+The maps are fitted from twin sweeps once and cached (``BENDMAP_CACHE``, else ``~/.cache``).
+For 8 sections the default T_l levels above 5 kg do not fit (too few samples per sweep before
+the stop), so the scaling run caps every section's levels at 5 kg (``bench_robot``). Planning
+time is one run per planner and path: wall time and CPU time of this process (the planner
+alone, single-threaded: run with ``OMP_NUM_THREADS=1``). "reached" is the twin's mean rss
+with each approach of :func:`verify_sections_plan` (direct / auto / relax).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import math
 import os
 import sys
 import time
@@ -19,12 +26,14 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "src"))
 
 from bendmap.planning.paths import arc_path, read_path_csv, s_curve_path  # noqa: E402
+from bendmap.planning.sections_bound import sections_free_joint_bound  # noqa: E402
 from bendmap.planning.sections_registry import (  # noqa: E402
     SECTIONS_PLANNERS,
     cached_sections_map,
-    plan_sections,
+    get_sections_planner,
 )
-from bendmap.robot import default_robot  # noqa: E402
+from bendmap.planning.sections_verify import APPROACHES, verify_sections_plan  # noqa: E402
+from bendmap.robot import RobotDescription, default_robot  # noqa: E402
 
 PATHS = {
     "transoral": lambda: read_path_csv(HERE.parent / "examples" / "transoral_path.csv"),
@@ -32,6 +41,78 @@ PATHS = {
     "arc100": lambda: arc_path(100, 126),
     "s100": lambda: s_curve_path(100, 62),
 }
+#: The scaling run's path: long enough for 24 units (454 mm), gentle enough for every robot.
+SCALING_PATH = (200.0, 130.0)
+LEVEL_CAP_G = 5000.0
+
+
+def bench_robot(n_sections: int) -> RobotDescription:
+    """``default_robot(n_sections)``, its T_l levels capped at :data:`LEVEL_CAP_G` when needed."""
+    desc = default_robot(n_sections)
+    if max(max(s.tl_levels_g) for s in desc.sections) <= LEVEL_CAP_G:
+        return desc
+    return RobotDescription(tuple(dataclasses.replace(s, tl_levels_g=tuple(
+        v for v in s.tl_levels_g if v <= LEVEL_CAP_G)) for s in desc.sections),
+        name=f"{desc.name}-cap{LEVEL_CAP_G:g}")
+
+
+def timed_plan(name, path, smap, desc):
+    """The plan and its CPU seconds (its ``plan_seconds`` is the wall time)."""
+    c0 = time.process_time()
+    plan = get_sections_planner(name)(path, smap, desc)
+    return plan, time.process_time() - c0
+
+
+def _mean(v):
+    v = [x for x in v if math.isfinite(x)]
+    return sum(v) / len(v) if v else math.nan
+
+
+def planners_table(args, cache):
+    desc = bench_robot(args.sections)
+    smap = cached_sections_map(desc, cache)
+    print(f"{args.sections} sections, {len(desc.unit_names)} units")
+    print("| path | planner | planned | reached " + " / ".join(APPROACHES)
+          + " | free-joint bound | plan wall [s] | plan CPU [s] |")
+    print("| --- | --- | --- | --- | --- | --- | --- |")
+    for pname in args.paths.split(","):
+        path = PATHS[pname]()
+        bound = sections_free_joint_bound(path, desc)
+        for name in args.planners.split(","):
+            plan, cpu = timed_plan(name, path, smap, desc)
+            plan = plan.with_bound(list(bound))
+            reached = [verify_sections_plan(plan, path, desc, approach=a).summary()
+                       ["reached_mean_rss_mm"] for a in APPROACHES]
+            sm = plan.summary()
+            print(f"| {pname} | {name} | {sm['mean_rss_mm']:.2f} | "
+                  + " / ".join(f"{r:.2f}" for r in reached)
+                  + f" | {sm['bound_mean_rss_mm']:.2f} | {sm['plan_seconds']:.1f} | {cpu:.1f} |",
+                  flush=True)
+
+
+def scaling_table(args, cache):
+    sizes = [int(v) for v in args.scaling.split(",")]
+    path = arc_path(*SCALING_PATH)
+    names = args.planners.split(",")
+    cpu: dict[str, list[float]] = {n: [] for n in names}
+    print(f"arc R = {SCALING_PATH[0]:g} mm, {SCALING_PATH[1]:g} deg; quarter-unit steps")
+    print("| sections | units | steps | " + " | ".join(f"{n} planned / wall / CPU [s]"
+                                                    for n in names) + " |")
+    print("| --- | --- | --- | " + " | ".join("---" for _ in names) + " |")
+    for s in sizes:
+        desc = bench_robot(s)
+        smap = cached_sections_map(desc, cache)
+        cells = []
+        for name in names:
+            plan, c = timed_plan(name, path, smap, desc)
+            cpu[name].append(c)
+            cells.append(f"{plan.summary()['mean_rss_mm']:.2f} / {plan.plan_seconds:.1f} / {c:.1f}")
+        print(f"| {s} | {3 * s} | {len(plan.steps)} | " + " | ".join(cells) + " |", flush=True)
+    for name in names:  # least-squares slope of log(CPU time) against log(sections)
+        xs, ys = [math.log(v) for v in sizes], [math.log(v) for v in cpu[name]]
+        mx, my = _mean(xs), _mean(ys)
+        slope = sum((x - mx) * (y - my) for x, y in zip(xs, ys, strict=True)) / sum((x - mx) ** 2 for x in xs)
+        print(f"{name}: CPU time ~ S^{slope:.2f} over S = {args.scaling}")
 
 
 def main() -> int:
@@ -39,20 +120,13 @@ def main() -> int:
     ap.add_argument("--sections", type=int, default=4)
     ap.add_argument("--paths", default=",".join(PATHS))
     ap.add_argument("--planners", default=",".join(p for p in SECTIONS_PLANNERS if p != "straight"))
+    ap.add_argument("--scaling", default="", help="comma-separated section counts: time table")
     args = ap.parse_args()
-    desc = default_robot(args.sections)
     cache = Path(os.environ.get("BENDMAP_CACHE", Path.home() / ".cache")) / "bendmap"
-    t = time.perf_counter()
-    smap = cached_sections_map(desc, cache)
-    print(f"{args.sections} sections, {len(desc.unit_names)} units; map ready in "
-          f"{time.perf_counter() - t:.1f} s")
-    print(f"{'path':10s} {'planner':22s} {'planned':>8s} {'reached':>8s} {'bound':>8s} {'seconds':>8s}")
-    for pname in args.paths.split(","):
-        path = PATHS[pname]()
-        for name in args.planners.split(","):
-            sm = plan_sections(name, path, smap, desc).summary()
-            print(f"{pname:10s} {name:22s} {sm['mean_rss_mm']:8.2f} {sm['reached_mean_rss_mm']:8.2f} "
-                  f"{sm['bound_mean_rss_mm']:8.2f} {sm['plan_seconds']:8.2f}", flush=True)
+    if args.scaling:
+        scaling_table(args, cache)
+    else:
+        planners_table(args, cache)
     return 0
 
 

@@ -158,6 +158,8 @@ def test_plan_figure_as_pdf(tmp_path, capsys):
      "needs at least 210 mm"),
     (["plan", "--sections", "2", "--arc-radius", "70", "--planner", "zz"],
      "unknown planner 'zz' for a multi-section robot"),
+    (["plan", "--sections", "2", "--arc-radius", "70", "--execute", "closed-loop"],
+     "--execute closed-loop: bendmap.control does not drive a multi-section robot yet"),
 ])
 def test_plan_sections_errors_exit_2(argv, match, capsys):
     assert main(argv) == 2
@@ -168,7 +170,8 @@ def test_plan_sections_errors_exit_2(argv, match, capsys):
 def test_plan_sections_list_planners(capsys):
     assert main(["plan", "--sections", "4", "--list-planners"]) == 0
     assert capsys.readouterr().out.split() == ["sections-algorithm1", "sections-warm",
-                                               "sections-warm-smooth", "straight"]
+                                               "sections-warm-smooth", "sections-ftl",
+                                               "sections-ftl-smooth", "straight"]
 
 
 def test_execute_closed_loop_scores_reached_with_the_controller(capsys):

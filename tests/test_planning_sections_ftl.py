@@ -52,14 +52,14 @@ def test_ftl_respects_limits_and_keeps_inside_sections_relaxed(plans):
 
 
 def test_ftl_asks_the_map_a_few_large_questions(sections2):
-    """At most two forward calls per step (the sequential sweep) plus a fixed number for the
+    """At most three forward calls per step (the sequential sweep) plus a fixed number for the
     batched phases, each with many queries (half- vs quarter-unit steps)."""
     desc, smap = sections2
     for step_mm in (STEP_MM, STEP_MM / 2):
         cm = CountingMap(smap)
         plan = sections_ftl_planner(ARC, cm, desc, step_mm=step_mm)
         n_steps = sum(s.n_outside > 0 for s in plan.steps)
-        assert cm.calls <= 2 * n_steps + 60
+        assert cm.calls <= 3 * n_steps + 60
         assert cm.queries > 100 * n_steps  # the coarse start alone asks ~100 per step
 
 

@@ -70,3 +70,15 @@ def test_verified_on_the_twin(plans, smap):
 def test_verify_rejects_a_plan_of_another_robot(plans):
     with pytest.raises(DataError, match=r"has 12 steps of 2 sections; the path and robot give 24"):
         verify_sections_plan(plans["straight"], ARC, DESC)
+
+
+def test_relax_approach_lets_go_of_what_friction_kept(plans):
+    """``relax`` (every section to rest before each step) is an execution of its own: it
+    reaches other angles than ``direct``; unknown approaches are refused with the valid ones."""
+    plan = plans["sections-warm"]
+    relax = verify_sections_plan(plan, ARC, DESC, step_mm=STEP_MM, approach="relax")
+    direct = verify_sections_plan(plan, ARC, DESC, step_mm=STEP_MM, approach="direct")
+    r_relax = [s.reached.rss_mm for s in relax.steps]
+    assert all(np.isfinite(r_relax)) and r_relax != [s.reached.rss_mm for s in direct.steps]
+    with pytest.raises(DataError, match="unknown approach 'zz'; valid: direct, auto, relax"):
+        verify_sections_plan(plan, ARC, DESC, step_mm=STEP_MM, approach="zz")

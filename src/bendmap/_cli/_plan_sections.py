@@ -11,7 +11,7 @@ from bendmap._cli._common import print_json
 from bendmap.errors import DataError
 
 #: Default planner for a multi-section robot.
-DEFAULT_SECTIONS_PLANNER = "sections-warm"
+DEFAULT_SECTIONS_PLANNER = "sections-ftl"
 
 
 def _cache_folder() -> Path:
@@ -40,6 +40,9 @@ def run_sections(args: argparse.Namespace, ops: list[str], path: Any) -> int:
         return 0
     if len(ops) > 1:
         raise DataError(f"--sections: give at most one MAP.json, got {len(ops)}: {' '.join(ops)}")
+    if getattr(args, "execute", "open-loop") == "closed-loop":
+        raise DataError("--execute closed-loop: bendmap.control does not drive a multi-section "
+                        "robot yet; use --execute open-loop (with --approach direct|auto|relax)")
     name = args.planner or DEFAULT_SECTIONS_PLANNER
     get_sections_planner(name)
     desc = default_robot(s)
@@ -53,7 +56,8 @@ def run_sections(args: argparse.Namespace, ops: list[str], path: Any) -> int:
                             f"is {s}")
     else:
         smap = cached_sections_map(desc, _cache_folder())
-    plan = plan_sections(name, path, smap, desc, step_mm=args.step_mm, verify=not args.no_twin)
+    plan = plan_sections(name, path, smap, desc, step_mm=args.step_mm, verify=not args.no_twin,
+                         approach=args.approach or "auto")
     if args.out:
         atomic_write_text(args.out, plan.to_csv_text())
     if args.json:

@@ -47,6 +47,7 @@ _N_SOBOL = 64
 _LINE = 16
 _LINE_TL_G = (None, 500.0, 1000.0)  # None: the lowest level
 _STARTS = 2
+_ORIGIN_TL_G = (100.0, 300.0, 600.0, 1000.0)  # T_l of the origin section in the sweep's lines
 
 
 def bounds_of_steps(desc: RobotDescription, steps: tuple[SectionsStep, ...],
@@ -104,17 +105,44 @@ def _refine_multistart(smap: object, batch: StepBatch, starts: np.ndarray
     return x[pick, np.arange(k)], cost[pick, np.arange(k)]
 
 
+def _origin_lines(x: np.ndarray, batch: StepBatch, k: int) -> np.ndarray:
+    """``x`` ``(2 S,)`` with the origin section's ``T_l`` at its own value and at
+    ``_ORIGIN_TL_G`` and its ``T_s`` on two geometric lines away from that ``T_l`` (bending
+    either way, ``_LINE`` values each, 2 g to the bounds): the move Algorithm 1 searches, in
+    the actuator space. Shape ``(n, 2 S)``."""
+    s, j = batch.n_sections, batch.steps[k].n_active - 1
+    lo, hi = batch.lo_g[k], batch.hi_g[k]
+    out = []
+    for tl in np.unique(np.clip([x[j], *_ORIGIN_TL_G], lo[j], hi[j])):
+        up = tl + np.geomspace(2.0, max(hi[s + j] - tl, 4.0), _LINE)
+        down = tl - np.geomspace(2.0, max(tl - lo[s + j], 4.0), _LINE)
+        block = np.repeat(x[None], 2 * _LINE, axis=0)
+        block[:, j], block[:, s + j] = tl, np.concatenate([up, down])
+        out.append(block)
+    return np.vstack(out)
+
+
 def _sweep(smap: object, batch: StepBatch, x: np.ndarray, iterations: int) -> np.ndarray:
-    """Follow the leader, step after step: each step starts from its own solution, from the
-    previous step's (clipped to its bounds) and from the linear extrapolation of the two before,
-    takes ``iterations`` batched LM iterations from each, and keeps the best."""
+    """Follow the leader, step after step: each step's candidates are its own solution, the
+    previous step's (clipped to its bounds; the relaxed robot before the first step), the
+    linear extrapolation of the two before and the previous step's with the origin section's
+    ``T_s`` searched (:func:`_origin_lines`); the best two take ``iterations`` batched LM
+    iterations and the better is kept. Three forward calls per step for one iteration."""
+    s = batch.n_sections
     y = x.copy()
-    for k in range(1, len(x)):
-        cands = [x[k], y[k - 1]]
+    rest = batch.lo_g[0].copy()
+    rest[s:] = rest[:s]
+    for k in range(len(x)):
+        prev = np.clip(y[k - 1] if k else rest, batch.lo_g[k], batch.hi_g[k])
+        cands = [x[k][None], prev[None], _origin_lines(prev, batch, k)]
         if k > 1:
-            cands.append(2 * y[k - 1] - y[k - 2])
-        c = np.clip(np.array(cands), batch.lo_g[k], batch.hi_g[k])
-        xs, cost = batched_lm(smap, batch.select(np.full(len(c), k)), c, iterations=iterations)
+            cands.append((2 * y[k - 1] - y[k - 2])[None])
+        c = np.clip(np.vstack(cands), batch.lo_g[k], batch.hi_g[k])
+        sub = batch.select(np.full(len(c), k))
+        cost = costs_from_tensions(smap, sub, np.arange(len(c)), c)
+        best = c[np.argsort(cost)[:_STARTS]]
+        xs, cost = batched_lm(smap, batch.select(np.full(len(best), k)), best,
+                              iterations=iterations)
         y[k] = xs[int(np.argmin(cost))]
     return y
 

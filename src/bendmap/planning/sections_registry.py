@@ -90,11 +90,15 @@ def cached_sections_map(desc: RobotDescription, folder: str | os.PathLike[str]) 
 
 
 def plan_sections(name: str, path: ReferencePath, smap: object, desc: RobotDescription, *,
-                  step_mm: float | None = None, verify: bool = True) -> SectionsPlan:
+                  step_mm: float | None = None, verify: bool = True,
+                  approach: str = "auto") -> SectionsPlan:
     """Plan with ``name``, add the free-joint bound, a warning for every stretch of the path the
-    robot cannot follow (:func:`kinks_from_path`) and (optionally) the twin's reached scores."""
+    robot cannot follow (:func:`kinks_from_path`) and (optionally) the twin's reached scores
+    with ``approach`` (:func:`verify_sections_plan`)."""
     plan = get_sections_planner(name)(path, smap, desc, step_mm=step_mm)
     plan = plan.with_bound(list(sections_free_joint_bound(path, desc, step_mm=step_mm)))
     warnings = kink_warnings(kinks_from_path(path, desc, step_mm=step_mm), plan)
     plan = dataclasses.replace(plan, warnings=plan.warnings + warnings)
-    return verify_sections_plan(plan, path, desc, step_mm=step_mm) if verify else plan
+    if not verify:
+        return plan
+    return verify_sections_plan(plan, path, desc, step_mm=step_mm, approach=approach)

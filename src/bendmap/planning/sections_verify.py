@@ -24,7 +24,7 @@ from bendmap.robot import RobotDescription
 __all__ = ["verify_sections_plan", "APPROACHES"]
 
 #: How each step's tensions are approached on the twin (see :func:`verify_sections_plan`).
-APPROACHES = ("direct", "auto")
+APPROACHES = ("direct", "auto", "relax")
 
 
 def verify_sections_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescription, *,
@@ -35,7 +35,10 @@ def verify_sections_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDes
 
     ``approach``: ``direct`` moves from step to step straight; ``auto`` first relaxes
     (``T_s = T_l``) every section whose next move would unload its bend (T_s falling or T_l
-    rising), so each step is approached on the bending branch the map describes.
+    rising), so each step is approached on the bending branch the map describes; ``relax``
+    first brings every section to rest (``T_s = T_l = REST_TL_G``) before each step, so each
+    step is reached from the relaxed robot, as the map was calibrated (what friction kept from
+    earlier steps is let go).
 
     ``propagation`` is a :class:`bendmap.twin.propagation.PropagationParams` (default: the
     twin's); ``step_g`` the largest tension increment of a move [gf].
@@ -60,7 +63,10 @@ def verify_sections_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDes
         clamp = ~st.outside[None]
         new = np.stack([np.asarray(ps.tl_g), np.asarray(ps.ts_g)], axis=1)[None]
         unload = (new[..., 1] < act[..., 1] - 1e-9) | (new[..., 0] > act[..., 0] + 1e-9)
-        if approach == "auto" and unload.any():
+        if approach == "relax":
+            state = move_sections(joints, state, np.full_like(act, REST_TL_G), step_g=step_g,
+                                  clamp=clamp)
+        elif approach == "auto" and unload.any():
             relax = act.copy()
             relax[..., 1] = np.where(unload, relax[..., 0], relax[..., 1])
             state = move_sections(joints, state, relax, step_g=step_g, clamp=clamp)
