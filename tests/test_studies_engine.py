@@ -5,7 +5,7 @@ import time
 import pytest
 
 from bendmap.errors import DataError, MissingDependencyError
-from bendmap.studies.engine import ProgressBar, client_for, map_rows
+from bendmap.studies.engine import MAX_CHUNK, ProgressBar, chunks_of, client_for, map_rows
 
 
 def _square(i, offset):
@@ -42,3 +42,21 @@ def test_map_rows_on_a_local_cluster_hands_every_row_over_once():
                  progress=ProgressBar(3, "items", stream=out))
     assert sorted(got) == [11, 14, 19]
     assert "3/3 items" in out.getvalue()
+
+
+def _squares(chunk, offset):
+    return [i * i + offset for i in chunk]
+
+
+def test_chunks_are_consecutive_about_two_per_worker_and_capped():
+    assert chunks_of(list(range(12)), 2) == [[0, 1, 2], [3, 4, 5], [6, 7, 8], [9, 10, 11]]
+    assert chunks_of([5, 7], 4) == [[5], [7]]
+    big = chunks_of(list(range(1000)), 2)
+    assert max(map(len, big)) == MAX_CHUNK and sum(big, []) == list(range(1000))
+
+
+def test_batched_map_rows_hands_every_row_of_every_chunk_over_once():
+    got = []
+    with client_for(None, workers=2, processes=False) as client:
+        map_rows(client, _squares, [3, 1, 2, 5, 4], 10, on_row=got.append, batched=True)
+    assert sorted(got) == [11, 14, 19, 26, 35]

@@ -3,7 +3,8 @@
 :func:`client_for` starts a ``dask.distributed.LocalCluster`` on this machine (the default) or
 connects to a running scheduler (``tcp://HOST:8786``) within a timeout, so an unreachable
 address is a one-line :class:`~bendmap.errors.DataError` after a few seconds, never a hang.
-:func:`map_rows` submits one task per index and hands every row to ``on_row`` as it completes.
+:func:`map_rows` submits one task per index (or per chunk of indices) and hands every row to
+``on_row`` as it completes.
 Every task computes its row from the study seed and its index only
 (:func:`bendmap.studies.scatter.robot_seeds`), so the results do not depend on the scheduler,
 on the number of workers or on the completion order. Remote workers need bendmap installed.
@@ -12,6 +13,7 @@ on the number of workers or on the completion order. Remote workers need bendmap
 from __future__ import annotations
 
 import logging
+import math
 import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
@@ -20,7 +22,7 @@ from typing import Any, TextIO
 
 from bendmap.errors import DataError, require
 
-__all__ = ["CONNECT_TIMEOUT_S", "client_for", "map_rows", "ProgressBar"]
+__all__ = ["CONNECT_TIMEOUT_S", "MAX_CHUNK", "client_for", "map_rows", "chunks_of", "ProgressBar"]
 
 #: How long to wait for a scheduler before giving up [s].
 CONNECT_TIMEOUT_S = 5.0
@@ -88,18 +90,40 @@ class ProgressBar:
         self._stream.flush()
 
 
+#: Most indices per task of a batched :func:`map_rows` (what an interruption can lose per
+#: worker, and the width of the lock-stepped validation).
+MAX_CHUNK = 8
+
+
+def chunks_of(indices: Sequence[int], workers: int, most: int = MAX_CHUNK) -> list[list[int]]:
+    """``indices`` cut into consecutive chunks: about two per worker, none over ``most``."""
+    if not indices:
+        return []
+    size = max(1, min(most, math.ceil(len(indices) / (2 * max(workers, 1)))))
+    return [list(indices[k:k + size]) for k in range(0, len(indices), size)]
+
+
 def map_rows(client: Any, func: Callable[..., Any], indices: Sequence[int], *args: Any,
-             on_row: Callable[[Any], None], progress: ProgressBar | None = None) -> None:
+             on_row: Callable[[Any], None], progress: ProgressBar | None = None,
+             batched: bool = False) -> None:
     """Run ``func(index, *args)`` for every index on ``client``; ``on_row(row)`` as each
-    completes (in completion order). A task's exception is raised here."""
+    completes (in completion order). A task's exception is raised here.
+
+    ``batched``: ``func(chunk, *args)`` takes a list of indices and returns their rows in that
+    order; one task per chunk (:func:`chunks_of`, from the client's number of worker threads).
+    """
     distributed = require("distributed", "dask")
     if not indices:
         return
-    futures = client.map(func, list(indices), *[[a] * len(indices) for a in args], pure=False)
+    items: list[Any] = list(indices)
+    if batched:
+        items = chunks_of(indices, sum(client.nthreads().values()))
+    futures = client.map(func, items, *[[a] * len(items) for a in args], pure=False)
     try:
         for fut in distributed.as_completed(futures):
-            on_row(fut.result())
-            if progress is not None:
-                progress.advance()
+            for row in fut.result() if batched else [fut.result()]:
+                on_row(row)
+                if progress is not None:
+                    progress.advance()
     finally:
         client.cancel(futures)

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -33,7 +33,8 @@ from bendmap.studies.scatter import DEFAULT_AS_BUILT, AsBuiltScatter, params_fro
 from bendmap.twin.params import TwinParams
 
 __all__ = ["RobotRow", "MonteCarloConfig", "robot_row", "montecarlo_columns", "HEADLINE",
-           "calibrate", "methods_from_sweeps", "validation_errors", "plan_error_mm", "STAGES"]
+           "calibrate", "methods_from_sweeps", "validation_errors", "validation_jobs",
+           "robot_rows", "plan_error_mm", "STAGES"]
 
 #: Stages of one robot, in order; ``time_<stage>_s`` columns time them.
 STAGES: tuple[str, ...] = ("sweeps", "fit", "validation", "plan")
@@ -100,18 +101,39 @@ def methods_from_sweeps(sweeps: Any, protocol: StudyProtocol) -> tuple[Any, dict
 def validation_errors(params: TwinParams, n_units: int, methods: Mapping[str, Any],
                       protocol: StudyProtocol, seed: int) -> dict[str, float]:
     """Mean % error of every method x approach, ``validation_<method>_<approach>_pct``; every
-    run starts a fresh twin with the same seed (all methods meet the same scatter)."""
+    run starts a fresh twin with the same seed (all methods meet the same scatter).
+
+    The runs go in lock step (:func:`bendmap.twin.lockstep.run_in_lockstep`): their twins'
+    moves are stepped together, with the same results as one run after the other."""
+    from bendmap.twin.lockstep import run_in_lockstep
+
+    jobs = validation_jobs(params, n_units, methods, protocol, seed)
+    return _errors_of(protocol, run_in_lockstep(list(jobs.values())))
+
+
+def validation_jobs(params: TwinParams, n_units: int, methods: Mapping[str, Any],
+                    protocol: StudyProtocol, seed: int) -> dict[str, Callable[[Any], float]]:
+    """The validation runs of one robot as :func:`~bendmap.twin.lockstep.run_in_lockstep`
+    jobs, by column (``validation_<method>_<approach>_pct``): each its mean % error."""
+    from bendmap.twin.lockstep import Lockstep, LockstepRobot
     from bendmap.twin.noise import DEFAULT_NOISE
-    from bendmap.twin.robot import TwinRobot
     from bendmap.validation.protocol import run_validation
 
-    out = {}
-    for name in protocol.methods:
-        for approach in protocol.approaches:
-            robot = TwinRobot(n_units, params, noise=DEFAULT_NOISE, seed=seed)
-            res = run_validation(robot, methods[name], protocol.validation(approach))
-            out[f"validation_{name}_{approach}_pct"] = float(res.summary()["mean_pct_error"])
-    return out
+    def job(method: Any, approach: str) -> Callable[[Lockstep], float]:
+        def run(lockstep: Lockstep) -> float:
+            robot = LockstepRobot(lockstep, n_units, params, noise=DEFAULT_NOISE, seed=seed)
+            res = run_validation(robot, method, protocol.validation(approach))
+            return float(res.summary()["mean_pct_error"])
+        return run
+
+    return {f"validation_{m}_{a}_pct": job(methods[m], a)
+            for m in protocol.methods for a in protocol.approaches}
+
+
+def _errors_of(protocol: StudyProtocol, outcomes: Sequence[Any]) -> dict[str, float]:
+    """The columns of one robot's validation outcomes (raises the first run's error)."""
+    cols = [f"validation_{m}_{a}_pct" for m in protocol.methods for a in protocol.approaches]
+    return {c: float(o.get()) for c, o in zip(cols, outcomes, strict=True)}
 
 
 def plan_error_mm(params: TwinParams, statics: Any, n_units: int, planner: str, seed: int,
@@ -138,10 +160,11 @@ def plan_error_mm(params: TwinParams, statics: Any, n_units: int, planner: str, 
             "plan_reached_max_rss_mm": s.get("reached_rss_max_mm", math.nan)}
 
 
-def _timed(values: dict[str, float], stage: str, compute: Callable[[], Any]) -> Any:
+def _timed(values: dict[str, float], stage: str, compute: Callable[..., Any], *args: Any
+           ) -> Any:
     t0 = time.perf_counter()
     try:
-        return compute()
+        return compute(*args)
     finally:
         values[f"time_{stage}_s"] = time.perf_counter() - t0
 
@@ -167,29 +190,85 @@ def montecarlo_columns(protocol: StudyProtocol) -> list[str]:
 
 def robot_row(index: int, config: MonteCarloConfig) -> RobotRow:
     """Draw robot ``index`` of the study and run every stage (module docstring) on it."""
+    return robot_rows([index], config)[0]
+
+
+@dataclass
+class _Fitted:
+    """A robot of :func:`robot_rows` between its fit and its validation."""
+
+    index: int
+    params: TwinParams
+    seeds: tuple[int, int, int]
+    values: dict[str, float]
+    statics: Any = None
+    methods: Any = None
+
+
+def _failed(robot: _Fitted, stage: str, exc: BendmapError) -> RobotRow:
+    return RobotRow(robot.index, f"{stage}: {exc}".replace("\n", " "), robot.values)
+
+
+def _fitted(index: int, config: MonteCarloConfig) -> _Fitted | RobotRow:
+    """Robot ``index`` drawn, swept and fitted (or its row if a stage failed)."""
     from bendmap.twin.params import shipped_twin_params
 
     s_params, s_sweeps, s_val, s_plan = (int(v) for v in
                                          robot_seeds(config.seed, index).generate_state(4))
     base = config.base or shipped_twin_params()
     params = params_from_scatter(base, config.scatter, np.random.default_rng(s_params))
-    n, proto = config.n_units, config.protocol
-    values: dict[str, float] = {
+    robot = _Fitted(index, params, (s_sweeps, s_val, s_plan), {
         "friction_scale_mean": float(np.mean(params.friction_scale)),
         "rod_scale_mean": float(np.mean(params.rod_scale)),
-        "clearance_deg": params.clearance_deg}
+        "clearance_deg": params.clearance_deg})
     stage = "sweeps"
     try:
-        sweeps = _timed(values, stage, lambda: calibrate(params, n, proto, s_sweeps))
+        sweeps = _timed(robot.values, stage, calibrate, params, config.n_units,
+                        config.protocol, s_sweeps)
         stage = "fit"
-        statics, methods = _timed(values, stage, lambda: methods_from_sweeps(sweeps, proto))
-        stage = "validation"
-        values.update(_timed(values, stage, lambda: validation_errors(params, n, methods, proto,
-                                                                      s_val)))
-        _headline(values, proto)
-        stage = "plan"
-        values.update(_timed(values, stage, lambda: plan_error_mm(params, statics, n,
-                                                                  proto.planner, s_plan)))
+        robot.statics, robot.methods = _timed(robot.values, stage, methods_from_sweeps,
+                                              sweeps, config.protocol)
     except BendmapError as exc:
-        return RobotRow(index, f"{stage}: {exc}".replace("\n", " "), values)
-    return RobotRow(index, "ok", values)
+        return _failed(robot, stage, exc)
+    return robot
+
+
+def robot_rows(indices: Sequence[int], config: MonteCarloConfig) -> list[RobotRow]:
+    """The rows of robots ``indices``, each the same as if run alone (one Dask task).
+
+    Every robot is swept and fitted on its own; then the validation runs of all of them go in
+    lock step (:func:`bendmap.twin.lockstep.run_in_lockstep`: the twins' moves of every run
+    of every robot stepped together); then each plan. ``time_validation_s`` is the lock-step
+    time shared out evenly over the robots."""
+    from bendmap.twin.lockstep import run_in_lockstep
+
+    n, proto = config.n_units, config.protocol
+    done: dict[int, RobotRow] = {}
+    live: list[_Fitted] = []
+    for index in indices:
+        got = _fitted(index, config)
+        if isinstance(got, RobotRow):
+            done[index] = got
+        else:
+            live.append(got)
+    jobs = [list(validation_jobs(r.params, n, r.methods, proto, r.seeds[1]).values())
+            for r in live]
+    t0 = time.perf_counter()
+    outcomes = run_in_lockstep([j for per_robot in jobs for j in per_robot])
+    share = (time.perf_counter() - t0) / max(len(live), 1)
+    per_robot = iter(outcomes)
+    for robot, robot_jobs in zip(live, jobs, strict=True):
+        robot.values["time_validation_s"] = share
+        mine = [next(per_robot) for _ in robot_jobs]
+        stage = "validation"
+        try:
+            robot.values.update(_errors_of(proto, mine))
+            _headline(robot.values, proto)
+            stage = "plan"
+            robot.values.update(_timed(robot.values, stage, plan_error_mm, robot.params,
+                                       robot.statics, n, proto.planner, robot.seeds[2]))
+        except BendmapError as exc:
+            done[robot.index] = _failed(robot, stage, exc)
+            continue
+        done[robot.index] = RobotRow(robot.index, "ok", robot.values)
+    return [done[i] for i in indices]

@@ -52,15 +52,16 @@ def _check_folder(folder: Path, spec: dict[str, Any], fresh: bool) -> list[Robot
     return rows_from_csv(rows_path)
 
 
-def run_study(func: Callable[..., RobotRow], args: tuple[Any, ...], count: int,
+def run_study(func: Callable[..., Any], args: tuple[Any, ...], count: int,
               spec: dict[str, Any], columns: Sequence[str], *,
               folder: str | os.PathLike[str] | None = None, scheduler: str | None = None,
               workers: int | None = None, processes: bool = True, fresh: bool = False,
-              progress: bool = True, what: str = "robots") -> StudyRun:
+              progress: bool = True, what: str = "robots", batched: bool = False) -> StudyRun:
     """Run ``func(index, *args)`` for ``index in range(count)`` on Dask (module docstring).
 
     ``columns``: value columns known in advance (the CSV header; columns a row adds later are
-    kept in memory and in the final, index-ordered rewrite).
+    kept in memory and in the final, index-ordered rewrite). ``batched``: ``func(chunk, *args)``
+    takes a list of indices and returns their rows (:func:`~bendmap.studies.engine.map_rows`).
     """
     if count < 1:
         raise DataError(f"a study needs at least one of its {what}, got {count}")
@@ -83,7 +84,8 @@ def run_study(func: Callable[..., RobotRow], args: tuple[Any, ...], count: int,
         if todo:
             bar = ProgressBar(count, what, done=len(done)) if progress else None
             with client_for(scheduler, workers=workers, processes=processes) as client:
-                map_rows(client, func, todo, *args, on_row=on_row, progress=bar)
+                map_rows(client, func, todo, *args, on_row=on_row, progress=bar,
+                         batched=batched)
     finally:
         if writer is not None:
             writer.close()

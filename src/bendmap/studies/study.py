@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from bendmap.studies.design import DESIGN_METRICS, DesignSpace, design_row, designs_from_space
-from bendmap.studies.montecarlo import HEADLINE, MonteCarloConfig, montecarlo_columns, robot_row
+from bendmap.studies.montecarlo import HEADLINE, MonteCarloConfig, montecarlo_columns, robot_rows
 from bendmap.studies.outputs import write_histograms, write_responses, write_summary
 from bendmap.studies.results import summary_from_rows
 from bendmap.studies.run import run_study
@@ -30,9 +30,9 @@ def montecarlo_study(config: MonteCarloConfig, folder: Folder = None, *,
     "validation_mean_pct_error": {"p5", "p50", "p95", "mean", "n"},
     "plan_reached_mean_rss_mm": {...}}, "failed_by_stage", "columns", "config", "resumed"}``."""
     cols = montecarlo_columns(config.protocol)
-    run = run_study(robot_row, (config,), config.robots, config.to_dict(), cols, folder=folder,
+    run = run_study(robot_rows, (config,), config.robots, config.to_dict(), cols, folder=folder,
                     scheduler=scheduler, workers=workers, processes=processes, fresh=fresh,
-                    progress=progress, what="robots")
+                    progress=progress, what="robots", batched=True)
     doc = summary_from_rows(run.rows, HEADLINE)
     doc.update(config=config.to_dict(), resumed=run.resumed)
     if folder is not None:

@@ -91,10 +91,15 @@ class TwinRobot:
         for name, v in (("tl_g", tl_g), ("ts_g", ts_g)):
             if not (np.isfinite(v) and lo <= v <= hi):
                 raise DataError(f"{name}={v!r} is outside {lo:g}..{hi:g} g")
-        self._state = theta_from_ramps(self._js, (self._n,), self._state.theta_deg,
-                                       np.array([[self._tl, self._ts]]),
-                                       np.array([[tl_g, ts_g]], float), step_g=self._step_g)
+        self._state = self._ramp(np.array([[self._tl, self._ts]]),
+                                 np.array([[tl_g, ts_g]], float))
         self._tl, self._ts = float(tl_g), float(ts_g)
+
+    def _ramp(self, start: np.ndarray, end: np.ndarray) -> StepResult:
+        """The state after the slow ramp ``start`` -> ``end`` (arrays (1, 2) of
+        ``(tl_g, ts_g)``); :class:`bendmap.twin.lockstep.LockstepRobot` batches it."""
+        return theta_from_ramps(self._js, (self._n,), self._state.theta_deg, start, end,
+                                step_g=self._step_g)
 
     def true_theta_deg(self) -> dict[str, float]:
         """The model's joint angles without tracker noise [deg]."""
