@@ -151,8 +151,22 @@ class Sweeps:
             col = getattr(self, name)
             if col is None:
                 raise DataError(f"{self.source}: no column {name!r}")
-            m &= col == value
+            if isinstance(value, str) and col.dtype.kind == "U":
+                codes, code_of = self._codes(name)
+                m &= codes == code_of.get(value, -1)
+            else:
+                m &= col == value
         return m
+
+    def _codes(self, name: str) -> tuple[np.ndarray, dict[str, int]]:
+        """A string column as integer codes, and the code of each value (computed once: the
+        fitting stages mask the same table hundreds of times)."""
+        cache: dict[str, tuple[np.ndarray, dict[str, int]]] = self.__dict__.setdefault(
+            "_code_cache", {})
+        if name not in cache:
+            values, codes = np.unique(getattr(self, name), return_inverse=True)
+            cache[name] = (codes.ravel(), {str(v): i for i, v in enumerate(values)})
+        return cache[name]
 
     def take(self, mask_or_index: np.ndarray) -> Sweeps:
         """A new table of the selected rows (boolean mask or integer index)."""
@@ -172,9 +186,9 @@ class Sweeps:
         """Every (n_units, unit, direction, tl_g) group present, sorted."""
         if len(self) == 0:
             return []
-        table = np.rec.fromarrays([self.n_units, self.unit, self.direction, self.tl_g],
-                                  names="n,u,d,t")  # type: ignore[call-overload]
-        seen = {(int(r.n), str(r.u), str(r.d), float(r.t)) for r in np.unique(table)}
+        seen = {(int(n), str(u), str(d), float(t)) for n, u, d, t in set(zip(
+            self.n_units.tolist(), self.unit.tolist(), self.direction.tolist(),
+            self.tl_g.tolist(), strict=True))}
         order = {name: i for i, name in enumerate(("distal", "middle", "proximal", "unit"))}
         return [SweepKey(*k) for k in sorted(
             seen, key=lambda k: (k[0], order.get(k[1], 9), k[1], DIRECTIONS.index(k[2]), k[3]))]
