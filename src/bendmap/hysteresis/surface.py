@@ -48,6 +48,17 @@ def _design(theta_deg: np.ndarray, tl_g: np.ndarray, p: int, q: int) -> np.ndarr
     return out
 
 
+def _ts_scalar(theta_deg: float, tl_g: float, coef: np.ndarray, p: int, q: int) -> np.ndarray:
+    """``_design(theta, tl) @ coef`` for one point, by the same float64 operations (the
+    scalar powers and products :func:`_design` computes on 0-d input, then the same 1-D dot
+    product), without the array overhead: the bisections call it 48 times per query."""
+    u = (np.float64(theta_deg) - _U_MID_DEG) / _U_HALF_DEG
+    v = (np.float64(tl_g) - _V_MID_G) / _V_HALF_G
+    up = [u ** i for i in range(p + 1)]
+    row = np.array([up[i] * v ** j for j in range(q + 1) for i in range(p + 1)])
+    return row @ coef  # type: ignore[no-any-return]
+
+
 def check_orders(orders: object) -> tuple[tuple[int, int], ...]:
     """Validate candidate ``(theta order, T_l order)`` pairs (1..7 and 0..3) and return them."""
     try:
@@ -99,6 +110,8 @@ class SurfaceFit:
 
     def ts_g(self, theta_deg: np.ndarray | float, tl_g: np.ndarray | float) -> np.ndarray:
         """``T_s`` [gf] at ``theta_deg`` [deg] and ``tl_g`` [gf] (broadcast shapes)."""
+        if isinstance(theta_deg, float) and isinstance(tl_g, float):
+            return _ts_scalar(theta_deg, tl_g, self.coef, self.theta_order, self.tl_order)
         th, tl = np.broadcast_arrays(np.asarray(theta_deg, float), np.asarray(tl_g, float))
         return _design(th, tl, self.theta_order, self.tl_order) @ self.coef
 
