@@ -65,6 +65,8 @@ def main() -> None:
     rows = [row(name, "1 worker", t1, "s"),
             row(name, "2 workers", t2, "s", ratio=statistics.median(ratios),
                 ratio_to="speed-up over 1 worker"),
+            row(name, "robots per minute, 1 worker", 60 * a.robots / t1, "robots/min"),
+            row(name, "robots per minute, 2 workers", 60 * a.robots / t2, "robots/min"),
             row(name, "1000 robots on 2 workers (extrapolated)", 1000 * t2 / a.robots / 60, "min"),
             row(name, "ok robots", d1["summary"]["ok"], "robots")]
     for s in STAGES:

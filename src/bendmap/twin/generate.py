@@ -28,6 +28,7 @@ from bendmap.twin.noise import (
     theta_readings_deg,
 )
 from bendmap.twin.params import TwinParams, shipped_twin_params
+from bendmap.twin.sweep_stepping import SweepSamples, sweep_samples
 
 log = logging.getLogger(__name__)
 
@@ -84,69 +85,88 @@ def sweeps_from_twin(params: TwinParams | None = None, *, sizes: tuple[int, ...]
         raise DataError(f"need 0 < step_g <= record_every_g, got {step_g!r}, {record_every_g!r}")
     rng = np.random.default_rng(seed)
     sims = [(n, float(tl)) for n in sizes for tl in tl_levels_g]
-    chains = [n for n, _ in sims]
-    n_sim, n_joint = len(sims), sum(chains)
-    owner = np.repeat(np.arange(n_sim), chains)
-    starts = np.concatenate(([0], np.cumsum(chains)[:-1]))
-    names = np.concatenate([unit_names(n) for n in chains])
+    chains = np.array([n for n, _ in sims])
+    n_joint = int(chains.sum())
+    owner = np.repeat(np.arange(len(sims)), chains)
     sc = scatter_from_noise(noise, rng, n_joint)
-    js = joint_set_from_params(p, chains, friction_mult=sc.friction, rod_mult=sc.rod,
+    js = joint_set_from_params(p, list(chains), friction_mult=sc.friction, rod_mult=sc.rod,
                                clearance_mult=sc.clearance)
     tl_sim = np.array([tl for _, tl in sims])
-    ts = tl_sim.copy()
-    theta = step_joints(js, np.zeros(n_joint), tl_sim[owner], ts[owner]).theta_deg
-    phase = np.zeros(n_sim, int)  # 0 rising, 1 falling, 2 done
-    every = max(1, int(round(record_every_g / step_g)))
-    sample = np.zeros(n_sim, int)
-    travel = np.zeros(n_sim)
-    past_stop = np.full(n_sim, -1.0)  # T_s travel since every unit reached the stop [gf]
-    rows: list[tuple[np.ndarray, ...]] = []
+    theta = step_joints(js, np.zeros(n_joint), tl_sim[owner], tl_sim[owner]).theta_deg
+    log.info("simulating %d sweeps on the twin (sizes %s)", len(sims), ",".join(map(str, sizes)))
+    got = sweep_samples(js, chains, tl_sim, theta, step_g=step_g,
+                        every=max(1, int(round(record_every_g / step_g))),
+                        overtravel_g=overtravel_g, max_ts_g=max_ts_g)
+    sim, ts_col, th_col, samp, t_col, falling = _readings(got, chains, noise, rng)
+    sim_j = np.repeat(sim, chains[sim])
+    unit = np.concatenate([unit_names(n) for n in chains])[_joint_index(sim, chains)]
+    order = np.lexsort((np.repeat(samp, chains[sim]), sim_j))
+    rep = chains[sim]
+    cols = {"n_units": chains[sim_j], "unit": unit,
+            "direction": np.where(np.repeat(falling, rep), "release", "bend"),
+            "tl_g": tl_sim[sim_j], "ts_g": np.repeat(ts_col, rep), "theta_deg": th_col,
+            "sweep_id": sim_j, "sample": np.repeat(samp, rep),
+            "host_time_s": np.repeat(t_col / ramp_rate_g_per_s, rep)}
+    cols["device_frame"] = np.floor(cols["host_time_s"] * frame_rate_hz).astype(np.int64) + 1000
+    return sweeps_from_columns({k: v[order] for k, v in cols.items()}, source="twin")
 
-    def record(mask: np.ndarray, direction: str) -> None:
-        sims_idx = np.flatnonzero(mask)
-        if not sims_idx.size:
-            return
-        ts_read = force_readings_g(noise, rng, ts[sims_idx])
-        j = np.flatnonzero(mask[owner])
-        th_read = theta_readings_deg(noise, rng, theta[j])
-        rep = np.asarray(chains)[sims_idx]
-        t_s = travel[sims_idx] / ramp_rate_g_per_s
-        rows.append((owner[j], names[j], np.full(len(j), direction), np.repeat(ts_read, rep),
-                     th_read, np.repeat(sample[sims_idx], rep), np.repeat(t_s, rep)))
-        sample[sims_idx] += 1
 
-    record(phase == 0, "bend")
-    log.info("simulating %d sweeps on the twin (sizes %s)", n_sim, ",".join(map(str, sizes)))
-    step = 0
-    while (phase < 2).any():
-        step += 1
-        up, down = phase == 0, phase == 1
-        ts = np.where(up, ts + step_g, np.where(down, np.maximum(ts - step_g, tl_sim), ts))
-        travel += np.where(phase < 2, step_g, 0.0)
-        res = step_joints(js, theta, tl_sim[owner], ts[owner], up[owner])
-        theta = res.theta_deg
-        all_stop = np.minimum.reduceat(np.abs(theta), starts) >= js.max_deg - 1e-9
-        past_stop = np.where(up & all_stop, np.maximum(past_stop, 0.0) + step_g, past_stop)
-        turn = up & ((past_stop > overtravel_g) | (ts >= max_ts_g))
-        finish = down & (ts <= tl_sim)
-        tick = step % every == 0
-        record(up & (tick | turn), "bend")
-        record(down & (tick | finish), "release")
-        phase = np.where(turn, 1, np.where(finish, 2, phase))
-        if finish.any():
-            done = int((phase == 2).sum())
-            log.debug("simulate: %d of %d sweeps done", done, n_sim,
-                      extra={"progress": (done, n_sim)})
-    cols = [np.concatenate(c) for c in zip(*rows, strict=True)]
-    sim, unit, direction, ts_col, th_col, samp, t_col = cols
-    order = np.lexsort((samp, sim))
-    n_units = np.array([n for n, _ in sims])[sim]
-    frame = np.floor(t_col * frame_rate_hz).astype(np.int64) + 1000
-    return sweeps_from_columns({
-        "n_units": n_units[order], "unit": unit[order], "direction": direction[order],
-        "tl_g": tl_sim[sim][order], "ts_g": ts_col[order], "theta_deg": th_col[order],
-        "sweep_id": sim[order], "sample": samp[order], "host_time_s": t_col[order],
-        "device_frame": frame[order]}, source="twin")
+def _joint_index(sim: np.ndarray, chains: np.ndarray) -> np.ndarray:
+    """The joint (in the flattened joint set) of every (sample, joint) row, sample by sample."""
+    starts = np.concatenate(([0], np.cumsum(chains)[:-1]))
+    rep = chains[sim]
+    within = np.arange(rep.sum()) - np.repeat(np.cumsum(rep) - rep, rep)
+    return np.repeat(starts[sim], rep) + within
+
+
+class _Drawn:
+    """Hands out normal draws made in advance, in the order they are asked for (so the sensor
+    models of :mod:`bendmap.twin.noise` see what a generator would have given them)."""
+
+    def __init__(self, z: np.ndarray) -> None:
+        self._z, self._at = z, 0
+
+    def standard_normal(self, shape: int | tuple[int, ...]) -> np.ndarray:
+        n = int(np.prod(shape))
+        out = self._z[self._at:self._at + n].reshape(shape)
+        self._at += n
+        return out
+
+
+def _readings(got: SweepSamples, chains: np.ndarray, noise: NoiseModel,
+              rng: np.random.Generator) -> tuple[np.ndarray, ...]:
+    """Sensor readings of every sample, the noise drawn in the order of the increment loop
+    (increment by increment; in each, the rising sweeps' samples, then the falling ones',
+    each as T_s of every sweep then the angles of their joints). Returns, per sample in that
+    order: sweep, T_s reading, angle readings (per joint, flattened), sample number, travel,
+    falling."""
+    order = np.lexsort((got.sim, got.falling, got.step))
+    step, falling, sim = got.step[order], got.falling[order], got.sim[order]
+    rep = chains[sim]
+    new_group = np.r_[True, (step[1:] != step[:-1]) | (falling[1:] != falling[:-1])]
+    group = np.cumsum(new_group) - 1
+    n_f, n_t = float(noise.force_sd_g > 0), float(noise.theta_sd_deg > 0)
+    m_g = np.bincount(group)
+    j_g = np.bincount(group, weights=rep).astype(np.int64)
+    size_g = (m_g * n_f + j_g * n_t).astype(np.int64)
+    base = np.cumsum(size_g) - size_g
+    head = np.flatnonzero(new_group)
+    rank = np.arange(sim.size) - head[group]
+    joints_before = np.cumsum(rep) - rep - (np.cumsum(rep) - rep)[head][group]
+    z = rng.standard_normal(int(size_g.sum()))
+    zf = z[base[group] + rank] if n_f else np.zeros(0)
+    t0 = base[group] + (m_g[group] if n_t and n_f else 0) + joints_before
+    zt = z[np.repeat(t0, rep) + (np.arange(rep.sum()) - np.repeat(np.cumsum(rep) - rep, rep))] \
+        if n_t else np.zeros(0)
+    ts_read = force_readings_g(noise, _Drawn(zf), got.ts_g[order])  # type: ignore[arg-type]
+    theta = got.theta_deg[order][np.arange(chains.max())[None, :] < rep[:, None]]
+    th_read = theta_readings_deg(noise, _Drawn(zt), theta)  # type: ignore[arg-type]
+    by_sim = np.lexsort((step, sim))
+    samp = np.empty(sim.size, np.int64)
+    first_of = np.r_[0, np.flatnonzero(np.diff(sim[by_sim])) + 1]
+    counts = np.diff(np.r_[first_of, sim.size])
+    samp[by_sim] = np.arange(sim.size) - np.repeat(first_of, counts)
+    return sim, ts_read, th_read, samp, got.travel_g[order], falling
 
 
 def reference_sweeps_text(params: TwinParams | None = None) -> str:
