@@ -71,3 +71,10 @@ def test_joint_sets_are_joined_in_order_and_must_share_their_scalars():
     other = joint_set_from_params(P.with_values(arm_mm=P.arm_mm + 1.0), [1])
     with pytest.raises(DataError, match=r"joint sets differ in arm_mm"):
         joint_set_from_sets([a, other])
+
+
+def test_a_lockstep_robot_outside_its_job_refuses_to_move():
+    robots = []
+    run_in_lockstep([lambda ls: robots.append(LockstepRobot(ls, 1, P, seed=0))])
+    with pytest.raises(DataError, match=r"a LockstepRobot moves only inside the job"):
+        robots[0].apply(100.0, 300.0)

@@ -74,9 +74,13 @@ class Lockstep:
         self._pending: list[_Move] = []
         self._back = threading.Semaphore(0)  # a protocol thread hands the turn back
         self.batches = 0  # number of batched steps taken (diagnostics)
+        self.threads: set[int] = set()  # idents of the protocol threads
 
     def ramp(self, robot: LockstepRobot, start: np.ndarray, end: np.ndarray) -> StepResult:
         """Called from a protocol thread: queue the move, give the turn back, wait."""
+        if threading.get_ident() not in self.threads:
+            raise DataError("a LockstepRobot moves only inside the job run_in_lockstep gave "
+                            "it (use TwinRobot elsewhere)")
         move = _Move(robot, start, end)
         self._pending.append(move)
         self._back.release()
@@ -165,6 +169,7 @@ def run_in_lockstep(jobs: Sequence[Callable[[Lockstep], Any]]) -> list[Outcome]:
     gates = [threading.Semaphore(0) for _ in jobs]
 
     def body(k: int) -> None:
+        ls.threads.add(threading.get_ident())
         gates[k].acquire()
         try:
             outcomes[k] = Outcome(value=jobs[k](ls))

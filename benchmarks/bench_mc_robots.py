@@ -1,0 +1,85 @@
+"""One chunk of Monte-Carlo robots (``robot_rows``), this tree against an older commit.
+
+    python3 benchmarks/bench_mc_robots.py [--baseline REV] [--robots K] [--rounds N]
+
+The baseline commit's ``src`` is extracted with ``git archive`` into a temporary folder;
+every round computes robots ``0 .. K-1`` of the paper protocol (``--units 3``, seed 1) once
+per version, each in a fresh interpreter, the versions interleaved; the per-robot time and
+its stage breakdown (``time_<stage>_s``) come from inside the process (imports excluded), the
+ratio is the median of the same-round ratios. The rows of the two versions (every value but
+the times) are checked identical before anything is reported. Default baseline: the commit
+this branch started from (before the lock-stepped validation and the event-stepped sweeps).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import _bench
+from _bench import emit, median, row
+
+ROOT = Path(__file__).resolve().parents[1]
+BASELINE = "c56260e"
+_CHILD = """
+import json, sys, time
+from bendmap.studies import montecarlo as mc
+cfg = mc.MonteCarloConfig(n_units=3, robots=1000, seed=1)
+idx = list(range(int(sys.argv[1])))
+t0 = time.perf_counter()
+rows = mc.robot_rows(idx, cfg) if hasattr(mc, "robot_rows") else [mc.robot_row(i, cfg) for i in idx]
+dt = time.perf_counter() - t0
+print(json.dumps({"per_robot_s": dt / len(idx),
+                  "stages": {s: sum(r.values.get(f"time_{s}_s", 0.0) for r in rows) / len(idx)
+                             for s in mc.STAGES},
+                  "rows": [[r.status, {k: v for k, v in r.values.items()
+                                       if not k.startswith("time_")}] for r in rows]}))
+"""
+
+
+def _run(src: Path, robots: int) -> dict:
+    env = {**os.environ, "PYTHONPATH": str(src), "OPENBLAS_NUM_THREADS": "1",
+           "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}  # as on a Dask worker
+    out = subprocess.run([sys.executable, "-c", _CHILD, str(robots)], env=env, check=True,
+                         capture_output=True, text=True).stdout
+    return json.loads(out.splitlines()[-1])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--baseline", default=BASELINE, help="git revision")
+    ap.add_argument("--robots", type=int, default=4)
+    ap.add_argument("--rounds", type=int, default=3)
+    a = ap.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        dest = Path(tmp) / "base"
+        dest.mkdir()
+        tar = subprocess.run(["git", "-C", str(ROOT), "archive", a.baseline, "src"],
+                             capture_output=True, check=True).stdout
+        subprocess.run(["tar", "-x", "-C", str(dest)], input=tar, check=True)
+        versions = {a.baseline: dest / "src", "this tree": Path(_bench.SRC)}
+        got: dict[str, list[dict]] = {k: [] for k in versions}
+        for _ in range(a.rounds):
+            for name, src in versions.items():
+                got[name].append(_run(src, a.robots))
+    base, new = got[a.baseline], got["this tree"]
+    if any(b["rows"] != n["rows"] for b, n in zip(base, new, strict=True)):
+        raise SystemExit("the two versions gave different rows")
+    name = f"montecarlo robots (paper protocol, --units 3, {a.robots} robots in one chunk)"
+    ratio = median([b["per_robot_s"] / n["per_robot_s"] for b, n in zip(base, new, strict=True)])
+    rows = [row(name, f"per robot ({a.baseline})", median([b["per_robot_s"] for b in base]), "s"),
+            row(name, "per robot (this tree)", median([n["per_robot_s"] for n in new]), "s",
+                ratio=ratio, ratio_to=f"faster than {a.baseline}")]
+    for s in base[0]["stages"]:
+        for label, runs in ((a.baseline, base), ("this tree", new)):
+            rows.append(row(name, f"  {s} ({label})", median([r["stages"][s] for r in runs]), "s"))
+    emit(rows)
+
+
+if __name__ == "__main__":
+    main()
