@@ -83,6 +83,101 @@ class _Recorder:
         return SweepSamples(*cols)
 
 
+@dataclass(frozen=True)
+class _Ramp:
+    """What every sweep follows (fixed while the sweeps run)."""
+
+    js: JointSet
+    owner: np.ndarray
+    starts: np.ndarray
+    tl_g: np.ndarray
+    step_g: float
+    every: int
+    overtravel_g: float
+    max_ts_g: float
+
+
+@dataclass
+class _State:
+    """Where every sweep is: angles (J,); T_s, travel, travel past the stop, phase (0 rising,
+    1 falling, 2 done) and increments taken (C,)."""
+
+    theta: np.ndarray
+    ts: np.ndarray
+    travel: np.ndarray
+    past: np.ndarray
+    phase: np.ndarray
+    k: np.ndarray
+
+
+@dataclass(frozen=True)
+class _Window:
+    """The coming ``width`` increments of every sweep, angles held: (W, C) tensions, travel,
+    travel past the stop, the loads (W, J), and each sweep's first event row (``width``:
+    none)."""
+
+    ts: np.ndarray
+    travel: np.ndarray
+    past: np.ndarray
+    grow: np.ndarray
+    m_t: np.ndarray
+    normal: np.ndarray
+    first: np.ndarray
+    has: np.ndarray
+
+
+def _look_ahead(r: _Ramp, st: _State, width: int) -> _Window:
+    up, down, live = st.phase == 0, st.phase == 1, st.phase < 2
+    incr = np.where(up, r.step_g, np.where(down, -r.step_g, 0.0))
+    a = _accumulated(st.ts, incr, width)
+    ts_seq = np.where(down, np.maximum(a, r.tl_g), a)
+    trav = _accumulated(st.travel, np.where(live, r.step_g, 0.0), width)
+    grow = up & _all_stop(r.js, st.theta, r.starts)
+    ps = np.where(grow, _accumulated(np.maximum(st.past, 0.0), np.full(st.ts.size, r.step_g),
+                                     width), st.past)
+    turn = up & ((ps > r.overtravel_g) | (ts_seq >= r.max_ts_g))
+    fin = down & (ts_seq <= r.tl_g)
+    valid = np.broadcast_to(live[r.owner], (width, len(r.js)))
+    move, m_t, normal = _first_slips(r.js, st.theta, np.broadcast_to(r.tl_g[r.owner],
+                                                                     valid.shape),
+                                     ts_seq[:, r.owner], up[r.owner], valid)
+    event = (np.logical_or.reduceat(move, r.starts, axis=1) | turn | fin) & live
+    has = event.any(axis=0)
+    first = np.where(has, event.argmax(axis=0), width)  # rows before it are quiet
+    return _Window(ts_seq, trav, ps, grow, m_t, normal, first, has)
+
+
+def _advance(r: _Ramp, st: _State, w: _Window, rec: _Recorder) -> None:
+    """Take every sweep through its quiet increments (samples on the ticks only) and, where
+    it has one, the full step of its event increment."""
+    width = w.ts.shape[0]
+    up, down, live = st.phase == 0, st.phase == 1, st.phase < 2
+    rows = np.arange(width)[:, None]
+    r_i, s_i = np.nonzero((rows < w.first) & live & ((st.k + rows + 1) % r.every == 0))
+    rec.add(st.k[s_i] + r_i + 1, down[s_i], s_i, w.ts[r_i, s_i], w.travel[r_i, s_i], st.theta)
+    e = np.flatnonzero(w.has)
+    last = np.maximum(w.first - 1, 0)
+    past_q = np.where(w.grow & (w.first > 0), w.past[last, np.arange(st.ts.size)], st.past)
+    q = np.flatnonzero(live & ~w.has)
+    st.ts[q], st.travel[q], st.past[q] = w.ts[-1, q], w.travel[-1, q], past_q[q]
+    st.k[q] += width
+    if not e.size:
+        return
+    at = (w.first[r.owner] % width, np.arange(len(r.js)))
+    new, _ = settle(r.js, st.theta, w.m_t[at], w.normal[at])
+    st.theta = np.where(w.has[r.owner], new, st.theta)
+    ts_e, trav_e = w.ts[w.first[e], e], w.travel[w.first[e], e]
+    stop_e = _all_stop(r.js, st.theta, r.starts)[e]
+    p_e = np.where(up[e] & stop_e, np.maximum(past_q[e], 0.0) + r.step_g, past_q[e])
+    turn_e = up[e] & ((p_e > r.overtravel_g) | (ts_e >= r.max_ts_g))
+    fin_e = down[e] & (ts_e <= r.tl_g[e])
+    k_e = st.k[e] + w.first[e] + 1
+    keep = (k_e % r.every == 0) | turn_e | fin_e
+    rec.add(k_e[keep], down[e][keep], e[keep], ts_e[keep], trav_e[keep], st.theta)
+    st.ts[e], st.travel[e], st.past[e], st.k[e] = ts_e, trav_e, p_e, k_e
+    st.phase[e] = np.where(turn_e, 1, np.where(fin_e, 2, st.phase[e]))
+
+
 def sweep_samples(js: JointSet, chains: np.ndarray, tl_g: np.ndarray, theta_deg: np.ndarray,
                   *, step_g: float, every: int, overtravel_g: float,
                   max_ts_g: float) -> SweepSamples:
@@ -90,66 +185,19 @@ def sweep_samples(js: JointSet, chains: np.ndarray, tl_g: np.ndarray, theta_deg:
     ``T_s = T_l``; ``chains`` (C,) joints per sweep, ``tl_g`` (C,) its T_l [gf]."""
     chains = np.asarray(chains, np.int64)
     n_sim = chains.size
-    owner = np.repeat(np.arange(n_sim), chains)
     starts = np.concatenate(([0], np.cumsum(chains)[:-1]))
+    ramp = _Ramp(js, np.repeat(np.arange(n_sim), chains), starts, tl_g, step_g, every,
+                 overtravel_g, max_ts_g)
+    st = _State(np.array(theta_deg, float), tl_g.astype(float), np.zeros(n_sim),
+                np.full(n_sim, -1.0), np.zeros(n_sim, np.int64), np.zeros(n_sim, np.int64))
     rec = _Recorder(chains, starts)
-    theta = np.array(theta_deg, float)
-    ts, travel = tl_g.astype(float), np.zeros(n_sim)
-    past = np.full(n_sim, -1.0)
-    phase = np.zeros(n_sim, np.int64)  # 0 rising, 1 falling, 2 done
-    k = np.zeros(n_sim, np.int64)
-    everyone = np.arange(n_sim)
-    rec.add(k.copy(), phase == 1, everyone, ts.copy(), travel.copy(), theta)
+    rec.add(st.k.copy(), st.phase == 1, np.arange(n_sim), st.ts.copy(), st.travel.copy(),
+            st.theta)
     most = max(_MIN_WINDOW, _WINDOW_CELLS // len(js))
     width = _MIN_WINDOW
-    while (phase < 2).any():
-        up, down, live = phase == 0, phase == 1, phase < 2
-        incr = np.where(up, step_g, np.where(down, -step_g, 0.0))
-        a = _accumulated(ts, incr, width)
-        ts_seq = np.where(down, np.maximum(a, tl_g), a)
-        trav = _accumulated(travel, np.where(live, step_g, 0.0), width)
-        stop0 = _all_stop(js, theta, starts)
-        grow = up & stop0
-        ps = np.where(grow, _accumulated(np.maximum(past, 0.0), np.full(n_sim, step_g),
-                                         width), past)
-        turn = up & ((ps > overtravel_g) | (ts_seq >= max_ts_g))
-        fin = down & (ts_seq <= tl_g)
-        valid = np.broadcast_to(live[owner], (width, len(js)))
-        move, m_t, normal = _first_slips(js, theta, np.broadcast_to(tl_g[owner], valid.shape),
-                                         ts_seq[:, owner], up[owner], valid)
-        slip = np.logical_or.reduceat(move, starts, axis=1)
-        event = (slip | turn | fin) & live
-        has = event.any(axis=0)
-        first = np.where(has, event.argmax(axis=0), width)  # rows before it are quiet
-        # the quiet increments: only the samples on the ticks
-        rows = np.arange(width)[:, None]
-        quiet = (rows < first) & live
-        tick = quiet & ((k + rows + 1) % every == 0)
-        r_i, s_i = np.nonzero(tick)
-        rec.add(k[s_i] + r_i + 1, down[s_i], s_i, ts_seq[r_i, s_i], trav[r_i, s_i], theta)
-        # the event increment of every sweep that has one: the full step
-        e = np.flatnonzero(has)
-        last = np.maximum(first - 1, 0)
-        past_q = np.where(grow & (first > 0), ps[last, everyone], past)
-        if e.size:
-            at = (first[owner] % width, np.arange(len(js)))
-            new, _ = settle(js, theta, m_t[at], normal[at])
-            theta = np.where(has[owner], new, theta)
-            ts_e, trav_e = ts_seq[first[e], e], trav[first[e], e]
-            stop_e = _all_stop(js, theta, starts)[e]
-            p_e = np.where(up[e] & stop_e, np.maximum(past_q[e], 0.0) + step_g, past_q[e])
-            turn_e = up[e] & ((p_e > overtravel_g) | (ts_e >= max_ts_g))
-            fin_e = down[e] & (ts_e <= tl_g[e])
-            k_e = k[e] + first[e] + 1
-            keep = (k_e % every == 0) | turn_e | fin_e
-            rec.add(k_e[keep], down[e][keep], e[keep], ts_e[keep], trav_e[keep], theta)
-        quiet_all = live & ~has
-        q = np.flatnonzero(quiet_all)
-        ts[q], travel[q], past[q] = ts_seq[-1, q], trav[-1, q], past_q[q]
-        k[q] += width
-        if e.size:
-            ts[e], travel[e], past[e], k[e] = ts_e, trav_e, p_e, k_e
-            phase[e] = np.where(turn_e, 1, np.where(fin_e, 2, phase[e]))
-        width = min(most, max(_MIN_WINDOW, 2 * (int(first[has].max()) + 1) if e.size
-                              else 2 * width))
+    while (st.phase < 2).any():
+        w = _look_ahead(ramp, st, width)
+        _advance(ramp, st, w, rec)
+        width = min(most, max(_MIN_WINDOW, 2 * (int(w.first[w.has].max()) + 1)
+                              if w.has.any() else 2 * width))
     return rec.samples()
