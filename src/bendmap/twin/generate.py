@@ -97,6 +97,11 @@ def sweeps_from_twin(params: TwinParams | None = None, *, sizes: tuple[int, ...]
     got = sweep_samples(js, chains, tl_sim, theta, step_g=step_g,
                         every=max(1, int(round(record_every_g / step_g))),
                         overtravel_g=overtravel_g, max_ts_g=max_ts_g)
+    ends = np.sort(got.finish_step)
+    for at in np.unique(ends):  # the progress the increment loop reported, in its order
+        done = int(np.searchsorted(ends, at, side="right"))
+        log.debug("simulate: %d of %d sweeps done", done, len(sims),
+                  extra={"progress": (done, len(sims))})
     sim, ts_col, th_col, samp, t_col, falling = _readings(got, chains, noise, rng)
     sim_j = np.repeat(sim, chains[sim])
     unit = np.concatenate([unit_names(n) for n in chains])[_joint_index(sim, chains)]

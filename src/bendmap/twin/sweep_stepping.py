@@ -39,7 +39,7 @@ class SweepSamples:
     ``step``: the increment that took it (0: the start); ``falling``: taken while T_s fell;
     ``sim``: the sweep; ``ts_g``: true T_s [gf]; ``travel_g``: T_s travel so far [gf];
     ``theta_deg``: the angles of the sweep's joints, shape (samples, joints of the largest
-    chain), the rest NaN.
+    chain), the rest NaN. ``finish_step`` (C,): the increment at which each sweep ended.
     """
 
     step: np.ndarray
@@ -48,6 +48,7 @@ class SweepSamples:
     ts_g: np.ndarray
     travel_g: np.ndarray
     theta_deg: np.ndarray
+    finish_step: np.ndarray
 
 
 def _all_stop(js: JointSet, theta: np.ndarray, starts: np.ndarray) -> np.ndarray:
@@ -78,9 +79,10 @@ class _Recorder:
             th[has, j] = theta[self.first_joint[sim[has]] + j]
         self.parts.append((step, falling, sim, ts, travel, th))
 
-    def samples(self) -> SweepSamples:
-        cols = [np.concatenate(c) for c in zip(*self.parts, strict=True)]
-        return SweepSamples(*cols)
+    def samples(self, finish_step: np.ndarray) -> SweepSamples:
+        step, falling, sim, ts, travel, theta = (np.concatenate(c)
+                                                 for c in zip(*self.parts, strict=True))
+        return SweepSamples(step, falling, sim, ts, travel, theta, finish_step)
 
 
 @dataclass(frozen=True)
@@ -100,7 +102,7 @@ class _Ramp:
 @dataclass
 class _State:
     """Where every sweep is: angles (J,); T_s, travel, travel past the stop, phase (0 rising,
-    1 falling, 2 done) and increments taken (C,)."""
+    1 falling, 2 done), increments taken and the increment it ended at (C,)."""
 
     theta: np.ndarray
     ts: np.ndarray
@@ -108,6 +110,7 @@ class _State:
     past: np.ndarray
     phase: np.ndarray
     k: np.ndarray
+    end: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -176,6 +179,7 @@ def _advance(r: _Ramp, st: _State, w: _Window, rec: _Recorder) -> None:
     rec.add(k_e[keep], down[e][keep], e[keep], ts_e[keep], trav_e[keep], st.theta)
     st.ts[e], st.travel[e], st.past[e], st.k[e] = ts_e, trav_e, p_e, k_e
     st.phase[e] = np.where(turn_e, 1, np.where(fin_e, 2, st.phase[e]))
+    st.end[e[fin_e]] = k_e[fin_e]
 
 
 def sweep_samples(js: JointSet, chains: np.ndarray, tl_g: np.ndarray, theta_deg: np.ndarray,
@@ -189,7 +193,8 @@ def sweep_samples(js: JointSet, chains: np.ndarray, tl_g: np.ndarray, theta_deg:
     ramp = _Ramp(js, np.repeat(np.arange(n_sim), chains), starts, tl_g, step_g, every,
                  overtravel_g, max_ts_g)
     st = _State(np.array(theta_deg, float), tl_g.astype(float), np.zeros(n_sim),
-                np.full(n_sim, -1.0), np.zeros(n_sim, np.int64), np.zeros(n_sim, np.int64))
+                np.full(n_sim, -1.0), np.zeros(n_sim, np.int64), np.zeros(n_sim, np.int64),
+                np.zeros(n_sim, np.int64))
     rec = _Recorder(chains, starts)
     rec.add(st.k.copy(), st.phase == 1, np.arange(n_sim), st.ts.copy(), st.travel.copy(),
             st.theta)
@@ -200,4 +205,4 @@ def sweep_samples(js: JointSet, chains: np.ndarray, tl_g: np.ndarray, theta_deg:
         _advance(ramp, st, w, rec)
         width = min(most, max(_MIN_WINDOW, 2 * (int(w.first[w.has].max()) + 1)
                               if w.has.any() else 2 * width))
-    return rec.samples()
+    return rec.samples(st.end)
