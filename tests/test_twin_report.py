@@ -91,3 +91,27 @@ def test_params_equal_uses_a_relative_tolerance():
     assert not params_equal(P, replace(P, friction_scale=tuple(fs)))
     assert not params_equal(P, replace(P, variant="coulomb"))
 
+
+
+def test_calibration_logs_every_fit_as_a_progress_step(monkeypatch, caplog):
+    import logging
+
+    import bendmap.twin.report as report
+
+    calls = []
+
+    def fake_fit(variant, n_starts, warm=None):
+        calls.append(variant.name)
+        return FitResult(variant, P, 1.0 + len(calls), 0, -float(len(variant.free)), 0.0,
+                         True, n_starts)
+
+    monkeypatch.setattr(report, "fit_variant", fake_fit)
+    with caplog.at_level(logging.DEBUG, logger="bendmap.twin.report"):
+        report.run_calibration(n_starts=1)
+    steps = [r.progress for r in caplog.records if hasattr(r, "progress")]
+    assert len(steps) == len(calls) > len(VARIANTS)
+    assert steps == [(k + 1, len(calls)) for k in range(len(calls))]
+    caplog.clear()
+    with caplog.at_level(logging.DEBUG, logger="bendmap.twin.report"):
+        report.refit_calibration((VARIANTS[0].name, VARIANTS[-1].name), [], P)
+    assert [r.progress for r in caplog.records if hasattr(r, "progress")] == [(1, 2), (2, 2)]

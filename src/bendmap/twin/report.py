@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import os
 from dataclasses import asdict, replace
 from pathlib import Path
@@ -21,34 +22,50 @@ from bendmap.twin.params import TwinParams, save_twin_params
 __all__ = ["CALIBRATION_STARTS", "run_calibration", "refit_calibration", "results_from_doc",
            "report_markdown", "write_calibration"]
 
+log = logging.getLogger(__name__)
+
 #: Starts per variant of the shipped calibration.
 CALIBRATION_STARTS = 3
 
 
 def run_calibration(n_starts: int = CALIBRATION_STARTS) -> tuple[list[FitResult], FitResult]:
     """Fit every variant of :data:`~bendmap.twin.calibrate.VARIANTS`; return all and the
-    selected one."""
+    selected one. Each fit is logged at DEBUG with ``extra={"progress": (done, total)}`` (the
+    command line's progress line)."""
+    fitted = [v for v in VARIANTS if v.halton_starts != 0]
+    steps = _Steps(2 * len(fitted) - 1 + len(VARIANTS) - len(fitted))
     results: list[FitResult] = []
-    for v in VARIANTS:
-        if v.halton_starts == 0:
-            continue
+    for v in fitted:
         nested = [r for r in results if set(r.variant.free) <= set(v.free)
                   and set(r.variant.fixed) <= set(v.fixed) | {(k, 0.0) for k in v.free}]
         warm = min(nested, key=lambda r: r.rss).params if nested else None
         starts = n_starts if v.halton_starts is None else v.halton_starts
-        results.append(fit_variant(v, n_starts=starts, warm=warm))
+        results.append(steps.done(fit_variant(v, n_starts=starts, warm=warm)))
     # second pass: every variant also starts from the overall best fit, projected onto it
     # (ingredients it lacks switched off), so a simpler variant is not judged by a worse basin
     best = min(results, key=lambda r: r.rss)
     for i, r in enumerate(results):
         if r is best:
             continue
-        again = fit_variant(r.variant, n_starts=0, warm=best.params)
+        again = steps.done(fit_variant(r.variant, n_starts=0, warm=best.params))
         if again.rss < r.rss:
             results[i] = replace(again, n_starts=r.n_starts + 1)
-    results += [fit_variant(v, n_starts=0, warm=best.params) for v in VARIANTS
+    results += [steps.done(fit_variant(v, n_starts=0, warm=best.params)) for v in VARIANTS
                 if v.halton_starts == 0]
     return results, select_model(results)
+
+
+class _Steps:
+    """Counts the fits of a calibration run and logs each one as a progress step."""
+
+    def __init__(self, total: int) -> None:
+        self.total, self.count = total, 0
+
+    def done(self, r: FitResult) -> FitResult:
+        self.count += 1
+        log.debug("fitted %s (rss %.4f)", r.variant.name, r.rss,
+                  extra={"progress": (self.count, self.total)})
+        return r
 
 
 def results_from_doc(doc: dict, params: TwinParams, n_starts: int) -> list[FitResult]:
@@ -66,9 +83,10 @@ def refit_calibration(names: tuple[str, ...], previous: list[FitResult], warm: T
     the selected one. For when the full run is too slow for the machine at hand."""
     old = {r.variant.name: r for r in previous}
     results = []
+    steps = _Steps(sum(v.name in names for v in VARIANTS))
     for v in VARIANTS:
         if v.name in names:
-            results.append(fit_variant(v, n_starts=0, warm=warm))
+            results.append(steps.done(fit_variant(v, n_starts=0, warm=warm)))
         elif v.name in old:
             results.append(old[v.name])
     return results, select_model(results)
