@@ -195,3 +195,27 @@ def test_the_lattice_particles_beat_the_map_alone_within_the_budget(bendmap_meth
         out[lp] = run_validation(TwinRobot(1, noise=DEFAULT_NOISE, seed=1), m, s).summary()
     assert out[160]["mean_abs_error_deg"] < out[0]["mean_abs_error_deg"]
     assert out[160]["mean_commands"] <= 4 and out[160]["max_commands"] <= 8
+
+
+def test_a_t_l_dip_lands_a_chain_unit_between_the_steps_where_offsets_do_not(bendmap_method):
+    # 2 units, proximal at 8 deg, T_l = 800 g: the T_s steps there are ~3 deg wide; the
+    # feed-forward lands below the target and no T_s (or small offset detour) lands closer
+    errors = {}
+    for dips in (0, 2):
+        robot = TwinRobot(2, noise=DEFAULT_NOISE, seed=0)
+        ctl = _controller(bendmap_method, 2, dip_units=dips)
+        _start(robot, ctl, 800.0)
+        res = ctl.reach(robot, "proximal", 8.0, 800.0)
+        errors[dips] = abs(res.error_deg)
+        if dips:
+            assert res.reached and res.commands <= 4
+            assert any(math.isnan(theta) for _, theta in res.history)  # a detour
+    assert errors[0] > 0.1 >= errors[2]
+
+
+def test_chains_get_particles_per_unit(bendmap_method):
+    for n in (1, 3):
+        ctl = _controller(bendmap_method, n, lattice_particles=10)
+        assert ctl.particles is not None and ctl.particles.n_particles == 10 * n
+    with pytest.raises(DataError, match=r"dip_units must be an integer in 0..3, got 4"):
+        ControlSettings(dip_units=4)

@@ -1,5 +1,4 @@
 import numpy as np
-import pytest
 
 from bendmap.control.particles import ParticleChain
 from bendmap.control.vernier import best_path, candidate_paths
@@ -24,7 +23,30 @@ def test_best_path_lands_the_particles_on_the_target_or_gives_none():
     paths = candidate_paths(150.0, 600.0, 900.0)
     p = best_path(pc, paths, 0, now + 0.8, 0.1, 0.8, ts_cap_g=900.0)
     assert p is not None
-    land = pc.predict([p])[0, :, 0] @ pc.weights
-    assert land == pytest.approx(now + 0.8, abs=0.15)
+    singles = [q for q in paths if len(q) == 1]
+    hit = (np.abs(pc.predict([p, *singles])[:, :, 0] - (now + 0.8)) <= 0.1) @ pc.weights
+    # the prior is broad (nothing measured yet): a hit for a good part of it, more likely
+    # than with any single T_s
+    assert hit[0] >= 0.2 and hit[0] > hit[1:].max()
     # around a path that moves nothing, nothing releases the joint 0.8 deg
     assert best_path(pc, [((150.0, 600.0),)], 0, now - 0.8, 0.1, -0.8) is None
+
+
+def test_dip_detours_release_toward_a_low_t_l_and_return():
+    paths = candidate_paths(800.0, 1400.0, 2800.0, dips=True)
+    dips = [p for p in paths if len(p) == 2]
+    assert dips and all(p[0][0] <= 800.0 and p[-1][0] == 800.0 for p in dips)
+    assert ((0.0, 0.0), (800.0, 1400.0)) in dips  # released onto T_l' = 0, back to T_s
+    assert all(tl <= ts <= 2800.0 for p in paths for tl, ts in p)
+    offsets = [p for p in candidate_paths(800.0, 1400.0, 2800.0) if len(p) == 2]
+    assert min(p[0][0] for p in offsets) > 200.0 > min(p[0][0] for p in dips)
+
+
+def test_best_path_takes_no_path_that_may_land_farther_away():
+    pc = ParticleChain(1, n_particles=40, seed=0)
+    pc.reset(150.0)
+    pc.advance(150.0, 600.0)
+    now = float(pc.theta_deg @ pc.weights)
+    # asking for certainty above 1 rules out every path
+    assert best_path(pc, candidate_paths(150.0, 600.0, 900.0), 0, now + 0.8, 0.1, 0.8,
+                     ts_cap_g=900.0, sure=1.01) is None

@@ -89,11 +89,12 @@ class ControlSettings:
     min_step_g: float = 4.0
     frozen_repeats: int = 4
     lattice_particles: int = 48
+    dip_units: int = 2
 
     def __post_init__(self) -> None:
         for name, lo, hi in (("max_commands", 1, 100), ("settle_samples", 0, 1000),
                              ("window_samples", 1, 10000), ("frozen_repeats", 0, 1000),
-                             ("lattice_particles", 0, 4096)):
+                             ("lattice_particles", 0, 4096), ("dip_units", 0, 3)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
                 raise DataError(f"ControlSettings.{name} must be an integer in {lo}..{hi}, "

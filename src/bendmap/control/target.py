@@ -87,8 +87,8 @@ class ClosedLoopController:
         self.units = tuple(self.commander.state.theta_deg)
         self._offset_g: dict[str, float] = {}
         if self.particles is None and self.settings.lattice_particles:
-            self.particles = ParticleChain(self.n_units,
-                                           n_particles=self.settings.lattice_particles)
+            self.particles = ParticleChain(
+                self.n_units, n_particles=self.settings.lattice_particles * self.n_units)
 
     def reset(self, tl_g: float) -> None:
         """Declare the relaxed start state at ``tl_g`` [gf]; forget this trial's offsets."""
@@ -212,14 +212,22 @@ class ClosedLoopController:
         """The particles' choice of the next tension path (None: nothing lands closer)."""
         assert self.particles is not None
         paths = candidate_paths(t.tl, t.ts_now, t.cap,
-                                detours=t.n + 2 <= self.settings.max_commands)
+                                detours=t.n + 2 <= self.settings.max_commands,
+                                dips=self.n_units <= self.settings.dip_units)
         return best_path(self.particles, paths, self.units.index(t.unit), t.theta,
                          self.settings.tolerance_deg, t.theta - t.meas[t.unit], ts_cap_g=t.cap)
+
+    def _short_at_cap(self, t: _Trial) -> bool:
+        """True when the particles predict that even T_s at the cap lands below the target."""
+        assert self.particles is not None
+        pc = self.particles
+        at_cap = pc.predict([((t.tl, t.cap),)])[0, :, self.units.index(t.unit)] @ pc.weights
+        return bool(at_cap < t.theta - self.settings.tolerance_deg)
 
     def _no_path(self, t: _Trial) -> tuple[str, str]:
         """Why no tension path helps: a tension limit in the way, or the lattice."""
         err = t.theta - t.meas[t.unit]
-        if err > 0 and t.ts_now >= t.cap - 0.05 * (t.cap + t.tl):
+        if err > 0 and (t.ts_now >= t.cap - 0.05 * (t.cap + t.tl) or self._short_at_cap(t)):
             return "tension_limit", (f"needs T_s above {t.cap:.0f} gf (ts_max_g "
                                      f"{self.settings.ts_max_g:g} gf or the stop)")
         if err < 0 and t.ts_now <= t.tl + 1e-9:

@@ -23,16 +23,36 @@ __all__ = ["candidate_paths", "best_path"]
 #: stick band and the steps grow with it).
 _SINGLE = (-0.5, -0.38, -0.28, -0.2, -0.14, -0.09, -0.055, -0.03, -0.012,
            0.012, 0.03, 0.055, 0.09, 0.14, 0.2, 0.28, 0.38, 0.5)
+#: Dip detours (``dips=True``): T_l' dips to these fractions of the target's T_l, T_s' goes to
+#: ``T_l' + g (T_s - T_l')`` (g = 0: released onto T_l'), and the return to ``T_s + d (T_s + T_l)``
+#: at the target's T_l. A deep release at a low T_l and a re-bend lands where the breakaway's
+#: normal force puts it: between the lattice's points even where its steps are 3 deg wide.
+_DIP_TL = (0.0, 0.4, 0.8)
+_DIP_TS = (0.0, 0.25, 0.6)
+_DIP_BACK_TS = (-0.2, -0.1, -0.04, 0.0, 0.04, 0.1)
+#: Offset detours (``dips=False``): ``(T_l + a s, T_s + b s) -> (T_l, T_s + c s)``, s = T_s + T_l.
 _DETOUR_TL = (-0.25, -0.15, -0.075, 0.075, 0.15, 0.25)
 _DETOUR_TS = (-0.3, -0.2, -0.12, -0.06, 0.0, 0.075, 0.15)
 _BACK_TS = (-0.05, 0.0, 0.05, 0.1, 0.16)
 
 
-def candidate_paths(tl_g: float, ts_now_g: float, ts_cap_g: float, *, detours: bool = True
-                    ) -> list[Path]:
+def _detour_points(tl_g: float, ts_now_g: float, dips: bool) -> list[tuple[float, float, float]]:
+    """``(T_l', T_s', T_s'')`` of every detour before clipping (module constants)."""
+    scale = ts_now_g + tl_g
+    if dips:
+        return [(f * tl_g, f * tl_g + g * (ts_now_g - f * tl_g), ts_now_g + d * scale)
+                for f in _DIP_TL for g in _DIP_TS for d in _DIP_BACK_TS]
+    return [(tl_g + a * scale, ts_now_g + b * scale, ts_now_g + c * scale)
+            for a in _DETOUR_TL for b in _DETOUR_TS for c in _BACK_TS]
+
+
+def candidate_paths(tl_g: float, ts_now_g: float, ts_cap_g: float, *, detours: bool = True,
+                    dips: bool = False) -> list[Path]:
     """Tension paths from ``(tl_g, ts_now_g)`` that end at ``tl_g`` with ``T_l <= T_s <= cap``.
 
-    Detour T_l stays inside the tension range; every T_s is clipped into ``[T_l, cap]``.
+    Detours: offsets of both tensions scaled with ``T_s + T_l``, or (``dips``) T_l dipped
+    toward 0 with T_s released toward it, then back. Detour T_l stays inside the tension
+    range; every T_s is clipped into ``[T_l, cap]``.
     """
     lo, hi = TENSION_RANGE_G
     scale = ts_now_g + tl_g
@@ -49,17 +69,13 @@ def candidate_paths(tl_g: float, ts_now_g: float, ts_cap_g: float, *, detours: b
             out.append(p)
     if not detours:
         return out
-    for dtl in _DETOUR_TL:
-        tl1 = float(tl_g + dtl * scale)
+    for tl1, ts1, ts2 in _detour_points(float(tl_g), float(ts_now_g), dips):
         if not lo <= tl1 <= min(hi, ts_cap_g):
             continue
-        for d1 in _DETOUR_TS:
-            for d2 in _BACK_TS:
-                p = ((tl1, ts(ts_now_g + d1 * scale, tl1)),
-                     (float(tl_g), ts(ts_now_g + d2 * scale, tl_g)))
-                if p not in seen:
-                    seen.add(p)
-                    out.append(p)
+        p = ((float(tl1), ts(ts1, tl1)), (float(tl_g), ts(ts2, tl_g)))
+        if p not in seen:
+            seen.add(p)
+            out.append(p)
     return out
 
 
@@ -84,42 +100,60 @@ def _refined(paths: Sequence[Path], scale: float, ts_cap_g: float) -> list[Path]
 
 
 def _scores(pc: ParticleChain, paths: Sequence[Path], unit_index: int, theta_deg: float,
-            tolerance_deg: float, detour_cost: float, n_sample: int
-            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            tolerance_deg: float, error_now_deg: float, detour_cost: float, n_sample: int
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     idx, w = pc.sample(n_sample)
     err = np.abs(pc.predict(paths, idx)[:, :, unit_index] - theta_deg)  # (K, S)
     hit = (err <= tolerance_deg) @ w
     score = hit - detour_cost * np.array([len(p) - 1 for p in paths])
-    return score, hit, err @ w
+    closer = (err < abs(error_now_deg) - 0.5 * tolerance_deg) @ w
+    return score, hit, err @ w, closer
+
+
+def _joined(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...]) -> tuple[np.ndarray, ...]:
+    return tuple(np.concatenate(v) for v in zip(a, b, strict=True))
 
 
 def best_path(pc: ParticleChain, paths: Sequence[Path], unit_index: int, theta_deg: float,
               tolerance_deg: float, error_now_deg: float, *, detour_cost: float = 0.15,
-              max_points: int = 2, ts_cap_g: float = math.inf, n_sample: int = 24
-              ) -> Path | None:
+              max_points: int = 2, ts_cap_g: float = math.inf, n_sample: int = 24,
+              sure: float = 0.8) -> Path | None:
     """The path most likely to land ``unit_index`` within ``tolerance_deg`` of ``theta_deg``.
 
     Score: probability of a hit (particle weights) minus ``detour_cost`` per extra set-point;
-    the best few of ``paths`` are refined once on a finer grid. Where no path is likely to
-    hit (< 0.2), the one with the smallest expected |error|, if that beats the present
-    |error| ``error_now_deg`` by half the tolerance; else None.
+    detours are predicted only where no single set-point scores ``1 - detour_cost`` (none
+    could win), and the best few paths are refined once on a finer grid. Only paths that
+    land closer than the present |error| ``error_now_deg`` (by half the tolerance) for at
+    least ``sure`` of the weight are taken: a correction must not make things worse. Where
+    none is likely to hit (< 0.2), the one of smallest expected |error|, if that beats the
+    present |error| by half the tolerance; else None.
     """
-    paths = [p for p in paths if len(p) <= max_points]
-    if not paths:
+    singles = [p for p in paths if len(p) == 1]
+    detours = [p for p in paths if 1 < len(p) <= max_points]
+    if not singles:
+        singles, detours = detours, []
+    if not singles:
         return None
-    args = (pc, unit_index, theta_deg, tolerance_deg, detour_cost, n_sample)
-    score, hit, mean_err = _scores(pc, paths, *args[1:])
+    args = (unit_index, theta_deg, tolerance_deg, error_now_deg, detour_cost, n_sample)
+    scored = [singles]
+    cols: tuple[np.ndarray, ...] = _scores(pc, singles, *args)
+    if detours and cols[0].max() < 1.0 - detour_cost:
+        scored.append(detours)
+        cols = _joined(cols, _scores(pc, detours, *args))
+    every = [p for group in scored for p in group]
+    score, _, mean_err, _ = cols
     top = np.unique(np.concatenate([np.argsort(-score)[:2], np.argsort(mean_err)[:2]]))
-    fine = [p for p in _refined([paths[i] for i in top], sum(pc.tensions_g), ts_cap_g)
+    fine = [p for p in _refined([every[i] for i in top], sum(pc.tensions_g), ts_cap_g)
             if len(p) <= max_points]
-    s2, h2, e2 = _scores(pc, fine, *args[1:])
-    paths = [*paths, *fine]
-    score, hit, mean_err = (np.concatenate(v) for v in ((score, s2), (hit, h2), (mean_err, e2)))
+    every += fine
+    score, hit, mean_err, closer = _joined(cols, _scores(pc, fine, *args))
+    score = np.where(closer >= sure, score, -np.inf)
     k = int(np.argmax(score))
-    if hit[k] >= 0.2:
-        return paths[k]
-    k = int(np.argmin(mean_err))
-    return paths[k] if mean_err[k] < abs(error_now_deg) - 0.5 * tolerance_deg else None
+    if hit[k] >= 0.2 and closer[k] >= sure:
+        return every[k]
+    k = int(np.argmin(np.where(closer >= sure, mean_err, np.inf)))
+    ok = closer[k] >= sure and mean_err[k] < abs(error_now_deg) - 0.5 * tolerance_deg
+    return every[k] if ok else None
 
 
 def chain_cost(theta_deg: np.ndarray, target_deg: np.ndarray) -> np.ndarray:
