@@ -187,7 +187,8 @@ def test_a_noise_free_reading_may_repeat_and_frozen_check_can_be_off(bendmap_met
 
 
 def test_the_lattice_particles_beat_the_map_alone_within_the_budget(bendmap_method):
-    s = ValidationSettings(theta_deg=(8.0, 12.0), tl_g=(150.0, 400.0), approach="bend")
+    # T_l = 800 g, where the steps are widest (at 150 and 400 g both reach the tolerance)
+    s = ValidationSettings(theta_deg=(8.0, 12.0), tl_g=(150.0, 800.0), approach="bend")
     out = {}
     for lp in (0, 160):
         m = ClosedLoopMethod(bendmap_method.hmap, ControlSettings(lattice_particles=lp),

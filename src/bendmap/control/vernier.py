@@ -3,8 +3,11 @@
 T_s alone at the target's T_l lands the joint on a lattice of angles; a detour through another
 T_l moves the breakaway to another normal force, so it lands between the lattice's points
 (:mod:`bendmap.control.particles`). :func:`candidate_paths` lists single T_s set-points at the
-target's T_l and two-point detours ``(T_l', T_s') -> (T_l, T_s'')``; :func:`best_path` picks the
-one most likely to land within the tolerance, a detour only when it is worth its extra command.
+target's T_l and two-point detours ``(T_l', T_s') -> (T_l, T_s'')``: small offsets of both
+tensions, or (``dips``) T_l dipped toward 0 with T_s released toward it, then a re-bend at the
+target's T_l, which lands between the points even where the T_s steps are 3 deg wide (T_l =
+800 g). :func:`best_path` picks the one most likely to land within the tolerance, a detour only
+when it is worth its extra command, and none the particles do not trust to land closer.
 """
 
 from __future__ import annotations
