@@ -18,6 +18,7 @@ from collections.abc import Callable
 import numpy as np
 
 from bendmap.control.chain import reach_chain
+from bendmap.control.particles import ParticleChain
 from bendmap.control.settings import ControlSettings
 from bendmap.control.target import ClosedLoopController
 from bendmap.errors import DataError
@@ -65,7 +66,11 @@ def execute_plan_closed_loop(plan: Plan, path: ReferencePath, robot_for: Callabl
                 robot = robot_for(n_out)
                 robot.relax()
                 robot.apply(ps.tl_g, ps.tl_g)
-                ctl = ClosedLoopController(hmap, n_out, s, recentre)
+                # one particle set per chain, not per unit: the path figures (docs/control.md)
+                # were measured so; per unit (the validation loop's) is not measured on paths
+                pc = (ParticleChain(n_out, n_particles=s.lattice_particles)
+                      if s.lattice_particles else None)
+                ctl = ClosedLoopController(hmap, n_out, s, recentre, pc)
                 ctl.reset(ps.tl_g)
             assert ctl is not None
             planned = theta_from_columns(np.asarray(ps.theta_deg), n_out)
