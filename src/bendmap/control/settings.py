@@ -73,8 +73,14 @@ class ControlSettings:
         ``sensor_sd_deg`` is 0, as a noise-free reading legitimately repeats).
     lattice_particles : int
         Candidate twins of this trial's scatter that choose the corrections
-        (:mod:`bendmap.control.particles`, :mod:`bendmap.control.vernier`); 0 corrects on the
-        map's branches alone.
+        (:mod:`bendmap.control.particles`, :mod:`bendmap.control.vernier`), per unit of the
+        chain (three scatter values per joint to pin down); 0 corrects on the map's branches
+        alone.
+    dip_units : int
+        Chains of at most this many units may, as the last resort before ``step_floor``,
+        correct with a T_l dip (release toward a low T_l, re-bend at the target's T_l;
+        :func:`bendmap.control.vernier.candidate_paths`); 0 never dips. Three units do not:
+        their particles predict so deep a detour too poorly.
     """
 
     tolerance_deg: float = 0.1
