@@ -7,8 +7,8 @@ Writes DIR/twin_params.json and DIR/twin_calibration.md (default DIR: the packag
 folder, i.e. it reproduces the shipped files). ``--check`` only compares the result with the
 shipped parameters and exits 1 if they differ. The stages (fitting, selection, writing) and
 each fit as a step go to stderr as the CLI's long commands show them
-(``bendmap._cli._progress``): on a terminal, or with ``--progress``; ``-v`` prints them as log lines, ``-q`` shows errors only. ``--refit``
-fits only the named variants, started from the shipped parameters, and keeps every other
+(``bendmap._cli._progress``): on a terminal, or with ``--progress``; ``-v`` prints them as
+log lines, ``-q`` shows errors only. ``--refit`` fits only the named variants, started from the shipped parameters, and keeps every other
 variant's row of the shipped run (for a machine too slow for the full run; the report says so).
 """
 
