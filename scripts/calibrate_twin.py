@@ -3,13 +3,14 @@
     python3 scripts/calibrate_twin.py [--out DIR] [--check] [--refit VARIANT ...]
                                       [--progress] [-q | -v]
 
-Writes DIR/twin_params.json and DIR/twin_calibration.md (default DIR: the package data
-folder, i.e. it reproduces the shipped files). ``--check`` only compares the result with the
-shipped parameters and exits 1 if they differ. The stages (fitting, selection, writing) and
-each fit as a step go to stderr as the CLI's long commands show them
-(``bendmap._cli._progress``): on a terminal, or with ``--progress``; ``-v`` prints them as
-log lines, ``-q`` shows errors only. ``--refit`` fits only the named variants, started from the shipped parameters, and keeps every other
-variant's row of the shipped run (for a machine too slow for the full run; the report says so).
+Writes DIR/twin_params.json and DIR/twin_calibration.md (default DIR: the package data folder,
+i.e. it reproduces the shipped files). ``--check`` only compares the result with the shipped
+parameters and exits 1 if they differ. The stages (fitting, selection, writing) and each fit as
+a step go to stderr as the CLI's long commands show them (``bendmap._cli._progress``): on a
+terminal, or with ``--progress``; ``-v`` prints them as log lines, ``-q`` shows errors only.
+``--refit`` fits only the named variants, started from the shipped parameters, and keeps every
+other variant's row of the shipped run (for a machine too slow for the full run; the report
+says so).
 """
 
 from __future__ import annotations
