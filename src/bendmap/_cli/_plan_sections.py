@@ -19,9 +19,33 @@ def _cache_folder() -> Path:
     return Path(root) / "bendmap" if root else Path.home() / ".cache" / "bendmap"
 
 
+def _figure_format(fig_path: str) -> str:
+    from bendmap.viz.common import FIGURE_FORMATS
+
+    suffix = fig_path.rsplit(".", 1)[-1].lower() if "." in fig_path else ""
+    if suffix not in FIGURE_FORMATS:
+        raise DataError(f"{fig_path}: unknown figure file type {suffix!r}; valid: "
+                        f"{', '.join('.' + f for f in FIGURE_FORMATS)}")
+    return suffix
+
+
+def section_figure_bytes(desc: Any, path: Any, plan: Any, fig_path: str) -> bytes:
+    """Both panels of a multi-section plan (``viz.sections.plot_section_plan``: the insertion
+    every fourth step, the tensions per section) as ``.png``, ``.svg`` or ``.pdf`` content."""
+    import numpy as np
+
+    from bendmap.viz.common import figure_bytes
+    from bendmap.viz.sections import plot_section_plan
+
+    suffix = _figure_format(fig_path)
+    path_xy = np.asarray(path.xy_from_s(np.linspace(0.0, path.length_mm, 400)))
+    axes = plot_section_plan(desc, path_xy, plan)
+    return figure_bytes(axes[0].figure, suffix, dpi=150)
+
+
 def run_sections(args: argparse.Namespace, ops: list[str], path: Any) -> int:
     """Plan for ``default_robot(args.sections)``, verify on the twin, print or write."""
-    from bendmap.fileio import atomic_write_text
+    from bendmap.fileio import atomic_write_many
     from bendmap.naming import MAX_SECTIONS
     from bendmap.planning.sections_insertion import sections_insertion_steps
     from bendmap.planning.sections_registry import (
@@ -45,6 +69,8 @@ def run_sections(args: argparse.Namespace, ops: list[str], path: Any) -> int:
                         "robot yet; use --execute open-loop (with --approach direct|auto|relax)")
     name = args.planner or DEFAULT_SECTIONS_PLANNER
     get_sections_planner(name)
+    if args.figure:
+        _figure_format(args.figure)  # a bad file type fails before the fit
     desc = default_robot(s)
     sections_insertion_steps(path, desc, step_mm=args.step_mm)  # bad paths fail before the fit
     if ops:
@@ -58,8 +84,12 @@ def run_sections(args: argparse.Namespace, ops: list[str], path: Any) -> int:
         smap = cached_sections_map(desc, _cache_folder())
     plan = plan_sections(name, path, smap, desc, step_mm=args.step_mm, verify=not args.no_twin,
                          approach=args.approach or "auto")
+    files = []  # rendered first, written together: a failure leaves none of them
     if args.out:
-        atomic_write_text(args.out, plan.to_csv_text())
+        files.append((args.out, plan.to_csv_text().encode("utf-8")))
+    if args.figure:
+        files.append((args.figure, section_figure_bytes(desc, path, plan, args.figure)))
+    atomic_write_many(files)
     if args.json:
         print_json(plan.to_dict())
     else:
