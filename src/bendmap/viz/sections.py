@@ -197,8 +197,9 @@ def plot_section_insertion(description: RobotDescription, path_xy: object, plan:
         alpha = 0.35 + 0.65 * (i + 1) / len(chosen)
         parts = section_insertion_xy(description, st.theta_deg, st.depth_mm)
         for j, (outside, inside) in enumerate(parts):
-            x_in = np.maximum(inside[[0, -1], 0], -CHANNEL_STUB_MM) if len(inside) else ()
-            if len(x_in) and x_in[1] > x_in[0]:  # straight on the axis, clipped to the stub
+            x_in = np.maximum(inside[[0, -1], 0] if len(inside) else np.zeros(2),
+                              -CHANNEL_STUB_MM)
+            if x_in[1] > x_in[0]:  # straight on the axis, clipped to the stub
                 ax.plot(x_in, [0.0, 0.0], "-", color=INSIDE_COLOUR, lw=2.5, label=inside_label)
                 inside_label = "_inside"
             if len(outside):
