@@ -221,3 +221,41 @@ def test_map_without_the_smaller_sizes_explains_insertion(tmp_path, capsys):
     assert err == (f"bendmap plan: error: {m2}: a map of 2-unit robots; planning for --units 2 "
                    "needs a map for every number of units outside the channel during insertion "
                    "(1..2); missing: 1 (fit it from sweeps of robots of 1..2 units)\n")
+
+
+@pytest.fixture(scope="module")
+def sections2_map_file(sections2, tmp_path_factory):
+    from bendmap.statics.io_sections import save_sections_map
+
+    path = tmp_path_factory.mktemp("plan_sections") / "map2.json"
+    save_sections_map(sections2[1], path)
+    return path
+
+
+@pytest.mark.parametrize(("name", "magic"), [("fig.png", b"\x89PNG\r\n\x1a\n"),
+                                             ("fig.pdf", b"%PDF-"), ("fig.svg", b"<?xml")])
+def test_plan_sections_figure_writes_both_panels(sections2_map_file, tmp_path, capsys, name,
+                                                 magic):
+    fig, csv = tmp_path / name, tmp_path / "plan.csv"
+    assert main(["plan", "--sections", "2", str(sections2_map_file), "--arc-radius", "70",
+                 "--arc-angle", "90", "--planner", "straight", "--no-twin", "--step-mm", "8.75",
+                 "--figure", str(fig), "-o", str(csv)]) == 0
+    data = fig.read_bytes()
+    assert data.startswith(magic) and len(data) > 5000
+    assert csv.read_text().startswith("step,depth_mm,n_outside,n_active,")
+    if name.endswith(".svg"):  # both panels: the insertion (a) and the tensions (b)
+        text = data.decode()
+        assert "(a) straight: steps 4, 8, 12" in text and "(b) straight: tensions" in text
+    assert "planner: straight (2 sections, 6 units)" in capsys.readouterr().out
+
+
+def test_plan_sections_bad_figure_type_fails_before_planning(sections2_map_file, tmp_path,
+                                                             capsys):
+    fig, csv = tmp_path / "fig.jpg", tmp_path / "plan.csv"
+    assert main(["plan", "--sections", "2", str(sections2_map_file), "--arc-radius", "70",
+                 "--arc-angle", "90", "--planner", "straight", "--no-twin",
+                 "--figure", str(fig), "-o", str(csv)]) == 2
+    err = capsys.readouterr().err
+    assert "fig.jpg: unknown figure file type 'jpg'; valid: .png, .svg, .pdf" in err
+    assert err.count("\n") == 1
+    assert not fig.exists() and not csv.exists()  # nothing written
