@@ -81,7 +81,8 @@ def _add_path_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="machine-readable output")
     add_out(p, "PLAN.csv", "write the plan as CSV")
     p.add_argument("--figure", metavar="FIG.png",
-                   help="draw the insertion steps, four per panel (Figure 11)")
+                   help="draw the insertion steps, four per panel (Figure 11); with --sections "
+                   "every fourth step and the tensions per section")
 
 
 def register(subparsers: Any) -> None:
