@@ -194,3 +194,31 @@ def test_plan_of_another_robot_is_refused(two_section_plan):
         plot_section_plan(default_robot(3), xy, plan)
     with pytest.raises(DataError, match=r"reference path: expected an \(n >= 2, 2\) array"):
         plot_section_insertion(default_robot(2), xy[:, :1], plan)
+
+
+def test_reached_shapes_are_drawn_dashed_when_verified(two_section_plan):
+    import dataclasses
+
+    from bendmap.planning.result import Reached
+    from bendmap.viz.sections import plot_section_insertion, section_insertion_xy
+
+    desc, xy, plan = two_section_plan
+    ax = plot_section_insertion(desc, xy, plan)  # not verified: nothing dashed
+    assert not [ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]
+    # "reached": every outside joint 2 deg more than planned
+    steps = []
+    for s in plan.steps:
+        th = tuple(t + 2.0 if i < s.n_outside else 0.0 for i, t in enumerate(s.theta_deg))
+        steps.append(dataclasses.replace(s, reached=Reached(th, 1.0, 1.0, 1.0, 1.0, 1.0)))
+    verified = dataclasses.replace(plan, steps=tuple(steps))
+    ax = plot_section_insertion(desc, xy, verified, every=8)
+    (line,) = _lines(ax, "_reached s1 step 16")
+    want = section_insertion_xy(desc, steps[15].reached.theta_deg, 70.0)[0][0]
+    np.testing.assert_allclose(line.get_xydata(), want)
+    assert line.get_linestyle() == "--"
+    assert {ln.get_label() for ln in ax.get_lines() if ln.get_label().startswith("_reached s")} \
+        == {f"_reached s{j} step {k}" for j in (1, 2) for k in (8, 16, 24)} - {"_reached s2 step 8"}
+    assert "reached on the twin (dashed)" in [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "1.00 mm reached" in ax.get_title()
+    ax = plot_section_insertion(desc, xy, verified, reached=False)
+    assert not _lines(ax, "_reached s1 step 16")

@@ -170,8 +170,27 @@ def _score_text(plan: SectionsPlan) -> str:
     return text
 
 
+def _plot_reached(ax: Axes, description: RobotDescription, plan: SectionsPlan,
+                  chosen: Sequence[int]) -> None:
+    """The shapes reached on the twin at the ``chosen`` steps: thin dashed lines in the section
+    colours beyond the origin (labels ``_reached s<j> step <k>``, one legend entry)."""
+    label = "reached on the twin (dashed)"
+    for st in plan.steps:
+        if st.step not in chosen or st.reached is None:
+            continue
+        parts = section_insertion_xy(description, st.reached.theta_deg, st.depth_mm)
+        for j, (outside, _) in enumerate(parts):
+            if len(outside):
+                ax.plot(outside[:, 0], outside[:, 1], "--", lw=0.9, alpha=0.8,
+                        color=SECTION_COLOURS[j % len(SECTION_COLOURS)],
+                        label=f"_reached s{j + 1} step {st.step}")
+        ax.plot([], [], "--", lw=0.9, color="0.3", label=label)
+        label = "_reached"
+
+
 def plot_section_insertion(description: RobotDescription, path_xy: object, plan: SectionsPlan,
-                           *, every: int = 4, ax: Axes | None = None) -> Axes:
+                           *, every: int = 4, reached: bool = True,
+                           ax: Axes | None = None) -> Axes:
     """The insertion steps of a multi-section plan over its reference path (Figure 11 analogue).
 
     Draws the reference path (label ``reference path``) and, at every ``every``-th step (and
@@ -181,6 +200,9 @@ def plot_section_insertion(description: RobotDescription, path_xy: object, plan:
     the step number at the tip; earlier steps fainter. The part inside is straight on the x axis
     and drawn only to x = -:data:`CHANNEL_STUB_MM`. The channel (x <= 0) is shaded; the
     title names the planner and the plan's mean ``rss_mm`` (planned, reached, bound).
+
+    With ``reached`` (default) and a plan verified on the twin, the shapes reached at the same
+    steps are drawn thin and dashed in the section colours (legend ``reached on the twin``).
 
     ``path_xy``: (K, 2) reference points [mm]; ``plan``: a
     :class:`~bendmap.planning.sections_result.SectionsPlan` of ``description``.
@@ -209,6 +231,8 @@ def plot_section_insertion(description: RobotDescription, path_xy: object, plan:
         tip = parts[0][0][-1] if len(parts[0][0]) else parts[0][1][-1]
         ax.annotate(str(k), tip, xytext=(3, 3), textcoords="offset points", fontsize=7,
                     color="0.25")
+    if reached:
+        _plot_reached(ax, description, plan, chosen)
     ax.axvspan(min(-CHANNEL_STUB_MM, float(path[:, 0].min())) - 3.0, 0.0, color="0.93", zorder=0,
                label="channel (x ≤ 0)")
     ax.set_aspect("equal", adjustable="datalim")
