@@ -12,7 +12,14 @@
    while T_s ramps (the calibration's path) and with both ramped together from 200 g (the
    path a proximal joint's equivalent pair follows when the distal tendons ramp);
 5. the section maps alone: each section's map against noise-free section sweeps at its own
-   calibration levels and at the midpoints between them (above 400 g), mean abs. unit error.
+   calibration levels and at the midpoints between them (above 400 g), mean abs. unit error;
+6. the decomposition on the validation path (noise-free, ``mu_sd = 0``, the grid, the composed
+   solutions): from the twin's tendon tensions at every joint after the ramp (read from its
+   internal state, for diagnosis only), the loads in the map's convention (the own pair at the
+   section's entry, the pass-through pairs at the joint). Per section bend: (a) the map's
+   angles at its own predicted loads minus the map's angles at the twin's loads (the
+   propagation / tendon-direction model's error), (b) the map's angles at the twin's loads
+   minus the twin's angles (the joint maps' error); (a) + (b) is the total.
 """
 
 from __future__ import annotations
@@ -136,13 +143,81 @@ def section_maps(desc):  # type: ignore[no-untyped-def]
         print(f"| {name} | {' / '.join(f'{v:.2f}' for v in errs)} |")
 
 
+def _map_loads(ch, tl, ts, th):  # type: ignore[no-untyped-def]
+    """(J, 2) moment [g mm] and normal force [g] the composed map puts on every joint."""
+    from bendmap.statics.section_chain import _directions
+
+    arm = np.asarray(ch.arm_mm)
+    h, wrap, out = _directions(ch, th[None])[0], 0.0, np.zeros((ch.n_joints, 2))
+    for m in range(ch.n_joints - 1, -1, -1):
+        j = ch.section_of_joint[m]
+        if m == ch.n_joints - 1 or ch.section_of_joint[m + 1] != j:
+            entry = wrap
+        w = np.full(j + 1, wrap)
+        w[j] = entry
+        f = np.exp(-ch.mu * h[:j + 1] * w)
+        s_t, l_t = ts[:j + 1] * f, tl[:j + 1] / f
+        out[m] = (arm[:j + 1] * (s_t - l_t)).sum(), (s_t + l_t).sum()
+        wrap += np.deg2rad(abs(th[m]))
+    return out
+
+
+def _twin_loads(ch, tension):  # type: ignore[no-untyped-def]
+    """The twin's (J, 2) loads from its tendon tensions (S, 2, J), in the map's convention."""
+    arm, out = np.asarray(ch.arm_mm), np.zeros((ch.n_joints, 2))
+    for m in range(ch.n_joints):
+        j = ch.section_of_joint[m]
+        t = tension[:j + 1, :, m].copy()
+        t[j] = tension[j, :, ch.starts[j] + len(ch.units[j]) - 1]
+        out[m] = (arm[:j + 1] * (t[:, 1] - t[:, 0])).sum(), t.sum()
+    return out
+
+
+def _map_theta(ch, loads):  # type: ignore[no-untyped-def]
+    arm, th = np.asarray(ch.arm_mm), np.zeros(ch.n_joints)
+    for m, um in enumerate(ch.joint_maps()):
+        a = arm[ch.section_of_joint[m]]
+        s, lt = (loads[m, 1] + loads[m, 0] / a) / 2, (loads[m, 1] - loads[m, 0] / a) / 2
+        th[m] = np.sign(s - lt) * float(um.theta_from_ts(min(s, lt), max(s, lt), errors="nan"))
+    return th
+
+
+def decomposition(desc, smap):  # type: ignore[no-untyped-def]
+    ch, starts = smap.chain, np.asarray(smap.chain.starts)
+    print("\n| target | total / (a) loads / (b) maps, per section (distal first) [deg] |\n"
+          "| ---: | --- |")
+    e = []
+    for i, t in enumerate(targets_for(desc.n_sections)):
+        tl, ts = np.array(t.tl_g), ts_for_target(smap, "composed", t)
+        tw = MultiSectionTwin(desc, propagation=PropagationParams(mu_sd=0.0), noise=NOISE_FREE,
+                              seed=_target_seed(0, i))
+        tw.apply(t.tl_g, t.tl_g)
+        tw.relax()
+        tw.apply(t.tl_g, ts.tolist())
+        th_tw, tension = tw._state.theta_deg[0], tw._state.tension_g[0]
+        th_map = smap.forward(tl, ts).theta_deg
+        at_twin = _map_theta(ch, _twin_loads(ch, tension))
+        assert np.allclose(_map_theta(ch, _map_loads(ch, tl, ts, th_map)), th_map, atol=1e-6)
+        b = [np.add.reduceat(x, starts) for x in (th_map - th_tw, th_map - at_twin,
+                                                   at_twin - th_tw)]
+        e.append(np.abs(b))
+        print(f"| {i} | {' ; '.join(' / '.join(f'{v:+.2f}' for v in x) for x in b)} |")
+    m = np.mean(e, 0)
+    for name, v in zip(("total", "(a) loads", "(b) maps"), m, strict=True):
+        print(f"| mean abs. {name} | {v.mean():.2f}: {' / '.join(f'{x:.2f}' for x in v)} |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--sections", type=int, default=4)
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    ap.add_argument("--only", choices=["decomposition"], default=None)
     args = ap.parse_args()
     desc = default_robot(args.sections)
     smap = calibrated_sections_map(desc)
+    if args.only == "decomposition":
+        decomposition(desc, smap)
+        return
     print(f"S = {args.sections}, mu fitted {smap.mu:.3f}\n\n| twin | mean abs. error [deg] | "
           "per section [deg] |\n| --- | ---: | --- |")
     scatter(desc, smap, args.seeds)
@@ -150,6 +225,7 @@ def main() -> None:
     capstan(desc, smap)
     load_path()
     section_maps(desc)
+    decomposition(desc, smap)
 
 
 if __name__ == "__main__":
