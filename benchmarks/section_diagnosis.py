@@ -12,7 +12,8 @@
    while T_s ramps (the calibration's path) and with both ramped together from 200 g (the
    path a proximal joint's equivalent pair follows when the distal tendons ramp);
 5. the section maps alone: each section's map against noise-free section sweeps at its own
-   calibration levels and at the midpoints between them (above 400 g), mean abs. unit error;
+   calibration levels and at the midpoints between them (above 400 g), mean abs. unit error,
+   and the most proximal section's error level by level;
 6. the decomposition on the validation path (noise-free, ``mu_sd = 0``, the grid, the composed
    solutions): from the twin's tendon tensions at every joint after the ramp (read from its
    internal state, for diagnosis only), the loads in the map's convention (the own pair at the
@@ -29,6 +30,7 @@ import argparse
 import _bench  # noqa: F401  (puts src on sys.path)
 import numpy as np
 
+from bendmap.errors import InfeasibleError
 from bendmap.robot import default_robot
 from bendmap.statics.sections import SectionsMap
 from bendmap.twin.noise import DEFAULT_NOISE, NOISE_FREE, NoiseModel
@@ -141,6 +143,13 @@ def section_maps(desc):  # type: ignore[no-untyped-def]
                 for u in unit_names(k) for b in [(s.direction == "bend") & (s.unit == u)]]
             errs.append(float(np.nanmean(np.concatenate(e))))
         print(f"| {name} | {' / '.join(f'{v:.2f}' for v in errs)} |")
+        if name == "at the levels":  # the most proximal section, level by level
+            bend = s.direction == "bend"
+            err, tl = np.concatenate(e), np.concatenate([s.tl_g[bend & (s.unit == u)]
+                                                         for u in unit_names(k)])
+            per = {float(v): float(np.nanmean(err[tl == v])) for v in np.unique(tl)}
+            print(f"| s{len(errs)} by T_l level | "
+                  f"{', '.join(f'{v:g}: {x:.2f}' for v, x in per.items())} |")
 
 
 def _map_loads(ch, tl, ts, th):  # type: ignore[no-untyped-def]
@@ -188,7 +197,11 @@ def decomposition(desc, smap):  # type: ignore[no-untyped-def]
           "| ---: | --- |")
     e = []
     for i, t in enumerate(targets_for(desc.n_sections)):
-        tl, ts = np.array(t.tl_g), ts_for_target(smap, "composed", t)
+        try:
+            tl, ts = np.array(t.tl_g), ts_for_target(smap, "composed", t)
+        except InfeasibleError:
+            print(f"| {i} | infeasible on this map |")
+            continue
         tw = MultiSectionTwin(desc, propagation=PropagationParams(mu_sd=0.0), noise=NOISE_FREE,
                               seed=_target_seed(0, i))
         tw.apply(t.tl_g, t.tl_g)
@@ -211,12 +224,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--sections", type=int, default=4)
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    ap.add_argument("--only", choices=["decomposition"], default=None)
+    ap.add_argument("--only", choices=["decomposition", "maps"], default=None)
     args = ap.parse_args()
     desc = default_robot(args.sections)
     smap = calibrated_sections_map(desc)
-    if args.only == "decomposition":
-        decomposition(desc, smap)
+    if args.only:
+        decomposition(desc, smap) if args.only == "decomposition" else section_maps(desc)
         return
     print(f"S = {args.sections}, mu fitted {smap.mu:.3f}\n\n| twin | mean abs. error [deg] | "
           "per section [deg] |\n| --- | ---: | --- |")
