@@ -204,3 +204,26 @@ def test_round_trip_inverse_then_forward_four_sections(sections4, tl, f):
     """S = 4 (the 12-unit robot): inverse then forward within 0.01 deg where feasible, by the
     one-query and the batched inverse alike."""
     _round_trip(sections4[1], tl, f, batched=True)
+
+
+def test_every_pair_crossing_a_section_is_taken_at_the_section_entry(smap):
+    """The in-section capstan losses are in each section's map (calibrated with its own pair
+    at the entry), so a joint of section 2 takes the distal pair at s2's entry too: written
+    out joint by joint here, without the prefix sums."""
+    tl, ts = np.array([400.0, 300.0]), np.array([1100.0, 700.0])
+    got = smap.forward(tl, ts).theta_deg
+    ch, arm, mu = smap.chain, np.asarray(smap.arm_mm), smap.mu
+    h = np.sign(np.cumsum((np.add.reduceat(got, ch.starts))[::-1])[::-1])
+    theta, wrap, entry = np.zeros(ch.n_joints), 0.0, 0.0
+    for m in range(ch.n_joints - 1, -1, -1):
+        j = ch.section_of_joint[m]
+        if m == ch.n_joints - 1 or ch.section_of_joint[m + 1] != j:
+            entry = wrap
+        f = np.exp(-mu * h[:j + 1] * entry)
+        s, lt = ts[:j + 1] * f, tl[:j + 1] / f
+        mom, nor = (arm[:j + 1] * (s - lt)).sum(), (s + lt).sum()
+        ts_eq, tl_eq = (nor + mom / arm[j]) / 2, (nor - mom / arm[j]) / 2
+        theta[m] = float(ch.joint_maps()[m].theta_from_ts(tl_eq, ts_eq))
+        wrap += np.deg2rad(abs(theta[m]))
+    assert ts_eq > tl_eq and mu > 0.05
+    np.testing.assert_allclose(got, theta, atol=1e-9)

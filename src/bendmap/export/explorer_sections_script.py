@@ -3,8 +3,8 @@
 ``sectionsForward(tl, ts)`` is :func:`bendmap.statics.section_chain.theta_from_chain` for one
 query, operation for operation: joints distal first, passes from the base outward; a joint of
 section ``j`` takes the tensions of the pairs ``i <= j`` through the capstan factor
-``exp(-mu h_i W)`` (``W`` the wrap [rad] proximal of the joint, the section's entry wrap for its
-own pair), their moment and normal force give the equivalent pair
+``exp(-mu h_i W)`` (``W`` the wrap [rad] proximal of the section's entry: the losses inside
+the section are in its map), their moment and normal force give the equivalent pair
 ``((N + M / a_j) / 2, (N - M / a_j) / 2)``, and the section's unit map (the shared core,
 :mod:`bendmap.export.explorer_core`) gives the angle at ``(min, max)`` of the pair, signed by
 their difference. The first pass takes ``h = sign(T_s - T_l)``; later ones the sign of each
@@ -44,7 +44,7 @@ function chainPass(tl, ts, h) {
     if (m === NJ - 1 || JOINTS[m + 1].sec !== j) entry = wrap;
     let mom = 0.0, nor = 0.0;
     for (let i = 0; i <= j; ++i) {
-      const f = Math.exp(-MU * h[i] * (i === j ? entry : wrap));
+      const f = Math.exp(-MU * h[i] * entry);
       const s = ts[i] * f, l = tl[i] / f;
       mom += ARM[i] * (s - l);
       nor += s + l;

@@ -199,26 +199,23 @@ def _pass_scalar(chain: SectionChain, tl: list[float], ts: list[float], h: list[
         ts_eq = tl_eq = 0.0
         d_ts = [0.0] * n_s  # d ts_eq / d ts_k, and of tl_eq
         d_tl = [0.0] * n_s
-        cw_s = cw_l = ce_s = ce_l = 0.0  # coefficients of dwrap and dentry
+        ce_s = ce_l = 0.0  # coefficients of dentry
         for i in range(j + 1):
-            f = math.exp(-mu * h[i] * (entry if i == j else wrap))
+            f = math.exp(-mu * h[i] * entry)
             s, lt = ts[i] * f, tl[i] / f
             r = arm[i] / arm[j]
             ts_eq += 0.5 * ((1 + r) * s + (1 - r) * lt)
             tl_eq += 0.5 * ((1 - r) * s + (1 + r) * lt)
             d_ts[i] += 0.5 * (1 + r) * f
             d_tl[i] += 0.5 * (1 - r) * f
-            # d s = s g, d l = -l g with g = -mu h dW (W: entry for i == j, else wrap)
+            # d s = s g, d l = -l g with g = -mu h dW (W: the section's entry wrap)
             gs = -mu * h[i] * 0.5 * ((1 + r) * s - (1 - r) * lt)
             gl = -mu * h[i] * 0.5 * ((1 - r) * s - (1 + r) * lt)
-            if i == j:
-                ce_s, ce_l = gs, gl
-            else:
-                cw_s += gs
-                cw_l += gl
+            ce_s += gs
+            ce_l += gl
         for k in range(n_s):
-            d_ts[k] += cw_s * dwrap[k] + ce_s * dentry[k]
-            d_tl[k] += cw_l * dwrap[k] + ce_l * dentry[k]
+            d_ts[k] += ce_s * dentry[k]
+            d_tl[k] += ce_l * dentry[k]
         if ts_eq >= tl_eq:
             th, f_lo, f_hi = _unit_scalar(maps[m], tabs[m], tl_eq, ts_eq, guess[m])
             sgn, d_lo, d_hi = (1.0 if ts_eq > tl_eq else 0.0), d_tl, d_ts

@@ -2,11 +2,12 @@
 exact Jacobian (``docs/multisection.md``, :mod:`bendmap.statics.section_chain`).
 
 The capstan factor of a pair crossing a joint is ``exp(-mu h W)`` with ``h`` in {-1, 0, +1}
-(the tendon's direction) and ``W`` the wrap [rad] proximal of the joint, so every pass-through
+(the tendon's direction) and ``W`` the wrap [rad] proximal of the section's entry (the
+in-section losses are in the section's map), so every pass-through
 pair's share of the joint's moment and normal force is ``E c+ + c0 + c- / E`` with
 ``E = exp(-mu W)``: the coefficients ``c`` are prefix sums over the distal-to-proximal pairs,
 computed once per pass, and a joint costs a few (Q,) operations however many pairs cross it.
-The own pair is taken at the section's entry. The Jacobian (d theta / d T_s, forward mode
+The own pair is taken at the entry too. The Jacobian (d theta / d T_s, forward mode
 through the loads, the capstan factors and the wraps; directions held fixed) follows the
 scalar path :func:`bendmap.statics.section_chain.forward_jacobian_scalar`.
 
@@ -86,10 +87,9 @@ def _own_pair(arm: Floats, j: int, mu: float, tl: Floats, ts: Floats, h: Floats,
 
 
 def _load_derivatives(arm: Floats, j: int, mu: float, h: Floats, e: Floats, cj: Floats,
-                      own: tuple[Floats, ...], dwrap: Floats, dentry: Floats
-                      ) -> tuple[Floats, Floats]:
+                      own: tuple[Floats, ...], dentry: Floats) -> tuple[Floats, Floats]:
     """d T_s,eq / d T_s and d T_l,eq / d T_s (Q, S) at a joint of section ``j``: the pairs'
-    direct terms and those through the wrap (pass-through pairs) and the entry (own pair)."""
+    direct terms and those through the entry's wrap (every pair)."""
     ei = 1.0 / e
     g_om, g_on, d_own = own[2], own[3], own[4]
     hp = np.where(h[:, :j] == 1, e[:, None], np.where(h[:, :j] == -1, ei[:, None], 1.0))
@@ -97,8 +97,8 @@ def _load_derivatives(arm: Floats, j: int, mu: float, h: Floats, e: Floats, cj: 
     d_n[:, :j] += hp
     d_m = d_own * arm[j]
     d_m[:, :j] += hp * arm[:j]
-    d_m += (-mu * (e * cj[0] - ei * cj[2]))[:, None] * dwrap + g_om[:, None] * dentry
-    d_n += (-mu * (e * cj[3] - ei * cj[5]))[:, None] * dwrap + g_on[:, None] * dentry
+    d_m += (-mu * (e * cj[0] - ei * cj[2]))[:, None] * dentry + g_om[:, None] * dentry
+    d_n += (-mu * (e * cj[3] - ei * cj[5]))[:, None] * dentry + g_on[:, None] * dentry
     return (d_n + d_m / arm[j]) / 2, (d_n - d_m / arm[j]) / 2
 
 
@@ -118,7 +118,7 @@ def theta_from_pass(maps: Sequence[UnitMap], section_of_joint: Sequence[int],
         j = section_of_joint[m]
         if m == n_j - 1 or section_of_joint[m + 1] != j:  # the section's entry
             own, dentry = _own_pair(arm, j, mu, tl, ts, h, wrap), dwrap
-        e = np.exp(-mu * wrap)
+            e = np.exp(-mu * wrap)
         cj = c[:, :, j]
         mom = e * cj[0] + cj[1] + cj[2] / e + own[0]
         nor = e * cj[3] + cj[4] + cj[5] / e + own[1]
@@ -128,7 +128,7 @@ def theta_from_pass(maps: Sequence[UnitMap], section_of_joint: Sequence[int],
         th = _unit_theta(maps[m], lo, hi)
         theta[:, m] = sgn * th
         if jacobian:
-            d_ts, d_tl = _load_derivatives(arm, j, mu, h, e, cj, own, dwrap, dentry)
+            d_ts, d_tl = _load_derivatives(arm, j, mu, h, e, cj, own, dentry)
             pos = (ts_eq >= tl_eq)[:, None]
             f_lo, f_hi = unit_theta_partials(maps[m], lo, hi, th)
             dth = sgn[:, None] * (f_lo[:, None] * np.where(pos, d_tl, d_ts)

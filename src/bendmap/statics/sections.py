@@ -7,9 +7,11 @@ section ``j`` carries the moment ``M = sum_i a_i (T_s,i - T_l,i)`` and the norma
 at the arm ``a_j`` with the same ``(M, N)`` is ``T_s,eq = (N + M / a_j) / 2``,
 ``T_l,eq = (N - M / a_j) / 2``; the joint's angle is its unit map at that pair (the larger of
 the two decides the side, by the unit's symmetry). Tensions reach a joint through the capstan
-law ``T exp(-h mu W)`` (``W`` the wrap [rad] of the joints between it and the base, ``h`` = +1
-for a tendon hauled in, -1 paid out, from the sign of its path's bend); the own pair is taken
-at the section's entry, since its in-section losses are already in the section's map. ``mu``
+law ``T exp(-h mu W)`` (``h`` = +1 for a tendon hauled in, -1 paid out, from the sign of its
+path's bend), every pair crossing a section taken at the section's entry (``W`` the wrap [rad]
+of the joints between the entry and the base): the losses inside the section are already in
+its map, which was calibrated with its own pair given at the entry, and they scale every
+tendon crossing the section by the same capstan factor. ``mu``
 is the one parameter fitted from the coupling sweeps (:func:`sections_map_from_sweeps`).
 """
 
