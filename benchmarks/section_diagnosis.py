@@ -16,8 +16,8 @@
    and the most proximal section's error level by level;
 6. the decomposition on the validation path (noise-free, ``mu_sd = 0``, the grid, the composed
    solutions): from the twin's tendon tensions at every joint after the ramp (read from its
-   internal state, for diagnosis only), the loads in the map's convention (the own pair at the
-   section's entry, the pass-through pairs at the joint). Per section bend: (a) the map's
+   internal state, for diagnosis only), the loads in the map's convention (every pair at the
+   section's entry). Per section bend: (a) the map's
    angles at its own predicted loads minus the map's angles at the twin's loads (the
    propagation / tendon-direction model's error), (b) the map's angles at the twin's loads
    minus the twin's angles (the joint maps' error); (a) + (b) is the total.
@@ -80,9 +80,7 @@ def extrapolation(smap):  # type: ignore[no-untyped-def]
             j = ch.section_of_joint[m]
             if m == ch.n_joints - 1 or ch.section_of_joint[m + 1] != j:
                 entry = wrap
-            w = np.full(j + 1, wrap)
-            w[j] = entry
-            f = np.exp(-ch.mu * h[:j + 1] * w)
+            f = np.exp(-ch.mu * h[:j + 1] * entry)
             s_t, l_t = ts[:j + 1] * f, tl[:j + 1] / f
             mom, nor = (arm[:j + 1] * (s_t - l_t)).sum(), (s_t + l_t).sum()
             low = min((nor + mom / arm[j]) / 2, (nor - mom / arm[j]) / 2)
@@ -162,9 +160,7 @@ def _map_loads(ch, tl, ts, th):  # type: ignore[no-untyped-def]
         j = ch.section_of_joint[m]
         if m == ch.n_joints - 1 or ch.section_of_joint[m + 1] != j:
             entry = wrap
-        w = np.full(j + 1, wrap)
-        w[j] = entry
-        f = np.exp(-ch.mu * h[:j + 1] * w)
+        f = np.exp(-ch.mu * h[:j + 1] * entry)
         s_t, l_t = ts[:j + 1] * f, tl[:j + 1] / f
         out[m] = (arm[:j + 1] * (s_t - l_t)).sum(), (s_t + l_t).sum()
         wrap += np.deg2rad(abs(th[m]))
@@ -172,12 +168,12 @@ def _map_loads(ch, tl, ts, th):  # type: ignore[no-untyped-def]
 
 
 def _twin_loads(ch, tension):  # type: ignore[no-untyped-def]
-    """The twin's (J, 2) loads from its tendon tensions (S, 2, J), in the map's convention."""
+    """The twin's (J, 2) loads from its tendon tensions (S, 2, J), in the map's convention
+    (every pair at the section's entry)."""
     arm, out = np.asarray(ch.arm_mm), np.zeros((ch.n_joints, 2))
     for m in range(ch.n_joints):
         j = ch.section_of_joint[m]
-        t = tension[:j + 1, :, m].copy()
-        t[j] = tension[j, :, ch.starts[j] + len(ch.units[j]) - 1]
+        t = tension[:j + 1, :, ch.starts[j] + len(ch.units[j]) - 1]
         out[m] = (arm[:j + 1] * (t[:, 1] - t[:, 0])).sum(), t.sum()
     return out
 
