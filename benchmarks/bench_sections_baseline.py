@@ -1,5 +1,7 @@
 """Baseline of bench_sections.py: the composed forward pass as of c56260e (every pass-through
-pair's capstan factor and loads recomputed per joint), kept here to time against."""
+pair's capstan factor and loads recomputed per joint), kept here to time against; with every
+pair taken at its section's entry, as the composed map takes them since issue 12's fourth
+pass, so that both compute the same angles."""
 
 from __future__ import annotations
 
@@ -22,9 +24,7 @@ def _old_pass(chain: SectionChain, tl: np.ndarray, ts: np.ndarray, h_s: np.ndarr
         j = chain.section_of_joint[m]
         if m == chain.n_joints - 1 or chain.section_of_joint[m + 1] != j:
             entry = wrap.copy()
-        w = np.repeat(wrap[:, None], j + 1, axis=1)
-        w[:, j] = entry
-        f = np.exp(-chain.mu * h_s[:, :j + 1] * w)
+        f = np.exp(-chain.mu * h_s[:, :j + 1] * entry[:, None])
         s_t, l_t = ts[:, :j + 1] * f, tl[:, :j + 1] / f
         mom = (arm[:j + 1] * (s_t - l_t)).sum(1)
         nor = (s_t + l_t).sum(1)
