@@ -57,10 +57,10 @@ function passScalar(tl, ts, h) {
   for (let m = NJ - 1; m >= 0; --m) {
     const j = JOINTS[m].sec;
     if (m === NJ - 1 || JOINTS[m + 1].sec !== j) { entry = wrap; dentry = dwrap.slice(); }
-    let tsEq = 0.0, tlEq = 0.0, cwS = 0.0, cwL = 0.0, ceS = 0.0, ceL = 0.0;
+    let tsEq = 0.0, tlEq = 0.0, ceS = 0.0, ceL = 0.0;
     const dTs = zeros(S), dTl = zeros(S);
     for (let i = 0; i <= j; ++i) {
-      const f = Math.exp(-MU * h[i] * (i === j ? entry : wrap));
+      const f = Math.exp(-MU * h[i] * entry);  // every pair at the section's entry
       const s = ts[i] * f, lt = tl[i] / f, r = ARM[i] / ARM[j];
       tsEq += 0.5 * ((1 + r) * s + (1 - r) * lt);
       tlEq += 0.5 * ((1 - r) * s + (1 + r) * lt);
@@ -68,11 +68,11 @@ function passScalar(tl, ts, h) {
       dTl[i] += 0.5 * (1 - r) * f;
       const gs = -MU * h[i] * 0.5 * ((1 + r) * s - (1 - r) * lt);
       const gl = -MU * h[i] * 0.5 * ((1 - r) * s - (1 + r) * lt);
-      if (i === j) { ceS = gs; ceL = gl; } else { cwS += gs; cwL += gl; }
+      ceS += gs; ceL += gl;
     }
     for (let k = 0; k < S; ++k) {
-      dTs[k] += cwS * dwrap[k] + ceS * dentry[k];
-      dTl[k] += cwL * dwrap[k] + ceL * dentry[k];
+      dTs[k] += ceS * dentry[k];
+      dTl[k] += ceL * dentry[k];
     }
     let u, sgn, dLo, dHi;
     if (tsEq >= tlEq) {
