@@ -123,3 +123,36 @@ def test_scalar_inverse_has_the_array_paths_bits_on_the_reference_map():
     assert um.ts_from_theta(12, 400) == um.ts_from_theta(12.0, 400.0)
     with pytest.raises(DataError, match="errors must be one of raise, nan, got 'x'"):
         um.ts_from_theta(12.0, 400.0, errors="x")
+
+
+def test_feasibility_codes_follow_the_overwrite_rule_on_the_reference_map():
+    """The vectorised codes equal the rule written out: 1 below the onset, then 2 above the
+    largest angle, then 3 outside the levels, then 4 not finite (later reasons win), with the
+    bounds from blend_levels; and the inverse is NaN exactly where the code is not 0."""
+    from bendmap.reference import reference_map
+    from bendmap.statics.levels import blend_levels, interval_from_tl
+
+    rng = np.random.default_rng(3)
+    for um in reference_map().unit_maps[:4]:
+        n = 20_000
+        tl = rng.uniform(um.levels_g[0] - 100, um.levels_g[-1] + 100, n)
+        th = rng.uniform(-10.0, 80.0, n)
+        tl[::7] = um.levels_g[rng.integers(0, um.levels_g.size, tl[::7].size)]
+        th[::11] = um.theta_onset_deg[0]
+        th[::13] = um.theta_max_deg[-1]
+        tl[::97], th[::89], tl[::101], th[::103] = np.nan, np.inf, -np.inf, np.nan
+        j, w = interval_from_tl(tl, um.levels_g)
+        with np.errstate(invalid="ignore"):
+            lo = blend_levels(j, w, um.theta_onset_deg)
+            hi = blend_levels(j, w, um.theta_max_deg)
+        want = np.zeros(n, dtype=np.int8)
+        want[th < lo] = 1
+        want[th > hi] = 2
+        want[(tl < um.levels_g[0]) | (tl > um.levels_g[-1])] = 3
+        want[~(np.isfinite(th) & np.isfinite(tl))] = 4
+        got = um.feasibility(th, tl)
+        assert np.array_equal(got, want)
+        assert set(np.unique(got).tolist()) == {0, 1, 2, 3, 4}
+        with np.errstate(invalid="ignore"):
+            ts = um.ts_from_theta(th, tl, errors="nan")
+        assert np.array_equal(np.isnan(ts), got != 0)

@@ -149,14 +149,29 @@ class UnitMap:
 
     # ----- feasibility --------------------------------------------------------------
     def _codes(self, theta: Floats, tl: Floats, j: Ints, w: Floats) -> NDArray[np.int8]:
-        code = np.zeros(theta.shape, dtype=np.int8)
+        # Later reasons win (a non-finite T_l is also outside the levels: code 4), so the code
+        # is the largest reason that applies; the bounds are blend_levels' bits, with the
+        # level-to-level differences precomputed (w * d + v0 is v0 + w * d: IEEE + and * commute).
+        c = self._tables
         with np.errstate(invalid="ignore"):  # T_l = +-inf: w * 0 where levels agree; code 4
-            lo = blend_levels(j, w, self.theta_onset_deg)  # outside the levels: code 3 below
-            hi = blend_levels(j, w, self.theta_max_deg)  # (equal at the stop, clipped)
-        code[theta < lo] = 1
-        code[theta > hi] = 2
-        code[(tl < self.levels_g[0]) | (tl > self.levels_g[-1])] = 3
-        code[~(np.isfinite(theta) & np.isfinite(tl))] = 4
+            lo = c.d_onset_deg.take(j)
+            lo *= w
+            lo += self.theta_onset_deg.take(j)
+            hi = c.d_max_deg.take(j)
+            hi *= w
+            hi += self.theta_max_deg.take(j)
+        code = np.less(theta, lo).view(np.int8)
+        above = np.greater(theta, hi).view(np.int8)
+        above += above  # 2 where above the largest angle
+        np.maximum(code, above, out=code)
+        out = np.less(tl, c.tl_lo_g)
+        out |= np.greater(tl, c.tl_hi_g)
+        if out.any():
+            code[out] = 3
+        finite = np.isfinite(theta)
+        finite &= np.isfinite(tl)
+        if not finite.all():
+            code[~finite] = 4
         return code
 
     def feasibility(self, theta_deg: ArrayLike, tl_g: ArrayLike) -> NDArray[np.int8]:
