@@ -182,3 +182,27 @@ def test_start_points_must_be_a_power_of_two_plus_one(smap, tmp_path, points):
     with pytest.raises(DataError, match=f"start_points must be 2\\*\\*k \\+ 1 in 3..4097, "
                                         f"got {points}"):
         write_c(smap, tmp_path, start_points=points)
+
+
+@needs_cc
+def test_batched_forward_has_the_one_query_functions_bits(smap, exported):
+    """The batch forward runs 8 queries in lockstep; it must return what the one-query C
+    function returns, bit for bit and code for code, on every map, for feasible and infeasible
+    queries (negative, NaN, outside the levels, saturated) and a batch that is not a multiple
+    of 8."""
+    _, c = exported
+    rng = np.random.default_rng(12)
+    n = 2_003
+    codes_seen: set[int] = set()
+    for i, um in _keys(smap):
+        tl = rng.uniform(50.0, 1050.0, n)
+        ts = rng.uniform(-100.0, 3500.0, n)
+        tl[::97], ts[::89], ts[::7] = np.nan, np.inf, 0.0
+        th, status = c.theta_from_ts(i, tl, ts)
+        one = [c.theta_from_ts_one(i, a, b) for a, b in zip(tl.tolist(), ts.tolist(), strict=True)]
+        np.testing.assert_array_equal(status, [s for s, _ in one])
+        np.testing.assert_array_equal(th, [t for _, t in one])  # equal, NaN where NaN
+        codes_seen |= set(np.unique(status).tolist())
+    assert codes_seen == {0, 3, 4, 6}
+    th, status = c.theta_from_ts(len(smap.unit_maps), tl, ts)
+    assert set(status.tolist()) == {5} and np.isnan(th).all()

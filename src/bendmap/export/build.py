@@ -74,7 +74,8 @@ class CExport:
         f("feasibility", ctypes.c_int, [ctypes.c_int, ctypes.c_double, ctypes.c_double])
         for name in ("ts_from_theta_batch", "theta_from_ts_batch"):
             f(name, ctypes.c_long, [ctypes.c_int, ctypes.c_long, _D, _D, _D, _I])
-        f("ts_from_theta", ctypes.c_int, [ctypes.c_int, ctypes.c_double, ctypes.c_double, _D])
+        for name in ("ts_from_theta", "theta_from_ts"):
+            f(name, ctypes.c_int, [ctypes.c_int, ctypes.c_double, ctypes.c_double, _D])
         f("chain_theta_from_ts", ctypes.c_int,
           [ctypes.c_int, ctypes.c_int, ctypes.c_double, ctypes.c_double, _D])
         self.has_table = hasattr(self._lib, f"{prefix}_ts_from_theta_table")
@@ -114,6 +115,12 @@ class CExport:
                       ) -> tuple[np.ndarray, np.ndarray]:
         """Forward statics of map ``m``: ``(theta_deg, status)`` arrays."""
         return self._batch(self._c["theta_from_ts_batch"], m, tl_g, ts_g)
+
+    def theta_from_ts_one(self, m: int, tl_g: float, ts_g: float) -> tuple[int, float]:
+        """Forward statics of one query through the one-query C function: ``(status, theta)``."""
+        out = ctypes.c_double()
+        code = self._c["theta_from_ts"](m, tl_g, ts_g, ctypes.byref(out))
+        return int(code), float(out.value)
 
     def feasibility(self, m: int, theta_deg: float, tl_g: float) -> int:
         """Feasibility code of one inverse query."""

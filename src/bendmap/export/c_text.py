@@ -9,7 +9,9 @@ common theta grid per map (bisection over the grid, then a linear step inside th
 two Newton steps on the extended curve, accepted when the step is below 1e-5 deg (1e-7 deg for a
 second step; quadratic convergence then leaves ~1e-10 deg), then clamped to the feasible range;
 where those steps do not settle, or the result lies within 1e-9 deg of a bound, the safeguarded
-Newton iteration from the same start decides. It uses no dynamic memory and from ``<math.h>``
+Newton iteration from the same start decides. The batched forward runs that fast path for
+eight queries in lockstep (the same operations per query, so the one-query function's bits),
+which lets the queries' dependent chains overlap. It uses no dynamic memory and from ``<math.h>``
 only ``fabs`` and the ``isfinite``/``NAN`` macros; every table is a fixed-size ``static const`` array.
 The optional dense lookup-table source is in :mod:`bendmap.export.c_table_text`.
 """
@@ -310,11 +312,80 @@ long {prefix}_ts_from_theta_batch(int map, long n, const double *theta_deg, cons
     return bad;
 }}
 
+/* The batch forward runs the fast path of LANES queries in lockstep: each stage (bisection
+ * step, Newton step) over all lanes before the next, so that the lanes' independent chains of
+ * loads and multiplies overlap instead of one query's latency after another's. Every lane
+ * does the operations of {prefix}_theta_from_ts in the same order (the same bits); a lane
+ * whose query is not plainly inside the domain, or whose fast path does not settle, is
+ * handed to {prefix}_theta_from_ts. */
+#define LANES 8
+static void fast_lanes(int m, const int *j, const double *w, const double *ts, double *x,
+                       int *ok)
+{{
+    int k[LANES], l, it, step;
+    for (l = 0; l < LANES; ++l) k[l] = 0;
+    for (step = (NS - 1) / 2; step; step /= 2)
+        for (l = 0; l < LANES; ++l) {{
+            const double *a = ST_TAB[j[l]], *b = ST_TAB[j[l] + 1];
+            const int c = k[l] + step;
+            k[l] = a[c] + w[l] * (b[c] - a[c]) <= ts[l] ? c : k[l];
+        }}
+    for (l = 0; l < LANES; ++l) {{
+        const double *a = ST_TAB[j[l]], *b = ST_TAB[j[l] + 1];
+        const double fa = a[k[l]] + w[l] * (b[k[l]] - a[k[l]]);
+        const double fb = a[k[l] + 1] + w[l] * (b[k[l] + 1] - a[k[l] + 1]);
+        double t = fb > fa ? (ts[l] - fa) / (fb - fa) : 0.5;
+        if (t < 0.0) t = 0.0;
+        if (t > 1.0) t = 1.0;
+        x[l] = ST_TH0[m] + (k[l] + t) * ST_H[m];
+        ok[l] = 0;
+    }}
+    for (it = 0; it < 2; ++it)
+        for (l = 0; l < LANES; ++l) {{
+            double fa, da, fb, db, s;
+            if (ok[l]) continue;
+            COUNT_ITERATION();
+            level_ts_dts(j[l], x[l], &fa, &da);
+            level_ts_dts(j[l] + 1, x[l], &fb, &db);
+            s = (fa + w[l] * (fb - fa) - ts[l]) / (da + w[l] * (db - da));
+            x[l] -= s;
+            ok[l] = fabs(s) <= (it == 0 ? 1e-5 : 1e-7) ? 1 : (it == 0 ? 0 : -1);
+        }}
+}}
+
 long {prefix}_theta_from_ts_batch(int map, long n, const double *tl_g, const double *ts_g,
                                   double *theta_deg, int *status)
 {{
-    long i, bad = 0;
-    for (i = 0; i < n; ++i) {{
+    long i = 0, bad = 0;
+    if (map >= 0 && map < {n_maps}) {{
+        const double tl_lo = TL[MAP_L0[map]], tl_hi = TL[MAP_L0[map] + MAP_NL[map] - 1];
+        for (; i + LANES <= n; i += LANES) {{
+            int j[LANES], ok[LANES], plain[LANES], l;
+            double w[LANES], ts[LANES], x[LANES];
+            for (l = 0; l < LANES; ++l) {{
+                const double tl = tl_g[i + l];
+                ts[l] = ts_g[i + l];
+                plain[l] = isfinite(tl) && isfinite(ts[l]) && ts[l] >= 0 && tl >= tl_lo
+                           && tl <= tl_hi;
+                interval(map, plain[l] ? tl : tl_lo, &j[l], &w[l]);
+                if (!plain[l]) ts[l] = 0.0; /* a harmless lane; answered below */
+            }}
+            fast_lanes(map, j, w, ts, x, ok);
+            for (l = 0; l < LANES; ++l) {{
+                const double lo = lerp(TH_ON, j[l], w[l]), hi = lerp(TH_MAX, j[l], w[l]);
+                if (plain[l] && ok[l] == 1 && fabs(x[l] - lo) > 1e-9 && fabs(x[l] - hi) > 1e-9) {{
+                    theta_deg[i + l] = x[l] < lo ? lerp(TH_REST, j[l], w[l])
+                                                 : (x[l] < hi ? x[l] : hi);
+                    status[i + l] = {PREFIX}_OK;
+                }} else {{
+                    status[i + l] = {prefix}_theta_from_ts(map, tl_g[i + l], ts_g[i + l],
+                                                           &theta_deg[i + l]);
+                    bad += status[i + l] != {PREFIX}_OK;
+                }}
+            }}
+        }}
+    }}
+    for (; i < n; ++i) {{
         status[i] = {prefix}_theta_from_ts(map, tl_g[i], ts_g[i], &theta_deg[i]);
         bad += status[i] != {PREFIX}_OK;
     }}
