@@ -194,7 +194,7 @@ def test_batched_forward_has_the_one_query_functions_bits(smap, exported):
     rng = np.random.default_rng(12)
     n = 2_003
     codes_seen: set[int] = set()
-    for i, um in _keys(smap):
+    for i in range(len(smap.unit_maps)):
         tl = rng.uniform(50.0, 1050.0, n)
         ts = rng.uniform(-100.0, 3500.0, n)
         tl[::97], ts[::89], ts[::7] = np.nan, np.inf, 0.0
