@@ -77,3 +77,36 @@ def test_arrays_are_read_only(lines):
     for a in (lines.levels_g, lines.cen, lines.scl, lines.brk, lines.coef, lines.dcoef):
         with pytest.raises(ValueError, match="read-only"):
             a[0] = 0.0
+
+
+def _written_out_level(k, jj, th):
+    p = 4 * jj + (th > k.brk[jj, 0]) + (th > k.brk[jj, 1]) + (th > k.brk[jj, 2])
+    u = (th - k.cen[p]) * k.scl[p]
+    r = k.coef[-1][p]
+    for i in range(k.coef.shape[0] - 2, -1, -1):
+        r = r * u + k.coef[i][p]
+    return r
+
+
+def test_blend_has_the_bits_of_the_written_out_rule_on_the_reference_map():
+    """The batched blend (shifted tables, int8 piece counts) equals the rule written out with
+    plain indexing: level index by searchsorted, piece by three comparisons, Horner from the
+    highest coefficient, a + w (b - a); bit for bit, inside and outside the ranges."""
+    from bendmap.reference import reference_map
+
+    rng = np.random.default_rng(4)
+    for um in reference_map().unit_maps[::3]:
+        k = um.kernel
+        n = 5_000
+        tl = rng.uniform(k.levels_g[0] - 50.0, k.levels_g[-1] + 50.0, n)
+        tl[::9] = k.levels_g[rng.integers(0, k.n_levels, tl[::9].size)]
+        th = rng.uniform(-5.0, 70.0, n)
+        th[::7] = k.brk[rng.integers(0, k.n_levels, th[::7].size), rng.integers(0, 3)]
+        j, w = k.interval(tl)
+        want_j = np.clip(np.searchsorted(k.levels_g, tl, side="right") - 1, 0, k.n_levels - 2)
+        np.testing.assert_array_equal(j, want_j)
+
+
+        a, b = _written_out_level(k, j, th), _written_out_level(k, j + 1, th)
+        np.testing.assert_array_equal(k.blend_ts(j, w, th), a + w * (b - a))
+        np.testing.assert_array_equal(k.level_ts(j + 1, th), b)

@@ -139,23 +139,34 @@ class LevelKernel:
         return interval_from_tl(tl_g, self.levels_g)
 
     def _piece(self, j: Ints, theta: Floats) -> Ints:
-        p = 4 * j  # ndarray.take: the same values as indexing, faster on small tables
-        p += theta > self._b0.take(j)
-        p += theta > self._b1.take(j)
-        p += theta > self._b2.take(j)
-        return p
+        return self._piece_of(4 * j, j, theta, 0)
+
+    def _piece_of(self, q: Ints, j: Ints, theta: Floats, s: int) -> Ints:
+        """Piece index, less ``4 s``, of ``theta`` on level ``j + s`` (``q = 4 j``): the
+        breakpoint tables shifted by ``s`` (``b[s:].take(j)`` is ``b.take(j + s)``), the three
+        comparisons counted in int8 and added to ``q`` once."""
+        sel = np.greater(theta, self._b0[s:].take(j)).view(np.int8)
+        sel += np.greater(theta, self._b1[s:].take(j)).view(np.int8)
+        sel += np.greater(theta, self._b2[s:].take(j)).view(np.int8)
+        return q + sel
+
+    def _level_ts_of(self, q: Ints, j: Ints, theta: Floats, s: int) -> Floats:
+        """:meth:`level_ts` of level ``j + s`` (``q = 4 j``), the piece tables shifted by
+        ``4 s`` instead of the indices (the same values, so the same bits)."""
+        p = self._piece_of(q, j, theta, s)
+        o = 4 * s
+        u = theta - self.cen[o:].take(p)  # ndarray.take: the values of indexing, faster
+        u *= self.scl[o:].take(p)
+        c = self.coef
+        r = c[-1, o:].take(p)
+        for i in range(c.shape[0] - 2, -1, -1):
+            r *= u
+            r += c[i, o:].take(p)
+        return r
 
     def level_ts(self, j: Ints, theta: Floats) -> Floats:
         """T_s [gf] of level ``j`` at ``theta`` (arrays of one shape)."""
-        p = self._piece(j, theta)
-        u = theta - self.cen.take(p)
-        u *= self.scl.take(p)
-        c = self.coef
-        r = c[-1].take(p)
-        for i in range(c.shape[0] - 2, -1, -1):
-            r *= u
-            r += c[i].take(p)
-        return r
+        return self._level_ts_of(4 * j, j, theta, 0)
 
     def level_ts_dts(self, j: Ints, theta: Floats) -> tuple[Floats, Floats]:
         """T_s [gf] and dT_s/dtheta [gf/deg] of level ``j`` at ``theta``."""
@@ -175,8 +186,9 @@ class LevelKernel:
 
     def blend_ts(self, j: Ints, w: Floats, theta: Floats) -> Floats:
         """(1 - w) T_s,j(theta) + w T_s,j+1(theta) [gf]."""
-        a = self.level_ts(j, theta)
-        b = self.level_ts(j + 1, theta)
+        q = 4 * j
+        a = self._level_ts_of(q, j, theta, 0)
+        b = self._level_ts_of(q, j, theta, 1)
         b -= a
         b *= w
         b += a

@@ -62,10 +62,11 @@ def interval_from_tl(tl_g: ArrayLike, levels_g: NDArray[np.float64]
     """
     tl = np.asarray(tl_g, dtype=float)
     n = levels_g.size
-    if n <= _FEW_LEVELS:
-        j = np.zeros(tl.shape, dtype=np.intp)
+    if n <= _FEW_LEVELS:  # count the inner levels <= tl in int8 (no mixed-type adds), cast once
+        acc = np.zeros(tl.shape, dtype=np.int8)
         for t in levels_g[1:-1].tolist():
-            j += tl >= t
+            acc += np.greater_equal(tl, t).view(np.int8)
+        j = acc.astype(np.intp)
     else:
         j = np.searchsorted(levels_g, tl, side="right") - 1
         np.clip(j, 0, n - 2, out=j)
