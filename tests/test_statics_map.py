@@ -310,3 +310,29 @@ def test_repr_is_short_and_says_what_is_inside(smap):
     assert text.startswith("StaticsMap(sizes=(1, 2, 3), unit_maps=12 (bend, release)")
     um = repr(smap.unit_map(3, "middle"))
     assert len(um) < 200 and "unit=middle" in um and "levels_g=[100, 200" in um
+
+
+def test_release_settings_keep_the_orders_the_samples_allow():
+    from bendmap.statics.fitting import FitSettings
+    from bendmap.statics.map import release_settings
+
+    st = FitSettings()  # orders 3, 4, 5: 7 samples for order 5
+    assert release_settings(st, 7) is st and release_settings(st, 40) is st
+    assert release_settings(st, 2) is st  # fit_curve refuses it with its own message
+    assert [release_settings(st, n).orders for n in (3, 4, 5, 6)] == [(1,), (2,), (3,), (3, 4)]
+    assert release_settings(st, 6).criterion == st.criterion
+
+
+def test_an_as_built_robot_whose_release_branch_has_three_samples_is_fitted(caplog):
+    """Monte-Carlo robot 29 of seed 2 (issue 16's 150-robot run): its 2-unit proximal joint
+    releases from T_l = 1000 g in steps so large that the branch has 3 samples; the map fits
+    that level with a line (and says so) instead of failing the robot."""
+    import logging
+
+    from bendmap.studies.montecarlo import MonteCarloConfig, RobotRow, _fitted
+
+    with caplog.at_level(logging.WARNING, logger="bendmap.statics.map"):
+        robot = _fitted(29, MonteCarloConfig(n_units=3, robots=150, seed=2))
+    assert not isinstance(robot, RobotRow)  # a failed robot comes back as its row
+    warned = [r.getMessage() for r in caplog.records if "fitted with orders (1,)" in r.getMessage()]
+    assert warned and "n_units=2, unit=proximal, release, T_l=1000 g: 3 samples" in warned[0]

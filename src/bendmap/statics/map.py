@@ -13,6 +13,7 @@ control modes (:meth:`StaticsMap.solve`, :mod:`bendmap.statics.modes`). Save and
 from __future__ import annotations
 
 import hashlib
+import logging
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -29,7 +30,10 @@ from bendmap.statics.unitmap import LEVEL_FIELDS, REASONS, UnitMap
 from bendmap.sweeps.onset import OnsetSettings, branch_from_sweep, onsets_of_level
 from bendmap.sweeps.table import Sweeps
 
-__all__ = ["REASONS", "UnitMap", "StaticsMap", "map_from_sweeps", "sweeps_sha256"]
+__all__ = ["REASONS", "UnitMap", "StaticsMap", "map_from_sweeps", "sweeps_sha256",
+           "release_settings"]
+
+log = logging.getLogger(__name__)
 
 
 def sweeps_sha256(sweeps: Sweeps) -> str:
@@ -189,7 +193,9 @@ def map_from_sweeps(sweeps: Sweeps, settings: FitSettings | None = None, *,
     ------
     DataError
         Naming the group, when a sweep has no onset, a branch too few samples, or a unit fewer
-        than two T_l levels.
+        than two T_l levels. A releasing branch with fewer samples than the highest order
+        needs is fitted with the orders its samples allow (:func:`release_settings`, logged
+        as a warning); a bending branch is not.
     """
     st = settings or FitSettings()
     ost = onset_settings or OnsetSettings()
@@ -222,9 +228,14 @@ def map_from_sweeps(sweeps: Sweeps, settings: FitSettings | None = None, *,
             th_on = float(np.median([o.theta_after_deg for o in on]))
             th_max = float(np.median(tmax)) if stop is None else min(float(np.median(tmax)),
                                                                       stop)
+            th_cat, ts_cat = np.concatenate(th_all), np.concatenate(ts_all)
+            st_level = st if direction != "release" else release_settings(st, th_cat.size)
+            if st_level is not st:
+                log.warning("%s: n_units=%d, unit=%s, release, T_l=%g g: %d samples, fitted "
+                            "with orders %s instead of %s", sweeps.source, n, unit, tl,
+                            th_cat.size, st_level.orders, st.orders)
             try:
-                fit = fit_curve(np.concatenate(th_all), np.concatenate(ts_all), st,
-                                theta_range_deg=(th_on, th_max))
+                fit = fit_curve(th_cat, ts_cat, st_level, theta_range_deg=(th_on, th_max))
             except DataError as exc:
                 raise DataError(f"{sweeps.source}: n_units={n}, unit={unit}, direction="
                                 f"{direction}, T_l={tl:g} g: {exc}") from None
@@ -245,6 +256,21 @@ def map_from_sweeps(sweeps: Sweeps, settings: FitSettings | None = None, *,
         raise DataError(f"{sweeps.source}: no sweeps to build a map from")
     return StaticsMap(tuple(maps), st, ost, source_sha256=sweeps_sha256(sweeps),
                       source=sweeps.source)
+
+
+def release_settings(settings: FitSettings, n_samples: int) -> FitSettings:
+    """The fit settings for a releasing branch of ``n_samples`` samples.
+
+    The releasing branch is near linear (the paper's Figures 6-8), and at high T_l an as-built
+    joint releases in steps of 2-4 deg, so a branch may have only three or four distinct
+    samples. Where the highest candidate order needs more (order + 2 samples), the orders the
+    samples allow are kept; if none is, the one order ``n_samples - 2`` (down to a line) is
+    used. Two samples or fewer: unchanged (``fit_curve`` says why it cannot fit).
+    """
+    if n_samples >= max(settings.orders) + 2 or n_samples < 3:
+        return settings
+    allowed = tuple(p for p in settings.orders if p + 2 <= n_samples)
+    return replace(settings, orders=allowed or (n_samples - 2,))
 
 
 def _with_key(fit: CurveFit, n: int, unit: str, direction: str, tl: float) -> CurveFit:
