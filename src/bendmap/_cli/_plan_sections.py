@@ -20,13 +20,9 @@ def _cache_folder() -> Path:
 
 
 def _figure_format(fig_path: str) -> str:
-    from bendmap.viz.common import FIGURE_FORMATS
+    from bendmap.viz.common import figure_format_of
 
-    suffix = fig_path.rsplit(".", 1)[-1].lower() if "." in fig_path else ""
-    if suffix not in FIGURE_FORMATS:
-        raise DataError(f"{fig_path}: unknown figure file type {suffix!r}; valid: "
-                        f"{', '.join('.' + f for f in FIGURE_FORMATS)}")
-    return suffix
+    return figure_format_of(fig_path)
 
 
 def section_figure_bytes(desc: Any, path: Any, plan: Any, fig_path: str) -> bytes:

@@ -193,14 +193,11 @@ _load_statics = statics_map_from_arg
 def _figure_bytes(plan: Any, path: Any, fig_path: str) -> bytes:
     """Figure 11 as file content: the insertion steps, four per panel (dashed: reached on the
     twin); ``.png``, ``.svg`` or ``.pdf`` from ``fig_path``."""
-    from bendmap.viz.common import FIGURE_FORMATS, figure_bytes
+    from bendmap.viz.common import figure_bytes, figure_format_of
     from bendmap.viz.data import plan_points
     from bendmap.viz.results import plot_plan_grid
 
-    suffix = fig_path.rsplit(".", 1)[-1].lower() if "." in fig_path else ""
-    if suffix not in FIGURE_FORMATS:
-        raise DataError(f"{fig_path}: unknown figure file type {suffix!r}; valid: "
-                        f"{', '.join('.' + f for f in FIGURE_FORMATS)}")
+    suffix = figure_format_of(fig_path)
 
     path_xy, planned, reached = plan_points(plan, path)
     steps = sorted(planned)

@@ -22,6 +22,7 @@ from bendmap.viz.palette import UNIT_COLOURS
 
 __all__ = [
     "FIGURE_FORMATS",
+    "figure_format_of",
     "TL_CMAP",
     "TL_RANGE_G",
     "TL_COLOURS",
@@ -101,8 +102,15 @@ def letter_panels(axes: Sequence[Axes] | np.ndarray) -> np.ndarray:
     return out
 
 
-def _format(path_or_fmt: str) -> str:
-    return path_or_fmt.rsplit(".", 1)[-1].lower() if "." in path_or_fmt else ""
+def figure_format_of(path: str | os.PathLike[str]) -> str:
+    """The figure format of a file name from its suffix (``png``, ``svg`` or ``pdf``); any
+    other suffix raises a one-line :class:`~bendmap.errors.DataError` naming the file."""
+    name = os.fspath(path)
+    suffix = name.rsplit(".", 1)[-1].lower() if "." in name else ""
+    if suffix not in FIGURE_FORMATS:
+        raise DataError(f"{name}: unknown figure file type {suffix!r}; "
+                        f"valid: {', '.join('.' + f for f in FIGURE_FORMATS)}")
+    return suffix
 
 
 def figure_bytes(fig: Figure, fmt: str = "png", *, dpi: int = 110) -> bytes:
@@ -117,10 +125,7 @@ def figure_bytes(fig: Figure, fmt: str = "png", *, dpi: int = 110) -> bytes:
 def save_figure(fig: Figure, path: str | os.PathLike[str], *, dpi: int = 110) -> None:
     """Write a figure to ``path`` (``.png``, ``.svg`` or ``.pdf``, from the suffix),
     atomically."""
-    suffix = _format(os.fspath(path))
-    if suffix not in FIGURE_FORMATS:
-        raise DataError(f"{os.fspath(path)}: unknown figure file type {suffix!r}; "
-                        f"valid: {', '.join('.' + f for f in FIGURE_FORMATS)}")
+    suffix = figure_format_of(path)
     data = figure_bytes(fig, suffix, dpi=dpi)
     if suffix == "svg":
         atomic_write_text(path, data.decode("utf-8"))
