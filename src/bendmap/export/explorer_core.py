@@ -144,4 +144,24 @@ function jointXyOf(thetaDeg, h) {
   return pts.reverse();
 }
 
+// the robot's shape as SVG content (xy: jointXyOf's points, tip first; null: nothing drawn):
+// the insertion channel in grey, unit k in colourOf(k), the joints, the tip in red
+function shapeSvg(xy, L, colourOf) {
+  const s = 0.006 * L;
+  let g = "<rect x='" + (-0.45 * L) + "' y='" + (-7 * s) + "' width='" + (0.45 * L) +
+    "' height='" + (14 * s) + "' fill='#ddd'/>";
+  g += "<line x1='0' y1='0' x2='" + L + "' y2='0' stroke='#bbb' stroke-dasharray='" + 2 * s + "'/>";
+  if (!xy) return g;
+  const p = xy.map(([x, y]) => [x, -y]);  // SVG y points down
+  for (let k = 0; k + 1 < p.length; ++k) {
+    const a = p[k + 1], b = p[k];
+    g += "<line x1='" + a[0] + "' y1='" + a[1] + "' x2='" + b[0] + "' y2='" + b[1] +
+      "' stroke='" + colourOf(k) + "' stroke-width='" + 5 * s + "' stroke-linecap='round'/>";
+  }
+  p.slice(1).forEach(([x, y]) => {
+    g += "<circle cx='" + x + "' cy='" + y + "' r='" + 2 * s + "' fill='#333'/>";
+  });
+  return g + "<circle cx='" + p[0][0] + "' cy='" + p[0][1] + "' r='" + 2.5 * s + "' fill='#c00'/>";
+}
+
 """

@@ -84,6 +84,15 @@ __STYLE__</style>
 <body data-errors="0">
 """
 
+#: The end of both pages: the browser tests' result box, the map's data and the script.
+_TAIL = """<pre id="check-results"></pre>
+<script type="application/json" id="bendmap-data">__DATA__</script>
+<script>
+__SCRIPT__</script>
+</body>
+</html>
+"""
+
 PAGE_TEMPLATE = _HEAD + """\
 <h1>bendmap explorer</h1>
 <p class="src">Map: __TITLE__ (sweeps sha256 __SHA__), bendmap __VERSION__. Evaluated in the
@@ -113,13 +122,7 @@ gram-force (g), angles in degrees.</p>
 </div>
 <table><thead><tr><th>unit</th><th>&theta; [deg]</th><th>regime</th><th>T<sub>s</sub> at onset [g]</th>
 <th>T<sub>s</sub> at stop [g]</th></tr></thead><tbody id="units"></tbody></table>
-<pre id="check-results"></pre>
-<script type="application/json" id="bendmap-data">__DATA__</script>
-<script>
-__SCRIPT__</script>
-</body>
-</html>
-"""
+""" + _TAIL
 
 SECTIONS_TEMPLATE = _HEAD + """\
 <h1>bendmap explorer: a multi-section robot</h1>
@@ -150,10 +153,4 @@ section</label>
 <table><thead><tr><th>unit</th><th>&theta; [deg]</th><th>regime</th>
 <th>equivalent T<sub>l</sub> [g]</th><th>equivalent T<sub>s</sub> [g]</th></tr></thead>
 <tbody id="units"></tbody></table>
-<pre id="check-results"></pre>
-<script type="application/json" id="bendmap-data">__DATA__</script>
-<script>
-__SCRIPT__</script>
-</body>
-</html>
-"""
+""" + _TAIL

@@ -104,25 +104,9 @@ function showTable() {
     "</td><td></td><td></td><td></td></tr>";
 }
 function draw() {
-  const svg = $("shape"), h = D.unit_height_mm, n = state.n, L = n * h;
+  const svg = $("shape"), n = state.n, L = n * D.unit_height_mm;
   svg.setAttribute("viewBox", [-0.45 * L, -1.05 * L, 1.55 * L, 1.25 * L].join(" "));
-  const s = 0.006 * L;
-  let g = "<rect x='" + (-0.45 * L) + "' y='" + (-1.4 * s * 5) + "' width='" + (0.45 * L) +
-    "' height='" + (2.8 * s * 5) + "' fill='#ddd'/>";
-  g += "<line x1='0' y1='0' x2='" + L + "' y2='0' stroke='#bbb' stroke-dasharray='" + 2 * s + "'/>";
-  if (state.xy) {
-    const p = state.xy.map(([x, y]) => [x, -y]);  // SVG y points down
-    for (let k = 0; k < n; ++k) {
-      const a = p[k + 1], b = p[k], col = D.unit_colours[n][k];
-      g += "<line x1='" + a[0] + "' y1='" + a[1] + "' x2='" + b[0] + "' y2='" + b[1] +
-        "' stroke='" + col + "' stroke-width='" + 5 * s + "' stroke-linecap='round'/>";
-    }
-    p.slice(1).forEach(([x, y]) => {
-      g += "<circle cx='" + x + "' cy='" + y + "' r='" + 2 * s + "' fill='#333'/>";
-    });
-    g += "<circle cx='" + p[0][0] + "' cy='" + p[0][1] + "' r='" + 2.5 * s + "' fill='#c00'/>";
-  }
-  svg.innerHTML = g;
+  svg.innerHTML = shapeSvg(state.xy, L, (k) => D.unit_colours[n][k]);
 }
 
 // ----- #check=JSON: drive the controls with given positions (browser tests) -----------

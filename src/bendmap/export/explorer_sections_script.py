@@ -155,24 +155,9 @@ function showTables() {
     fmt(u.tl_eq_g, 1) + "</td><td>" + fmt(u.ts_eq_g, 1) + "</td></tr>").join("");
 }
 function draw() {
-  const svg = $("shape"), L = NJ * D.unit_height_mm, s = 0.006 * L;
+  const svg = $("shape"), L = NJ * D.unit_height_mm;
   svg.setAttribute("viewBox", [-0.45 * L, -1.05 * L, 1.55 * L, 2.1 * L].join(" "));
-  let g = "<rect x='" + (-0.45 * L) + "' y='" + (-7 * s) + "' width='" + (0.45 * L) +
-    "' height='" + (14 * s) + "' fill='#ddd'/>";
-  g += "<line x1='0' y1='0' x2='" + L + "' y2='0' stroke='#bbb' stroke-dasharray='" + 2 * s + "'/>";
-  if (state.xy) {
-    const p = state.xy.map(([x, y]) => [x, -y]);  // SVG y points down
-    for (let k = 0; k < NJ; ++k) {
-      const a = p[k + 1], b = p[k], col = SEC[JOINTS[k].sec].colour;
-      g += "<line x1='" + a[0] + "' y1='" + a[1] + "' x2='" + b[0] + "' y2='" + b[1] +
-        "' stroke='" + col + "' stroke-width='" + 5 * s + "' stroke-linecap='round'/>";
-    }
-    p.slice(1).forEach(([x, y]) => {
-      g += "<circle cx='" + x + "' cy='" + y + "' r='" + 2 * s + "' fill='#333'/>";
-    });
-    g += "<circle cx='" + p[0][0] + "' cy='" + p[0][1] + "' r='" + 2.5 * s + "' fill='#c00'/>";
-  }
-  svg.innerHTML = g;
+  svg.innerHTML = shapeSvg(state.xy, L, (k) => SEC[JOINTS[k].sec].colour);
 }
 
 """
