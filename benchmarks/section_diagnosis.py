@@ -68,24 +68,18 @@ def scatter(desc, smap, seeds):  # type: ignore[no-untyped-def]
 
 
 def extrapolation(smap):  # type: ignore[no-untyped-def]
-    from bendmap.statics.section_chain import _directions
-
     ch, arm = smap.chain, np.asarray(smap.arm_mm)
     worst = 0.0
     for t in targets_for(smap.n_sections):
-        ts, tl = ts_for_target(smap, "composed", t), np.array(t.tl_g)
-        th = smap.forward(tl, ts).theta_deg
-        h, wrap = _directions(ch, th[None])[0], 0.0
-        for m in range(ch.n_joints - 1, -1, -1):
-            j = ch.section_of_joint[m]
-            if m == ch.n_joints - 1 or ch.section_of_joint[m + 1] != j:
-                entry = wrap
-            f = np.exp(-ch.mu * h[:j + 1] * entry)
-            s_t, l_t = ts[:j + 1] * f, tl[:j + 1] / f
-            mom, nor = (arm[:j + 1] * (s_t - l_t)).sum(), (s_t + l_t).sum()
-            low = min((nor + mom / arm[j]) / 2, (nor - mom / arm[j]) / 2)
+        try:
+            ts, tl = ts_for_target(smap, "composed", t), np.array(t.tl_g)
+        except InfeasibleError:  # not commanded in the validation either
+            continue
+        loads = _map_loads(ch, tl, ts, smap.forward(tl, ts).theta_deg)
+        for m, (mom, nor) in enumerate(loads):
+            a = arm[ch.section_of_joint[m]]
+            low = min((nor + mom / a) / 2, (nor - mom / a) / 2)
             worst = max(worst, low / ch.joint_maps()[m].levels_g[-1])
-            wrap += np.deg2rad(abs(th[m]))
     print(f"largest equivalent T_l / top calibrated level: {worst:.2f}")
 
 
