@@ -4,33 +4,19 @@ figure decodes, a screenshot is taken. Skipped, with the reason, when chromium i
 from __future__ import annotations
 
 import re
-import shutil
-import subprocess
 
 import numpy as np
 import pytest
 from matplotlib.image import imread
 
+from _browser import chromium as _chromium
+from _browser import needs_browser
 from _viz_synth import synthetic_sweeps
 from bendmap import published
 from bendmap.report.document import not_computed, write_report
 from bendmap.report.sections import loops_section, onset_section, sweeps_section
 
-BROWSER = next((b for b in ("chromium", "chromium-browser") if shutil.which(b)), None)
-pytestmark = pytest.mark.skipif(
-    BROWSER is None, reason="chromium not installed (apt-get install -y chromium); "
-    "the browser test needs a headless browser")
-
-FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         "--virtual-time-budget=10000", "--hide-scrollbars")
-
-
-def _chromium(tmp_path, *args):
-    profile = tmp_path / "profile"
-    cmd = [BROWSER, *FLAGS, f"--user-data-dir={profile}", *args]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=120, check=True,
-                          cwd=tmp_path)
+pytestmark = needs_browser
 
 
 @pytest.fixture(scope="module")
