@@ -231,13 +231,13 @@ def test_forward_flags_a_tension_beyond_the_calibration(capsys):
 
 
 def test_a_failed_fit_leaves_no_map_file(capsys, small_csv, tmp_path, monkeypatch):
-    from bendmap._cli import core
+    from bendmap._cli import _fit
     from bendmap.errors import DataError
 
     def broken(smap):
         raise DataError("summary failed")
 
-    monkeypatch.setattr(core, "_r2_summary", broken)
+    monkeypatch.setattr(_fit, "_r2_summary", broken)
     out_path = tmp_path / "out.json"
     code, _, err = run(capsys, "fit", str(small_csv), "-o", str(out_path))
     assert code == 2 and "summary failed" in err
