@@ -125,3 +125,30 @@ def test_section_options_are_refused_by_other_kinds(tmp_path, capsys):
     assert main(["plot", "shape", "--sections", "2", "--tl", "400", "--ts", "900",
                  "-o", str(tmp_path / "f.png")]) == 2
     assert "plot shape: --sections only apply to plot sections" in capsys.readouterr().err
+
+
+def test_without_a_map_the_twin_map_is_fitted_once_then_read_from_the_cache(
+        sections2, tmp_path, monkeypatch):
+    import bendmap.planning.sections_registry as registry
+
+    _, smap = sections2
+    fitted = []
+    monkeypatch.setenv("BENDMAP_CACHE", str(tmp_path))
+    monkeypatch.setattr(registry, "sections_map_from_twin",
+                        lambda desc: fitted.append(desc.n_sections) or smap)
+    drawn = []
+    for _ in range(2):
+        ax = plot_sections(_args(sections=2, tl="400", ts="1500,900"))
+        drawn.append([ln.get_xydata() for ln in ax.get_lines()
+                      if not ln.get_label().startswith("_")])
+        plt.close(ax.figure)
+    assert fitted == [2]  # the second call read the cache instead of refitting
+    assert len(list((tmp_path / "bendmap").glob("sections-map-*.json"))) == 1
+    from bendmap.robot import default_robot
+
+    theta = smap.forward([400.0, 400.0], [1500.0, 900.0]).theta_deg
+    expected = section_xy_from_theta(default_robot(2), theta)
+    for run in drawn:
+        assert len(run) == 2
+        for got, pts in zip(run, expected, strict=True):
+            np.testing.assert_allclose(got, pts, atol=1e-12)
