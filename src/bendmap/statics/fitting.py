@@ -267,7 +267,7 @@ def _two_piece(th: Floats, ts: Floats, lo: float, hi: float, st: FitSettings,
         return lsq.lstsq(lsq.design_two(th, lo, b, hi, pmax, pmax), ts)[1]
 
     grid = np.linspace(b_lo, b_hi, st.n_breakpoints)
-    vals = [rss_at(b) for b in grid]
+    vals = lsq.rss_many(lsq.design_two_many(th, lo, grid, hi, pmax, pmax), ts)
     i = int(np.argmin(vals))
     a, c = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
     from scipy.optimize import minimize_scalar

@@ -15,8 +15,8 @@ from numpy.typing import NDArray
 
 Floats = NDArray[np.float64]
 
-__all__ = ["vander", "u_from_range", "design_single", "design_two", "score_ic", "lstsq",
-           "cv_error"]
+__all__ = ["vander", "u_from_range", "design_single", "design_two", "design_two_many",
+           "score_ic", "lstsq", "rss_many", "cv_error"]
 
 
 def vander(u: Floats, p: int) -> Floats:
@@ -35,16 +35,42 @@ def design_single(theta: Floats, lo: float, hi: float, p: int) -> Floats:
 
 
 def design_two(theta: Floats, lo: float, b: float, hi: float, pl: int, pr: int) -> Floats:
-    """Columns for a two-piece fit, continuous at b: [a_1..a_pl | c_0..c_pr]."""
-    left = theta <= b
-    ul = u_from_range(theta, lo, b)
-    ur = u_from_range(theta, b, hi)
-    cols = np.zeros((theta.size, pl + pr + 1))
-    vl = vander(ul, pl)
-    cols[:, :pl] = np.where(left[:, None], vl[:, 1:] - 1.0, 0.0)
-    k = np.arange(pr + 1)
-    cols[:, pl:] = np.where(left[:, None], (-1.0) ** k, vander(ur, pr))
-    return cols
+    """Columns for a two-piece fit, continuous at b: [a_1..a_pl | c_0..c_pr], shape
+    (m, pl + pr + 1) (:func:`design_two_many` at one breakpoint)."""
+    return design_two_many(theta, lo, np.array([b], dtype=float), hi, pl, pr)[0]
+
+
+def design_two_many(theta: Floats, lo: float, b: Floats, hi: float, pl: int,
+                    pr: int) -> Floats:
+    """:func:`design_two` at every breakpoint of ``b`` at once, shape (len(b), m, pl + pr + 1).
+
+    Left of a breakpoint (``theta <= b``) the columns are ``ul**i - 1`` (i = 1..pl) and
+    ``(-1)**k`` (the right piece's value at its start), right of it 0 and ``ur**k``; ``ul``,
+    ``ur`` are theta scaled to [-1, 1] on each piece. The powers are the running products
+    that :func:`numpy.vander` forms, so every entry has the same bits as a one-breakpoint
+    design; each slice is C-contiguous, as the solvers expect.
+    """
+    bb = np.asarray(b, dtype=float)[:, None]
+    t2 = 2.0 * theta
+    left = theta <= bb
+    ul = (t2 - lo - bb) / (bb - lo)
+    ur = (t2 - bb - hi) / (hi - bb)
+    rows = np.empty((bb.shape[0], pl + pr + 1, theta.size))  # built by rows, then transposed
+    power = ul
+    for i in range(pl):
+        if i:
+            power = power * ul
+        np.subtract(power, 1.0, out=rows[:, i])
+    np.copyto(rows[:, :pl], 0.0, where=~left[:, None, :])
+    rows[:, pl] = 1.0
+    power = ur
+    for k in range(1, pr + 1):
+        if k > 1:
+            power = power * ur
+        rows[:, pl + k] = power
+    signs = (-1.0) ** np.arange(1, pr + 1)
+    np.copyto(rows[:, pl + 1:], signs[None, :, None], where=left[:, None, :])
+    return np.ascontiguousarray(rows.transpose(0, 2, 1))
 
 
 def score_ic(rss: float, n: int, k: int, criterion: str) -> float:
@@ -66,6 +92,20 @@ def lstsq(x: Floats, y: Floats) -> tuple[Floats, float]:
         beta = np.linalg.lstsq(x, y, rcond=None)[0]
     r = y - x @ beta
     return beta, float(r @ r)
+
+
+def rss_many(x: Floats, y: Floats) -> Floats:
+    """Residual sums of squares of :func:`lstsq` on every design of a stack ``x`` (k, m, c)
+    against one ``y`` (m,), shape (k,): the same BLAS and LAPACK calls slice by slice (the
+    same bits as ``lstsq(x[i], y)[1]``), batched; a singular slice falls back to
+    :func:`lstsq` one by one."""
+    xt = x.transpose(0, 2, 1)
+    try:
+        beta = np.linalg.solve(xt @ x, xt @ y[:, None])
+    except np.linalg.LinAlgError:
+        return np.array([lstsq(xi, y)[1] for xi in x])
+    r = y - (x @ beta)[..., 0]
+    return np.asarray((r[:, None, :] @ r[:, :, None])[:, 0, 0])
 
 
 def cv_error(x: Floats, y: Floats, folds: int) -> float:
