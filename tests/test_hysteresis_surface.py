@@ -86,3 +86,23 @@ def test_surface_prefers_affine_tl_and_rejects_bad_input():
         surface_from_points(np.r_[th[:-1], np.nan], tl, ts)
     with pytest.raises(DataError, match=r"surface order \(9, 1\) out of range"):
         surface_from_points(th, tl, ts, orders=((9, 1),))
+
+
+@pytest.mark.parametrize("p, q", [(5, 1), (3, 2), (1, 0)])
+def test_theta_from_ts_on_arrays_has_the_bits_of_the_generic_bisection(p, q):
+    """The prepared bisection (T_l powers once, one design buffer) against
+    ``theta_by_bisection`` over ``ts_g``: the same float64 operations, so the same bits."""
+    rng = np.random.default_rng(p * 10 + q)
+    coef = np.zeros((p + 1) * (q + 1))
+    coef[0], coef[1] = 600.0, 250.0  # increasing in theta on the range
+    coef[2:] = rng.normal(0.0, 2.0, coef.size - 2)
+    surf = SurfaceFit(coef=coef, theta_order=p, tl_order=q, rms_g=0.0, cv_rms_g=0.0,
+                      n_samples=10)
+    tl = rng.choice([100.0, 400.0, 1000.0], 257)
+    ts = rng.uniform(300.0, 900.0, 257)
+    lo, hi = rng.uniform(0.0, 3.0, 257), rng.uniform(15.0, 20.0, 257)
+    got = surf.theta_from_ts(tl, ts, lo, hi)
+    want = theta_by_bisection(surf.ts_g, tl, ts, lo, hi)
+    assert got.shape == (257,) and got.tobytes() == want.tobytes()
+    np.testing.assert_allclose(surf.ts_g(got, tl), np.clip(ts, surf.ts_g(lo, tl),
+                                                           surf.ts_g(hi, tl)), atol=1e-6)

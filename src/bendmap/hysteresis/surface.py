@@ -122,7 +122,10 @@ class SurfaceFit:
         Vectorised bisection (the surface is increasing in theta on a calibrated range);
         values beyond the range saturate at its ends.
         """
-        return theta_by_bisection(self.ts_g, tl_g, ts_g, lo_deg, hi_deg)
+        if all(np.ndim(a) == 0 for a in (tl_g, ts_g, lo_deg, hi_deg)):
+            return theta_by_bisection(self.ts_g, tl_g, ts_g, lo_deg, hi_deg)
+        return _bisect_surface(self.coef, self.theta_order, self.tl_order, tl_g, ts_g,
+                               lo_deg, hi_deg)
 
     def to_dict(self) -> dict[str, object]:
         """Plain JSON-ready dict (see :meth:`from_dict`)."""
@@ -173,6 +176,33 @@ def theta_by_bisection(ts_of: Callable[[np.ndarray, np.ndarray], np.ndarray],
         lo = np.where(up, mid, lo)
         hi = np.where(up, hi, mid)
     return 0.5 * (lo + hi)
+
+
+def _bisect_surface(coef: np.ndarray, p: int, q: int, tl_g: np.ndarray | float,
+                    ts_g: np.ndarray | float, lo_deg: np.ndarray | float,
+                    hi_deg: np.ndarray | float) -> np.ndarray:
+    """:func:`theta_by_bisection` of ``_design(theta, tl) @ coef`` on arrays, by the same
+    float64 operations: the T_l powers and the ``u**0`` columns, which do not change from one
+    halving to the next, are computed once, and the design is written into one buffer."""
+    tl, ts, lo, hi = (np.array(a, dtype=float) for a in
+                      np.broadcast_arrays(tl_g, ts_g, lo_deg, hi_deg))
+    v = (tl - _V_MID_G) / _V_HALF_G
+    vp = [v ** j for j in range(q + 1)]
+    out = np.empty((*tl.shape, (p + 1) * (q + 1)))
+    ones = np.ones_like(v)  # u ** 0, whatever u
+    for j in range(q + 1):
+        np.multiply(ones, vp[j], out=out[..., j * (p + 1)])
+    for _ in range(48):
+        mid = 0.5 * (lo + hi)
+        u = (mid - _U_MID_DEG) / _U_HALF_DEG
+        for i in range(1, p + 1):
+            ui = u ** i
+            for j in range(q + 1):
+                np.multiply(ui, vp[j], out=out[..., j * (p + 1) + i])
+        up = out @ coef < ts
+        lo = np.where(up, mid, lo)
+        hi = np.where(up, hi, mid)
+    return 0.5 * (lo + hi)  # type: ignore[no-any-return]
 
 
 def _columns(p: int, q: int, p_max: int) -> np.ndarray:
