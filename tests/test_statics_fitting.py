@@ -182,3 +182,19 @@ def test_two_piece_search_with_repeated_end_angles_stays_inside_the_range():
         fit = fit_curve(th, ts, FitSettings(piecewise=True), theta_range_deg=(3.0, 19.0))
     assert fit.breakpoint_deg is None or 3.0 < fit.breakpoint_deg < 19.0
     assert np.isfinite(ts_from_curve(fit, np.linspace(3.0, 19.0, 50))).all()
+
+
+@pytest.mark.parametrize("two_pieces", [False, True])
+def test_min_slope_is_the_curve_slope_minimum_to_the_bit(two_pieces):
+    """The candidates' slopes are checked in batches (one Horner pass per group): the fitted
+    curve's ``min_slope_g_per_deg`` is still exactly the minimum of
+    ``dts_dtheta_from_curve`` on the 513-point grid plus the breakpoint."""
+    rng = np.random.default_rng(4)
+    y = (bilinear(TH) if two_pieces else 400.0 + 30.0 * TH + 0.4 * TH**2) + rng.normal(0, 0.5, TH.size)
+    fit = fit_curve(TH, y)
+    assert (fit.breakpoint_deg is not None) == two_pieces
+    grid = np.linspace(fit.theta_min_deg, fit.theta_max_deg, 513)
+    if two_pieces:
+        grid = np.union1d(grid, [fit.breakpoint_deg])
+    assert fit.min_slope_g_per_deg == float(dts_dtheta_from_curve(fit, grid).min())
+    assert fit.monotone == (fit.min_slope_g_per_deg > 0)

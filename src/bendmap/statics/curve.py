@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 
 Floats = NDArray[np.float64]
 
-__all__ = ["Piece", "CurveFit", "ts_from_curve", "dts_dtheta_from_curve"]
+__all__ = ["Piece", "CurveFit", "ts_from_curve", "dts_dtheta_from_curve", "dcoef_from_coef"]
 
 
 @dataclass(frozen=True)
@@ -112,13 +112,14 @@ def ts_from_curve(fit: CurveFit, theta_deg: ArrayLike) -> Floats:
     return out
 
 
-def _dcoef(coef: Sequence[float]) -> tuple[float, ...]:
+def dcoef_from_coef(coef: Sequence[float]) -> tuple[float, ...]:
+    """Power-basis coefficients of d/du of a piece (``(0.0,)`` for a constant)."""
     return tuple(k * c for k, c in enumerate(coef))[1:] or (0.0,)
 
 
 def dts_dtheta_from_curve(fit: CurveFit, theta_deg: ArrayLike) -> Floats:
     """dT_s/dtheta of a fitted curve [gf/deg] (shape of ``theta_deg``)."""
     th = np.asarray(theta_deg, dtype=float)
-    d = [_horner(_dcoef(pc.coef), pc.u_from_theta(th)) * 2.0 / (pc.theta_hi_deg - pc.theta_lo_deg)
+    d = [_horner(dcoef_from_coef(pc.coef), pc.u_from_theta(th)) * 2.0 / (pc.theta_hi_deg - pc.theta_lo_deg)
          for pc in fit.pieces]
     return d[0] if len(d) == 1 else np.where(th > fit.breakpoint_deg, d[1], d[0])

@@ -30,7 +30,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from bendmap.errors import DataError
 from bendmap.statics import lsq
-from bendmap.statics.curve import CurveFit, Piece, dts_dtheta_from_curve
+from bendmap.statics.curve import CurveFit, Piece, dcoef_from_coef
 
 Floats = NDArray[np.float64]
 _Score = Callable[[Floats, float], float]
@@ -130,13 +130,32 @@ def _pieces_two(beta: Floats, lo: float, b: float, hi: float, pl: int,
     return (Piece(lo, b, (a0, *map(float, a))), Piece(b, hi, tuple(map(float, c))))
 
 
-def _min_slope(pieces: tuple[Piece, ...], breakpoint: float | None, lo: float,
-               hi: float) -> float:
-    tmp = CurveFit(lo, hi, pieces, breakpoint, 0.0, 0.0, 0, True, 0.0)
-    grid = np.linspace(lo, hi, 513)
-    if breakpoint is not None:
-        grid = np.union1d(grid, [breakpoint])
-    return float(dts_dtheta_from_curve(tmp, grid).min())
+def _min_slopes(cands: list[_Candidate], lo: float, hi: float) -> list[float]:
+    """Smallest dT_s/dtheta [gf/deg] of every candidate on a 513-point grid of [lo, hi] (plus
+    its breakpoint), as :func:`~bendmap.statics.curve.dts_dtheta_from_curve` computes it:
+    the candidates that share a breakpoint and piece orders share the grid, its ``u`` and
+    one Horner pass (elementwise the same operations, so the same bits)."""
+    groups: dict[tuple[float | None, tuple[int, ...]], list[int]] = {}
+    for i, c in enumerate(cands):
+        groups.setdefault((c.breakpoint_deg, tuple(len(pc.coef) for pc in c.pieces)),
+                          []).append(i)
+    out = [math.nan] * len(cands)
+    base = np.linspace(lo, hi, 513)
+    for (bp, _), members in groups.items():
+        grid = base if bp is None else np.union1d(base, [bp])
+        first = cands[members[0]].pieces
+        slopes = []
+        for k, pc in enumerate(first):
+            u = pc.u_from_theta(grid)
+            dcoef = np.array([dcoef_from_coef(cands[i].pieces[k].coef) for i in members])
+            r = np.zeros((len(members), grid.size)) + dcoef[:, -1:]
+            for j in range(dcoef.shape[1] - 2, -1, -1):
+                r = r * u + dcoef[:, j:j + 1]
+            slopes.append(r * 2.0 / (pc.theta_hi_deg - pc.theta_lo_deg))
+        d = slopes[0] if len(slopes) == 1 else np.where(grid > bp, slopes[1], slopes[0])
+        for i, m in zip(members, d.min(axis=1), strict=True):
+            out[i] = float(m)
+    return out
 
 
 def check_fit_input(theta_deg: ArrayLike, ts_g: ArrayLike,
@@ -242,7 +261,8 @@ def _monotone_singles(th: Floats, ts: Floats, lo: float, hi: float, st: FitSetti
 
 def _pick(cands: list[_Candidate], lo: float, hi: float) -> _Candidate:
     """Best candidate by score among the monotone ones (all if none is monotone)."""
-    rows = [replace(c, min_slope=_min_slope(c.pieces, c.breakpoint_deg, lo, hi)) for c in cands]
+    rows = [replace(c, min_slope=m) for c, m in zip(cands, _min_slopes(cands, lo, hi),
+                                                    strict=True)]
     mono = [r for r in rows if r.monotone]
     return min(mono or rows, key=lambda r: r.score)
 
