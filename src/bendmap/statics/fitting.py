@@ -132,28 +132,30 @@ def _pieces_two(beta: Floats, lo: float, b: float, hi: float, pl: int,
 
 def _min_slopes(cands: list[_Candidate], lo: float, hi: float) -> list[float]:
     """Smallest dT_s/dtheta [gf/deg] of every candidate on a 513-point grid of [lo, hi] (plus
-    its breakpoint), as :func:`~bendmap.statics.curve.dts_dtheta_from_curve` computes it:
-    the candidates that share a breakpoint and piece orders share the grid, its ``u`` and
-    one Horner pass (elementwise the same operations, so the same bits)."""
-    groups: dict[tuple[float | None, tuple[int, ...]], list[int]] = {}
+    its breakpoint), as :func:`~bendmap.statics.curve.dts_dtheta_from_curve` computes it.
+
+    The candidates of one breakpoint share the grid, each piece's ``u`` and one Horner pass
+    over all of them, their coefficients padded with leading zeros (``0 * u + c`` is ``c``):
+    elementwise the same operations, so the same bits."""
+    groups: dict[float | None, list[int]] = {}
     for i, c in enumerate(cands):
-        groups.setdefault((c.breakpoint_deg, tuple(len(pc.coef) for pc in c.pieces)),
-                          []).append(i)
+        groups.setdefault(c.breakpoint_deg, []).append(i)
     out = [math.nan] * len(cands)
     base = np.linspace(lo, hi, 513)
-    for (bp, _), members in groups.items():
+    for bp, members in groups.items():
         grid = base if bp is None else np.union1d(base, [bp])
-        first = cands[members[0]].pieces
         slopes = []
-        for k, pc in enumerate(first):
+        for k, pc in enumerate(cands[members[0]].pieces):
+            d = [dcoef_from_coef(cands[i].pieces[k].coef) for i in members]
+            width = max(map(len, d))
+            dcoef = np.array([c + (0.0,) * (width - len(c)) for c in d])[:, ::-1]
             u = pc.u_from_theta(grid)
-            dcoef = np.array([dcoef_from_coef(cands[i].pieces[k].coef) for i in members])
-            r = np.zeros((len(members), grid.size)) + dcoef[:, -1:]
-            for j in range(dcoef.shape[1] - 2, -1, -1):
+            r = np.zeros((len(members), grid.size)) + dcoef[:, :1]
+            for j in range(1, width):
                 r = r * u + dcoef[:, j:j + 1]
             slopes.append(r * 2.0 / (pc.theta_hi_deg - pc.theta_lo_deg))
-        d = slopes[0] if len(slopes) == 1 else np.where(grid > bp, slopes[1], slopes[0])
-        for i, m in zip(members, d.min(axis=1), strict=True):
+        dd = slopes[0] if len(slopes) == 1 else np.where(grid > bp, slopes[1], slopes[0])
+        for i, m in zip(members, dd.min(axis=1), strict=True):
             out[i] = float(m)
     return out
 
