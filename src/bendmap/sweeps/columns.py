@@ -47,6 +47,16 @@ def _number(v: Any) -> float:
     return float(v)
 
 
+def _stripped(raw: Any) -> np.ndarray:
+    """A string column with surrounding blanks removed, as the narrowest ``<U`` array (a
+    string array, as the twin writes, is stripped in one vectorised call)."""
+    if isinstance(raw, np.ndarray) and raw.dtype.kind == "U":
+        s = np.strings.strip(raw)
+        width = int(np.strings.str_len(s).max()) if s.size else 1
+        return s.astype(f"<U{max(width, 1)}")
+    return np.asarray([str(v).strip() for v in raw], dtype=object).astype(str)
+
+
 def _check_consistency(out: Mapping[str, np.ndarray], where: Callable[[int, str], str]) -> None:
     """Rows that are each in range but together make no sense: repeats, T_l changing inside
     one sweep, a bend sweep bent with T_s below T_l."""
@@ -157,7 +167,7 @@ def sweeps_from_columns(columns: Mapping[str, Any], *, source: str = "<memory>",
         if len(raw) != n:
             raise DataError(f"{source}: column {col!r} has {len(raw)} rows, expected {n}")
         if col in STR_COLUMNS:
-            out[col] = np.asarray([str(v).strip() for v in raw], dtype=object).astype(str)
+            out[col] = _stripped(raw)
             continue
         if isinstance(raw, np.ndarray) and raw.dtype.kind in "iuf":
             arr = raw.astype(float)

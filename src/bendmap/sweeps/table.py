@@ -168,6 +168,11 @@ class Sweeps:
             cache[name] = (codes.ravel(), {str(v): i for i, v in enumerate(values)})
         return cache[name]
 
+    def _code_parts(self, name: str) -> tuple[list[str], np.ndarray]:
+        """The distinct values of a string column (sorted) and each row's index into them."""
+        codes, code_of = self._codes(name)
+        return sorted(code_of, key=code_of.__getitem__), codes
+
     def take(self, mask_or_index: np.ndarray) -> Sweeps:
         """A new table of the selected rows (boolean mask or integer index)."""
         cols = {k: v[mask_or_index] for k, v in self.columns().items()}
@@ -186,9 +191,20 @@ class Sweeps:
         """Every (n_units, unit, direction, tl_g) group present, sorted."""
         if len(self) == 0:
             return []
-        seen = {(int(n), str(u), str(d), float(t)) for n, u, d, t in set(zip(
-            self.n_units.tolist(), self.unit.tolist(), self.direction.tolist(),
-            self.tl_g.tolist(), strict=True))}
+        # the groups present, from one integer code per row (no Python loop over the rows)
+        parts = [np.unique(self.n_units, return_inverse=True), self._code_parts("unit"),
+                 self._code_parts("direction"), np.unique(self.tl_g, return_inverse=True)]
+        code = np.zeros(len(self), dtype=np.int64)
+        for values, inverse in parts:
+            code = code * len(values) + inverse.ravel()
+        seen = set()
+        for c in np.unique(code).tolist():
+            idx = []
+            for values, _ in reversed(parts):
+                c, i = divmod(c, len(values))
+                idx.append(values[i])
+            n, u, d, t = reversed(idx)
+            seen.add((int(n), str(u), str(d), float(t)))
         order = {name: i for i, name in enumerate(("distal", "middle", "proximal", "unit"))}
         return [SweepKey(*k) for k in sorted(
             seen, key=lambda k: (k[0], order.get(k[1], 9), k[1], DIRECTIONS.index(k[2]), k[3]))]
