@@ -6,9 +6,12 @@ The baseline commit's ``src`` is extracted with ``git archive`` into a temporary
 every round computes robots ``0 .. K-1`` of the paper protocol (``--units 3``, seed 1) once
 per version, each in a fresh interpreter, the versions interleaved; the per-robot time and
 its stage breakdown (``time_<stage>_s``) come from inside the process (imports excluded), the
-ratio is the median of the same-round ratios. The rows of the two versions (every value but
-the times) are checked identical before anything is reported. Default baseline: the commit
-this branch started from (before the lock-stepped validation and the event-stepped sweeps).
+ratio is the median of the same-round ratios, per robot and per stage. The CPU time of the
+process per robot (``time.process_time``, every thread) is reported beside the wall time: on
+a shared machine it moves much less with the load. The rows of the two versions (every value
+but the times) are checked identical before anything is reported. Default baseline: the
+commit the fit speed-up started from (``c56260e`` is the one before the lock-stepped
+validation and the event-stepped sweeps).
 """
 
 from __future__ import annotations
@@ -25,16 +28,16 @@ import _bench
 from _bench import emit, median, row
 
 ROOT = Path(__file__).resolve().parents[1]
-BASELINE = "c56260e"
+BASELINE = "e82291d"
 _CHILD = """
 import json, sys, time
 from bendmap.studies import montecarlo as mc
 cfg = mc.MonteCarloConfig(n_units=3, robots=1000, seed=1)
 idx = list(range(int(sys.argv[1])))
-t0 = time.perf_counter()
+t0, c0 = time.perf_counter(), time.process_time()
 rows = mc.robot_rows(idx, cfg) if hasattr(mc, "robot_rows") else [mc.robot_row(i, cfg) for i in idx]
-dt = time.perf_counter() - t0
-print(json.dumps({"per_robot_s": dt / len(idx),
+dt, dc = time.perf_counter() - t0, time.process_time() - c0
+print(json.dumps({"per_robot_s": dt / len(idx), "cpu_per_robot_s": dc / len(idx),
                   "stages": {s: sum(r.values.get(f"time_{s}_s", 0.0) for r in rows) / len(idx)
                              for s in mc.STAGES},
                   "rows": [[r.status, {k: v for k, v in r.values.items()
@@ -72,12 +75,21 @@ def main() -> None:
         raise SystemExit("the two versions gave different rows")
     name = f"montecarlo robots (paper protocol, --units 3, {a.robots} robots in one chunk)"
     ratio = median([b["per_robot_s"] / n["per_robot_s"] for b, n in zip(base, new, strict=True)])
+    cpu = median([b["cpu_per_robot_s"] / n["cpu_per_robot_s"]
+                  for b, n in zip(base, new, strict=True)])
     rows = [row(name, f"per robot ({a.baseline})", median([b["per_robot_s"] for b in base]), "s"),
             row(name, "per robot (this tree)", median([n["per_robot_s"] for n in new]), "s",
-                ratio=ratio, ratio_to=f"faster than {a.baseline}")]
+                ratio=ratio, ratio_to=f"faster than {a.baseline}"),
+            row(name, f"CPU per robot ({a.baseline})",
+                median([b["cpu_per_robot_s"] for b in base]), "s"),
+            row(name, "CPU per robot (this tree)", median([n["cpu_per_robot_s"] for n in new]),
+                "s", ratio=cpu, ratio_to=f"less CPU than {a.baseline}")]
     for s in base[0]["stages"]:
-        for label, runs in ((a.baseline, base), ("this tree", new)):
-            rows.append(row(name, f"  {s} ({label})", median([r["stages"][s] for r in runs]), "s"))
+        rows.append(row(name, f"  {s} ({a.baseline})", median([r["stages"][s] for r in base]), "s"))
+        rows.append(row(name, f"  {s} (this tree)", median([r["stages"][s] for r in new]), "s",
+                        ratio=median([b["stages"][s] / n["stages"][s]
+                                      for b, n in zip(base, new, strict=True)]),
+                        ratio_to=f"faster than {a.baseline}"))
     emit(rows)
 
 
