@@ -154,7 +154,7 @@ def _min_slopes(cands: list[_Candidate], lo: float, hi: float) -> list[float]:
             for j in range(1, width):
                 r = r * u + dcoef[:, j:j + 1]
             slopes.append(r * 2.0 / (pc.theta_hi_deg - pc.theta_lo_deg))
-        dd = slopes[0] if len(slopes) == 1 else np.where(grid > bp, slopes[1], slopes[0])
+        dd = slopes[0] if bp is None else np.where(grid > bp, slopes[1], slopes[0])
         for i, m in zip(members, dd.min(axis=1), strict=True):
             out[i] = float(m)
     return out

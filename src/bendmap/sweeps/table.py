@@ -192,8 +192,9 @@ class Sweeps:
         if len(self) == 0:
             return []
         # the groups present, from one integer code per row (no Python loop over the rows)
-        parts = [np.unique(self.n_units, return_inverse=True), self._code_parts("unit"),
-                 self._code_parts("direction"), np.unique(self.tl_g, return_inverse=True)]
+        parts: list[tuple[Any, np.ndarray]] = [
+            np.unique(self.n_units, return_inverse=True), self._code_parts("unit"),
+            self._code_parts("direction"), np.unique(self.tl_g, return_inverse=True)]
         code = np.zeros(len(self), dtype=np.int64)
         for values, inverse in parts:
             code = code * len(values) + inverse.ravel()
