@@ -1,6 +1,6 @@
 """One chunk of Monte-Carlo robots (``robot_rows``), this tree against an older commit.
 
-    python3 benchmarks/bench_mc_robots.py [--baseline REV] [--robots K] [--rounds N]
+    python3 benchmarks/bench_mc_robots.py [--baseline REV] [--robots K] [--rounds N] [--clock cpu]
 
 The baseline commit's ``src`` is extracted with ``git archive`` into a temporary folder;
 every round computes robots ``0 .. K-1`` of the paper protocol (``--units 3``, seed 1) once
@@ -30,8 +30,10 @@ from _bench import emit, median, row
 ROOT = Path(__file__).resolve().parents[1]
 BASELINE = "e82291d"
 _CHILD = """
-import json, sys, time
+import json, sys, time, types
 from bendmap.studies import montecarlo as mc
+if sys.argv[2] == "cpu":  # the stage times in CPU seconds of the process (every thread)
+    mc.time = types.SimpleNamespace(perf_counter=time.process_time)
 cfg = mc.MonteCarloConfig(n_units=3, robots=1000, seed=1)
 idx = list(range(int(sys.argv[1])))
 t0, c0 = time.perf_counter(), time.process_time()
@@ -45,10 +47,10 @@ print(json.dumps({"per_robot_s": dt / len(idx), "cpu_per_robot_s": dc / len(idx)
 """
 
 
-def _run(src: Path, robots: int) -> dict:
+def _run(src: Path, robots: int, clock: str) -> dict:
     env = {**os.environ, "PYTHONPATH": str(src), "OPENBLAS_NUM_THREADS": "1",
            "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}  # as on a Dask worker
-    out = subprocess.run([sys.executable, "-c", _CHILD, str(robots)], env=env, check=True,
+    out = subprocess.run([sys.executable, "-c", _CHILD, str(robots), clock], env=env, check=True,
                          capture_output=True, text=True).stdout
     return json.loads(out.splitlines()[-1])
 
@@ -58,6 +60,8 @@ def main() -> None:
     ap.add_argument("--baseline", default=BASELINE, help="git revision")
     ap.add_argument("--robots", type=int, default=4)
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--clock", choices=("wall", "cpu"), default="wall",
+                    help="stage times in wall or CPU seconds (CPU: steadier under load)")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         dest = Path(tmp) / "base"
@@ -69,11 +73,12 @@ def main() -> None:
         got: dict[str, list[dict]] = {k: [] for k in versions}
         for _ in range(a.rounds):
             for name, src in versions.items():
-                got[name].append(_run(src, a.robots))
+                got[name].append(_run(src, a.robots, a.clock))
     base, new = got[a.baseline], got["this tree"]
     if any(b["rows"] != n["rows"] for b, n in zip(base, new, strict=True)):
         raise SystemExit("the two versions gave different rows")
-    name = f"montecarlo robots (paper protocol, --units 3, {a.robots} robots in one chunk)"
+    name = (f"montecarlo robots (paper protocol, --units 3, {a.robots} robots in one chunk, "
+            f"stages in {a.clock} s)")
     ratio = median([b["per_robot_s"] / n["per_robot_s"] for b, n in zip(base, new, strict=True)])
     cpu = median([b["cpu_per_robot_s"] / n["cpu_per_robot_s"]
                   for b, n in zip(base, new, strict=True)])
