@@ -1,13 +1,13 @@
 """Baseline of bench_sections.py: the composed forward pass as of c56260e (every pass-through
 pair's capstan factor and loads recomputed per joint), kept here to time against; with every
 pair taken at its section's entry, as the composed map takes them since issue 12's fourth
-pass, so that both compute the same angles."""
+pass, and at the ramp's tendon directions (one pass), so that both compute the same angles."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from bendmap.statics.section_chain import PASSES, SectionChain, _directions
+from bendmap.statics.section_chain import SectionChain, ramp_directions
 
 __all__ = ["old_theta_from_chain"]
 
@@ -36,16 +36,6 @@ def _old_pass(chain: SectionChain, tl: np.ndarray, ts: np.ndarray, h_s: np.ndarr
 
 
 def old_theta_from_chain(chain: SectionChain, tl: np.ndarray, ts: np.ndarray) -> np.ndarray:
-    """``section_chain.theta_from_chain`` as of c56260e: angles (Q, J) [deg]."""
-    h_s = np.sign(ts - tl)
-    theta = _old_pass(chain, tl, ts, h_s)
-    if chain.mu <= 0:
-        return theta
-    for _ in range(PASSES - 1):
-        h_new = _directions(chain, theta)
-        redo = np.flatnonzero((h_new != h_s).any(1))
-        if not redo.size:
-            break
-        theta[redo] = _old_pass(chain, tl[redo], ts[redo], h_new[redo])
-        h_s = h_new
-    return theta
+    """``section_chain.theta_from_chain`` as of c56260e: angles (Q, J) [deg] (at the ramp's
+    tendon directions, as the composed map takes them now)."""
+    return _old_pass(chain, tl, ts, ramp_directions(chain, tl, ts))

@@ -146,10 +146,11 @@ def section_maps(desc):  # type: ignore[no-untyped-def]
 
 def _map_loads(ch, tl, ts, th):  # type: ignore[no-untyped-def]
     """(J, 2) moment [g mm] and normal force [g] the composed map puts on every joint."""
-    from bendmap.statics.section_chain import _directions
+    from bendmap.statics.section_chain import ramp_directions
 
     arm = np.asarray(ch.arm_mm)
-    h, wrap, out = _directions(ch, th[None])[0], 0.0, np.zeros((ch.n_joints, 2))
+    h = ramp_directions(ch, tl[None], ts[None])[0]
+    wrap, out = 0.0, np.zeros((ch.n_joints, 2))
     for m in range(ch.n_joints - 1, -1, -1):
         j = ch.section_of_joint[m]
         if m == ch.n_joints - 1 or ch.section_of_joint[m + 1] != j:

@@ -123,20 +123,44 @@ def test_json_round_trip_bit_for_bit(smap, tmp_path):
         load_sections_map(q)
 
 
-def test_forward_equals_the_pass_by_pass_definition(smap):
-    """Recomputing a pass only where the directions changed gives the definition's result."""
-    from bendmap.statics.section_chain import PASSES, _directions, _pass
+def test_forward_is_one_pass_at_the_ramp_directions(smap):
+    from bendmap.statics.section_chain import _pass, ramp_directions
 
     rng = np.random.default_rng(0)
     tl = rng.uniform(150, 450, (400, 2))
     ts = tl * rng.uniform(0.5, 3.0, (400, 2))
-    h = np.sign(ts - tl)
-    for _ in range(PASSES):
-        theta = _pass(smap.chain, tl, ts, h)
-        h = _directions(smap.chain, theta)
+    h = ramp_directions(smap.chain, tl, ts)
     got = smap.forward(tl, ts, errors="nan").theta_deg
-    np.testing.assert_array_equal(got, theta)
-    assert (np.sign(ts - tl) != _directions(smap.chain, got)).any()  # some rows did change
+    np.testing.assert_array_equal(got, _pass(smap.chain, tl, ts, h))
+    assert (np.sign(ts - tl) != h).any()  # not simply the larger tendon hauled in
+
+
+@pytest.mark.parametrize(("tl", "ts"), [
+    ((1000, 200, 500, 1500), (590, 480, 2120, 2000)),  # S-bend: s1, s2 negative, s3, s4 positive
+    ((200, 200, 200, 200), (900, 700, 600, 500)),
+    ((500, 200, 200, 200), (150, 100, 100, 120)),
+    ((200, 500, 200, 200), (700, 100, 200, 900)),
+])
+def test_ramp_directions_are_the_twins_tendon_motion(smap, tl, ts):
+    """On the ramp from T_s = T_l the twin's tendons last move as the rule says (T_s tendon
+    h, T_l tendon -h), S-bends included."""
+    from bendmap.robot import default_robot
+    from bendmap.statics.section_chain import SectionChain, ramp_directions
+    from bendmap.twin.multisection import joints_from_description, relaxed_state, step_sections
+    from bendmap.twin.propagation import PropagationParams
+
+    desc = default_robot(4)
+    joints = joints_from_description(desc, propagation=PropagationParams(mu_sd=0.0))
+    a0 = np.stack([np.array(tl, float)] * 2, -1)[None]
+    a1 = np.stack([np.array(tl, float), np.array(ts, float)], -1)[None]
+    state, last = relaxed_state(joints, a0), np.zeros((4, 2))
+    for f in np.linspace(0, 1, 401)[1:]:
+        state = step_sections(joints, state, a0 + f * (a1 - a0))
+        last = np.where(state.haul[0] != 0, state.haul[0], last)
+    chain = SectionChain((smap.chain.units[0],) * 4, desc.hole_radius_mm, 0.15)
+    h = ramp_directions(chain, np.array([tl], float), np.array([ts], float))[0]
+    np.testing.assert_array_equal(last[:, 1], h)
+    np.testing.assert_array_equal(last[:, 0], -h)
 
 
 def test_scalar_path_matches_forward_and_its_jacobian_finite_differences(smap):

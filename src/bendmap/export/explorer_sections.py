@@ -7,7 +7,8 @@ the arrays the C export compiles in), the arms [mm] and the fitted capstan ``mu`
 :func:`~bendmap.statics.section_chain.theta_from_chain` operation for operation: for every joint,
 base outward, the equivalent tendon pair of the capstan-propagated tensions of every section
 whose tendons pass it, then its section's unit map (the C arithmetic of
-:mod:`bendmap.export.explorer_core`); up to ``PASSES`` passes for the tendons' directions. It
+:mod:`bendmap.export.explorer_core`), at the tendons' directions on the ramp from
+``T_s = T_l``. It
 draws the whole robot (sections coloured, distal first as in ``docs/conventions.md``) and lists
 every unit's angle and each section's bend. Its inverse mode (a target bend and T_l per section
 -> T_s per section) is :mod:`bendmap.export.explorer_sections_inverse`.
@@ -23,7 +24,6 @@ from bendmap.export.explorer_sections_script import SECTIONS_SCRIPT
 from bendmap.export.tables import c_tables_from_map
 from bendmap.geometry import PAPER_UNIT, UnitGeometry
 from bendmap.naming import DIRECTIONS, section_names, unit_names
-from bendmap.statics.section_chain import PASSES
 from bendmap.statics.sections import SectionsMap
 from bendmap.viz.palette import SECTION_COLOURS
 
@@ -72,7 +72,7 @@ def explorer_data_from_sections_map(sections_map: SectionsMap, *,
         "source_sha256": getattr(first, "source_sha256", "") or "unknown",
         "unit_height_mm": unit.height_mm, "direction_names": list(DIRECTIONS),
         "arm_mm": [float(a) for a in sections_map.arm_mm], "mu": float(sections_map.mu),
-        "passes": PASSES, "unit_names": list(sections_map.unit_names), "sections": sections,
+        "unit_names": list(sections_map.unit_names), "sections": sections,
     }
 
 

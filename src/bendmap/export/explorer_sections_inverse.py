@@ -95,18 +95,7 @@ function passScalar(tl, ts, h) {
 }
 // angles, section bends and dbend/dts (S, S) of one query (forward_jacobian_scalar)
 function forwardJacobian(tl, ts) {
-  let h = tl.map((t, i) => Math.sign(ts[i] - t)), [theta, dtheta] = passScalar(tl, ts, h);
-  for (let p = 0; p < (MU > 0 ? D.passes - 1 : 0); ++p) {
-    const b = sectionBends(theta), hn = zeros(S);
-    let acc = 0.0;
-    for (let i = S - 1; i >= 0; --i) {
-      acc += b[i];
-      hn[i] = acc > 0 ? 1.0 : (acc < 0 ? -1.0 : (acc === 0 ? 0.0 : h[i]));
-    }
-    if (hn.every((v, i) => v === h[i])) break;
-    h = hn;
-    [theta, dtheta] = passScalar(tl, ts, h);
-  }
+  const [theta, dtheta] = passScalar(tl, ts, rampDirections(tl, ts));
   const jac = [];
   for (let i = 0; i < S; ++i) jac.push(zeros(S));
   JOINTS.forEach((q, m) => { for (let k = 0; k < S; ++k) jac[q.sec][k] += dtheta[m][k]; });

@@ -7,8 +7,8 @@ section ``j`` takes the tensions of the pairs ``i <= j`` through the capstan fac
 the section are in its map), their moment and normal force give the equivalent pair
 ``((N + M / a_j) / 2, (N - M / a_j) / 2)``, and the section's unit map (the shared core,
 :mod:`bendmap.export.explorer_core`) gives the angle at ``(min, max)`` of the pair, signed by
-their difference. The first pass takes ``h = sign(T_s - T_l)``; later ones the sign of each
-path's bend, until the directions repeat (at most ``PASSES`` passes; one when ``mu = 0``).
+their difference. One pass, at the tendons' directions on the ramp from ``T_s = T_l``
+(:func:`~bendmap.statics.section_chain.ramp_directions`).
 ``window.bendmap`` exposes it; ``#check=JSON`` drives the sliders (the browser tests).
 """
 
@@ -58,22 +58,18 @@ function chainPass(tl, ts, h) {
   }
   return {theta_deg: theta, units: units};
 }
-// the sign of the bend along every pair's path (its section and the proximal ones)
-function directions(theta) {
-  const b = sectionBends(theta), h = new Array(S);
-  let acc = 0.0;
-  for (let i = S - 1; i >= 0; --i) { acc += b[i]; h[i] = Math.sign(acc); }
+// every pair's direction on the ramp from T_s = T_l (ramp_directions): the sign of
+// sum_{k >= i} n_k D_k, D_k the moment sum_{i' <= k} a_i' (T_s,i' - T_l,i')
+function rampDirections(tl, ts) {
+  const h = new Array(S), per = new Array(S);
+  let d = 0.0, acc = 0.0;
+  for (let j = 0; j < S; ++j) { d += ARM[j] * (ts[j] - tl[j]); per[j] = SEC[j].n_units * d; }
+  for (let i = S - 1; i >= 0; --i) { acc += per[i]; h[i] = Math.sign(acc); }
   return h;
 }
 // every unit's angle (distal first), its regime and equivalent pair, and every section's bend
 function sectionsForward(tl, ts) {
-  let h = tl.map((t, i) => Math.sign(ts[i] - t)), res = chainPass(tl, ts, h);
-  for (let p = 0; MU > 0 && p < D.passes - 1; ++p) {
-    const hn = directions(res.theta_deg);
-    if (hn.every((v, i) => v === h[i])) break;  // NaN differs from itself: recomputed, as numpy
-    res = chainPass(tl, ts, hn);
-    h = hn;
-  }
+  const res = chainPass(tl, ts, rampDirections(tl, ts));
   res.section_bend_deg = sectionBends(res.theta_deg);
   res.code = res.units.reduce((c, u) => (c === OK ? u.code : c), OK);
   return res;

@@ -4,10 +4,9 @@ A :class:`SectionChain` holds, once, what every query needs (the unit maps in jo
 arms, the section of every joint, plain-Python copies of the per-level bounds). Two paths
 evaluate the same composed model (``docs/multisection.md``):
 
-- :func:`theta_from_chain`: batched forward, (Q, S) tensions -> (Q, J) angles. The tendons'
-  motion directions come from the previous pass' angles (up to ``PASSES`` passes); a pass is
-  recomputed only for the queries whose directions changed, so the result equals the
-  pass-by-pass definition while most batches take one pass.
+- :func:`theta_from_chain`: batched forward, (Q, S) tensions -> (Q, J) angles, one pass at
+  the tendons' motion directions on the in-use ramp from ``T_s = T_l``
+  (:func:`ramp_directions`, from the tensions alone).
 - :func:`forward_jacobian_scalar`: one query in plain Python (no numpy call per joint), with
   the exact derivatives of every section's bend with respect to every section's T_s
   (forward-mode through the loads, the capstan factors and the wraps; the directions held
@@ -30,11 +29,9 @@ from bendmap.statics.unitmap import UnitMap
 
 Floats = NDArray[np.float64]
 
-__all__ = ["PASSES", "SectionChain", "theta_from_chain", "forward_jacobian_scalar",
+__all__ = ["SectionChain", "ramp_directions", "theta_from_chain", "forward_jacobian_scalar",
            "start_ts_scalar", "theta_jacobian_from_chain"]
 
-#: Forward passes: the tendons' motion directions from the previous pass' angles.
-PASSES = 3
 _DEG = math.pi / 180.0
 
 
@@ -94,29 +91,24 @@ def _pass(chain: SectionChain, tl: Floats, ts: Floats, h_s: Floats) -> Floats:
                            tl, ts, h_s)[0]
 
 
-def _directions(chain: SectionChain, theta: Floats) -> Floats:
-    """Sign of the bend along every pair's path (its section and the proximal ones)."""
-    bends = np.add.reduceat(theta, np.asarray(chain.starts), axis=1)
-    return np.sign(np.cumsum(bends[:, ::-1], 1)[:, ::-1])
+def ramp_directions(chain: SectionChain, tl: Floats, ts: Floats) -> Floats:
+    """Direction ``h`` (Q, S) of every pair's T_s tendon (+1 hauled in, -1 paid out, 0 at
+    rest; its T_l tendon the other way) on the in-use ramp from ``T_s = T_l`` to ``ts`` (Q, S)
+    [gf]: the sign of the change of its path's bend, taken as the units' share of the moment
+    change ``h_i = sign(sum_{k >= i} n_k D_k)``, ``D_k = sum_{i' <= k} a_i' (T_s,i' - T_l,i')``
+    (every moment grows in proportion along the ramp). From the tensions alone: one pass."""
+    arm = np.asarray(chain.arm_mm, float)
+    n = np.array([len(u) for u in chain.units], float)
+    d = np.cumsum(arm * (ts - tl), axis=1) * n
+    return np.sign(np.cumsum(d[:, ::-1], axis=1)[:, ::-1])
 
 
 def _passes(chain: SectionChain, tl: Floats, ts: Floats, jacobian: bool
             ) -> tuple[Floats, Floats]:
-    """Angles (Q, J) and d theta / d T_s (Q, J, S, or (Q, J, 0) without ``jacobian``): the
-    first pass with the larger tendon of a pair hauled in, then a pass again only for the
-    queries whose directions changed."""
+    """Angles (Q, J) and d theta / d T_s (Q, J, S, or (Q, J, 0) without ``jacobian``) at
+    the ramp's tendon directions (:func:`ramp_directions`)."""
     args = (chain.joint_maps(), chain.section_of_joint, chain.arm_mm, chain.mu)
-    h_s = np.sign(ts - tl)
-    theta, dtheta = theta_from_pass(*args, tl, ts, h_s, jacobian)
-    for _ in range(PASSES - 1 if chain.mu > 0 else 0):
-        h_new = _directions(chain, theta)
-        redo = np.flatnonzero((h_new != h_s).any(1))
-        if not redo.size:
-            break
-        theta[redo], dtheta[redo] = theta_from_pass(*args, tl[redo], ts[redo], h_new[redo],
-                                                    jacobian)
-        h_s = h_new
-    return theta, dtheta
+    return theta_from_pass(*args, tl, ts, ramp_directions(chain, tl, ts), jacobian)
 
 
 def theta_from_chain(chain: SectionChain, tl: Floats, ts: Floats) -> Floats:
@@ -237,23 +229,12 @@ def forward_jacobian_scalar(chain: SectionChain, tl: list[float], ts: list[float
                             ) -> tuple[list[float], list[float], list[list[float]]]:
     """One query: angles (J,), section bends (S,) and d bend / d ts (S, S) [deg/gf].
 
-    The same passes as :func:`theta_from_chain`; ``guess`` (J,) warm-starts the unit solves
+    The same pass as :func:`theta_from_chain`; ``guess`` (J,) warm-starts the unit solves
     (e.g. the previous Newton iterate's angles). NaN angles where a joint is outside its
     section's levels.
     """
     guess = guess if guess is not None else [math.nan] * chain.n_joints
-    h = [float(np.sign(b - a)) for a, b in zip(tl, ts, strict=True)]
-    theta, dtheta = _pass_scalar(chain, tl, ts, h, guess)
-    for _ in range(PASSES - 1 if chain.mu > 0 else 0):
-        bends = _bends(chain, theta)
-        h_new, acc = [0.0] * chain.n_sections, 0.0
-        for i in range(chain.n_sections - 1, -1, -1):
-            acc += bends[i]
-            h_new[i] = 1.0 if acc > 0 else (-1.0 if acc < 0 else (0.0 if acc == 0 else h[i]))
-        if h_new == h:
-            break
-        h = h_new
-        theta, dtheta = _pass_scalar(chain, tl, ts, h, theta)
+    theta, dtheta = _pass_scalar(chain, tl, ts, _ramp_directions_scalar(chain, tl, ts), guess)
     bends = _bends(chain, theta)
     jac = [[0.0] * chain.n_sections for _ in range(chain.n_sections)]
     for m, j in enumerate(chain.section_of_joint):
@@ -261,6 +242,20 @@ def forward_jacobian_scalar(chain: SectionChain, tl: list[float], ts: list[float
         for k, v in enumerate(dtheta[m]):
             row[k] += v
     return theta, bends, jac
+
+
+def _ramp_directions_scalar(chain: SectionChain, tl: list[float], ts: list[float]
+                            ) -> list[float]:
+    """:func:`ramp_directions` of one query."""
+    d, acc, per = 0.0, 0.0, []
+    for j in range(chain.n_sections):
+        d += chain.arm_mm[j] * (ts[j] - tl[j])
+        per.append(len(chain.units[j]) * d)
+    h = [0.0] * chain.n_sections
+    for i in range(chain.n_sections - 1, -1, -1):
+        acc += per[i]
+        h[i] = 1.0 if acc > 0 else (-1.0 if acc < 0 else (0.0 if acc == 0 else math.nan))
+    return h
 
 
 def _bends(chain: SectionChain, theta: list[float]) -> list[float]:
