@@ -1,13 +1,15 @@
 """Baseline of bench_sections.py: the composed forward pass as of c56260e (every pass-through
 pair's capstan factor and loads recomputed per joint), kept here to time against; with every
 pair taken at its section's entry, as the composed map takes them since issue 12's fourth
-pass, and at the ramp's tendon directions (one pass), so that both compute the same angles."""
+pass, at the ramp's tendon directions (one pass) and with the onset rule (``first_stair``), so
+that both compute the same angles."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from bendmap.statics.section_chain import SectionChain, ramp_directions
+from bendmap.statics.section_pass import first_stair
 
 __all__ = ["old_theta_from_chain"]
 
@@ -30,7 +32,9 @@ def _old_pass(chain: SectionChain, tl: np.ndarray, ts: np.ndarray, h_s: np.ndarr
         nor = (s_t + l_t).sum(1)
         ts_eq, tl_eq = (nor + mom / arm[j]) / 2, (nor - mom / arm[j]) / 2
         lo, hi = np.minimum(ts_eq, tl_eq), np.maximum(ts_eq, tl_eq)
-        theta[:, m] = np.sign(ts_eq - tl_eq) * maps[m].theta_from_ts(lo, hi, errors="nan")
+        th = maps[m].theta_from_ts(lo, hi, errors="nan")
+        stair, th_stair, _, _ = first_stair(maps[m], lo, hi)
+        theta[:, m] = np.sign(ts_eq - tl_eq) * np.where(stair & np.isfinite(th), th_stair, th)
         wrap = wrap + np.deg2rad(np.abs(np.nan_to_num(theta[:, m])))
     return theta
 

@@ -251,3 +251,26 @@ def test_every_pair_crossing_a_section_is_taken_at_the_section_entry(smap):
         wrap += np.deg2rad(abs(theta[m]))
     assert ts_eq > tl_eq and mu > 0.05
     np.testing.assert_allclose(got, theta, atol=1e-9)
+
+
+def test_a_unit_past_its_observed_onset_is_on_its_first_stair(smap):
+    """Between the observed onset T_s and the fitted curve's start, the composed map's unit
+    angle is the curve continued below its start (the unit map alone says rest, 0 deg)."""
+    from bendmap.statics.section_pass import first_stair
+
+    um = smap.section_maps[1].unit_map(3, "distal", "bend")
+    k, j = um.kernel, 3
+    tl = float(um.levels_g[j])
+    start = float(k.blend_ts(np.array([j]), np.array([0.0]), um.theta_onset_deg[j:j + 1])[0])
+    ts_on = float(um.ts_onset_g[j])
+    assert ts_on < start  # the stair the curve misses
+    ts = np.array([ts_on - 1.0, 0.5 * (ts_on + start), start - 1e-6])
+    stair, theta, d_lo, d_hi = first_stair(um, np.full(3, tl), ts)
+    assert stair.tolist() == [False, True, True]
+    assert 0 < theta[1] < um.theta_onset_deg[j] and theta[2] == pytest.approx(
+        um.theta_onset_deg[j], abs=1e-6)
+    assert d_hi[1] > 0 and d_hi[0] == 0
+    np.testing.assert_array_equal(um.theta_from_ts(np.full(3, tl), ts), 0.0)
+    # the composed forward: the proximal section's distal unit (joint 3), the distal pair slack
+    got = smap.forward([1e-9, tl], [0.0, float(ts[1])], errors="nan").theta_deg
+    assert got[3] == pytest.approx(theta[1], abs=1e-6)

@@ -39,6 +39,7 @@ def _section_data(smap: Any, k: int) -> dict[str, Any]:
     t = c_tables_from_map(smap)
     tables: dict[str, Any] = {name: getattr(t, name).tolist() for name in t.__dataclass_fields__}
     tables["nc"] = t.nc
+    tables["ts_on"] = [float(v) for um in smap.unit_maps for v in um.ts_onset_g]  # first_stair
     return {"n_units": k, "units": list(unit_names(k)), "tables": tables,
             "ranges": slider_ranges(smap, k, "bend")}
 

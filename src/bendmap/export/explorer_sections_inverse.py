@@ -42,7 +42,10 @@ function unitScalar(q, lo, hi) {
   if (!(lo >= T.tl[l0] && lo <= T.tl[l0 + nl - 1]) || hi !== hi) return [NaN, 0.0, 0.0];
   const [j, w] = e.interval(m, lo), inv = 1.0 / (T.tl[j + 1] - T.tl[j]);
   const r = e.thetaFromTs(m, lo, hi);
-  if (r.regime === "rest") return [r.theta_deg, (T.th_rest[j + 1] - T.th_rest[j]) * inv, 0.0];
+  if (r.regime === "rest") {
+    const st = firstStair(q, lo, hi);
+    return st || [r.theta_deg, (T.th_rest[j + 1] - T.th_rest[j]) * inv, 0.0];
+  }
   if (r.regime === "at stop") return [r.theta_deg, (T.th_max[j + 1] - T.th_max[j]) * inv, 0.0];
   const x = r.theta_deg, [a, da] = e.levelTsDts(j, x), [b, db] = e.levelTsDts(j + 1, x);
   const slope = da + w * (db - da);  // dT_s/dtheta [g/deg]

@@ -36,6 +36,19 @@ function sectionBends(theta) {
   JOINTS.forEach((q, m) => { b[q.sec] += theta[m]; });
   return b;
 }
+// the onset rule (section_pass.first_stair): past the observed onset T_s but below the
+// curve's start, the curve continued below its start: [theta, dtheta/dlo, dtheta/dhi] or null
+function firstStair(q, lo, hi) {
+  const e = E[q.sec], T = e.T, [j, w] = e.interval(q.m, lo), inv = 1.0 / (T.tl[j + 1] - T.tl[j]);
+  const thOn = e.lerp(T.th_on, j, w), dOn = (T.th_on[j + 1] - T.th_on[j]) * inv;
+  const [a, da] = e.levelTsDts(j, thOn), [b, db] = e.levelTsDts(j + 1, thOn);
+  const start = a + w * (b - a), slope = da + w * (db - da);
+  if (!(hi >= e.lerp(T.ts_on, j, w) && hi < start && slope > 0)) return null;
+  const theta = thOn + (hi - start) / slope;
+  if (!(theta > 0)) return null;
+  return [theta, dOn - (slope * dOn + (b - a) * inv) / slope
+          - (hi - start) * (db - da) * inv / (slope * slope), 1.0 / slope];
+}
 // one base-outward pass at fixed tendon directions h (S,)
 function chainPass(tl, ts, h) {
   const theta = new Array(NJ).fill(0.0), units = new Array(NJ);
@@ -51,7 +64,10 @@ function chainPass(tl, ts, h) {
       nor += s + l;
     }
     const tsEq = (nor + mom / ARM[j]) / 2, tlEq = (nor - mom / ARM[j]) / 2;
-    const r = E[j].thetaFromTs(JOINTS[m].m, Math.min(tsEq, tlEq), Math.max(tsEq, tlEq));
+    const lo = Math.min(tsEq, tlEq), hi = Math.max(tsEq, tlEq);
+    const r = E[j].thetaFromTs(JOINTS[m].m, lo, hi);
+    const st = r.regime === "rest" ? firstStair(JOINTS[m], lo, hi) : null;
+    if (st) { r.theta_deg = st[0]; r.regime = "bending"; }
     theta[m] = Math.sign(tsEq - tlEq) * r.theta_deg;
     units[m] = {code: r.code, regime: r.regime, tl_eq_g: tlEq, ts_eq_g: tsEq};
     wrap = wrap + Math.abs(fin(theta[m]) ? theta[m] : 0.0) * DEG;

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from bendmap.statics.section_pass import theta_from_pass
+from bendmap.statics.section_pass import first_stair_scalar, theta_from_pass
 from bendmap.statics.unitmap import UnitMap
 
 Floats = NDArray[np.float64]
@@ -41,6 +41,7 @@ class _UnitTables:
 
     levels: list[float]
     inv_dtl: list[float]
+    ts_onset: list[float]
     onset: list[float]
     max: list[float]
     rest: list[float]
@@ -48,7 +49,8 @@ class _UnitTables:
 
 def _tables_of(um: UnitMap) -> _UnitTables:
     lv = um.levels_g.tolist()
-    return _UnitTables(lv, (1.0 / np.diff(um.levels_g)).tolist(), um.theta_onset_deg.tolist(),
+    return _UnitTables(lv, (1.0 / np.diff(um.levels_g)).tolist(), um.ts_onset_g.tolist(),
+                       um.theta_onset_deg.tolist(),
                        um.theta_max_deg.tolist(), um.theta_rest_deg.tolist())
 
 
@@ -163,6 +165,10 @@ def _unit_scalar(um: UnitMap, c: _UnitTables, tl: float, ts: float, guess: float
     lo = c.onset[j] + w * (c.onset[j + 1] - c.onset[j])
     hi = c.max[j] + w * (c.max[j + 1] - c.max[j])
     if ts < k.blend_ts_scalar(j, w, lo):
+        if ts >= c.ts_onset[j] + w * (c.ts_onset[j + 1] - c.ts_onset[j]):
+            stair = first_stair_scalar(k, j, w, inv, lo, (c.onset[j + 1] - c.onset[j]) * inv, ts)
+            if stair is not None:
+                return stair
         return c.rest[j] + w * (c.rest[j + 1] - c.rest[j]), (c.rest[j + 1] - c.rest[j]) * inv, 0.0
     if ts >= k.blend_ts_scalar(j, w, hi):
         return hi, (c.max[j + 1] - c.max[j]) * inv, 0.0

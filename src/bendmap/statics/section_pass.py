@@ -21,11 +21,12 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from bendmap.statics.kernel import LevelKernel
 from bendmap.statics.unitmap import UnitMap
 
 Floats = NDArray[np.float64]
 
-__all__ = ["theta_from_pass", "unit_theta_partials"]
+__all__ = ["theta_from_pass", "unit_theta_partials", "first_stair", "first_stair_scalar"]
 
 _DEG = np.pi / 180.0
 
@@ -63,15 +64,64 @@ def unit_theta_partials(um: UnitMap, lo: Floats, hi: Floats, theta: Floats
         d_hi = np.where(mid, 1.0 / slope, 0.0)
     d_lo = np.where(below, (rs[j + 1] - rs[j]) * inv, d_lo)
     d_lo = np.where(top, (mx[j + 1] - mx[j]) * inv, d_lo)
-    return d_lo, d_hi
+    stair, _, s_lo, s_hi = first_stair(um, lo, hi)
+    return np.where(stair, s_lo, d_lo), np.where(stair, s_hi, d_hi)
+
+
+def first_stair(um: UnitMap, lo: Floats, hi: Floats
+                ) -> tuple[NDArray[np.bool_], Floats, Floats, Floats]:
+    """The onset rule of the composed map: where ``hi`` = T_s (Q,) [gf] is at or past the
+    unit's observed onset T_s (``ts_onset_g``, interpolated over T_l = ``lo``) but below the
+    start of the fitted curve (whose samples are the stairs of a joint that slips in steps, so
+    the curve starts mid-way along the first stair), the unit has slipped: its angle is the
+    curve continued below its start with its slope there. Returns the mask, the angle [deg]
+    and ``(d theta / d lo, d theta / d hi)`` [deg/gf] (the slope's change over T_l kept, its
+    change over theta neglected)."""
+    k = um.kernel
+    j, w = k.interval(np.clip(np.nan_to_num(lo), um.levels_g[0], um.levels_g[-1]))
+    on, tso = um.theta_onset_deg, um.ts_onset_g
+    inv = 1.0 / np.diff(um.levels_g)[j]
+    th_on = on[j] + w * (on[j + 1] - on[j])
+    a, da = k.level_ts_dts(j, th_on)
+    b, db = k.level_ts_dts(j + 1, th_on)
+    start, slope = a + w * (b - a), da + w * (db - da)
+    stair = (hi >= tso[j] + w * (tso[j + 1] - tso[j])) & (hi < start) & (slope > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        theta = np.maximum(th_on + (hi - start) / slope, 0.0)
+        stair &= theta > 0
+        d_on = (on[j + 1] - on[j]) * inv
+        d_lo = (d_on - (slope * d_on + (b - a) * inv) / slope
+                - (hi - start) * (db - da) * inv / slope**2)
+        d_hi = 1.0 / slope
+    return stair, theta, np.where(stair, d_lo, 0.0), np.where(stair, d_hi, 0.0)
+
+
+def first_stair_scalar(k: LevelKernel, j: int, w: float, inv: float, th_on: float,
+                        d_on: float, ts: float) -> tuple[float, float, float] | None:
+    """:func:`first_stair` of one query past the observed onset
+    (``th_on`` the onset angle [deg], ``d_on`` its slope over T_l); None where it is off."""
+    a, da = k.level_ts_dts_scalar(j, th_on)
+    b, db = k.level_ts_dts_scalar(j + 1, th_on)
+    start, slope = a + w * (b - a), da + w * (db - da)
+    if not slope > 0:
+        return None
+    theta = th_on + (ts - start) / slope
+    if not theta > 0:
+        return None
+    d_lo = (d_on - (slope * d_on + (b - a) * inv) / slope
+            - (ts - start) * (db - da) * inv / slope**2)
+    return theta, d_lo, 1.0 / slope
 
 
 def _unit_theta(um: UnitMap, lo: Floats, hi: Floats) -> Floats:
-    """``um.theta_from_ts(lo, hi, errors="nan")`` of arrays without its argument checks."""
+    """``um.theta_from_ts(lo, hi, errors="nan")`` of arrays without its argument checks,
+    with the onset rule (:func:`first_stair`)."""
     bad = ~(np.isfinite(lo) & np.isfinite(hi)) | (lo < um.levels_g[0]) | (lo > um.levels_g[-1])
     lo_c = np.where(bad, um.levels_g[0], lo)
     hi_c = np.where(bad, 0.0, hi)
-    return um.forward_solve(lo_c, hi_c, bad, um.forward_intervals(lo_c))
+    th = um.forward_solve(lo_c, hi_c, bad, um.forward_intervals(lo_c))
+    stair, th_stair, _, _ = first_stair(um, lo_c, hi_c)
+    return np.where(stair & ~bad, th_stair, th)
 
 
 def _own_pair(arm: Floats, j: int, mu: float, tl: Floats, ts: Floats, h: Floats,

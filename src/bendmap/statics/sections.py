@@ -8,11 +8,14 @@ at the arm ``a_j`` with the same ``(M, N)`` is ``T_s,eq = (N + M / a_j) / 2``,
 ``T_l,eq = (N - M / a_j) / 2``; the joint's angle is its unit map at that pair (the larger of
 the two decides the side, by the unit's symmetry). Tensions reach a joint through the capstan
 law ``T exp(-h mu W)`` (``h`` = +1 for a tendon hauled in, -1 paid out, as it moves on the
-ramp from ``T_s = T_l``: :func:`~bendmap.statics.section_chain.ramp_directions`), every pair crossing a section taken at the section's entry (``W`` the wrap [rad]
-of the joints between the entry and the base): the losses inside the section are already in
-its map, which was calibrated with its own pair given at the entry, and they scale every
-tendon crossing the section by the same capstan factor. ``mu``
-is the one parameter fitted from the coupling sweeps (:func:`sections_map_from_sweeps`).
+ramp from ``T_s = T_l``: :func:`~bendmap.statics.section_chain.ramp_directions`), every
+pair crossing a section taken at the section's entry (``W`` the wrap [rad] of the joints
+between the entry and the base): the losses inside the section are already in its map, which
+was calibrated with its own pair given at the entry, and they scale every tendon crossing the
+section by the same capstan factor. ``mu`` is the one parameter fitted from the coupling
+sweeps (:func:`sections_map_from_sweeps`). A unit past its observed onset T_s but below its
+fitted curve's start has slipped onto its first stair
+(:func:`~bendmap.statics.section_pass.first_stair`, the onset rule).
 """
 
 from __future__ import annotations
