@@ -174,11 +174,15 @@ def _twin_loads(ch, tension):  # type: ignore[no-untyped-def]
 
 
 def _map_theta(ch, loads):  # type: ignore[no-untyped-def]
+    """Every joint's map angle at its loads (with the composed map's onset rule)."""
+    from bendmap.statics.section_pass import _unit_theta
+
     arm, th = np.asarray(ch.arm_mm), np.zeros(ch.n_joints)
     for m, um in enumerate(ch.joint_maps()):
         a = arm[ch.section_of_joint[m]]
         s, lt = (loads[m, 1] + loads[m, 0] / a) / 2, (loads[m, 1] - loads[m, 0] / a) / 2
-        th[m] = np.sign(s - lt) * float(um.theta_from_ts(min(s, lt), max(s, lt), errors="nan"))
+        th[m] = np.sign(s - lt) * float(_unit_theta(um, np.array([min(s, lt)]),
+                                                    np.array([max(s, lt)]))[0])
     return th
 
 
