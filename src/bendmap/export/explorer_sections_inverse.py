@@ -42,7 +42,10 @@ function unitScalar(q, lo, hi) {
   if (!(lo >= T.tl[l0] && lo <= T.tl[l0 + nl - 1]) || hi !== hi) return [NaN, 0.0, 0.0];
   const [j, w] = e.interval(m, lo), inv = 1.0 / (T.tl[j + 1] - T.tl[j]);
   const r = e.thetaFromTs(m, lo, hi);
-  if (r.regime === "rest") return [r.theta_deg, (T.th_rest[j + 1] - T.th_rest[j]) * inv, 0.0];
+  if (r.regime === "rest") {
+    const st = firstStair(q, lo, hi);
+    return st || [r.theta_deg, (T.th_rest[j + 1] - T.th_rest[j]) * inv, 0.0];
+  }
   if (r.regime === "at stop") return [r.theta_deg, (T.th_max[j + 1] - T.th_max[j]) * inv, 0.0];
   const x = r.theta_deg, [a, da] = e.levelTsDts(j, x), [b, db] = e.levelTsDts(j + 1, x);
   const slope = da + w * (db - da);  // dT_s/dtheta [g/deg]
@@ -95,18 +98,7 @@ function passScalar(tl, ts, h) {
 }
 // angles, section bends and dbend/dts (S, S) of one query (forward_jacobian_scalar)
 function forwardJacobian(tl, ts) {
-  let h = tl.map((t, i) => Math.sign(ts[i] - t)), [theta, dtheta] = passScalar(tl, ts, h);
-  for (let p = 0; p < (MU > 0 ? D.passes - 1 : 0); ++p) {
-    const b = sectionBends(theta), hn = zeros(S);
-    let acc = 0.0;
-    for (let i = S - 1; i >= 0; --i) {
-      acc += b[i];
-      hn[i] = acc > 0 ? 1.0 : (acc < 0 ? -1.0 : (acc === 0 ? 0.0 : h[i]));
-    }
-    if (hn.every((v, i) => v === h[i])) break;
-    h = hn;
-    [theta, dtheta] = passScalar(tl, ts, h);
-  }
+  const [theta, dtheta] = passScalar(tl, ts, rampDirections(tl, ts));
   const jac = [];
   for (let i = 0; i < S; ++i) jac.push(zeros(S));
   JOINTS.forEach((q, m) => { for (let k = 0; k < S; ++k) jac[q.sec][k] += dtheta[m][k]; });
