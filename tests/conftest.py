@@ -32,16 +32,29 @@ def _sections_robot(n_sections):
                 hole_radius_mm=8.5 if j == 0 else 8.37) for j in range(n_sections)))
 
 
-def _sections_map(desc, step_g, record_every_g):
-    """The composed map of ``desc`` from noise-free twin sweeps (mu = 0.15, no scatter)."""
-    from bendmap.statics.sections import sections_map_from_sweeps
+_SWEEPS = {}
+
+
+def _sections_sweeps(desc, step_g, record_every_g):
+    """Noise-free twin sweeps of ``desc`` (mu = 0.15, no scatter), simulated once per session."""
     from bendmap.twin.noise import NOISE_FREE
     from bendmap.twin.propagation import PropagationParams
     from bendmap.twin.section_sweeps import section_sweeps_from_twin
 
-    sw = section_sweeps_from_twin(desc, propagation=PropagationParams(mu=0.15, mu_sd=0.0),
-                                  noise=NOISE_FREE, step_g=step_g, record_every_g=record_every_g)
-    return sections_map_from_sweeps(sw, desc.hole_radius_mm)
+    key = (repr(desc), step_g, record_every_g)
+    if key not in _SWEEPS:
+        _SWEEPS[key] = section_sweeps_from_twin(
+            desc, propagation=PropagationParams(mu=0.15, mu_sd=0.0), noise=NOISE_FREE,
+            step_g=step_g, record_every_g=record_every_g)
+    return _SWEEPS[key]
+
+
+def _sections_map(desc, step_g, record_every_g):
+    """The composed map of ``desc`` from noise-free twin sweeps (mu = 0.15, no scatter)."""
+    from bendmap.statics.sections import sections_map_from_sweeps
+
+    return sections_map_from_sweeps(_sections_sweeps(desc, step_g, record_every_g),
+                                    desc.hole_radius_mm)
 
 
 @pytest.fixture(scope="session")
@@ -50,6 +63,16 @@ def sections2():
     shared by the multi-section statics and validation tests."""
     desc = _sections_robot(2)
     return desc, _sections_map(desc, 2.0, 6.0)
+
+
+@pytest.fixture(scope="session")
+def sections2_release(sections2):
+    """``(robot, SectionsRelease)``: :func:`sections2` with the releasing branches of the same
+    sweeps."""
+    from bendmap.statics.section_release import sections_release_from_sweeps
+
+    desc, smap = sections2
+    return desc, sections_release_from_sweeps(_sections_sweeps(desc, 2.0, 6.0), smap)
 
 
 @pytest.fixture(scope="session")

@@ -172,7 +172,8 @@ def test_plan_sections_list_planners(capsys):
     assert main(["plan", "--sections", "4", "--list-planners"]) == 0
     assert capsys.readouterr().out.split() == ["sections-algorithm1", "sections-warm",
                                                "sections-warm-smooth", "sections-ftl",
-                                               "sections-ftl-smooth", "straight"]
+                                               "sections-ftl-smooth", "sections-history",
+                                               "straight"]
 
 
 def test_execute_closed_loop_scores_reached_with_the_controller(capsys):

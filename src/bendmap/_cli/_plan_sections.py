@@ -11,7 +11,9 @@ from bendmap._cli._common import print_json
 from bendmap.errors import DataError
 
 #: Default planner for a multi-section robot.
-DEFAULT_SECTIONS_PLANNER = "sections-ftl"
+DEFAULT_SECTIONS_PLANNER = "sections-history"
+#: The default with a MAP.json (a sections-map file has no releasing branches).
+DEFAULT_SECTIONS_PLANNER_WITH_MAP = "sections-ftl"
 
 
 def _cache_folder() -> Path:
@@ -47,7 +49,9 @@ def run_sections(args: argparse.Namespace, ops: list[str], path: Any) -> int:
     from bendmap.planning.sections_registry import (
         SECTIONS_PLANNERS,
         cached_sections_map,
+        cached_sections_release,
         get_sections_planner,
+        needs_release,
         plan_sections,
     )
     from bendmap.robot import default_robot
@@ -63,12 +67,17 @@ def run_sections(args: argparse.Namespace, ops: list[str], path: Any) -> int:
     if getattr(args, "execute", "open-loop") == "closed-loop":
         raise DataError("--execute closed-loop: bendmap.control does not drive a multi-section "
                         "robot yet; use --execute open-loop (with --approach direct|auto|relax)")
-    name = args.planner or DEFAULT_SECTIONS_PLANNER
+    name = args.planner or (DEFAULT_SECTIONS_PLANNER_WITH_MAP if ops else DEFAULT_SECTIONS_PLANNER)
     get_sections_planner(name)
+    if ops and needs_release(name):
+        raise DataError(f"--planner {name} needs the releasing branches of the robot's sweeps; "
+                        "a sections-map file has bending branches only (leave out MAP.json, "
+                        f"or use --planner {DEFAULT_SECTIONS_PLANNER_WITH_MAP})")
     if args.figure:
         _figure_format(args.figure)  # a bad file type fails before the fit
     desc = default_robot(s)
     sections_insertion_steps(path, desc, step_mm=args.step_mm)  # bad paths fail before the fit
+    smap: object
     if ops:
         from bendmap.statics.io_sections import load_sections_map
 
@@ -76,10 +85,12 @@ def run_sections(args: argparse.Namespace, ops: list[str], path: Any) -> int:
         if len(smap.section_maps) != s:
             raise DataError(f"{ops[0]}: a map of {len(smap.section_maps)} sections; --sections "
                             f"is {s}")
+    elif needs_release(name):
+        smap = cached_sections_release(desc, _cache_folder())
     else:
         smap = cached_sections_map(desc, _cache_folder())
     plan = plan_sections(name, path, smap, desc, step_mm=args.step_mm, verify=not args.no_twin,
-                         approach=args.approach or "auto")
+                         approach=args.approach)
     files = []  # rendered first, written together: a failure leaves none of them
     if args.out:
         files.append((args.out, plan.to_csv_text().encode("utf-8")))

@@ -38,7 +38,7 @@ APPROACHES = ("direct", "relax", "auto")
 PLANNER_NAMES = ("algorithm1", "actuator", "actuator-smooth", "monotone",
                  "actuator-greedy-smooth")
 SECTIONS_PLANNER_NAMES = ("sections-algorithm1", "sections-warm", "sections-warm-smooth",
-                          "sections-ftl", "sections-ftl-smooth", "straight")
+                          "sections-ftl", "sections-ftl-smooth", "sections-history", "straight")
 
 #: The paper's reference arc angle [deg] (Figure 11), the default of --arc-angle.
 PAPER_ARC_ANGLE_DEG = 82.3

@@ -2,7 +2,9 @@
 
 A planner is ``planner(path, smap, desc, *, step_mm) -> SectionsPlan``. Without a map file the
 map is fitted from twin sweeps of the robot (:func:`sections_map_from_twin`) and cached on disk,
-keyed by the robot description and the bendmap version (:func:`cached_sections_map`).
+keyed by the robot description and the bendmap version (:func:`cached_sections_map`); the
+history-aware planner also needs the releasing branches of the same sweeps
+(:func:`cached_sections_release`, a second file beside the map).
 """
 
 from __future__ import annotations
@@ -20,14 +22,17 @@ from bendmap.planning.sections_algorithm1 import sections_algorithm1
 from bendmap.planning.sections_bound import sections_free_joint_bound
 from bendmap.planning.sections_checks import kink_warnings, kinks_from_path
 from bendmap.planning.sections_ftl import sections_ftl_planner
+from bendmap.planning.sections_history import sections_history_planner
 from bendmap.planning.sections_planners import sections_straight, sections_warm_planner
 from bendmap.planning.sections_result import SectionsPlan
 from bendmap.planning.sections_verify import verify_sections_plan
 from bendmap.robot import RobotDescription
+from bendmap.statics.section_release import SectionsRelease
 from bendmap.statics.sections import SectionsMap
 
 __all__ = ["SECTIONS_PLANNERS", "SMOOTH_MAX_DT_G", "get_sections_planner", "sections_map_from_twin",
-           "cached_sections_map", "plan_sections"]
+           "cached_sections_map", "cached_sections_release", "plan_sections",
+           "needs_release"]
 
 #: Largest tension change per step of the ``sections-warm-smooth`` planner [gf].
 SMOOTH_MAX_DT_G = 400.0
@@ -46,6 +51,10 @@ SECTIONS_PLANNERS: dict[str, tuple[str, Callable[..., SectionsPlan]]] = {
     "sections-ftl-smooth": (f"sections-ftl with |dT| <= {SMOOTH_MAX_DT_G:g} g per step",
                             partial(sections_ftl_planner, max_dt_g=SMOOTH_MAX_DT_G,
                                     name="sections-ftl-smooth")),
+    "sections-history": ("sections-ftl, then every step re-planned on the history-aware "
+                         "forward (bending and releasing branches, the ramp from the step "
+                         "before), executed relaxing before each step; needs the releasing "
+                         "branches (no MAP.json)", sections_history_planner),
     "straight": ("every section relaxed (T_s = T_l): the trivial schedule", sections_straight),
 }
 
@@ -59,12 +68,30 @@ def get_sections_planner(name: str) -> Callable[..., SectionsPlan]:
                         f"{', '.join(SECTIONS_PLANNERS)}") from None
 
 
+#: Planners that take a :class:`SectionsRelease` (a map with releasing branches).
+_RELEASE_PLANNERS = ("sections-history",)
+
+
+def needs_release(name: str) -> bool:
+    """Whether planner ``name`` needs the releasing branches (:func:`cached_sections_release`)."""
+    return name in _RELEASE_PLANNERS
+
+
 def sections_map_from_twin(desc: RobotDescription) -> SectionsMap:
     """The composed map fitted from twin sweeps of ``desc`` (section and coupling experiments)."""
+    return _fit_from_twin(desc).smap
+
+
+def _fit_from_twin(desc: RobotDescription, smap: SectionsMap | None = None) -> SectionsRelease:
+    """The composed map (unless given) and its releasing branches from one set of sweeps."""
+    from bendmap.statics.section_release import sections_release_from_sweeps
     from bendmap.statics.sections import sections_map_from_sweeps
     from bendmap.twin.section_sweeps import section_sweeps_from_twin
 
-    return sections_map_from_sweeps(section_sweeps_from_twin(desc), desc.hole_radius_mm)
+    sweeps = section_sweeps_from_twin(desc)
+    if smap is None:
+        smap = sections_map_from_sweeps(sweeps, desc.hole_radius_mm)
+    return sections_release_from_sweeps(sweeps, smap)
 
 
 def _cache_key(desc: RobotDescription) -> str:
@@ -89,16 +116,40 @@ def cached_sections_map(desc: RobotDescription, folder: str | os.PathLike[str]) 
     return smap
 
 
+def cached_sections_release(desc: RobotDescription, folder: str | os.PathLike[str]
+                            ) -> SectionsRelease:
+    """:func:`cached_sections_map` with the releasing branches of the same sweeps, cached beside
+    it (``sections-release-<key>.json``); a second call reads both files."""
+    from bendmap.fileio import folder_for_output
+    from bendmap.statics.io_release import load_release, save_release
+    from bendmap.statics.io_sections import load_sections_map, save_sections_map
+
+    key = _cache_key(desc)
+    map_path = Path(folder) / f"sections-map-{key}.json"
+    rel_path = Path(folder) / f"sections-release-{key}.json"
+    smap = load_sections_map(map_path) if map_path.is_file() else None
+    if smap is not None and rel_path.is_file():
+        return load_release(rel_path, smap)
+    rel = _fit_from_twin(desc, smap)
+    folder_for_output(rel_path.parent, "map cache folder")
+    if smap is None:
+        save_sections_map(rel.smap, map_path)
+    save_release(rel, rel_path)
+    return rel
+
+
 def plan_sections(name: str, path: ReferencePath, smap: object, desc: RobotDescription, *,
                   step_mm: float | None = None, verify: bool = True,
-                  approach: str = "auto") -> SectionsPlan:
+                  approach: str | None = None) -> SectionsPlan:
     """Plan with ``name``, add the free-joint bound, a warning for every stretch of the path the
     robot cannot follow (:func:`kinks_from_path`) and (optionally) the twin's reached scores
-    with ``approach`` (:func:`verify_sections_plan`)."""
+    with ``approach`` (:func:`verify_sections_plan`; default: the one the planner planned for,
+    ``plan.info["approach"]``, else ``auto``)."""
     plan = get_sections_planner(name)(path, smap, desc, step_mm=step_mm)
     plan = plan.with_bound(list(sections_free_joint_bound(path, desc, step_mm=step_mm)))
     warnings = kink_warnings(kinks_from_path(path, desc, step_mm=step_mm), plan)
     plan = dataclasses.replace(plan, warnings=plan.warnings + warnings)
     if not verify:
         return plan
+    approach = approach or str(plan.info.get("approach", "auto"))
     return verify_sections_plan(plan, path, desc, step_mm=step_mm, approach=approach)

@@ -1,0 +1,173 @@
+"""``sections-history``: a multi-section plan that predicts every step from the robot's history.
+
+The map-only planners (:mod:`bendmap.planning.sections_ftl`) score each step's tensions by the
+composed bending forward, as if the robot came to them from rest. A robot with joint friction
+does not: a joint bent at an earlier step (or earlier inside the same ramp, at a lower normal
+force) stays bent until its releasing branch is reached. This planner predicts each step with the
+history-aware forward of :mod:`bendmap.statics.section_release` (the play operator between the
+bending and releasing branches, followed along the straight ramp from the previous command, as the
+robot is driven), from the angles it predicted at the step before: it uses the map and its own
+commanded history, never the robot.
+
+Per step: candidates are the ``sections-ftl`` solution of the step (the seed, its whole schedule
+planned first), the previous command, points between the two, and random and axis moves around
+the best so far (``rounds`` rounds of shrinking size); each is scored by its predicted angles'
+``rss_mm`` (one batched forward call per round). The plan's angles are the predicted ones.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from bendmap.errors import DataError
+from bendmap.planning.insertion import counted_sample_xy
+from bendmap.planning.paths import ReferencePath
+from bendmap.planning.sections_ftl import bounds_of_steps, sections_ftl_planner
+from bendmap.planning.sections_insertion import (
+    REST_TL_G,
+    TENSION_LIMIT_G,
+    SectionsStep,
+    sections_insertion_steps,
+    sections_plan_step,
+    unit_of,
+)
+from bendmap.planning.sections_result import SectionsPlan
+from bendmap.robot import RobotDescription
+from bendmap.statics.section_release import (
+    SectionsRelease,
+    ramp_from_schedule,
+    theta_from_history,
+)
+
+__all__ = ["sections_history_planner", "predicted_theta_from_schedule"]
+
+_BLEND = (0.25, 0.5, 0.75)
+_SCALES_G = (400.0, 200.0, 100.0, 40.0)
+_N_RANDOM = 24
+
+
+def _check_release(smap: object) -> SectionsRelease:
+    if not isinstance(smap, SectionsRelease):
+        raise DataError("the history-aware planner needs releasing branches (a map fitted "
+                        "from the robot's section sweeps, bendmap plan --sections without "
+                        "MAP.json); a sections-map file holds bending branches only")
+    return smap
+
+
+def _predict(rel: SectionsRelease, st: SectionsStep, prev_x: np.ndarray, theta: np.ndarray,
+             cands: np.ndarray, n_sub: int) -> np.ndarray:
+    """Predicted angles (Q, J) [deg] after ramping from ``prev_x`` (2 S,) with angles ``theta``
+    (J,) to each candidate (Q, 2 S) [gf]; NaN rows where the map has no answer at the end."""
+    s = len(prev_x) // 2
+    ramp = ramp_from_schedule(prev_x, cands, n_sub)
+    th0 = np.broadcast_to(theta, (len(cands), len(theta)))
+    return theta_from_history(rel, ramp[..., :s], ramp[..., s:], th0, st.n_outside)[-1]
+
+
+def _cost(st: SectionsStep, theta: np.ndarray, desc: RobotDescription) -> np.ndarray:
+    """``rss_mm ** 2`` (Q,) of angles (Q, J); inf where an outside joint is NaN."""
+    bad = ~np.isfinite(theta[:, st.outside]).all(axis=1)
+    pts = counted_sample_xy(np.nan_to_num(theta), st.insertion, unit=unit_of(desc))
+    c = np.sum((pts - st.insertion.reference_xy_mm) ** 2, axis=(1, 2))
+    return np.where(bad, np.inf, c)
+
+
+def _jitters(n_var: int, jitter_g: float) -> np.ndarray:
+    """Offsets (5, 2 S) [gf]: none, every T_s up and down, every T_l up and down."""
+    s = n_var // 2
+    out = np.zeros((5, n_var))
+    out[1, s:], out[2, s:], out[3, :s], out[4, :s] = jitter_g, -jitter_g, jitter_g, -jitter_g
+    return out
+
+
+def _robust(rel: SectionsRelease, st: SectionsStep, desc: RobotDescription, prev_x: np.ndarray,
+            theta: np.ndarray, cands: np.ndarray, n_sub: int, jitter_g: float
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """Predicted angles (Q, J) of the candidates and their cost (Q,): the mean ``rss_mm ** 2``
+    over the candidates moved by :func:`_jitters` (a command whose neighbours the map predicts
+    differently, e.g. just below a unit's onset, is not trusted)."""
+    jit = _jitters(cands.shape[1], jitter_g) if jitter_g > 0 else np.zeros((1, cands.shape[1]))
+    allc = np.maximum((cands[None] + jit[:, None]).reshape(-1, cands.shape[1]), 0.0)
+    th = _predict(rel, st, prev_x, theta, allc, n_sub)
+    c = _cost(st, th, desc).reshape(len(jit), len(cands))
+    return th[:len(cands)], np.mean(c, axis=0)
+
+
+def _step(rel: SectionsRelease, st: SectionsStep, desc: RobotDescription, prev_x: np.ndarray,
+          theta: np.ndarray, seed_x: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+          rng: np.random.Generator, n_sub: int, jitter_g: float
+          ) -> tuple[np.ndarray, np.ndarray]:
+    """The best command (2 S,) of one step and its predicted angles (J,)."""
+    base = [seed_x, prev_x] + [prev_x + a * (seed_x - prev_x) for a in _BLEND]
+    cands = np.clip(np.vstack(base), lo, hi)
+    free = np.flatnonzero(hi - lo > 1e-9)
+    best_x, best_th, best_c = prev_x, theta, np.inf
+    for scale in (None,) + _SCALES_G:
+        if scale is not None:
+            axis = np.zeros((2 * len(free), len(lo)))
+            axis[np.arange(len(free)), free] = scale
+            axis[len(free) + np.arange(len(free)), free] = -scale
+            noise = np.zeros((_N_RANDOM, len(lo)))
+            noise[:, free] = rng.normal(0.0, scale, (_N_RANDOM, len(free)))
+            cands = np.clip(best_x + np.vstack([axis, noise]), lo, hi)
+        th, c = _robust(rel, st, desc, prev_x, theta, cands, n_sub, jitter_g)
+        i = int(np.argmin(c))
+        if c[i] < best_c:
+            best_x, best_th, best_c = cands[i], th[i], float(c[i])
+    return best_x, best_th
+
+
+def predicted_theta_from_schedule(rel: SectionsRelease, steps: tuple[SectionsStep, ...],
+                                  tensions_g: np.ndarray, n_sub: int = 8) -> np.ndarray:
+    """The history-aware prediction (K, J) [deg] of a whole schedule ``tensions_g`` (K, 2 S)
+    [gf] driven step after step from the relaxed robot (what the twin's ``direct`` approach
+    does)."""
+    n_j = len(steps[0].outside)
+    prev = np.full(tensions_g.shape[1], REST_TL_G)
+    theta = np.zeros(n_j)
+    out = np.zeros((len(steps), n_j))
+    for k, st in enumerate(steps):
+        out[k] = theta = _predict(rel, st, prev, np.nan_to_num(theta), tensions_g[k][None],
+                                  n_sub)[0]
+        prev = tensions_g[k]
+    return out
+
+
+def sections_history_planner(path: ReferencePath, smap: object, desc: RobotDescription, *,
+                             step_mm: float | None = None,
+                             tension_limit_g: float = TENSION_LIMIT_G, n_sub: int = 8,
+                             jitter_g: float = 0.0, approach: str = "relax", seed: int = 0,
+                             name: str = "sections-history") -> SectionsPlan:
+    """Plan step after step on the history-aware forward (module docstring); ``smap`` is a
+    :class:`~bendmap.statics.section_release.SectionsRelease` of ``desc``."""
+    start = time.perf_counter()
+    rel = _check_release(smap)
+    if approach not in ("direct", "relax"):
+        raise DataError(f"unknown approach {approach!r} for {name}; valid: direct, relax")
+    seed_plan = sections_ftl_planner(path, rel.smap, desc, step_mm=step_mm,
+                                     tension_limit_g=tension_limit_g, seed=seed)
+    steps = sections_insertion_steps(path, desc, step_mm=step_mm)
+    s = desc.n_sections
+    lo, hi = bounds_of_steps(desc, steps, min(tension_limit_g, TENSION_LIMIT_G))
+    rng = np.random.default_rng(seed)
+    unit = unit_of(desc)
+    prev = np.full(2 * s, REST_TL_G)
+    theta = np.zeros(len(steps[0].outside))
+    rows = []
+    rest = np.full(2 * s, REST_TL_G)
+    for k, (st, ps) in enumerate(zip(steps, seed_plan.steps, strict=True)):
+        seed_x = np.array(ps.tl_g + ps.ts_g)
+        if st.n_outside and approach == "relax":
+            theta = np.nan_to_num(_predict(rel, st, prev, theta, rest[None], n_sub)[0])
+            prev = rest
+        if st.n_outside:
+            prev, theta = _step(rel, st, desc, prev, theta, seed_x, lo[k], hi[k], rng, n_sub,
+                                jitter_g)
+        else:
+            prev = seed_x
+        rows.append(sections_plan_step(rel.smap, st, prev[:s], prev[s:], unit, theta))
+    info: dict[str, float | str] = {"tension_limit_g": tension_limit_g, "prediction": "history",
+                                    "n_sub": float(n_sub), "approach": approach}
+    return SectionsPlan(name, desc.unit_names, tuple(rows), time.perf_counter() - start, info)

@@ -1,0 +1,55 @@
+import numpy as np
+import pytest
+
+from bendmap.errors import DataError
+from bendmap.planning.paths import arc_path
+from bendmap.planning.sections_history import predicted_theta_from_schedule, sections_history_planner
+from bendmap.planning.sections_insertion import REST_TL_G, sections_insertion_steps
+from bendmap.planning.sections_registry import needs_release, plan_sections
+
+STEP_MM = 8.75
+ARC = arc_path(70, 90)
+
+
+@pytest.fixture(scope="module")
+def plans(sections2_release):
+    desc, rel = sections2_release
+    return {a: sections_history_planner(ARC, rel, desc, step_mm=STEP_MM, approach=a)
+            for a in ("direct", "relax")}
+
+
+def test_history_plan_predicts_its_own_schedule(plans, sections2_release):
+    """The plan's angles are the history-aware prediction of its direct schedule."""
+    desc, rel = sections2_release
+    plan = plans["direct"]
+    steps = sections_insertion_steps(ARC, desc, step_mm=STEP_MM)
+    x = np.array([s.tl_g + s.ts_g for s in plan.steps])
+    pred = predicted_theta_from_schedule(rel, steps, x)
+    assert np.nan_to_num(pred) == pytest.approx(np.array([s.theta_deg for s in plan.steps]),
+                                                abs=1e-9)
+    assert plan.info["approach"] == "direct" and plans["relax"].info["approach"] == "relax"
+    for s in plan.steps:
+        assert max(s.tl_g + s.ts_g) <= 6000.0 and min(s.tl_g + s.ts_g) >= 100.0
+        for j in range(s.n_active, len(s.tl_g)):
+            assert s.tl_g[j] == s.ts_g[j] == REST_TL_G
+
+
+def test_history_plan_reaches_closer_on_the_twin_than_the_map_only_plan(sections2_release):
+    """On the twin, with the approach it planned for, the history-aware plan reaches closer to
+    the path than sections-ftl with its best approach (relax)."""
+    desc, rel = sections2_release
+    hist = plan_sections("sections-history", ARC, rel, desc, step_mm=STEP_MM)
+    ftl = plan_sections("sections-ftl", ARC, rel.smap, desc, step_mm=STEP_MM, approach="relax")
+    h, f = hist.summary(), ftl.summary()
+    assert h["reached_mean_rss_mm"] < f["reached_mean_rss_mm"]
+    assert h["bound_mean_rss_mm"] <= h["mean_rss_mm"] + 1e-9
+
+
+def test_history_planner_needs_release_branches_and_a_known_approach(sections2_release):
+    desc, rel = sections2_release
+    assert needs_release("sections-history") and not needs_release("sections-ftl")
+    with pytest.raises(DataError, match="needs releasing branches"):
+        sections_history_planner(ARC, rel.smap, desc, step_mm=STEP_MM)
+    with pytest.raises(DataError, match="unknown approach 'auto' for sections-history; valid: "
+                                        "direct, relax"):
+        sections_history_planner(ARC, rel, desc, step_mm=STEP_MM, approach="auto")
