@@ -260,3 +260,19 @@ def test_plan_sections_bad_figure_type_fails_before_planning(sections2_map_file,
     assert "fig.jpg: unknown figure file type 'jpg'; valid: .png, .svg, .pdf" in err
     assert err.count("\n") == 1
     assert not fig.exists() and not csv.exists()  # nothing written
+
+
+def test_plan_sections_history_planner_refuses_a_map_file(sections2_map_file, capsys):
+    assert main(["plan", "--sections", "2", str(sections2_map_file), "--arc-radius", "70",
+                 "--arc-angle", "90", "--planner", "sections-history", "--no-twin"]) == 2
+    err = capsys.readouterr().err
+    assert ("--planner sections-history needs the releasing branches of the robot's sweeps; a "
+            "sections-map file has bending branches only") in err and err.count("\n") == 1
+
+
+def test_plan_sections_default_planner_with_a_map_file_is_ftl(sections2_map_file, capsys):
+    import json
+
+    assert main(["plan", "--sections", "2", str(sections2_map_file), "--arc-radius", "70",
+                 "--arc-angle", "90", "--no-twin", "--step-mm", "17.5", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["planner"] == "sections-ftl"
