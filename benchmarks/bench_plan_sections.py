@@ -9,7 +9,8 @@ For 8 sections the default T_l levels above 5 kg do not fit (too few samples per
 the stop), so the scaling run caps every section's levels at 5 kg (``bench_robot``). Planning
 time is one run per planner and path: wall time and CPU time of this process (the planner
 alone, single-threaded: run with ``OMP_NUM_THREADS=1``). "reached" is the twin's mean rss
-with each approach of :func:`verify_sections_plan` (direct / auto / relax).
+with each approach of :func:`verify_sections_plan` (direct / auto / relax); "own" is the one
+the planner planned for (``plan.info["approach"]``, else auto: what ``bendmap plan`` reports).
 """
 
 from __future__ import annotations
@@ -29,8 +30,9 @@ from bendmap.planning.paths import arc_path, read_path_csv, s_curve_path  # noqa
 from bendmap.planning.sections_bound import sections_free_joint_bound  # noqa: E402
 from bendmap.planning.sections_registry import (  # noqa: E402
     SECTIONS_PLANNERS,
-    cached_sections_map,
+    cached_sections_release,
     get_sections_planner,
+    needs_release,
 )
 from bendmap.planning.sections_verify import APPROACHES, verify_sections_plan  # noqa: E402
 from bendmap.robot import RobotDescription, default_robot  # noqa: E402
@@ -57,9 +59,10 @@ def bench_robot(n_sections: int) -> RobotDescription:
 
 
 def timed_plan(name, path, smap, desc):
-    """The plan and its CPU seconds (its ``plan_seconds`` is the wall time)."""
+    """The plan and its CPU seconds (its ``plan_seconds`` is the wall time); ``smap`` is a
+    :class:`SectionsRelease` (its ``smap`` is given to the map-only planners)."""
     c0 = time.process_time()
-    plan = get_sections_planner(name)(path, smap, desc)
+    plan = get_sections_planner(name)(path, smap if needs_release(name) else smap.smap, desc)
     return plan, time.process_time() - c0
 
 
@@ -70,24 +73,25 @@ def _mean(v):
 
 def planners_table(args, cache):
     desc = bench_robot(args.sections)
-    smap = cached_sections_map(desc, cache)
+    smap = cached_sections_release(desc, cache)
     print(f"{args.sections} sections, {len(desc.unit_names)} units")
     print("| path | planner | planned | reached " + " / ".join(APPROACHES)
-          + " | free-joint bound | plan wall [s] | plan CPU [s] |")
-    print("| --- | --- | --- | --- | --- | --- | --- |")
+          + " | reached (own) | free-joint bound | plan wall [s] | plan CPU [s] |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for pname in args.paths.split(","):
         path = PATHS[pname]()
         bound = sections_free_joint_bound(path, desc)
         for name in args.planners.split(","):
             plan, cpu = timed_plan(name, path, smap, desc)
             plan = plan.with_bound(list(bound))
-            reached = [verify_sections_plan(plan, path, desc, approach=a).summary()
-                       ["reached_mean_rss_mm"] for a in APPROACHES]
+            reached = {a: verify_sections_plan(plan, path, desc, approach=a).summary()
+                       ["reached_mean_rss_mm"] for a in APPROACHES}
+            own = str(plan.info.get("approach", "auto"))
             sm = plan.summary()
             print(f"| {pname} | {name} | {sm['mean_rss_mm']:.2f} | "
-                  + " / ".join(f"{r:.2f}" for r in reached)
-                  + f" | {sm['bound_mean_rss_mm']:.2f} | {sm['plan_seconds']:.1f} | {cpu:.1f} |",
-                  flush=True)
+                  + " / ".join(f"{r:.2f}" for r in reached.values())
+                  + f" | {reached[own]:.2f} ({own}) | {sm['bound_mean_rss_mm']:.2f} | "
+                  f"{sm['plan_seconds']:.1f} | {cpu:.1f} |", flush=True)
 
 
 def scaling_table(args, cache):
@@ -101,7 +105,7 @@ def scaling_table(args, cache):
     print("| --- | --- | --- | " + " | ".join("---" for _ in names) + " |")
     for s in sizes:
         desc = bench_robot(s)
-        smap = cached_sections_map(desc, cache)
+        smap = cached_sections_release(desc, cache)
         cells = []
         for name in names:
             plan, c = timed_plan(name, path, smap, desc)

@@ -1,0 +1,130 @@
+"""Why a multi-section plan reaches far from what it planned (issue 13): the gap decomposed by
+cause on one path, for one or more planners.
+
+    python benchmarks/section_plan_diagnosis.py [--path transoral] [--planners sections-ftl,sections-history]
+
+For each planner (mean ``rss_mm`` over the steps with a unit outside [mm]):
+
+- ``planned``: the planner's own prediction (the map from rest; ``sections-history``: its
+  history-aware prediction);
+- ``from rest``: the twin brought from rest (``T_s = T_l`` at each section's ``T_l``, then ``T_s``)
+  to each step's tensions, step by step with no history: the map's static error at the plan's
+  own tensions;
+- ``direct`` / ``auto`` / ``relax``: the twin driven through the whole schedule
+  (:func:`verify_sections_plan`), with the tendon-friction scatter of the twin (``mu_sd`` 0.2)
+  and without it (sensor and trial noise are off in both);
+- the same split over the steps whose tensions move monotonically (no ``T_s`` falls, no ``T_l``
+  rises: the bending branch) and the others;
+- ``model``: the history-aware forward (:mod:`bendmap.statics.section_release`) on the same
+  schedule, direct and relax: what a planner that knows the releasing branches predicts.
+
+The map and its releasing branches are fitted from twin sweeps once and cached (``BENDMAP_CACHE``,
+else ``~/.cache``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "src"))
+sys.path.insert(0, str(HERE))
+
+from bench_plan_sections import PATHS  # noqa: E402
+
+from bendmap.planning.scoring import scores_from_theta  # noqa: E402
+from bendmap.planning.sections_history import predicted_theta_from_schedule  # noqa: E402
+from bendmap.planning.sections_insertion import REST_TL_G, sections_insertion_steps, unit_of  # noqa: E402
+from bendmap.planning.sections_registry import (  # noqa: E402
+    cached_sections_release,
+    get_sections_planner,
+    needs_release,
+)
+from bendmap.planning.sections_verify import APPROACHES, verify_sections_plan  # noqa: E402
+from bendmap.robot import default_robot  # noqa: E402
+from bendmap.statics.section_release import ramp_from_schedule, theta_from_history  # noqa: E402
+from bendmap.twin.multisection import joints_from_description, move_sections, relaxed_state  # noqa: E402
+from bendmap.twin.noise import NOISE_FREE  # noqa: E402
+from bendmap.twin.propagation import PropagationParams  # noqa: E402
+
+
+def from_rest_rss(plan, steps, desc, unit):
+    """Each step reached from rest on a fresh noise-free twin (no history, no mu scatter)."""
+    out = []
+    for st, ps in zip(steps, plan.steps, strict=True):
+        joints = joints_from_description(desc, propagation=PropagationParams(mu_sd=0.0),
+                                         noise=NOISE_FREE)
+        clamp = ~st.outside[None]
+        state = relaxed_state(joints, np.full((1, desc.n_sections, 2), REST_TL_G), clamp)
+        new = np.stack([np.asarray(ps.tl_g), np.asarray(ps.ts_g)], axis=1)[None]
+        mid = new.copy()
+        mid[..., 1] = mid[..., 0]
+        for target in (mid, new):
+            state = move_sections(joints, state, target, step_g=10.0, clamp=clamp)
+        theta = np.where(st.outside, state.theta_deg[0], 0.0)
+        out.append(scores_from_theta(theta, st.insertion, unit=unit).rss_mm)
+    return np.array(out)
+
+
+def model_rss(rel, steps, x, unit, approach):
+    """The history-aware forward's rss (K,) of the schedule ``x`` (K, 2 S) with ``approach``."""
+    if approach == "direct":
+        theta = predicted_theta_from_schedule(rel, steps, x)
+    else:
+        s = x.shape[1] // 2
+        prev, th, rows = np.full(2 * s, REST_TL_G), np.zeros((1, rel.n_joints)), []
+        for st, xi in zip(steps, x, strict=True):
+            for target in (np.full(2 * s, REST_TL_G), xi):
+                r = ramp_from_schedule(prev, target[None], 8)
+                th = np.nan_to_num(theta_from_history(rel, r[..., :s], r[..., s:], th,
+                                                      st.n_outside)[-1])
+                prev = target
+            rows.append(th[0])
+        theta = np.array(rows)
+    return np.array([scores_from_theta(np.nan_to_num(t), st.insertion, unit=unit).rss_mm
+                     for t, st in zip(theta, steps, strict=True)])
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--path", default="transoral", choices=sorted(PATHS))
+    ap.add_argument("--planners", default="sections-ftl,sections-history")
+    args = ap.parse_args()
+    cache = Path(os.environ.get("BENDMAP_CACHE", Path.home() / ".cache")) / "bendmap"
+    desc = default_robot(4)
+    rel = cached_sections_release(desc, cache)
+    path = PATHS[args.path]()
+    steps = sections_insertion_steps(path, desc)
+    unit = unit_of(desc)
+    out = np.array([st.n_outside > 0 for st in steps])
+    print(f"path {args.path}, 4 sections x 3 units, {int(out.sum())} steps with a unit outside")
+    print("| planner | steps | planned | from rest | direct | auto | relax | direct, no mu "
+          "scatter | auto, no mu scatter | relax, no mu scatter | model direct | model relax |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for name in args.planners.split(","):
+        plan = get_sections_planner(name)(path, rel if needs_release(name) else rel.smap, desc)
+        x = np.array([s.tl_g + s.ts_g for s in plan.steps])
+        s = desc.n_sections
+        prev = np.vstack([np.full((1, 2 * s), REST_TL_G), x[:-1]])
+        mono = ~(((x[:, s:] - prev[:, s:]) < -1e-6).any(1) | ((x[:, :s] - prev[:, :s]) > 1e-6).any(1))
+        cols = {"planned": np.array([p.rss_mm for p in plan.steps]),
+                "from rest": from_rest_rss(plan, steps, desc, unit)}
+        for label, prop in (("", None), (", no mu scatter", PropagationParams(mu_sd=0.0))):
+            for a in APPROACHES:
+                v = verify_sections_plan(plan, path, desc, approach=a, propagation=prop)
+                cols[a + label] = np.array([p.reached.rss_mm for p in v.steps])
+        cols["model direct"] = model_rss(rel, steps, x, unit, "direct")
+        cols["model relax"] = model_rss(rel, steps, x, unit, "relax")
+        for label, sel in (("all", out), ("monotone", out & mono), ("non-monotone", out & ~mono)):
+            cells = " | ".join(f"{np.mean(v[sel]):.2f}" for v in cols.values())
+            print(f"| {name} | {label} ({int(sel.sum())}) | {cells} |", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
