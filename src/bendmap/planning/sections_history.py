@@ -9,10 +9,13 @@ bending and releasing branches, followed along the straight ramp from the previo
 robot is driven), from the angles it predicted at the step before: it uses the map and its own
 commanded history, never the robot.
 
-Per step: candidates are the ``sections-ftl`` solution of the step (the seed, its whole schedule
-planned first), the previous command, points between the two, and random and axis moves around
-the best so far (``rounds`` rounds of shrinking size); each is scored by its predicted angles'
-``rss_mm`` (one batched forward call per round). The plan's angles are the predicted ones.
+Per step (``approach="relax"``, the default: every section is first brought to rest, as the
+twin's ``relax`` approach does, and that ramp is predicted too; ``"direct"``: straight from the
+previous command): candidates are the ``sections-ftl`` solution of the step (the seed, its whole
+schedule planned first), the previous command, points between the two, and axis and random
+moves around the best so far (four rounds: 400, 200, 100, 40 g); each is scored by its
+predicted angles' ``rss_mm`` (one batched forward call per round). The plan's angles are the
+predicted ones; ``plan.info["approach"]`` says how it is to be executed.
 """
 
 from __future__ import annotations
@@ -74,31 +77,9 @@ def _cost(st: SectionsStep, theta: np.ndarray, desc: RobotDescription) -> np.nda
     return np.where(bad, np.inf, c)
 
 
-def _jitters(n_var: int, jitter_g: float) -> np.ndarray:
-    """Offsets (5, 2 S) [gf]: none, every T_s up and down, every T_l up and down."""
-    s = n_var // 2
-    out = np.zeros((5, n_var))
-    out[1, s:], out[2, s:], out[3, :s], out[4, :s] = jitter_g, -jitter_g, jitter_g, -jitter_g
-    return out
-
-
-def _robust(rel: SectionsRelease, st: SectionsStep, desc: RobotDescription, prev_x: np.ndarray,
-            theta: np.ndarray, cands: np.ndarray, n_sub: int, jitter_g: float
-            ) -> tuple[np.ndarray, np.ndarray]:
-    """Predicted angles (Q, J) of the candidates and their cost (Q,): the mean ``rss_mm ** 2``
-    over the candidates moved by :func:`_jitters` (a command whose neighbours the map predicts
-    differently, e.g. just below a unit's onset, is not trusted)."""
-    jit = _jitters(cands.shape[1], jitter_g) if jitter_g > 0 else np.zeros((1, cands.shape[1]))
-    allc = np.maximum((cands[None] + jit[:, None]).reshape(-1, cands.shape[1]), 0.0)
-    th = _predict(rel, st, prev_x, theta, allc, n_sub)
-    c = _cost(st, th, desc).reshape(len(jit), len(cands))
-    return th[:len(cands)], np.mean(c, axis=0)
-
-
 def _step(rel: SectionsRelease, st: SectionsStep, desc: RobotDescription, prev_x: np.ndarray,
           theta: np.ndarray, seed_x: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-          rng: np.random.Generator, n_sub: int, jitter_g: float
-          ) -> tuple[np.ndarray, np.ndarray]:
+          rng: np.random.Generator, n_sub: int) -> tuple[np.ndarray, np.ndarray]:
     """The best command (2 S,) of one step and its predicted angles (J,)."""
     base = [seed_x, prev_x] + [prev_x + a * (seed_x - prev_x) for a in _BLEND]
     cands = np.clip(np.vstack(base), lo, hi)
@@ -112,7 +93,8 @@ def _step(rel: SectionsRelease, st: SectionsStep, desc: RobotDescription, prev_x
             noise = np.zeros((_N_RANDOM, len(lo)))
             noise[:, free] = rng.normal(0.0, scale, (_N_RANDOM, len(free)))
             cands = np.clip(best_x + np.vstack([axis, noise]), lo, hi)
-        th, c = _robust(rel, st, desc, prev_x, theta, cands, n_sub, jitter_g)
+        th = _predict(rel, st, prev_x, theta, cands, n_sub)
+        c = _cost(st, th, desc)
         i = int(np.argmin(c))
         if c[i] < best_c:
             best_x, best_th, best_c = cands[i], th[i], float(c[i])
@@ -138,7 +120,7 @@ def predicted_theta_from_schedule(rel: SectionsRelease, steps: tuple[SectionsSte
 def sections_history_planner(path: ReferencePath, smap: object, desc: RobotDescription, *,
                              step_mm: float | None = None,
                              tension_limit_g: float = TENSION_LIMIT_G, n_sub: int = 8,
-                             jitter_g: float = 0.0, approach: str = "relax", seed: int = 0,
+                             approach: str = "relax", seed: int = 0,
                              name: str = "sections-history") -> SectionsPlan:
     """Plan step after step on the history-aware forward (module docstring); ``smap`` is a
     :class:`~bendmap.statics.section_release.SectionsRelease` of ``desc``."""
@@ -163,8 +145,7 @@ def sections_history_planner(path: ReferencePath, smap: object, desc: RobotDescr
             theta = np.nan_to_num(_predict(rel, st, prev, theta, rest[None], n_sub)[0])
             prev = rest
         if st.n_outside:
-            prev, theta = _step(rel, st, desc, prev, theta, seed_x, lo[k], hi[k], rng, n_sub,
-                                jitter_g)
+            prev, theta = _step(rel, st, desc, prev, theta, seed_x, lo[k], hi[k], rng, n_sub)
         else:
             prev = seed_x
         rows.append(sections_plan_step(rel.smap, st, prev[:s], prev[s:], unit, theta))
