@@ -336,3 +336,23 @@ def test_an_as_built_robot_whose_release_branch_has_three_samples_is_fitted(capl
     assert not isinstance(robot, RobotRow)  # a failed robot comes back as its row
     warned = [r.getMessage() for r in caplog.records if "fitted with orders (1,)" in r.getMessage()]
     assert warned and "n_units=2, unit=proximal, release, T_l=1000 g: 3 samples" in warned[0]
+
+
+def test_a_bending_branch_with_few_samples_is_fitted_with_the_orders_they_allow(caplog):
+    """At a high T_l a joint reaches the stop in a few stick-slip jumps (an 8-section robot's
+    proximal sections at 5.5 kg have 3 samples per bending sweep): such a level is fitted with
+    a lower order (and says so) instead of failing the whole map."""
+    import logging
+
+    curves = {("unit", tl): cubic_for(tl) for tl in TLS}
+    sw = sweeps_of(curves, n_units=1, n_rise=4, n_stop=1)
+    with caplog.at_level(logging.WARNING, logger="bendmap.statics.map"):
+        smap = map_from_sweeps(sw, FitSettings(orders=(3, 4, 5)))
+    warned = [r.getMessage() for r in caplog.records if "samples, fitted with orders" in
+              r.getMessage()]
+    assert len(warned) == len(TLS) and "n_units=1, unit=unit, bend, T_l=100 g" in warned[0]
+    um = smap.unit_map(1, "unit")
+    assert max(max(c.orders) for c in um.curves) < 5
+    ts, want = (float(smap.ts_from_theta(10.0, 300.0, n_units=1, unit="unit")),
+                np.polynomial.Polynomial(curves[("unit", 300.0)])(10.0))
+    assert abs(ts - want) < 0.1 * want  # a line through 3 samples of the cubic

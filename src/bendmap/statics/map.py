@@ -195,7 +195,9 @@ def map_from_sweeps(sweeps: Sweeps, settings: FitSettings | None = None, *,
         Naming the group, when a sweep has no onset, a branch too few samples, or a unit fewer
         than two T_l levels. A releasing branch with fewer samples than the highest order
         needs is fitted with the orders its samples allow (:func:`release_settings`, logged
-        as a warning); a bending branch is not.
+        as a warning); so is a bending branch (at a high T_l an as-built joint may go from its
+        onset to the stop in two or three stick-slip jumps: the proximal sections of an
+        8-section robot at 5.5 kg).
     """
     st = settings or FitSettings()
     ost = onset_settings or OnsetSettings()
@@ -229,10 +231,10 @@ def map_from_sweeps(sweeps: Sweeps, settings: FitSettings | None = None, *,
             th_max = float(np.median(tmax)) if stop is None else min(float(np.median(tmax)),
                                                                       stop)
             th_cat, ts_cat = np.concatenate(th_all), np.concatenate(ts_all)
-            st_level = st if direction != "release" else release_settings(st, th_cat.size)
+            st_level = release_settings(st, th_cat.size)
             if st_level is not st:
-                log.warning("%s: n_units=%d, unit=%s, release, T_l=%g g: %d samples, fitted "
-                            "with orders %s instead of %s", sweeps.source, n, unit, tl,
+                log.warning("%s: n_units=%d, unit=%s, %s, T_l=%g g: %d samples, fitted "
+                            "with orders %s instead of %s", sweeps.source, n, unit, direction, tl,
                             th_cat.size, st_level.orders, st.orders)
             try:
                 fit = fit_curve(th_cat, ts_cat, st_level, theta_range_deg=(th_on, th_max))
@@ -259,11 +261,13 @@ def map_from_sweeps(sweeps: Sweeps, settings: FitSettings | None = None, *,
 
 
 def release_settings(settings: FitSettings, n_samples: int) -> FitSettings:
-    """The fit settings for a releasing branch of ``n_samples`` samples.
+    """The fit settings for a branch of ``n_samples`` samples (releasing, or bending at a high
+    T_l).
 
     The releasing branch is near linear (the paper's Figures 6-8), and at high T_l an as-built
     joint releases in steps of 2-4 deg, so a branch may have only three or four distinct
-    samples. Where the highest candidate order needs more (order + 2 samples), the orders the
+    samples; a bending branch at a high T_l goes from its onset to the stop in a few stick-slip
+    jumps. Where the highest candidate order needs more (order + 2 samples), the orders the
     samples allow are kept; if none is, the one order ``n_samples - 2`` (down to a line) is
     used. Two samples or fewer: unchanged (``fit_curve`` says why it cannot fit).
     """
