@@ -5,8 +5,8 @@ the free-joint bound, with its planning time; and how planning time grows with t
     python benchmarks/bench_plan_sections.py --scaling 1,2,4,8 [--planners sections-ftl,...]
 
 The maps are fitted from twin sweeps once and cached (``BENDMAP_CACHE``, else ``~/.cache``).
-For 8 sections the default T_l levels above 5 kg do not fit (too few samples per sweep before
-the stop), so the scaling run caps every section's levels at 5 kg (``bench_robot``). Planning
+For 8 sections the default T_l levels above 5 kg do not fit (s8's sweeps at 7 kg never bend
+within 12 kg of T_s), so the scaling run caps every section's levels at 5 kg (``bench_robot``). Planning
 time is one run per planner and path: wall time and CPU time of this process (the planner
 alone, single-threaded: run with ``OMP_NUM_THREADS=1``). "reached" is the twin's mean rss
 with each approach of :func:`verify_sections_plan` (direct / auto / relax); "own" is the one
