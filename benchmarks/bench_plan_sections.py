@@ -5,8 +5,7 @@ the free-joint bound, with its planning time; and how planning time grows with t
     python benchmarks/bench_plan_sections.py --scaling 1,2,4,8 [--planners sections-ftl,...]
 
 The maps are fitted from twin sweeps once and cached (``BENDMAP_CACHE``, else ``~/.cache``).
-For 8 sections the default T_l levels above 5 kg do not fit (s8's sweeps at 7 kg never bend
-within 12 kg of T_s), so the scaling run caps every section's levels at 5 kg (``bench_robot``). Planning
+The default T_l levels stop at 5 kg (``robot.MAX_DEFAULT_LEVEL_G``), so 8 sections fit too. Planning
 time is one run per planner and path: wall time and CPU time of this process (the planner
 alone, single-threaded: run with ``OMP_NUM_THREADS=1``). "reached" is the twin's mean rss
 with each approach of :func:`verify_sections_plan` (direct / auto / relax); "own" is the one
@@ -16,7 +15,6 @@ the planner planned for (``plan.info["approach"]``, else auto: what ``bendmap pl
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import math
 import os
 import sys
@@ -35,7 +33,7 @@ from bendmap.planning.sections_registry import (  # noqa: E402
     needs_release,
 )
 from bendmap.planning.sections_verify import APPROACHES, verify_sections_plan  # noqa: E402
-from bendmap.robot import RobotDescription, default_robot  # noqa: E402
+from bendmap.robot import default_robot  # noqa: E402
 
 PATHS = {
     "transoral": lambda: read_path_csv(HERE.parent / "examples" / "transoral_path.csv"),
@@ -45,17 +43,6 @@ PATHS = {
 }
 #: The scaling run's path: long enough for 24 units (454 mm), gentle enough for every robot.
 SCALING_PATH = (200.0, 130.0)
-LEVEL_CAP_G = 5000.0
-
-
-def bench_robot(n_sections: int) -> RobotDescription:
-    """``default_robot(n_sections)``, its T_l levels capped at :data:`LEVEL_CAP_G` when needed."""
-    desc = default_robot(n_sections)
-    if max(max(s.tl_levels_g) for s in desc.sections) <= LEVEL_CAP_G:
-        return desc
-    return RobotDescription(tuple(dataclasses.replace(s, tl_levels_g=tuple(
-        v for v in s.tl_levels_g if v <= LEVEL_CAP_G)) for s in desc.sections),
-        name=f"{desc.name}-cap{LEVEL_CAP_G:g}")
 
 
 def timed_plan(name, path, smap, desc):
@@ -72,7 +59,7 @@ def _mean(v):
 
 
 def planners_table(args, cache):
-    desc = bench_robot(args.sections)
+    desc = default_robot(args.sections)
     smap = cached_sections_release(desc, cache)
     print(f"{args.sections} sections, {len(desc.unit_names)} units")
     print("| path | planner | planned | reached " + " / ".join(APPROACHES)
@@ -104,7 +91,7 @@ def scaling_table(args, cache):
                                                     for n in names) + " |")
     print("| --- | --- | --- | " + " | ".join("---" for _ in names) + " |")
     for s in sizes:
-        desc = bench_robot(s)
+        desc = default_robot(s)
         smap = cached_sections_release(desc, cache)
         cells = []
         for name in names:

@@ -8,6 +8,7 @@ from bendmap.errors import DataError
 from bendmap.geometry import PAPER_UNIT, UnitGeometry
 from bendmap.naming import section_names, section_unit_names
 from bendmap.robot import (
+    MAX_DEFAULT_LEVEL_G,
     RobotDescription,
     Section,
     default_hole_radius_mm,
@@ -39,6 +40,9 @@ def test_proximal_sections_calibrate_higher_levels():
     assert default_tl_levels_g(0) == (100.0, 200.0, 300.0, 500.0, 700.0, 900.0, 1000.0)
     assert default_tl_levels_g(3)[-1] == 4000.0
     assert 1250.0 in default_tl_levels_g(1) and max(default_tl_levels_g(1)) == 2000.0
+    # from the fifth section on, the levels stop at 5 kg (higher ones never bend in a sweep)
+    assert default_tl_levels_g(4)[-1] == default_tl_levels_g(7)[-1] == MAX_DEFAULT_LEVEL_G
+    assert default_tl_levels_g(7) == default_tl_levels_g(4)
 
 
 def test_section_names():

@@ -20,7 +20,8 @@ from bendmap.geometry import PAPER_UNIT, UnitGeometry
 from bendmap.naming import MAX_SECTIONS, check_n_sections, check_n_units, section_unit_names
 
 __all__ = ["Robot", "MultiSectionRobot", "Section", "RobotDescription", "HOLE_PITCH_MM",
-           "HOLE_INSET_MM", "default_hole_radius_mm", "default_tl_levels_g", "default_robot"]
+           "HOLE_INSET_MM", "MAX_DEFAULT_LEVEL_G", "default_hole_radius_mm",
+           "default_tl_levels_g", "default_robot"]
 
 
 @runtime_checkable
@@ -112,15 +113,22 @@ def default_hole_radius_mm(index: int, unit: UnitGeometry = PAPER_UNIT) -> float
     return float(r * math.cos(q * HOLE_PITCH_MM / r))
 
 
+#: Highest default calibration level of a section [gf] (:func:`default_tl_levels_g`).
+MAX_DEFAULT_LEVEL_G = 5000.0
+
+
 def default_tl_levels_g(index: int) -> tuple[float, ...]:
     """Calibration T_l levels [gf] of section ``index`` (0 = distal).
 
     The paper's seven levels; a proximal section also carries the normal force of every tendon
     passing through it, so its levels go on to ``1000 (index + 1)`` g (1250, 1500, then every
-    500 g) to keep the composed map inside its calibrated domain.
+    500 g) to keep the composed map inside its calibrated domain, up to
+    :data:`MAX_DEFAULT_LEVEL_G` (a section at a higher level does not bend within the sweeps'
+    T_s range: the eighth section of a 24-unit robot at 7 kg never does).
     """
-    extra = [1250.0, *np.arange(1500.0, 1000.0 * (int(index) + 1) + 1, 500.0)]
-    return _PAPER_LEVELS_G + tuple(float(v) for v in extra if v <= 1000.0 * (index + 1))
+    top = min(1000.0 * (int(index) + 1), MAX_DEFAULT_LEVEL_G)
+    extra = [1250.0, *np.arange(1500.0, top + 1, 500.0)]
+    return _PAPER_LEVELS_G + tuple(float(v) for v in extra if v <= top)
 
 
 @dataclass(frozen=True)
