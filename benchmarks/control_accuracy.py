@@ -1,18 +1,29 @@
 """Closed loop vs open loop on the twin: validation errors, commands, path execution.
 
     python3 benchmarks/control_accuracy.py --seeds 0 1 2 [--sizes 1 2 3] [--approaches bend mixed]
+        [--jobs 2]
 
 Prints Markdown tables (docs/control.md): mean % error and mean / max commands per target of
 the paper's method, bendmap's open-loop method and closed-loop, on the same seeded twins; then
 the R = 40 mm arc (Algorithm 1) planned, open-loop reached and closed-loop reached rss.
+``--jobs N`` runs the (seed, size, approach) cases in N processes (the same numbers: every case
+builds its own seeded twins). Each line ends with the closed loop's share of the mean % error
+by why a target ended (``reached``, ``step_floor``, ``budget``, ...).
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
+from collections.abc import Iterator
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager, nullcontext
+from typing import Any
 
+import _bench  # noqa: F401  (puts this tree's src on sys.path)
 import numpy as np
 
+from bendmap.control import target as _target
 from bendmap.control.path import execute_plan_closed_loop
 from bendmap.planning.standard import standard_plans
 from bendmap.reference import reference_map
@@ -23,22 +34,68 @@ from bendmap.validation.runs import demo_validation, methods_for_sweeps
 METHODS = ("paper", "bendmap", "closed-loop")
 
 
-def validation_table(seeds: list[int], sizes: list[int], approaches: list[str]) -> str:
-    acc: dict[tuple[int, str, str], list[tuple[float, float, int]]] = {}
-    for seed in seeds:
-        for r in demo_validation(seed=seed, sizes=sizes, approaches=approaches, methods=METHODS):
-            s = r.summary()
-            acc.setdefault((r.n_units, r.settings.approach, r.method), []).append(
-                (s["mean_pct_error"], s["mean_commands"], s["max_commands"]))
-    lines = ["| n | approach | paper [%] | bendmap [%] | closed loop [%] | commands mean / max |",
-             "| ---: | --- | ---: | ---: | ---: | ---: |"]
+@contextmanager
+def _recorded() -> Iterator[list[Any]]:
+    """Every closed-loop TargetResult of the block (why each target ended)."""
+    out: list[Any] = []
+    reach = _target.ClosedLoopController.reach
+
+    def recording(self: Any, *args: Any, **kw: Any) -> Any:
+        out.append(reach(self, *args, **kw))
+        return out[-1]
+
+    _target.ClosedLoopController.reach = recording  # type: ignore[method-assign]
+    try:
+        yield out
+    finally:
+        _target.ClosedLoopController.reach = reach  # type: ignore[method-assign]
+
+
+def _case(case: tuple[int, int, str]) -> dict[tuple[str, str], Any]:
+    """One (seed, size, approach): each method's (mean %, mean commands, max commands) and the
+    closed loop's % error summed by reason, over the number of targets."""
+    seed, n, approach = case
+    with _recorded() as targets:
+        runs = demo_validation(seed=seed, sizes=[n], approaches=[approach], methods=METHODS)
+    out: dict[tuple[str, str], Any] = {}
+    for r in runs:
+        s = r.summary()
+        out[("method", r.method)] = (s["mean_pct_error"], s["mean_commands"], s["max_commands"])
+    share: dict[str, float] = {}
+    for t in targets:
+        if t.commands and np.isfinite(t.error_deg):
+            pct = 100.0 * abs(t.error_deg) / abs(t.theta_target_deg)
+            share[t.reason] = share.get(t.reason, 0.0) + pct / len(targets)
+    out[("share", "")] = share
+    return out
+
+
+def validation_table(seeds: list[int], sizes: list[int], approaches: list[str],
+                     jobs: int = 1) -> str:
+    cases = [(seed, n, a) for seed in seeds for n in sizes for a in approaches]
+    by_case: dict[tuple[int, int, str], dict[tuple[str, str], Any]] = {}
+    with ProcessPoolExecutor(jobs) if jobs > 1 else nullcontext() as pool:
+        done = pool.map(_case, cases) if pool is not None else map(_case, cases)
+        for case, res in zip(cases, done, strict=True):
+            by_case[case] = res  # one line per case as it ends (a partial run still reports)
+            print(f"# seed {case[0]} n {case[1]} {case[2]}: "
+                  + ", ".join(f"{k[1]} {v[0]:.2f} % / {v[1]:.1f}" for k, v in res.items()
+                              if k[0] == "method"), file=sys.stderr, flush=True)
+    lines = ["| n | approach | paper [%] | bendmap [%] | closed loop [%] | commands mean / max "
+             "| closed loop [%] by reason |", "| ---: | --- | ---: | ---: | ---: | ---: | --- |"]
     for n in sizes:
         for a in approaches:
-            m = {k: np.mean([v[0] for v in acc[(n, a, k)]]) for k in METHODS}
-            cl = acc[(n, a, "closed-loop")]
+            res = [by_case[(seed, n, a)] for seed in seeds]
+            m = {k: np.mean([r[("method", k)][0] for r in res]) for k in METHODS}
+            cl = [r[("method", "closed-loop")] for r in res]
+            share: dict[str, float] = {}
+            for r in res:
+                for k, v in r[("share", "")].items():
+                    share[k] = share.get(k, 0.0) + v / len(res)
+            why = ", ".join(f"{k} {v:.2f}" for k, v in sorted(share.items(), key=lambda x: -x[1]))
             lines.append(f"| {n} | {a} | {m['paper']:.1f} | {m['bendmap']:.1f} | "
-                         f"{m['closed-loop']:.1f} | {np.mean([v[1] for v in cl]):.1f} / "
-                         f"{max(v[2] for v in cl)} |")
+                         f"{m['closed-loop']:.2f} | {np.mean([v[1] for v in cl]):.1f} / "
+                         f"{max(v[2] for v in cl)} | {why} |")
     return "\n".join(lines)
 
 
@@ -65,8 +122,11 @@ def main() -> None:
     p.add_argument("--sizes", type=int, nargs="+", default=[1, 2, 3])
     p.add_argument("--approaches", nargs="+", default=["bend", "mixed", "sequence"])
     p.add_argument("--no-path", action="store_true", help="skip the path execution table")
+    p.add_argument("--no-validation", action="store_true", help="skip the validation table")
+    p.add_argument("--jobs", type=int, default=1, help="processes for the validation cases")
     a = p.parse_args()
-    print(validation_table(a.seeds, a.sizes, a.approaches))
+    if not a.no_validation:
+        print(validation_table(a.seeds, a.sizes, a.approaches, a.jobs), flush=True)
     if not a.no_path:
         print()
         print(path_table(a.seeds))
