@@ -12,7 +12,7 @@ from bendmap.statics.section_commander import (
     bends_from_theta,
     command_from_state,
 )
-from bendmap.statics.section_release import ramp_from_schedule, theta_from_history
+from bendmap.statics.section_release import theta_after_ramp
 
 TL_G = 400.0
 
@@ -26,13 +26,10 @@ def bent(sections2_release):
 
 def _after(rel, state, ts):
     """Section bends the map predicts after ramping from ``state`` to ``ts`` at TL_G."""
-    tl = np.full((1, len(ts)), TL_G)
-    n_sub = 8
-    path = theta_from_history(
-        rel, ramp_from_schedule(np.asarray(state.tl_g)[None], tl, n_sub),
-        ramp_from_schedule(np.asarray(state.ts_g)[None], np.asarray(ts, float)[None], n_sub),
-        np.asarray(state.theta_deg)[None])
-    return bends_from_theta(rel, path[-1, 0])
+    theta = theta_after_ramp(rel, np.asarray(state.tl_g), np.asarray(state.ts_g),
+                             np.asarray(state.theta_deg), np.full((1, len(ts)), TL_G),
+                             np.asarray(ts, float)[None], 8)
+    return bends_from_theta(rel, theta[0])
 
 
 def test_from_rest_the_command_is_the_bending_branch(sections2_release, bent):

@@ -25,8 +25,8 @@ import time
 import numpy as np
 
 from bendmap.errors import DataError
-from bendmap.planning.insertion import counted_sample_xy
 from bendmap.planning.paths import ReferencePath
+from bendmap.planning.scoring import rss_from_outside_theta
 from bendmap.planning.sections_ftl import bounds_of_steps, sections_ftl_planner
 from bendmap.planning.sections_insertion import (
     REST_TL_G,
@@ -38,11 +38,7 @@ from bendmap.planning.sections_insertion import (
 )
 from bendmap.planning.sections_result import SectionsPlan
 from bendmap.robot import RobotDescription
-from bendmap.statics.section_release import (
-    SectionsRelease,
-    ramp_from_schedule,
-    theta_from_history,
-)
+from bendmap.statics.section_release import SectionsRelease, theta_after_ramp
 
 __all__ = ["sections_history_planner", "predicted_theta_from_schedule"]
 
@@ -64,17 +60,16 @@ def _predict(rel: SectionsRelease, st: SectionsStep, prev_x: np.ndarray, theta: 
     """Predicted angles (Q, J) [deg] after ramping from ``prev_x`` (2 S,) with angles ``theta``
     (J,) to each candidate (Q, 2 S) [gf]; NaN rows where the map has no answer at the end."""
     s = len(prev_x) // 2
-    ramp = ramp_from_schedule(prev_x, cands, n_sub)
-    th0 = np.broadcast_to(theta, (len(cands), len(theta)))
-    return theta_from_history(rel, ramp[..., :s], ramp[..., s:], th0, st.n_outside)[-1]
+    return theta_after_ramp(rel, prev_x[:s], prev_x[s:], theta, cands[:, :s], cands[:, s:],
+                            n_sub, st.n_outside)
 
 
 def _cost(st: SectionsStep, theta: np.ndarray, desc: RobotDescription) -> np.ndarray:
-    """``rss_mm ** 2`` (Q,) of angles (Q, J); inf where an outside joint is NaN."""
-    bad = ~np.isfinite(theta[:, st.outside]).all(axis=1)
-    pts = counted_sample_xy(np.nan_to_num(theta), st.insertion, unit=unit_of(desc))
-    c = np.sum((pts - st.insertion.reference_xy_mm) ** 2, axis=(1, 2))
-    return np.where(bad, np.inf, c)
+    """``rss_mm`` (Q,) of angles (Q, J); inf where an outside joint is NaN."""
+    out = theta[:, :st.n_outside]
+    bad = ~np.isfinite(out).all(axis=1)
+    rss = rss_from_outside_theta(np.nan_to_num(out), st.insertion, unit=unit_of(desc))
+    return np.where(bad, np.inf, rss)
 
 
 def _step(rel: SectionsRelease, st: SectionsStep, desc: RobotDescription, prev_x: np.ndarray,

@@ -27,11 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from bendmap.errors import DataError, InfeasibleError
-from bendmap.statics.section_release import (
-    SectionsRelease,
-    ramp_from_schedule,
-    theta_from_history,
-)
+from bendmap.statics.section_release import SectionsRelease, theta_after_ramp
 
 Floats = NDArray[np.float64]
 
@@ -94,14 +90,10 @@ def bends_from_theta(rel: SectionsRelease, theta_deg: Floats) -> Floats:
 
 def _predict(rel: SectionsRelease, state: SectionsState, tl: Floats, ts: Floats,
              n_sub: int) -> Floats:
-    """Angles (Q, J) after ramping from ``state`` to each row of ``tl``, ``ts`` (Q, S)."""
-    q = len(ts)
-    tl0 = np.broadcast_to(np.asarray(state.tl_g), ts.shape)
-    ts0 = np.broadcast_to(np.asarray(state.ts_g), ts.shape)
-    th0 = np.broadcast_to(np.asarray(state.theta_deg), (q, rel.n_joints))
-    path = theta_from_history(rel, ramp_from_schedule(tl0, tl, n_sub),
-                              ramp_from_schedule(ts0, ts, n_sub), th0)
-    return path[-1]
+    """Angles (Q, J) after ramping from ``state`` to ``tl`` (S, or Q, S) and each row of
+    ``ts`` (Q, S)."""
+    return theta_after_ramp(rel, np.asarray(state.tl_g), np.asarray(state.ts_g),
+                            np.asarray(state.theta_deg), np.broadcast_to(tl, ts.shape), ts, n_sub)
 
 
 def _search(rel: SectionsRelease, state: SectionsState, target: Floats, tl: Floats,
@@ -110,7 +102,7 @@ def _search(rel: SectionsRelease, state: SectionsState, target: Floats, tl: Floa
     s = len(ts)
 
     def cost(cands: Floats) -> tuple[Floats, Floats]:
-        th = _predict(rel, state, np.broadcast_to(tl, cands.shape), cands, n_sub)
+        th = _predict(rel, state, tl, cands, n_sub)
         err = np.abs(bends_from_theta(rel, th) - target[None])
         return np.where(np.isfinite(err).all(1), err.max(1) + 1e-3 * err.sum(1), np.inf), th
 

@@ -41,7 +41,7 @@ Floats = NDArray[np.float64]
 
 __all__ = ["ReleaseBranch", "SectionsRelease", "release_branch_from_sweeps",
            "sections_release_from_sweeps", "excess_from_tensions", "theta_band_from_tensions",
-           "theta_from_history", "ramp_from_schedule"]
+           "theta_from_history", "theta_after_ramp", "ramp_from_schedule"]
 
 _RELEASED_DEG = 0.5  # a release sample counts once this far below the branch's top [deg]
 _DEG = np.pi / 180.0
@@ -264,3 +264,16 @@ def theta_from_history(rel: SectionsRelease, tl: Floats, ts: Floats, theta0: Flo
         th = np.where(known, np.clip(th, np.nan_to_num(lower[i]), np.nan_to_num(upper[i])), th)
         out[i] = np.where(known, th, np.nan)
     return out
+
+
+def theta_after_ramp(rel: SectionsRelease, tl0: Floats, ts0: Floats, theta0: Floats,
+                     tl: Floats, ts: Floats, n_sub: int, n_free: int | None = None) -> Floats:
+    """Angles (Q, J) [deg] after the straight ramp, in ``n_sub`` sub-steps, from tensions
+    ``tl0``, ``ts0`` (S,) [gf] and angles ``theta0`` (J,) [deg] to each row of ``tl``, ``ts``
+    (Q, S): the last row of :func:`theta_from_history` (NaN where the map has no answer)."""
+    q = len(ts)
+    th0 = np.broadcast_to(np.asarray(theta0, float), (q, rel.n_joints))
+    path = theta_from_history(rel, ramp_from_schedule(np.broadcast_to(tl0, tl.shape), tl, n_sub),
+                              ramp_from_schedule(np.broadcast_to(ts0, ts.shape), ts, n_sub),
+                              th0, n_free)
+    return path[-1]
