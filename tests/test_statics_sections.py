@@ -124,14 +124,18 @@ def test_json_round_trip_bit_for_bit(smap, tmp_path):
 
 
 def test_forward_is_one_pass_at_the_ramp_directions(smap):
-    from bendmap.statics.section_chain import _pass, ramp_directions
+    """The batched forward (numpy ramp directions, one vectorised pass) equals the one-query
+    plain-Python path (its own directions and pass) query by query."""
+    from bendmap.statics.section_chain import forward_jacobian_scalar, ramp_directions
 
     rng = np.random.default_rng(0)
     tl = rng.uniform(150, 450, (400, 2))
     ts = tl * rng.uniform(0.5, 3.0, (400, 2))
     h = ramp_directions(smap.chain, tl, ts)
     got = smap.forward(tl, ts, errors="nan").theta_deg
-    np.testing.assert_array_equal(got, _pass(smap.chain, tl, ts, h))
+    one = np.array([forward_jacobian_scalar(smap.chain, a.tolist(), b.tolist())[0]
+                    for a, b in zip(tl, ts, strict=True)])
+    np.testing.assert_allclose(got, one, atol=1e-8)
     assert (np.sign(ts - tl) != h).any()  # not simply the larger tendon hauled in
 
 

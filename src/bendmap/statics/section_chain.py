@@ -87,12 +87,6 @@ class SectionChain:
 
 
 # ----- batched ---------------------------------------------------------------------------
-def _pass(chain: SectionChain, tl: Floats, ts: Floats, h_s: Floats) -> Floats:
-    """One base-outward pass at fixed tendon directions ``h_s`` (Q, S): angles (Q, J)."""
-    return theta_from_pass(chain.joint_maps(), chain.section_of_joint, chain.arm_mm, chain.mu,
-                           tl, ts, h_s)[0]
-
-
 def ramp_directions(chain: SectionChain, tl: Floats, ts: Floats) -> Floats:
     """Direction ``h`` (Q, S) of every pair's T_s tendon (+1 hauled in, -1 paid out, 0 at
     rest; its T_l tendon the other way) on the in-use ramp from ``T_s = T_l`` to ``ts`` (Q, S)
