@@ -79,7 +79,10 @@ def needs_release(name: str) -> bool:
 
 def sections_map_from_twin(desc: RobotDescription) -> SectionsMap:
     """The composed map fitted from twin sweeps of ``desc`` (section and coupling experiments)."""
-    return _fit_from_twin(desc).smap
+    from bendmap.statics.sections import sections_map_from_sweeps
+    from bendmap.twin.section_sweeps import section_sweeps_from_twin
+
+    return sections_map_from_sweeps(section_sweeps_from_twin(desc), desc.hole_radius_mm)
 
 
 def _fit_from_twin(desc: RobotDescription, smap: SectionsMap | None = None) -> SectionsRelease:
