@@ -66,6 +66,14 @@ def sections2():
 
 
 @pytest.fixture(scope="session")
+def sections2_page(sections2, tmp_path_factory):
+    """The explorer page of :func:`sections2`'s map (``bendmap explore``), written once."""
+    from bendmap.export.explorer import write_explorer
+
+    return write_explorer(sections2[1], tmp_path_factory.mktemp("explore") / "explore.html")
+
+
+@pytest.fixture(scope="session")
 def sections2_release(sections2):
     """``(robot, SectionsRelease)``: :func:`sections2` with the releasing branches of the same
     sweeps."""

@@ -10,7 +10,7 @@ import pytest
 
 from _browser import chromium, needs_browser, page_check
 from bendmap.errors import DataError
-from bendmap.export.explorer import explorer_data_from_map, explorer_html_from_map, write_explorer
+from bendmap.export.explorer import explorer_data_from_map, explorer_html_from_map
 from bendmap.export.explorer_sections import (
     SECTIONS_EXPLORER_FORMAT,
     explorer_data_from_sections_map,
@@ -26,8 +26,8 @@ def smap(sections2):
 
 
 @pytest.fixture(scope="module")
-def page(smap, tmp_path_factory):
-    return write_explorer(smap, tmp_path_factory.mktemp("explore") / "explore.html")
+def page(sections2_page):
+    return sections2_page
 
 
 def test_data_holds_every_section(smap):

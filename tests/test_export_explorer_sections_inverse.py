@@ -11,7 +11,6 @@ import bendmap.statics.section_newton as section_newton
 import bendmap.statics.sections as sections_module
 from _browser import needs_browser, page_check
 from bendmap.errors import InfeasibleError
-from bendmap.export.explorer import write_explorer
 from bendmap.export.explorer_sections_inverse import SECTIONS_INVERSE
 
 #: The documented agreement of the page's T_s with Python's [g] (observed: about 1e-10).
@@ -37,8 +36,8 @@ def smap(sections2):
 
 
 @pytest.fixture(scope="module")
-def page(smap, tmp_path_factory):
-    return write_explorer(smap, tmp_path_factory.mktemp("explore_inverse") / "explore.html")
+def page(sections2_page):
+    return sections2_page
 
 
 def _python(smap, target, tl, monkeypatch):
