@@ -5,13 +5,15 @@ mutated byte-wise (bytes replaced, inserted, deleted, the file cut) and structur
 value replaced by a hostile one, a CSV cell or a TOML value replaced, rows duplicated or
 dropped). For every mutant the command either succeeds (exit 0, and what it answers is inside
 the documented ranges) or fails cleanly: exit 2, exactly one line on stderr, no traceback, no
-output file left behind. An uncaught exception fails the test. Deterministic (derandomized).
+output file left behind. An uncaught exception fails the test. Deterministic (derandomized):
+every example draws one seed, and the mutant is a pure function of it.
 """
 
 import contextlib
 import io
 import json
 import math
+import random
 from importlib import resources
 
 import numpy as np
@@ -91,39 +93,37 @@ HOSTILE_TOML = ["-1", "0", "1e400", "nan", "inf", '"x"', "[]", "[1, 2, 3]", "tru
                 '"builtins:dict"', '"sim_robots:Nope"', "[100, 100]", "[7000]", '"none"']
 
 
-@st.composite
-def byte_mutant(draw, data):
+def byte_mutant(rng, data):
     data = bytearray(data)
-    for _ in range(draw(st.integers(1, 3))):
-        op = draw(st.sampled_from(["replace", "insert", "delete", "cut"]))
-        i = draw(st.integers(0, max(len(data) - 1, 0)))
+    for _ in range(rng.randint(1, 3)):
+        op = rng.choice(["replace", "insert", "delete", "cut"])
+        i = rng.randint(0, max(len(data) - 1, 0))
         if op == "replace" and data:
-            data[i] = draw(st.integers(0, 255))
+            data[i] = rng.randint(0, 255)
         elif op == "insert":
-            data[i:i] = draw(st.binary(min_size=1, max_size=8))
+            data[i:i] = rng.randbytes(rng.randint(1, 8))
         elif op == "delete":
-            del data[i:i + draw(st.integers(1, 16))]
+            del data[i:i + rng.randint(1, 16)]
         else:
             del data[i:]
     return bytes(data)
 
 
-@st.composite
-def csv_mutant(draw, data):
+def csv_mutant(rng, data):
     lines = data.decode("utf-8").splitlines(keepends=True)
     body = [k for k, ln in enumerate(lines) if ln.strip() and not ln.startswith("#")]
-    k = draw(st.sampled_from(body))
-    op = draw(st.sampled_from(["cell", "cell", "duplicate", "drop", "drop_column"]))
+    k = rng.choice(body)
+    op = rng.choice(["cell", "cell", "duplicate", "drop", "drop_column"])
     if op == "cell":
         cells = lines[k].rstrip("\n").split(",")
-        cells[draw(st.integers(0, len(cells) - 1))] = draw(st.sampled_from(HOSTILE_TOKENS))
+        cells[rng.randint(0, len(cells) - 1)] = rng.choice(HOSTILE_TOKENS)
         lines[k] = ",".join(cells) + "\n"
     elif op == "duplicate":
         lines.insert(k, lines[k])
     elif op == "drop":
         del lines[k]
     else:
-        col = draw(st.integers(0, lines[body[0]].count(",")))
+        col = rng.randint(0, lines[body[0]].count(","))
         lines = [",".join(c for j, c in enumerate(ln.rstrip("\n").split(",")) if j != col) + "\n"
                  if not ln.startswith("#") else ln for ln in lines]
     return "".join(lines).encode("utf-8")
@@ -139,46 +139,51 @@ def _json_paths(obj, path=()):
             yield from _json_paths(v, (*path, i))
 
 
-@st.composite
-def json_mutant(draw, data):
+def json_mutant(rng, data):
     doc = json.loads(data)
     paths = [p for p in _json_paths(doc) if p]
-    path = draw(st.sampled_from(paths))
+    path = rng.choice(paths)
     parent = doc
     for key in path[:-1]:
         parent = parent[key]
-    op = draw(st.sampled_from(["replace", "replace", "scale", "delete"]))
+    op = rng.choice(["replace", "replace", "scale", "delete"])
     token = "@@HOSTILE@@"
     if op == "scale" and isinstance(parent[path[-1]], (int, float)) \
             and not isinstance(parent[path[-1]], bool):
-        parent[path[-1]] = parent[path[-1]] * draw(st.sampled_from([-1.0, 0.0, 1e6, 1e300]))
+        parent[path[-1]] = parent[path[-1]] * rng.choice([-1.0, 0.0, 1e6, 1e300])
     elif op == "delete":
         del parent[path[-1]]
     else:
         parent[path[-1]] = token
-    text = json.dumps(doc).replace(f'"{token}"', draw(st.sampled_from(HOSTILE_JSON)))
+    text = json.dumps(doc).replace(f'"{token}"', rng.choice(HOSTILE_JSON))
     return text.encode("utf-8")
 
 
-@st.composite
-def toml_mutant(draw, data):
+def toml_mutant(rng, data):
     lines = data.decode("utf-8").splitlines(keepends=True)
     keyed = [k for k, ln in enumerate(lines) if " = " in ln]
-    k = draw(st.sampled_from(keyed))
-    op = draw(st.sampled_from(["value", "value", "value", "drop", "duplicate", "table"]))
+    k = rng.choice(keyed)
+    op = rng.choice(["value", "value", "value", "drop", "duplicate", "table"])
     if op == "value":
-        lines[k] = lines[k].split(" = ")[0] + " = " + draw(st.sampled_from(HOSTILE_TOML)) + "\n"
+        lines[k] = lines[k].split(" = ")[0] + " = " + rng.choice(HOSTILE_TOML) + "\n"
     elif op == "drop":
         del lines[k]
     elif op == "duplicate":
         lines.insert(k, lines[k])
     else:
-        lines.insert(k, draw(st.sampled_from(["[nope]\n", "[sim]\n", "[experiment]\n"])))
+        lines.insert(k, rng.choice(["[nope]\n", "[sim]\n", "[experiment]\n"]))
     return "".join(lines).encode("utf-8")
 
 
-def mutant(kind_of_text):
-    return lambda data: st.one_of(byte_mutant(data), kind_of_text(data))
+def mutant(seed, structured, data):
+    """A byte-wise or a structure-wise mutant of ``data``, a pure function of ``seed``."""
+    rng = random.Random(seed)
+    return byte_mutant(rng, data) if rng.random() < 0.5 else structured(rng, data)
+
+
+# One integer per example: the mutant is a function of it, so Hypothesis's replay can never
+# see the draws of one example change (strategies drawn inside the test did, once, in CI).
+SEEDS = st.integers(0, 2**32 - 1)
 
 
 def _workdir(tmp_path_factory):
@@ -187,10 +192,10 @@ def _workdir(tmp_path_factory):
 
 # ----- the properties -------------------------------------------------------------------------
 @_fuzz(30)
-@given(data=st.data())
-def test_fit_on_mutated_sweeps(inputs, tmp_path_factory, data):
+@given(seed=SEEDS)
+def test_fit_on_mutated_sweeps(inputs, tmp_path_factory, seed):
     folder = _workdir(tmp_path_factory)
-    (folder / "in.csv").write_bytes(data.draw(mutant(csv_mutant)(inputs["sweeps"])))
+    (folder / "in.csv").write_bytes(mutant(seed, csv_mutant, inputs["sweeps"]))
     _check_contract(folder, ["fit", str(folder / "in.csv"), "-o", str(folder / "out.json")],
                     outputs=("out.json",))
 
@@ -210,10 +215,10 @@ def _map_queries(folder):
 
 
 @_fuzz(40)
-@given(data=st.data())
-def test_map_commands_on_mutated_maps(inputs, tmp_path_factory, data):
+@given(seed=SEEDS)
+def test_map_commands_on_mutated_maps(inputs, tmp_path_factory, seed):
     folder = _workdir(tmp_path_factory)
-    (folder / "m.json").write_bytes(data.draw(mutant(json_mutant)(inputs["map"])))
+    (folder / "m.json").write_bytes(mutant(seed, json_mutant, inputs["map"]))
     for name, argv in _map_queries(folder):
         code, out = _check_contract(folder, argv, outputs=("plan.csv",))
         if code != 0:
@@ -234,10 +239,10 @@ def _fresh_outputs(folder, names):
 
 
 @_fuzz(40)
-@given(data=st.data())
-def test_plan_evaluate_on_mutated_configurations(inputs, tmp_path_factory, data):
+@given(seed=SEEDS)
+def test_plan_evaluate_on_mutated_configurations(inputs, tmp_path_factory, seed):
     folder = _workdir(tmp_path_factory)
-    (folder / "c.csv").write_bytes(data.draw(mutant(csv_mutant)(inputs["config"])))
+    (folder / "c.csv").write_bytes(mutant(seed, csv_mutant, inputs["config"]))
     code, out = _check_contract(folder, ["plan", "evaluate", str(folder / "c.csv"),
                                          "--arc-radius", "40", "--json", "-o",
                                          str(folder / "scored.csv")], outputs=("scored.csv",))
@@ -247,8 +252,9 @@ def test_plan_evaluate_on_mutated_configurations(inputs, tmp_path_factory, data)
 
 
 @_fuzz(15)
-@given(bench=st.one_of(byte_mutant(BENCH), toml_mutant(BENCH)))
-def test_acquire_sim_on_mutated_bench_files(tmp_path_factory, bench):
+@given(seed=SEEDS)
+def test_acquire_sim_on_mutated_bench_files(tmp_path_factory, seed):
+    bench = mutant(seed, toml_mutant, BENCH)
     folder = _workdir(tmp_path_factory)
     (folder / "bench.toml").write_bytes(bench)
     code, out = _check_contract(folder, ["acquire", "--sim", "--config",
