@@ -1,7 +1,8 @@
 """Baseline of bench_sections.py: the composed forward pass as of c56260e (every pass-through
 pair's capstan factor and loads recomputed per joint), kept here to time against; with every
 pair taken at its section's entry, as the composed map takes them since issue 12's fourth
-pass, at the ramp's tendon directions (one pass) and with the onset rule (``first_stair``), so
+pass, at the ramp's tendon directions (one pass), with the onset rule (``first_stair``) and
+the in-section scaling of a pair moving against its section's side (issue 12's sixth pass), so
 that both compute the same angles."""
 
 from __future__ import annotations
@@ -26,7 +27,10 @@ def _old_pass(chain: SectionChain, tl: np.ndarray, ts: np.ndarray, h_s: np.ndarr
         j = chain.section_of_joint[m]
         if m == chain.n_joints - 1 or chain.section_of_joint[m + 1] != j:
             entry = wrap.copy()
-        f = np.exp(-chain.mu * h_s[:, :j + 1] * entry[:, None])
+            f = np.exp(-chain.mu * h_s[:, :j + 1] * entry[:, None])
+            side = np.sign((arm[:j + 1] * (ts[:, :j + 1] * f - tl[:, :j + 1] / f)).sum(1))
+        f = np.exp(-chain.mu * (h_s[:, :j + 1] * entry[:, None]
+                                + (h_s[:, :j + 1] - side[:, None]) * (wrap - entry)[:, None]))
         s_t, l_t = ts[:, :j + 1] * f, tl[:, :j + 1] / f
         mom = (arm[:j + 1] * (s_t - l_t)).sum(1)
         nor = (s_t + l_t).sum(1)

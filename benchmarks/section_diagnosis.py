@@ -17,7 +17,7 @@
 6. the decomposition on the validation path (noise-free, ``mu_sd = 0``, the grid, the composed
    solutions): from the twin's tendon tensions at every joint after the ramp (read from its
    internal state, for diagnosis only), the loads in the map's convention (every pair at the
-   section's entry). Per section bend: (a) the map's
+   section's entry, inside the section in the calibration's pattern). Per section bend: (a) the map's
    angles at its own predicted loads minus the map's angles at the twin's loads (the
    propagation / tendon-direction model's error), (b) the map's angles at the twin's loads
    minus the twin's angles (the joint maps' error); (a) + (b) is the total.
@@ -145,7 +145,9 @@ def section_maps(desc):  # type: ignore[no-untyped-def]
 
 
 def _map_loads(ch, tl, ts, th):  # type: ignore[no-untyped-def]
-    """(J, 2) moment [g mm] and normal force [g] the composed map puts on every joint."""
+    """(J, 2) moment [g mm] and normal force [g] the composed map puts on every joint: every
+    pair at its section's entry, inside the section scaled from the calibration's pattern
+    (side ``c`` of the section's pair) to its direction, ``T_s exp(-mu (h - c) w)``."""
     from bendmap.statics.section_chain import ramp_directions
 
     arm = np.asarray(ch.arm_mm)
@@ -155,21 +157,30 @@ def _map_loads(ch, tl, ts, th):  # type: ignore[no-untyped-def]
         j = ch.section_of_joint[m]
         if m == ch.n_joints - 1 or ch.section_of_joint[m + 1] != j:
             entry = wrap
-        f = np.exp(-ch.mu * h[:j + 1] * entry)
+            f = np.exp(-ch.mu * h[:j + 1] * entry)
+            side = np.sign((arm[:j + 1] * (ts[:j + 1] * f - tl[:j + 1] / f)).sum())
+        f = np.exp(-ch.mu * (h[:j + 1] * entry + (h[:j + 1] - side) * (wrap - entry)))
         s_t, l_t = ts[:j + 1] * f, tl[:j + 1] / f
         out[m] = (arm[:j + 1] * (s_t - l_t)).sum(), (s_t + l_t).sum()
         wrap += np.deg2rad(abs(th[m]))
     return out
 
 
-def _twin_loads(ch, tension):  # type: ignore[no-untyped-def]
-    """The twin's (J, 2) loads from its tendon tensions (S, 2, J), in the map's convention
-    (every pair at the section's entry)."""
+def _twin_loads(ch, tension, th):  # type: ignore[no-untyped-def]
+    """The twin's (J, 2) loads from its tendon tensions (S, 2, J) at every joint, in the map's
+    convention: taken back to the calibration's in-section pattern (the side ``c`` of the
+    section's pair at its entry: ``T_s exp(+mu c w)``, ``T_l exp(-mu c w)``, ``w`` the twin's
+    wrap inside the section proximal of the joint, ``mu`` the map's)."""
     arm, out = np.asarray(ch.arm_mm), np.zeros((ch.n_joints, 2))
     for m in range(ch.n_joints):
         j = ch.section_of_joint[m]
-        t = tension[:j + 1, :, ch.starts[j] + len(ch.units[j]) - 1]
-        out[m] = (arm[:j + 1] * (t[:, 1] - t[:, 0])).sum(), t.sum()
+        k_in = ch.starts[j] + len(ch.units[j]) - 1
+        e = tension[:j + 1, :, k_in]
+        side = np.sign((arm[:j + 1] * (e[:, 1] - e[:, 0])).sum())
+        g = np.exp(ch.mu * side * np.deg2rad(np.abs(th[m + 1:k_in + 1]).sum()))
+        t = tension[:j + 1, :, m]
+        out[m] = (arm[:j + 1] * (t[:, 1] * g - t[:, 0] / g)).sum(), (t[:, 1] * g
+                                                                   + t[:, 0] / g).sum()
     return out
 
 
@@ -204,7 +215,7 @@ def decomposition(desc, smap):  # type: ignore[no-untyped-def]
         tw.apply(t.tl_g, ts.tolist())
         th_tw, tension = tw._state.theta_deg[0], tw._state.tension_g[0]
         th_map = smap.forward(tl, ts).theta_deg
-        at_twin = _map_theta(ch, _twin_loads(ch, tension))
+        at_twin = _map_theta(ch, _twin_loads(ch, tension, th_tw))
         assert np.allclose(_map_theta(ch, _map_loads(ch, tl, ts, th_map)), th_map, atol=1e-6)
         b = [np.add.reduceat(x, starts) for x in (th_map - th_tw, th_map - at_twin,
                                                    at_twin - th_tw)]

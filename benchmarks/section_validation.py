@@ -5,7 +5,8 @@ For every S the composed map is calibrated once from simulated sweeps of the def
 both methods run the documented grid (:data:`bendmap.validation.sections.SECTION_TARGETS`) on
 fresh seeded twins (the same seeds for both). Prints the mean errors per S and method (averaged
 over the seeds' commanded rows) and the issue-12 ratios: composed(S=4) / composed(S=1) (target
-<= 1.5) and isolated / composed at S = 4 (target >= 2).
+<= 1.5) and isolated / composed at S = 4 (target >= 2), then the composed mean per target
+and the composed error of every section bend (signed: measured - target, mean over the seeds).
 
     python3 benchmarks/section_validation.py                  # S = 1..4, seeds 0 1 2
     python3 benchmarks/section_validation.py --sections 2 4 --seeds 0
@@ -36,6 +37,7 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     args = ap.parse_args()
     table: dict[tuple[int, str], dict[str, float]] = {}
+    per_target: dict[int, list] = {}
     print("| S | method | mean abs. error [deg] | mean % error | max [deg] | points | not "
           "commanded | mu fitted | time [s] |")
     print("| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
@@ -50,6 +52,8 @@ def main() -> None:
             a = np.array([r.abs_error_deg for r in ok])
             p = np.array([r.pct_error for r in ok])
             table[s, method] = {"abs": float(a.mean()), "pct": float(p.mean())}
+            if method == "composed":
+                per_target[s] = rows
             print(f"| {s} | {method} | {a.mean():.2f} | {p.mean():.1f} | {a.max():.2f} | "
                   f"{len(ok)} | {len(rows) - len(ok)} | {smap.mu:.3f} | "
                   f"{time.perf_counter() - t0:.0f} |", flush=True)
@@ -58,6 +62,23 @@ def main() -> None:
         r2 = table[4, "isolated"]["abs"] / table[4, "composed"]["abs"]
         print(f"\ncomposed S=4 / S=1: {r1:.2f} (target <= 1.5); isolated / composed at S=4: "
               f"{r2:.2f} (target >= 2)")
+    _print_per_target(per_target)
+
+
+def _print_per_target(per_target: dict[int, list]) -> None:
+    """Composed mean abs. error per target, and the signed error of every section bend."""
+    n_t = max((r.target for rows in per_target.values() for r in rows), default=-1) + 1
+    print("\n| S | " + " | ".join(str(t) for t in range(n_t)) + " | signed per section [deg] |")
+    print("| ---: |" + " ---: |" * n_t + " --- |")
+    for s, rows in per_target.items():
+        cells, signed = [], []
+        for t in range(n_t):
+            ok = [r for r in rows if r.target == t and r.status == "ok"]
+            cells.append(f"{np.mean([r.abs_error_deg for r in ok]):.2f}" if ok else "-")
+            errs = [np.mean([r.bend_measured_deg - r.bend_target_deg for r in ok
+                             if r.section == j]) for j in range(1, s + 1)] if ok else []
+            signed.append(" / ".join(f"{e:+.1f}" for e in errs))
+        print(f"| {s} | " + " | ".join(cells) + " | " + "; ".join(signed) + " |")
 
 
 if __name__ == "__main__":

@@ -234,27 +234,65 @@ def test_round_trip_inverse_then_forward_four_sections(sections4, tl, f):
     _round_trip(sections4[1], tl, f, batched=True)
 
 
-def test_every_pair_crossing_a_section_is_taken_at_the_section_entry(smap):
-    """The in-section capstan losses are in each section's map (calibrated with its own pair
-    at the entry), so a joint of section 2 takes the distal pair at s2's entry too: written
-    out joint by joint here, without the prefix sums."""
-    tl, ts = np.array([400.0, 300.0]), np.array([1100.0, 700.0])
-    got = smap.forward(tl, ts).theta_deg
+def _written_out(smap, tl, ts):
+    """The composed forward joint by joint, without the prefix sums: every pair at its
+    section's entry, then inside the section scaled from the calibration's pattern (side
+    ``c`` of the section's pair) to its own direction ``h``: ``T_s exp(-mu (h - c) w)``."""
+    from bendmap.statics.section_chain import ramp_directions
+
     ch, arm, mu = smap.chain, np.asarray(smap.arm_mm), smap.mu
-    h = np.sign(np.cumsum((np.add.reduceat(got, ch.starts))[::-1])[::-1])
-    theta, wrap, entry = np.zeros(ch.n_joints), 0.0, 0.0
+    h = ramp_directions(ch, tl[None], ts[None])[0]
+    theta, wrap, entry, sides = np.zeros(ch.n_joints), 0.0, 0.0, []
     for m in range(ch.n_joints - 1, -1, -1):
         j = ch.section_of_joint[m]
         if m == ch.n_joints - 1 or ch.section_of_joint[m + 1] != j:
             entry = wrap
-        f = np.exp(-mu * h[:j + 1] * entry)
+            f = np.exp(-mu * h[:j + 1] * entry)
+            side = np.sign((arm[:j + 1] * (ts[:j + 1] * f - tl[:j + 1] / f)).sum())
+            sides.append(side)
+        f = np.exp(-mu * h[:j + 1] * entry - mu * (h[:j + 1] - side) * (wrap - entry))
         s, lt = ts[:j + 1] * f, tl[:j + 1] / f
         mom, nor = (arm[:j + 1] * (s - lt)).sum(), (s + lt).sum()
         ts_eq, tl_eq = (nor + mom / arm[j]) / 2, (nor - mom / arm[j]) / 2
-        theta[m] = float(ch.joint_maps()[m].theta_from_ts(tl_eq, ts_eq))
+        um = ch.joint_maps()[m]
+        theta[m] = np.sign(ts_eq - tl_eq) * float(um.theta_from_ts(min(tl_eq, ts_eq),
+                                                                   max(tl_eq, ts_eq)))
         wrap += np.deg2rad(abs(theta[m]))
-    assert ts_eq > tl_eq and mu > 0.05
+    return theta, h, np.array(sides[::-1])
+
+
+def test_every_pair_crossing_a_section_is_taken_at_the_section_entry(smap):
+    """The in-section capstan losses are in each section's map (calibrated with its own pair
+    at the entry), so a joint of section 2 takes the distal pair at s2's entry too, where its
+    direction is the calibration's (written out joint by joint, without the prefix sums)."""
+    tl, ts = np.array([400.0, 300.0]), np.array([1100.0, 700.0])
+    theta, h, side = _written_out(smap, tl, ts)
+    assert (h == side).all() and smap.mu > 0.05
+    np.testing.assert_allclose(smap.forward(tl, ts).theta_deg, theta, atol=1e-9)
+
+
+def test_a_pair_moving_against_its_sections_side_is_scaled_inside_the_section(smap):
+    """S-bend: s1 bent negative (T_l > T_s) while s2's larger moment hauls s1's T_s tendon in
+    (h = +1 against s1's side -1): inside s1 its pair is scaled by ``exp(-mu (h - c) w)``,
+    so s1's distal joints carry more negative moment than the entry rule says; the scalar
+    path, its Jacobian and the batched Jacobian agree with it."""
+    from bendmap.statics.section_chain import forward_jacobian_scalar, theta_jacobian_from_chain
+
+    tl, ts = np.array([700.0, 200.0]), np.array([450.0, 1300.0])
+    theta, h, side = _written_out(smap, tl, ts)
+    assert h.tolist() == [1.0, 1.0] and side.tolist() == [-1.0, 1.0]
+    got = smap.forward(tl, ts).theta_deg
     np.testing.assert_allclose(got, theta, atol=1e-9)
+    assert got[0] < got[2] < 0
+    one, bends, jac = forward_jacobian_scalar(smap.chain, tl.tolist(), ts.tolist())
+    np.testing.assert_allclose(one, got, atol=1e-9)
+    _, b_b, j_b = theta_jacobian_from_chain(smap.chain, tl[None], ts[None])
+    np.testing.assert_allclose(j_b[0], jac, atol=1e-9)
+    for k in range(2):
+        e = ts.copy()
+        e[k] += 0.01
+        fd = (smap.forward(tl, e).section_bend_deg - np.array(bends)) / 0.01
+        np.testing.assert_allclose(np.array(jac)[:, k], fd, rtol=1e-3, atol=1e-5)
 
 
 def test_a_unit_past_its_observed_onset_is_on_its_first_stair(smap):

@@ -56,26 +56,31 @@ function unitScalar(q, lo, hi) {
 function passScalar(tl, ts, h) {
   const theta = zeros(NJ), dtheta = [];
   for (let m = 0; m < NJ; ++m) dtheta.push(zeros(S));
-  let wrap = 0.0, dwrap = zeros(S), entry = wrap, dentry = dwrap;
+  let wrap = 0.0, dwrap = zeros(S), entry = wrap, dentry = dwrap, side = 0.0;
   for (let m = NJ - 1; m >= 0; --m) {
     const j = JOINTS[m].sec;
-    if (m === NJ - 1 || JOINTS[m + 1].sec !== j) { entry = wrap; dentry = dwrap.slice(); }
-    let tsEq = 0.0, tlEq = 0.0, ceS = 0.0, ceL = 0.0;
+    if (m === NJ - 1 || JOINTS[m + 1].sec !== j) {
+      entry = wrap; dentry = dwrap.slice(); side = sectionSide(tl, ts, h, j, entry);
+    }
+    const w = wrap - entry;
+    let tsEq = 0.0, tlEq = 0.0, ceS = 0.0, ceL = 0.0, cwS = 0.0, cwL = 0.0;
     const dTs = zeros(S), dTl = zeros(S);
     for (let i = 0; i <= j; ++i) {
-      const f = Math.exp(-MU * h[i] * entry);  // every pair at the section's entry
+      // every pair at the section's entry, inside it from the calibration's pattern to h
+      const f = Math.exp(-MU * h[i] * entry - MU * (h[i] - side) * w);
       const s = ts[i] * f, lt = tl[i] / f, r = ARM[i] / ARM[j];
       tsEq += 0.5 * ((1 + r) * s + (1 - r) * lt);
       tlEq += 0.5 * ((1 - r) * s + (1 + r) * lt);
       dTs[i] += 0.5 * (1 + r) * f;
       dTl[i] += 0.5 * (1 - r) * f;
-      const gs = -MU * h[i] * 0.5 * ((1 + r) * s - (1 - r) * lt);
-      const gl = -MU * h[i] * 0.5 * ((1 - r) * s - (1 + r) * lt);
-      ceS += gs; ceL += gl;
+      const gs = 0.5 * ((1 + r) * s - (1 - r) * lt), gl = 0.5 * ((1 - r) * s - (1 + r) * lt);
+      ceS -= MU * h[i] * gs; ceL -= MU * h[i] * gl;
+      cwS -= MU * (h[i] - side) * gs; cwL -= MU * (h[i] - side) * gl;
     }
     for (let k = 0; k < S; ++k) {
-      dTs[k] += ceS * dentry[k];
-      dTl[k] += ceL * dentry[k];
+      const dw = dwrap[k] - dentry[k];
+      dTs[k] += ceS * dentry[k] + cwS * dw;
+      dTl[k] += ceL * dentry[k] + cwL * dw;
     }
     let u, sgn, dLo, dHi;
     if (tsEq >= tlEq) {

@@ -4,7 +4,9 @@
 query, operation for operation: joints distal first, passes from the base outward; a joint of
 section ``j`` takes the tensions of the pairs ``i <= j`` through the capstan factor
 ``exp(-mu h_i W)`` (``W`` the wrap [rad] proximal of the section's entry: the losses inside
-the section are in its map), their moment and normal force give the equivalent pair
+the section are in its map, for the pattern it was calibrated with) times, inside the
+section, ``exp(-mu (h_i - c) w)`` (``c`` the side of the section's pair, ``w`` the wrap inside
+the section proximal of the joint), their moment and normal force give the equivalent pair
 ``((N + M / a_j) / 2, (N - M / a_j) / 2)``, and the section's unit map (the shared core,
 :mod:`bendmap.export.explorer_core`) gives the angle at ``(min, max)`` of the pair, signed by
 their difference. One pass, at the tendons' directions on the ramp from ``T_s = T_l``
@@ -49,16 +51,27 @@ function firstStair(q, lo, hi) {
   return [theta, dOn - (slope * dOn + (b - a) * inv) / slope
           - (hi - start) * (db - da) * inv / (slope * slope), 1.0 / slope];
 }
-// one base-outward pass at fixed tendon directions h (S,)
+// the side of section j's pair with every pair at its entry (section_pass.section_side)
+function sectionSide(tl, ts, h, j, entry) {
+  let mom = 0.0;
+  for (let i = 0; i <= j; ++i) {
+    const f = Math.exp(-MU * h[i] * entry);
+    mom += ARM[i] * (ts[i] * f - tl[i] / f);
+  }
+  return Math.sign(mom);
+}
+// one base-outward pass at fixed tendon directions h (S,); inside section j every pair is
+// scaled from the calibration's pattern (side c) to its direction: exp(-mu (h_i - c) w)
 function chainPass(tl, ts, h) {
   const theta = new Array(NJ).fill(0.0), units = new Array(NJ);
-  let wrap = 0.0, entry = 0.0;
+  let wrap = 0.0, entry = 0.0, side = 0.0;
   for (let m = NJ - 1; m >= 0; --m) {
     const j = JOINTS[m].sec;
-    if (m === NJ - 1 || JOINTS[m + 1].sec !== j) entry = wrap;
+    if (m === NJ - 1 || JOINTS[m + 1].sec !== j) { entry = wrap; side = sectionSide(tl, ts, h, j, entry); }
+    const w = wrap - entry;
     let mom = 0.0, nor = 0.0;
     for (let i = 0; i <= j; ++i) {
-      const f = Math.exp(-MU * h[i] * entry);
+      const f = Math.exp(-MU * h[i] * entry - MU * (h[i] - side) * w);
       const s = ts[i] * f, l = tl[i] / f;
       mom += ARM[i] * (s - l);
       nor += s + l;

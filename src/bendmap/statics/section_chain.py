@@ -6,11 +6,13 @@ evaluate the same composed model (``docs/multisection.md``):
 
 - :func:`theta_from_chain`: batched forward, (Q, S) tensions -> (Q, J) angles, one pass at
   the tendons' motion directions on the in-use ramp from ``T_s = T_l``
-  (:func:`ramp_directions`, from the tensions alone).
+  (:func:`ramp_directions`, from the tensions alone), every pair at its section's entry and,
+  inside the section, scaled from the calibration's pattern to its direction
+  (:mod:`bendmap.statics.section_pass`).
 - :func:`forward_jacobian_scalar`: one query in plain Python (no numpy call per joint), with
   the exact derivatives of every section's bend with respect to every section's T_s
-  (forward-mode through the loads, the capstan factors and the wraps; the directions held
-  fixed, as they are piecewise constant). The inverse's Newton iteration runs on it.
+  (forward-mode through the loads, the capstan factors and the wraps; the directions and
+  the sections' sides held fixed, as they are piecewise constant). The inverse's Newton iteration runs on it.
 
 Joints are numbered distal first; the passes run from the base outward (a joint needs only
 the angles proximal to it). Units: tensions [gf], angles [deg], wraps [rad].
@@ -175,6 +177,16 @@ def _unit_scalar(um: UnitMap, c: _UnitTables, tl: float, ts: float, guess: float
     return x, -(b - a) * inv / slope, 1.0 / slope
 
 
+def _side_scalar(arm: tuple[float, ...], mu: float, tl: list[float], ts: list[float],
+                 h: list[float], j: int, entry: float) -> float:
+    """:func:`~bendmap.statics.section_pass.section_side` of one query."""
+    mom = 0.0
+    for i in range(j + 1):
+        f = math.exp(-mu * h[i] * entry)
+        mom += arm[i] * (ts[i] * f - tl[i] / f)
+    return 1.0 if mom > 0 else (-1.0 if mom < 0 else (0.0 if mom == 0 else math.nan))
+
+
 def _pass_scalar(chain: SectionChain, tl: list[float], ts: list[float], h: list[float],
                  guess: list[float]) -> tuple[list[float], list[list[float]]]:
     """One base-outward pass of one query: angles (J,) and d theta / d ts (J, S)."""
@@ -183,31 +195,36 @@ def _pass_scalar(chain: SectionChain, tl: list[float], ts: list[float], h: list[
     theta = [0.0] * chain.n_joints
     dtheta: list[list[float]] = [[0.0] * n_s for _ in range(chain.n_joints)]
     wrap, dwrap = 0.0, [0.0] * n_s
-    entry, dentry = wrap, dwrap
+    entry, dentry, side = wrap, dwrap, 0.0
     for m in range(chain.n_joints - 1, -1, -1):
         j = chain.section_of_joint[m]
         if m == chain.n_joints - 1 or chain.section_of_joint[m + 1] != j:
             entry, dentry = wrap, list(dwrap)
+            side = _side_scalar(arm, mu, tl, ts, h, j, entry)
+        w = wrap - entry
         ts_eq = tl_eq = 0.0
         d_ts = [0.0] * n_s  # d ts_eq / d ts_k, and of tl_eq
         d_tl = [0.0] * n_s
-        ce_s = ce_l = 0.0  # coefficients of dentry
+        ce_s = ce_l = cw_s = cw_l = 0.0  # coefficients of dentry and of d(wrap - entry)
         for i in range(j + 1):
-            f = math.exp(-mu * h[i] * entry)
+            f = math.exp(-mu * h[i] * entry - mu * (h[i] - side) * w)
             s, lt = ts[i] * f, tl[i] / f
             r = arm[i] / arm[j]
             ts_eq += 0.5 * ((1 + r) * s + (1 - r) * lt)
             tl_eq += 0.5 * ((1 - r) * s + (1 + r) * lt)
             d_ts[i] += 0.5 * (1 + r) * f
             d_tl[i] += 0.5 * (1 - r) * f
-            # d s = s g, d l = -l g with g = -mu h dW (W: the section's entry wrap)
-            gs = -mu * h[i] * 0.5 * ((1 + r) * s - (1 - r) * lt)
-            gl = -mu * h[i] * 0.5 * ((1 - r) * s - (1 + r) * lt)
-            ce_s += gs
-            ce_l += gl
+            # d s = s g, d l = -l g with g = -mu (h dW + (h - side) dw)
+            gs = 0.5 * ((1 + r) * s - (1 - r) * lt)
+            gl = 0.5 * ((1 - r) * s - (1 + r) * lt)
+            ce_s -= mu * h[i] * gs
+            ce_l -= mu * h[i] * gl
+            cw_s -= mu * (h[i] - side) * gs
+            cw_l -= mu * (h[i] - side) * gl
         for k in range(n_s):
-            d_ts[k] += ce_s * dentry[k]
-            d_tl[k] += ce_l * dentry[k]
+            dw = dwrap[k] - dentry[k]
+            d_ts[k] += ce_s * dentry[k] + cw_s * dw
+            d_tl[k] += ce_l * dentry[k] + cw_l * dw
         if ts_eq >= tl_eq:
             th, f_lo, f_hi = _unit_scalar(maps[m], tabs[m], tl_eq, ts_eq, guess[m])
             sgn, d_lo, d_hi = (1.0 if ts_eq > tl_eq else 0.0), d_tl, d_ts

@@ -1,15 +1,19 @@
 """One batched base-outward pass of the composed multi-section chain, optionally with the
 exact Jacobian (``docs/multisection.md``, :mod:`bendmap.statics.section_chain`).
 
-The capstan factor of a pair crossing a joint is ``exp(-mu h W)`` with ``h`` in {-1, 0, +1}
-(the tendon's direction) and ``W`` the wrap [rad] proximal of the section's entry (the
-in-section losses are in the section's map), so every pass-through
-pair's share of the joint's moment and normal force is ``E c+ + c0 + c- / E`` with
-``E = exp(-mu W)``: the coefficients ``c`` are prefix sums over the distal-to-proximal pairs,
-computed once per pass, and a joint costs a few (Q,) operations however many pairs cross it.
-The own pair is taken at the entry too. The Jacobian (d theta / d T_s, forward mode
-through the loads, the capstan factors and the wraps; directions held fixed) follows the
-scalar path :func:`bendmap.statics.section_chain.forward_jacobian_scalar`.
+Every pair crossing a section is taken at the section's entry: capstan factor
+``exp(-mu h W)`` on its T_s tendon (the inverse on its T_l tendon), ``h`` in {-1, 0, +1} its
+direction, ``W`` the wrap [rad] proximal of the entry. The losses inside the section are in
+its map for the pattern it was calibrated with (the larger tendon of the section's pair
+hauled in: side ``c``, :func:`section_side`), so inside the section a pair is scaled from
+that pattern to its own direction, ``exp(-mu (h - c) w)`` with ``w`` the wrap inside the
+section proximal of the joint (1 where ``h = c``). A pair's T_s factor is thus
+``exp(-mu h W - mu (h - c) w)``, one of three values per joint (h = +1, 0, -1), and the
+joint's moment and normal force are sums of prefix sums over the pairs (``a T_s``, ``a T_l``,
+``T_s``, ``T_l`` per direction), computed once per pass: a joint costs a few (Q,) operations
+however many pairs cross it. The Jacobian (d theta / d T_s, forward mode through the loads,
+the capstan factors and both wraps; directions and sides held fixed) follows the scalar path
+:func:`bendmap.statics.section_chain.forward_jacobian_scalar`.
 
 Units: tensions [gf], angles [deg], wraps [rad], arms [mm].
 """
@@ -26,21 +30,51 @@ from bendmap.statics.unitmap import UnitMap
 
 Floats = NDArray[np.float64]
 
-__all__ = ["theta_from_pass", "unit_theta_partials", "first_stair", "first_stair_scalar"]
+__all__ = ["theta_from_pass", "unit_theta_partials", "first_stair", "first_stair_scalar",
+           "section_side"]
 
 _DEG = np.pi / 180.0
 
 
 def _prefix(arm: Floats, tl: Floats, ts: Floats, h: Floats) -> Floats:
-    """(6, Q, S) coefficients of the pairs i < j: moment (E, 1, 1/E), normal force (E, 1, 1/E).
+    """(12, Q, S) prefix sums over the pairs i <= j of ``a T_s, a T_l, T_s, T_l`` for the
+    pairs hauled in (rows 0-3), at rest (4-7) and paid out (8-11).
 
-    NaN directions make the ``1`` coefficients NaN (as ``exp(NaN)`` would)."""
-    hp, hm, hz, nan = (h == 1), (h == -1), (h == 0), h * 0.0
-    c = np.stack([arm * (ts * hp - tl * hm), arm * (ts - tl) * hz + nan, arm * (ts * hm - tl * hp),
-                  ts * hp + tl * hm, (ts + tl) * hz + nan, ts * hm + tl * hp])
-    out = np.zeros_like(c)
-    np.cumsum(c[..., :-1], axis=-1, out=out[..., 1:])
-    return out
+    NaN directions make the rest rows NaN (as ``exp(NaN)`` would)."""
+    nan, rows = h * 0.0, []
+    for k, cls in enumerate((h == 1, h == 0, h == -1)):
+        z = nan if k == 1 else 0.0
+        rows += [arm * ts * cls + z, arm * tl * cls, ts * cls + z, tl * cls]
+    return np.cumsum(np.stack(rows), axis=-1)
+
+
+def _factors(mu: float, entry: Floats, w: Floats, c: Floats) -> tuple[Floats, ...]:
+    """The T_s factors ``exp(-mu h W - mu (h - c) w)`` of the three direction classes
+    (h = +1, 0, -1; the T_l factor is the inverse): ``W`` the entry's wrap, ``w`` the wrap
+    inside the section proximal of the joint, ``c`` the side of the section's pair [rad]."""
+    return (np.exp(-mu * (entry + (1 - c) * w)), np.exp(mu * c * w),
+            np.exp(mu * (entry + (1 + c) * w)))
+
+
+def _factors_at_entry(mu: float, entry: Floats) -> tuple[Floats, ...]:
+    """:func:`_factors` at the section's entry joint (``w = 0``, whatever ``c``)."""
+    e = np.exp(-mu * entry)
+    return e, np.ones_like(e), 1.0 / e
+
+
+def _loads(cj: Floats, fs: tuple[Floats, ...]) -> tuple[Floats, Floats]:
+    """Moment [gf mm] and normal force [gf] of the pairs i <= j (``cj`` (12, Q))."""
+    mom = nor = 0.0
+    for k, f in enumerate(fs):
+        mom = mom + f * cj[4 * k] - cj[4 * k + 1] / f
+        nor = nor + f * cj[4 * k + 2] + cj[4 * k + 3] / f
+    return mom, nor  # type: ignore[return-value]
+
+
+def section_side(cj: Floats, mu: float, entry: Floats) -> Floats:
+    """``c`` (Q,): the side (+1, 0, -1) of a section's equivalent pair with every pair at the
+    entry (its calibration's pattern: the larger tendon hauled in inside the section)."""
+    return np.sign(_loads(cj, _factors_at_entry(mu, entry))[0])
 
 
 def unit_theta_partials(um: UnitMap, lo: Floats, hi: Floats, theta: Floats
@@ -124,31 +158,24 @@ def _unit_theta(um: UnitMap, lo: Floats, hi: Floats) -> Floats:
     return np.where(stair & ~bad, th_stair, th)
 
 
-def _own_pair(arm: Floats, j: int, mu: float, tl: Floats, ts: Floats, h: Floats,
-              wrap: Floats) -> tuple[Floats, ...]:
-    """Section ``j``'s own pair at its entry (wrap ``wrap``): moment, normal force, their
-    derivatives with respect to the entry's wrap, and d(T_s,j f) / d T_s (Q, S)."""
-    f = np.exp(-mu * h[:, j] * wrap)
-    o_s, o_l = ts[:, j] * f, tl[:, j] / f
-    d_own = np.zeros((len(f), tl.shape[1]))
-    d_own[:, j] = f
-    return (arm[j] * (o_s - o_l), o_s + o_l, -mu * h[:, j] * arm[j] * (o_s + o_l),
-            -mu * h[:, j] * (o_s - o_l), d_own)
-
-
-def _load_derivatives(arm: Floats, j: int, mu: float, h: Floats, e: Floats, cj: Floats,
-                      own: tuple[Floats, ...], dentry: Floats) -> tuple[Floats, Floats]:
+def _load_derivatives(arm: Floats, j: int, mu: float, h: Floats, c: Floats, cj: Floats,
+                      fs: tuple[Floats, ...], dentry: Floats, dw: Floats
+                      ) -> tuple[Floats, Floats]:
     """d T_s,eq / d T_s and d T_l,eq / d T_s (Q, S) at a joint of section ``j``: the pairs'
-    direct terms and those through the entry's wrap (every pair)."""
-    ei = 1.0 / e
-    g_om, g_on, d_own = own[2], own[3], own[4]
-    hp = np.where(h[:, :j] == 1, e[:, None], np.where(h[:, :j] == -1, ei[:, None], 1.0))
-    d_n = d_own.copy()
-    d_n[:, :j] += hp
-    d_m = d_own * arm[j]
-    d_m[:, :j] += hp * arm[:j]
-    d_m += (-mu * (e * cj[0] - ei * cj[2]))[:, None] * dentry + g_om[:, None] * dentry
-    d_n += (-mu * (e * cj[3] - ei * cj[5]))[:, None] * dentry + g_on[:, None] * dentry
+    direct terms and those through the entry's wrap and the in-section wrap (every pair)."""
+    n_s = h.shape[1]
+    own = np.where(h[:, :j + 1] == 1, fs[0][:, None],
+                   np.where(h[:, :j + 1] == -1, fs[2][:, None], fs[1][:, None]))
+    d_n = np.zeros((len(c), n_s))
+    d_n[:, :j + 1] = own
+    d_m = d_n * arm
+    gm_e = gm_w = gn_e = gn_w = 0.0
+    for k, (f, hk) in enumerate(zip(fs, (1.0, 0.0, -1.0), strict=True)):
+        tm, tn = f * cj[4 * k] + cj[4 * k + 1] / f, f * cj[4 * k + 2] - cj[4 * k + 3] / f
+        gm_e, gn_e = gm_e + hk * tm, gn_e + hk * tn
+        gm_w, gn_w = gm_w + (hk - c) * tm, gn_w + (hk - c) * tn
+    d_m = d_m - mu * (gm_e[:, None] * dentry + gm_w[:, None] * dw)  # type: ignore[index]
+    d_n = d_n - mu * (gn_e[:, None] * dentry + gn_w[:, None] * dw)  # type: ignore[index]
     return (d_n + d_m / arm[j]) / 2, (d_n - d_m / arm[j]) / 2
 
 
@@ -159,26 +186,29 @@ def theta_from_pass(maps: Sequence[UnitMap], section_of_joint: Sequence[int],
     (Q, J, S) [deg/gf] with ``jacobian=True`` (else an empty (Q, J, 0) array)."""
     q, n_j, n_s = len(tl), len(maps), tl.shape[1]
     arm = np.asarray(arm_mm, float)
-    c = _prefix(arm, tl, ts, h)
+    c_all = _prefix(arm, tl, ts, h)
     theta = np.zeros((q, n_j))
     dtheta = np.zeros((q, n_j, n_s if jacobian else 0))
-    wrap = np.zeros(q)
+    wrap, entry = np.zeros(q), np.zeros(q)
     dwrap = dentry = np.zeros((q, n_s))
     for m in range(n_j - 1, -1, -1):
         j = section_of_joint[m]
-        if m == n_j - 1 or section_of_joint[m + 1] != j:  # the section's entry
-            own, dentry = _own_pair(arm, j, mu, tl, ts, h, wrap), dwrap
-            e = np.exp(-mu * wrap)
-        cj = c[:, :, j]
-        mom = e * cj[0] + cj[1] + cj[2] / e + own[0]
-        nor = e * cj[3] + cj[4] + cj[5] / e + own[1]
+        cj = c_all[:, :, j]
+        if m == n_j - 1 or section_of_joint[m + 1] != j:  # the section's entry (w = 0)
+            entry, dentry = wrap, dwrap
+            fs = _factors_at_entry(mu, entry)
+            mom, nor = _loads(cj, fs)
+            side = np.sign(mom)  # :func:`section_side`
+        else:
+            fs = _factors(mu, entry, wrap - entry, side)
+            mom, nor = _loads(cj, fs)
         ts_eq, tl_eq = (nor + mom / arm[j]) / 2, (nor - mom / arm[j]) / 2
         lo, hi = np.minimum(ts_eq, tl_eq), np.maximum(ts_eq, tl_eq)
         sgn = np.sign(ts_eq - tl_eq)
         th = _unit_theta(maps[m], lo, hi)
         theta[:, m] = sgn * th
         if jacobian:
-            d_ts, d_tl = _load_derivatives(arm, j, mu, h, e, cj, own, dentry)
+            d_ts, d_tl = _load_derivatives(arm, j, mu, h, side, cj, fs, dentry, dwrap - dentry)
             pos = (ts_eq >= tl_eq)[:, None]
             f_lo, f_hi = unit_theta_partials(maps[m], lo, hi, th)
             dth = sgn[:, None] * (f_lo[:, None] * np.where(pos, d_tl, d_ts)

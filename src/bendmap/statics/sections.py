@@ -11,8 +11,11 @@ law ``T exp(-h mu W)`` (``h`` = +1 for a tendon hauled in, -1 paid out, as it mo
 ramp from ``T_s = T_l``: :func:`~bendmap.statics.section_chain.ramp_directions`), every
 pair crossing a section taken at the section's entry (``W`` the wrap [rad] of the joints
 between the entry and the base): the losses inside the section are already in its map, which
-was calibrated with its own pair given at the entry, and they scale every tendon crossing the
-section by the same capstan factor. ``mu`` is the one parameter fitted from the coupling
+was calibrated with its own pair given at the entry, the larger tendon hauled in. Inside the
+section a pair whose direction differs from that pattern (an S-bend: a proximal section's
+bend hauls in a distal section's smaller tendon) is scaled to its own direction by
+``exp(-mu (h - c) w)`` (``c`` the side of the section's pair, ``w`` the wrap inside the
+section proximal of the joint; :mod:`~bendmap.statics.section_pass`). ``mu`` is the one parameter fitted from the coupling
 sweeps (:func:`sections_map_from_sweeps`). A unit past its observed onset T_s but below its
 fitted curve's start has slipped onto its first stair
 (:func:`~bendmap.statics.section_pass.first_stair`, the onset rule).
