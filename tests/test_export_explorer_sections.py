@@ -8,13 +8,14 @@ import re
 import numpy as np
 import pytest
 
-from _browser import chromium, needs_browser, page_check
+from _browser import chromium, needs_browser, needs_node, node_model, page_check
 from bendmap.errors import DataError
 from bendmap.export.explorer import explorer_data_from_map, explorer_html_from_map
 from bendmap.export.explorer_sections import (
     SECTIONS_EXPLORER_FORMAT,
     explorer_data_from_sections_map,
 )
+from bendmap.export.explorer_sections_script import SECTIONS_MODEL
 from bendmap.export.tables import c_tables_from_map
 from bendmap.geometry import joint_xy_from_theta
 from bendmap.viz.palette import SECTION_COLOURS
@@ -105,6 +106,26 @@ def test_page_matches_sections_forward(smap, page, tmp_path):
     assert finite >= len(controls) - 6 and signs == 3  # bends both ways
     assert outside >= 1  # the page reports it as Python does (NaN)
     assert {"rest", "bending"} <= regimes
+
+
+@needs_node
+def test_script_forward_equals_python(smap):
+    """The page's forward (run by node, no page) equals SectionsMap.forward to 1e-9 deg, at
+    slider positions and at S-bends whose distal pair moves against its section's side (the
+    in-section scaling)."""
+    from bendmap.statics.section_chain import ramp_directions
+
+    q = [(p["tl_g"], p["ts_g"]) for p in _positions(smap, np.random.default_rng(15))]
+    q += [([700.0, 200.0], [450.0, 1300.0]), ([900.0, 300.0], [500.0, 1500.0])]
+    got = node_model(SECTIONS_MODEL, explorer_data_from_sections_map(smap),
+                     "Q.map((x) => sectionsForward(x[0], x[1]).theta_deg)", {"Q": q})
+    tl, ts = (np.array([x[k] for x in q]) for k in (0, 1))
+    theta = np.array([[np.nan if v is None else v for v in row] for row in got])
+    py = smap.forward(tl, ts, errors="nan").theta_deg
+    np.testing.assert_array_equal(np.isnan(theta), np.isnan(py))
+    np.testing.assert_allclose(theta, py, rtol=0, atol=1e-9)
+    h = ramp_directions(smap.chain, tl[-2:], ts[-2:])
+    assert (h[:, 0] == 1).all() and (ts[-2:, 0] < tl[-2:, 0]).all()  # against s1's side
 
 
 @needs_browser

@@ -9,9 +9,11 @@ import pytest
 
 import bendmap.statics.section_newton as section_newton
 import bendmap.statics.sections as sections_module
-from _browser import needs_browser, page_check
+from _browser import needs_browser, needs_node, node_model, page_check
 from bendmap.errors import InfeasibleError
+from bendmap.export.explorer_sections import explorer_data_from_sections_map
 from bendmap.export.explorer_sections_inverse import SECTIONS_INVERSE
+from bendmap.export.explorer_sections_script import SECTIONS_MODEL
 
 #: The documented agreement of the page's T_s with Python's [g] (observed: about 1e-10).
 TS_TOL_G = 1e-6
@@ -70,10 +72,8 @@ def test_the_script_ports_every_step_of_the_python_inverse():
             f"MIN_SLOPE = {section_newton.MIN_SLOPE!r}, BEND_TOL_DEG = 1e-5") in SECTIONS_INVERSE
 
 
-@needs_browser
-def test_page_inverse_equals_python(smap, page, tmp_path, monkeypatch):
-    query = {"inverse": [{"target_deg": t, "tl_g": tl} for t, tl in QUERIES]}
-    got_all = _run(page, tmp_path, query)["inverse"]
+def _check_inverse(smap, got_all, monkeypatch):
+    """The page's answers to :data:`QUERIES` against Python's, each of its solve paths."""
     paths = set()
     for (target, tl), got in zip(QUERIES, got_all, strict=True):
         status, ts, tried = _python(smap, target, tl, monkeypatch)
@@ -86,6 +86,20 @@ def test_page_inverse_equals_python(smap, page, tmp_path, monkeypatch):
             np.testing.assert_allclose(bends, target, rtol=0, atol=1e-5 + 1e-9)
     assert paths == {("ok", ()), ("ok", (True,)), ("ok", (False, True)),
                      ("infeasible", (False, False))}
+
+
+@needs_browser
+def test_page_inverse_equals_python(smap, page, tmp_path, monkeypatch):
+    query = {"inverse": [{"target_deg": t, "tl_g": tl} for t, tl in QUERIES]}
+    _check_inverse(smap, _run(page, tmp_path, query)["inverse"], monkeypatch)
+
+
+@needs_node
+def test_script_inverse_equals_python(smap, monkeypatch):
+    """The same check with the page's model run by node (no page, no browser)."""
+    got = node_model(SECTIONS_MODEL, explorer_data_from_sections_map(smap),
+                     "Q.map((x) => sectionsInverse(x[0], x[1]))", {"Q": QUERIES})
+    _check_inverse(smap, got, monkeypatch)
 
 
 @needs_browser

@@ -19,7 +19,7 @@ from __future__ import annotations
 from bendmap.export.explorer_core import CORE
 from bendmap.export.explorer_sections_inverse import SECTIONS_INVERSE
 
-__all__ = ["SECTIONS_SCRIPT"]
+__all__ = ["SECTIONS_SCRIPT", "SECTIONS_MODEL"]
 
 _FORWARD = r"""
 (function () {
@@ -232,4 +232,7 @@ document.body.dataset.ready = "1";
 })();
 """
 
-SECTIONS_SCRIPT = CORE + _FORWARD + SECTIONS_INVERSE + _PAGE + _CHECK
+#: The page's model without the page (forward and inverse, no DOM but the embedded data):
+#: it opens the page's closure and leaves it open, for a JS engine to run calls inside it.
+SECTIONS_MODEL = CORE + _FORWARD + SECTIONS_INVERSE
+SECTIONS_SCRIPT = SECTIONS_MODEL + _PAGE + _CHECK

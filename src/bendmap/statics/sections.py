@@ -15,9 +15,9 @@ was calibrated with its own pair given at the entry, the larger tendon hauled in
 section a pair whose direction differs from that pattern (an S-bend: a proximal section's
 bend hauls in a distal section's smaller tendon) is scaled to its own direction by
 ``exp(-mu (h - c) w)`` (``c`` the side of the section's pair, ``w`` the wrap inside the
-section proximal of the joint; :mod:`~bendmap.statics.section_pass`). ``mu`` is the one parameter fitted from the coupling
-sweeps (:func:`sections_map_from_sweeps`). A unit past its observed onset T_s but below its
-fitted curve's start has slipped onto its first stair
+section proximal of the joint; :mod:`~bendmap.statics.section_pass`). ``mu`` is the one
+parameter fitted from the coupling sweeps (:func:`sections_map_from_sweeps`). A unit past its
+observed onset T_s but below its fitted curve's start has slipped onto its first stair
 (:func:`~bendmap.statics.section_pass.first_stair`, the onset rule).
 """
 
