@@ -7,9 +7,11 @@ fresh seeded twins (the same seeds for both). Prints the mean errors per S and m
 over the seeds' commanded rows) and the issue-12 ratios: composed(S=4) / composed(S=1) (target
 <= 1.5) and isolated / composed at S = 4 (target >= 2), then the composed mean per target
 and the composed error of every section bend (signed: measured - target, mean over the seeds).
+With ``--ramp`` also ``composed, ramp``: the composed map's T_s from the ramp-aware commander
+from rest (``run_section_validation(..., release=calibrated_sections_release(desc))``).
 
     python3 benchmarks/section_validation.py                  # S = 1..4, seeds 0 1 2
-    python3 benchmarks/section_validation.py --sections 2 4 --seeds 0
+    python3 benchmarks/section_validation.py --sections 2 4 --seeds 0 --ramp
 """
 
 from __future__ import annotations
@@ -25,8 +27,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 from bendmap.robot import default_robot
 from bendmap.validation.sections import (
-    SECTION_METHODS,
     calibrated_sections_map,
+    calibrated_sections_release,
     run_section_validation,
 )
 
@@ -35,9 +37,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--sections", type=int, nargs="+", default=[1, 2, 3, 4])
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    ap.add_argument("--ramp", action="store_true", help="also the ramp-aware commander")
     args = ap.parse_args()
     table: dict[tuple[int, str], dict[str, float]] = {}
-    per_target: dict[int, list] = {}
+    per_target: dict[str, dict[int, list]] = {}
     print("| S | method | mean abs. error [deg] | mean % error | max [deg] | points | not "
           "commanded | mu fitted | time [s] |")
     print("| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
@@ -45,28 +48,34 @@ def main() -> None:
         desc = default_robot(s)
         t0 = time.perf_counter()
         smap = calibrated_sections_map(desc)
-        for method in SECTION_METHODS:
+        runs = [("composed", "composed", None), ("isolated", "isolated", None)]
+        if args.ramp:
+            runs.append(("composed, ramp", "composed", calibrated_sections_release(desc)))
+        for name, method, rel in runs:
             rows = [r for seed in args.seeds for r in run_section_validation(
-                smap, method, description=desc, seed=seed).rows]
+                smap, method, description=desc, seed=seed, release=rel).rows]
             ok = [r for r in rows if r.status == "ok"]
             a = np.array([r.abs_error_deg for r in ok])
             p = np.array([r.pct_error for r in ok])
-            table[s, method] = {"abs": float(a.mean()), "pct": float(p.mean())}
-            if method == "composed":
-                per_target[s] = rows
-            print(f"| {s} | {method} | {a.mean():.2f} | {p.mean():.1f} | {a.max():.2f} | "
+            table[s, name] = {"abs": float(a.mean()), "pct": float(p.mean())}
+            if name != "isolated":
+                per_target.setdefault(name, {})[s] = rows
+            print(f"| {s} | {name} | {a.mean():.2f} | {p.mean():.1f} | {a.max():.2f} | "
                   f"{len(ok)} | {len(rows) - len(ok)} | {smap.mu:.3f} | "
                   f"{time.perf_counter() - t0:.0f} |", flush=True)
-    if (1, "composed") in table and (4, "composed") in table:
-        r1 = table[4, "composed"]["abs"] / table[1, "composed"]["abs"]
-        r2 = table[4, "isolated"]["abs"] / table[4, "composed"]["abs"]
-        print(f"\ncomposed S=4 / S=1: {r1:.2f} (target <= 1.5); isolated / composed at S=4: "
-              f"{r2:.2f} (target >= 2)")
-    _print_per_target(per_target)
+    for name in per_target:
+        if (1, name) in table and (4, name) in table:
+            r1 = table[4, name]["abs"] / table[1, name]["abs"]
+            r2 = table[4, "isolated"]["abs"] / table[4, name]["abs"]
+            print(f"\n{name}: S=4 / S=1: {r1:.2f} (target <= 1.5); isolated / {name} at S=4: "
+                  f"{r2:.2f} (target >= 2)")
+    for name, rows_of in per_target.items():
+        print(f"\n{name}, per target:")
+        _print_per_target(rows_of)
 
 
 def _print_per_target(per_target: dict[int, list]) -> None:
-    """Composed mean abs. error per target, and the signed error of every section bend."""
+    """Mean abs. error per target, and the signed error of every section bend."""
     n_t = max((r.target for rows in per_target.values() for r in rows), default=-1) + 1
     print("\n| S | " + " | ".join(str(t) for t in range(n_t)) + " | signed per section [deg] |")
     print("| ---: |" + " ---: |" * n_t + " --- |")

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from bendmap.errors import DataError
+from bendmap.statics.sections import SectionsMap
 from bendmap.validation.section_io import (
     render_section_markdown,
     section_result_from_dict,
@@ -73,6 +74,30 @@ def test_json_round_trip_and_files(results, tmp_path):
     assert md == render_section_markdown(res) and "**all sections**" in md
     with pytest.raises(DataError, match="not a bendmap.section_validation/1 document"):
         section_result_from_dict({"schema": "x"})
+
+
+def test_composed_can_command_from_rest_along_the_ramp(sections2, sections2_release):
+    """``release=``: the composed method's T_s are the ramp-aware commander's from rest (its
+    prediction lands on every target), and it says so in ``meta``; isolated is unchanged."""
+    from bendmap.statics.section_commander import SectionsState, command_from_state
+
+    robot, smap = sections2
+    rel = sections2_release[1]
+    res = run_section_validation(smap, "composed", description=robot, targets=TARGETS[:2],
+                                 seed=3, release=rel)
+    assert res.meta["composed_command"] == "ramp" and res.summary()["n_points"] == 4
+    t = TARGETS[1]
+    cmd = command_from_state(rel, SectionsState(t.tl_g, t.tl_g, (0.0,) * 6), t.section_bend_deg,
+                             t.tl_g, n_sub=8)
+    assert [r.ts_g for r in res.rows[2:]] == list(cmd.ts_g)
+    np.testing.assert_allclose(cmd.section_bend_deg, t.section_bend_deg, atol=0.1)
+    assert res.summary()["mean_abs_error_deg"] < 2.5
+    iso = run_section_validation(smap, "isolated", description=robot, targets=TARGETS[:2],
+                                 seed=3, release=rel)
+    assert "composed_command" not in iso.meta
+    other = SectionsMap(smap.section_maps, smap.arm_mm, smap.mu)
+    with pytest.raises(DataError, match="the releasing branches belong to another map"):
+        ts_for_target(other, "composed", t, rel)
 
 
 def test_grid_and_methods_are_checked(sections2):

@@ -4,7 +4,9 @@ For every target of a grid (a bend of every section and a T_l per section) and e
 
 1. compute T_s of every section: ``composed`` solves all sections together with the composed
    map (:meth:`bendmap.statics.sections.SectionsMap.ts_from_section_bend`, the coupling through
-   the pass-through loads and the tension propagation included); ``isolated`` uses each
+   the pass-through loads and the tension propagation included; given the map's releasing
+   branches, ``release=``, it commands from rest with the ramp-aware prediction of
+   :func:`bendmap.statics.section_commander.command_from_state` instead); ``isolated`` uses each
    section's own map alone (a one-section map without propagation), which is what one would do
    with the paper's maps as they are;
 2. a fresh :class:`~bendmap.twin.section_robot.MultiSectionTwin` (seeded per target, the same
@@ -32,11 +34,14 @@ import numpy as np
 from bendmap.errors import DataError, InfeasibleError
 from bendmap.naming import check_n_sections
 from bendmap.robot import RobotDescription, default_robot
+from bendmap.statics.section_commander import SectionsState, command_from_state
+from bendmap.statics.section_release import SectionsRelease, sections_release_from_sweeps
 from bendmap.statics.sections import SectionsMap, sections_map_from_sweeps
 
 __all__ = ["SECTION_METHODS", "SECTION_TARGETS", "SectionTarget", "SectionValidationRow",
            "SectionValidationResult", "targets_for", "ts_for_target", "calibrated_sections_map",
-           "run_section_validation", "check_section_method", "SOLVE_TOL_DEG"]
+           "run_section_validation", "check_section_method", "SOLVE_TOL_DEG",
+           "calibrated_sections_release", "RAMP_SUB_STEPS"]
 
 #: Methods accepted by ``bendmap validate --sections S --method``.
 SECTION_METHODS: tuple[str, ...] = ("composed", "isolated")
@@ -44,6 +49,8 @@ SECTION_METHODS: tuple[str, ...] = ("composed", "isolated")
 #: passes its onset, so an exact 1e-5 deg is not always on the branch; 0.05 deg is far below
 #: the twin's sensor noise.
 SOLVE_TOL_DEG = 0.05
+#: Sub-steps of the ramp from rest the ramp-aware commander predicts along (``release=``).
+RAMP_SUB_STEPS = 8
 
 
 @dataclass(frozen=True)
@@ -158,12 +165,21 @@ def _std(x: np.ndarray) -> float:
     return float(np.std(x, ddof=1))
 
 
-def ts_for_target(smap: SectionsMap, method: str, target: SectionTarget) -> np.ndarray:
-    """T_s of every section [gf] for ``target`` by ``method`` (InfeasibleError if none)."""
+def ts_for_target(smap: SectionsMap, method: str, target: SectionTarget,
+                  release: SectionsRelease | None = None) -> np.ndarray:
+    """T_s of every section [gf] for ``target`` by ``method`` (InfeasibleError if none);
+    ``composed`` with ``release`` (``smap`` with its releasing branches): the ramp-aware
+    command from rest (every section at ``T_s = T_l``, straight)."""
     check_section_method(method)
     bend, tl = np.array(target.section_bend_deg), np.array(target.tl_g)
     if len(bend) != smap.n_sections:
         raise DataError(f"target of {len(bend)} sections for a map of {smap.n_sections}")
+    if method == "composed" and release is not None:
+        if release.smap is not smap:
+            raise DataError("release: the releasing branches belong to another map")
+        rest = SectionsState(tuple(tl), tuple(tl), (0.0,) * release.n_joints)
+        cmd = command_from_state(release, rest, bend, tl, n_sub=RAMP_SUB_STEPS)
+        return np.array(cmd.ts_g)
     if method == "composed":
         return smap.ts_from_section_bend(bend, tl, tol_deg=SOLVE_TOL_DEG)
     return np.array([SectionsMap((m,), (a,), 0.0).ts_from_section_bend(
@@ -171,16 +187,28 @@ def ts_for_target(smap: SectionsMap, method: str, target: SectionTarget) -> np.n
         for j, (m, a) in enumerate(zip(smap.section_maps, smap.arm_mm, strict=True))])
 
 
-@lru_cache(maxsize=8)
 def calibrated_sections_map(description: RobotDescription, seed: int | None = None
                             ) -> SectionsMap:
     """The composed map of ``description``, calibrated from simulated sweeps of the twin
     (default noise and scatter; ``seed`` default: the reference dataset's), cached."""
+    return _calibrated(description, seed)[0]
+
+
+def calibrated_sections_release(description: RobotDescription, seed: int | None = None
+                                ) -> SectionsRelease:
+    """:func:`calibrated_sections_map` with the releasing branches of the same sweeps."""
+    return _calibrated(description, seed)[1]
+
+
+@lru_cache(maxsize=8)
+def _calibrated(description: RobotDescription, seed: int | None
+                ) -> tuple[SectionsMap, SectionsRelease]:
     from bendmap.twin.generate import REFERENCE_SEED
     from bendmap.twin.section_sweeps import section_sweeps_from_twin
 
     sweeps = section_sweeps_from_twin(description, seed=REFERENCE_SEED if seed is None else seed)
-    return sections_map_from_sweeps(sweeps, description.hole_radius_mm)
+    smap = sections_map_from_sweeps(sweeps, description.hole_radius_mm)
+    return smap, sections_release_from_sweeps(sweeps, smap)
 
 
 def _target_seed(seed: int, index: int) -> int:
@@ -191,8 +219,10 @@ def run_section_validation(smap: SectionsMap, method: str, *,
                            description: RobotDescription | None = None,
                            targets: Sequence[SectionTarget] | None = None, seed: int = 0,
                            noise_free: bool = False, window_samples: int = 20,
-                           robot_name: str = "twin") -> SectionValidationResult:
-    """Run ``method`` on a fresh seeded twin per target (module docstring)."""
+                           robot_name: str = "twin", release: SectionsRelease | None = None
+                           ) -> SectionValidationResult:
+    """Run ``method`` on a fresh seeded twin per target (module docstring); ``release``:
+    ``composed`` commands by the ramp-aware commander (:func:`ts_for_target`)."""
     from bendmap.twin.noise import DEFAULT_NOISE, NOISE_FREE
     from bendmap.twin.propagation import PropagationParams
     from bendmap.twin.section_robot import MultiSectionTwin
@@ -211,7 +241,7 @@ def run_section_validation(smap: SectionsMap, method: str, *,
     for i, tgt in enumerate(grid):
         tl = np.array(tgt.tl_g)
         try:
-            ts, status = ts_for_target(smap, method, tgt), "ok"
+            ts, status = ts_for_target(smap, method, tgt, release), "ok"
         except InfeasibleError as exc:
             ts, status = np.full(len(tl), np.nan), exc.reason
         measured = np.full(len(tl), np.nan)
@@ -228,6 +258,8 @@ def run_section_validation(smap: SectionsMap, method: str, *,
             rows.append(SectionValidationRow(i, j + 1, float(tl[j]), float(ts[j]), b,
                                              float(measured[j]), float(err),
                                              float(100 * err / abs(b)), status))
-    return SectionValidationResult(desc.n_sections, method, robot_name, tuple(rows),
-                                   {"seed": seed, "noise_free": bool(noise_free),
-                                    "window_samples": window_samples, "mu": smap.mu})
+    meta: dict[str, Any] = {"seed": seed, "noise_free": bool(noise_free),
+                            "window_samples": window_samples, "mu": smap.mu}
+    if release is not None and method == "composed":
+        meta["composed_command"] = "ramp"
+    return SectionValidationResult(desc.n_sections, method, robot_name, tuple(rows), meta)
