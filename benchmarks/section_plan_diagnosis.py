@@ -7,16 +7,19 @@ For each planner (mean ``rss_mm`` over the steps with a unit outside [mm]):
 
 - ``planned``: the planner's own prediction (the map from rest; ``sections-history``: its
   history-aware prediction);
-- ``from rest``: the twin brought from rest (``T_s = T_l`` at each section's ``T_l``, then ``T_s``)
-  to each step's tensions, step by step with no history: the map's static error at the plan's
-  own tensions;
-- ``direct`` / ``auto`` / ``relax``: the twin driven through the whole schedule
-  (:func:`verify_sections_plan`), with the tendon-friction scatter of the twin (``mu_sd`` 0.2)
-  and without it (sensor and trial noise are off in both);
+- ``model from rest``: the composed bending forward at each step's tensions with the channel's
+  joints held straight (``SectionsRelease.forward_free``), no history;
+- ``twin from rest``: the twin brought from rest (``T_s = T_l`` at each section's ``T_l``, then
+  ``T_s``) to each step's tensions, step by step with no history: against ``model from rest``,
+  the map's static error at the plan's own tensions;
+- ``direct`` / ``auto`` / ``relax`` / ``relax-insert``: the twin driven through the whole
+  schedule (:func:`verify_sections_plan`, with the twin's tendon-friction scatter; sensor and
+  trial noise are off);
 - the same split over the steps whose tensions move monotonically (no ``T_s`` falls, no ``T_l``
   rises: the bending branch) and the others;
-- ``model``: the history-aware forward (:mod:`bendmap.statics.section_release`) on the same
-  schedule, direct and relax: what a planner that knows the releasing branches predicts.
+- ``model <approach>``: the history-aware forward (:mod:`bendmap.statics.section_release`) on
+  the same schedule (:func:`predicted_theta_from_plan`): what a planner that knows the
+  releasing branches predicts.
 
 The map and its releasing branches are fitted from twin sweeps once and cached (``BENDMAP_CACHE``,
 else ``~/.cache``).
@@ -38,7 +41,7 @@ sys.path.insert(0, str(HERE))
 from bench_plan_sections import PATHS  # noqa: E402
 
 from bendmap.planning.scoring import scores_from_theta  # noqa: E402
-from bendmap.planning.sections_history import predicted_theta_from_schedule  # noqa: E402
+from bendmap.planning.sections_history import HISTORY_APPROACHES, predicted_theta_from_plan  # noqa: E402
 from bendmap.planning.sections_insertion import REST_TL_G, sections_insertion_steps, unit_of  # noqa: E402
 from bendmap.planning.sections_registry import (  # noqa: E402
     cached_sections_release,
@@ -47,7 +50,6 @@ from bendmap.planning.sections_registry import (  # noqa: E402
 )
 from bendmap.planning.sections_verify import APPROACHES, verify_sections_plan  # noqa: E402
 from bendmap.robot import default_robot  # noqa: E402
-from bendmap.statics.section_release import ramp_from_schedule, theta_from_history  # noqa: E402
 from bendmap.twin.multisection import joints_from_description, move_sections, relaxed_state  # noqa: E402
 from bendmap.twin.noise import NOISE_FREE  # noqa: E402
 from bendmap.twin.propagation import PropagationParams  # noqa: E402
@@ -73,21 +75,18 @@ def from_rest_rss(plan, steps, desc, unit):
 
 def model_rss(rel, steps, x, unit, approach):
     """The history-aware forward's rss (K,) of the schedule ``x`` (K, 2 S) with ``approach``."""
-    if approach == "direct":
-        theta = predicted_theta_from_schedule(rel, steps, x)
-    else:
-        s = x.shape[1] // 2
-        prev, th, rows = np.full(2 * s, REST_TL_G), np.zeros((1, rel.n_joints)), []
-        for st, xi in zip(steps, x, strict=True):
-            for target in (np.full(2 * s, REST_TL_G), xi):
-                r = ramp_from_schedule(prev, target[None], 8)
-                th = np.nan_to_num(theta_from_history(rel, r[..., :s], r[..., s:], th,
-                                                      st.n_outside)[-1])
-                prev = target
-            rows.append(th[0])
-        theta = np.array(rows)
-    return np.array([scores_from_theta(np.nan_to_num(t), st.insertion, unit=unit).rss_mm
+    theta = predicted_theta_from_plan(rel, steps, x, approach)
+    return np.array([scores_from_theta(t, st.insertion, unit=unit).rss_mm
                      for t, st in zip(theta, steps, strict=True)])
+
+
+def model_from_rest_rss(rel, steps, x, unit):
+    """The bending forward's rss (K,) at each step's tensions, the channel's joints straight."""
+    s = x.shape[1] // 2
+    return np.array([scores_from_theta(np.nan_to_num(rel.forward_free(xi[None, :s], xi[None, s:],
+                                                                      st.n_outside)[0]),
+                                       st.insertion, unit=unit).rss_mm
+                     for xi, st in zip(x, steps, strict=True)])
 
 
 def main() -> int:
@@ -103,9 +102,11 @@ def main() -> int:
     unit = unit_of(desc)
     out = np.array([st.n_outside > 0 for st in steps])
     print(f"path {args.path}, 4 sections x 3 units, {int(out.sum())} steps with a unit outside")
-    print("| planner | steps | planned | from rest | direct | auto | relax | direct, no mu "
-          "scatter | auto, no mu scatter | relax, no mu scatter | model direct | model relax |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    models = HISTORY_APPROACHES
+    head = (["planned", "model from rest", "twin from rest"] + list(APPROACHES)
+            + [f"model {a}" for a in models])
+    print("| planner | steps | " + " | ".join(head) + " |")
+    print("| --- " * (len(head) + 2) + "|")
     for name in args.planners.split(","):
         plan = get_sections_planner(name)(path, rel if needs_release(name) else rel.smap, desc)
         x = np.array([s.tl_g + s.ts_g for s in plan.steps])
@@ -113,13 +114,13 @@ def main() -> int:
         prev = np.vstack([np.full((1, 2 * s), REST_TL_G), x[:-1]])
         mono = ~(((x[:, s:] - prev[:, s:]) < -1e-6).any(1) | ((x[:, :s] - prev[:, :s]) > 1e-6).any(1))
         cols = {"planned": np.array([p.rss_mm for p in plan.steps]),
-                "from rest": from_rest_rss(plan, steps, desc, unit)}
-        for label, prop in (("", None), (", no mu scatter", PropagationParams(mu_sd=0.0))):
-            for a in APPROACHES:
-                v = verify_sections_plan(plan, path, desc, approach=a, propagation=prop)
-                cols[a + label] = np.array([p.reached.rss_mm for p in v.steps])
-        cols["model direct"] = model_rss(rel, steps, x, unit, "direct")
-        cols["model relax"] = model_rss(rel, steps, x, unit, "relax")
+                "model from rest": model_from_rest_rss(rel, steps, x, unit),
+                "twin from rest": from_rest_rss(plan, steps, desc, unit)}
+        for a in APPROACHES:
+            v = verify_sections_plan(plan, path, desc, approach=a)
+            cols[a] = np.array([p.reached.rss_mm for p in v.steps])
+        for a in models:
+            cols[f"model {a}"] = model_rss(rel, steps, x, unit, a)
         for label, sel in (("all", out), ("monotone", out & mono), ("non-monotone", out & ~mono)):
             cells = " | ".join(f"{np.mean(v[sel]):.2f}" for v in cols.values())
             print(f"| {name} | {label} ({int(sel.sum())}) | {cells} |", flush=True)

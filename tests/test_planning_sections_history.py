@@ -3,9 +3,15 @@ import pytest
 
 from bendmap.errors import DataError
 from bendmap.planning.paths import arc_path
-from bendmap.planning.sections_history import predicted_theta_from_schedule, sections_history_planner
+from bendmap.planning.sections_history import (
+    HISTORY_APPROACHES,
+    predicted_theta_from_plan,
+    predicted_theta_from_schedule,
+    sections_history_planner,
+)
 from bendmap.planning.sections_insertion import REST_TL_G, sections_insertion_steps
 from bendmap.planning.sections_registry import needs_release, plan_sections
+from bendmap.planning.sections_verify import verify_sections_plan
 
 STEP_MM = 8.75
 ARC = arc_path(70, 90)
@@ -15,7 +21,7 @@ ARC = arc_path(70, 90)
 def plans(sections2_release):
     desc, rel = sections2_release
     return {a: sections_history_planner(ARC, rel, desc, step_mm=STEP_MM, approach=a)
-            for a in ("direct", "relax")}
+            for a in HISTORY_APPROACHES}
 
 
 def test_history_plan_predicts_its_own_schedule(plans, sections2_release):
@@ -28,10 +34,37 @@ def test_history_plan_predicts_its_own_schedule(plans, sections2_release):
     assert np.nan_to_num(pred) == pytest.approx(np.array([s.theta_deg for s in plan.steps]),
                                                 abs=1e-9)
     assert plan.info["approach"] == "direct" and plans["relax"].info["approach"] == "relax"
+    assert sections_history_planner.__kwdefaults__["approach"] == "relax-insert"
     for s in plan.steps:
         assert max(s.tl_g + s.ts_g) <= 6000.0 and min(s.tl_g + s.ts_g) >= 100.0
         for j in range(s.n_active, len(s.tl_g)):
             assert s.tl_g[j] == s.ts_g[j] == REST_TL_G
+
+
+@pytest.mark.parametrize("approach", HISTORY_APPROACHES)
+def test_history_plan_is_the_prediction_of_its_schedule_with_its_approach(plans, approach,
+                                                                          sections2_release):
+    """Every approach: the plan's angles are what the history-aware forward predicts for its
+    whole schedule executed that way (relaxing at the new depth or the previous one, or not
+    at all), and relaxing or not predicts different angles."""
+    desc, rel = sections2_release
+    steps = sections_insertion_steps(ARC, desc, step_mm=STEP_MM)
+    plan = plans[approach]
+    x = np.array([s.tl_g + s.ts_g for s in plan.steps])
+    pred = predicted_theta_from_plan(rel, steps, x, approach)
+    assert pred == pytest.approx(np.array([s.theta_deg for s in plan.steps]), abs=1e-9)
+    other = "relax-insert" if approach == "direct" else "direct"
+    assert np.abs(predicted_theta_from_plan(rel, steps, x, other) - pred).max() > 0.1
+
+
+def test_relax_insert_reaches_closer_than_relax_on_its_own_schedule(plans, sections2_release):
+    """The twin, driven through the relax-insert plan, reaches closer to the path relaxing
+    before the robot advances (as planned) than relaxing after it."""
+    desc, _ = sections2_release
+    plan = plans["relax-insert"]
+    by = {a: verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, approach=a).summary()
+          ["reached_mean_rss_mm"] for a in ("relax", "relax-insert")}
+    assert by["relax-insert"] < by["relax"]
 
 
 def test_history_plan_reaches_closer_on_the_twin_than_the_map_only_plan(sections2_release):
@@ -51,7 +84,7 @@ def test_history_planner_needs_release_branches_and_a_known_approach(sections2_r
     with pytest.raises(DataError, match="needs releasing branches"):
         sections_history_planner(ARC, rel.smap, desc, step_mm=STEP_MM)
     with pytest.raises(DataError, match="unknown approach 'auto' for sections-history; valid: "
-                                        "direct, relax"):
+                                        "direct, relax, relax-insert"):
         sections_history_planner(ARC, rel, desc, step_mm=STEP_MM, approach="auto")
 
 

@@ -80,5 +80,31 @@ def test_relax_approach_lets_go_of_what_friction_kept(plans):
     direct = verify_sections_plan(plan, ARC, DESC, step_mm=STEP_MM, approach="direct")
     r_relax = [s.reached.rss_mm for s in relax.steps]
     assert all(np.isfinite(r_relax)) and r_relax != [s.reached.rss_mm for s in direct.steps]
-    with pytest.raises(DataError, match="unknown approach 'zz'; valid: direct, auto, relax"):
+    with pytest.raises(DataError, match="unknown approach 'zz'; valid: direct, auto, relax, "
+                                        "relax-insert"):
         verify_sections_plan(plan, ARC, DESC, step_mm=STEP_MM, approach="zz")
+
+
+def test_relax_insert_relaxes_before_the_robot_advances(plans):
+    """``relax-insert`` relaxes at the previous depth: a joint leaves the channel with every
+    section at rest. A schedule that holds a step's tensions and then relaxes as the next joint
+    leaves: with ``relax`` that joint is free while the held tensions come down (it bends and
+    friction keeps some of it), with ``relax-insert`` it comes out at rest and stays straight."""
+    import dataclasses
+
+    from bendmap.planning.sections_insertion import REST_TL_G, sections_insertion_steps
+
+    plan = plans["sections-warm"]
+    steps = sections_insertion_steps(ARC, DESC, step_mm=STEP_MM)
+    k = next(i for i, st in enumerate(steps) if st.n_outside == 4)  # s2's first joint leaves
+    held = plan.steps[k - 1]
+    rest = (REST_TL_G,) * DESC.n_sections
+    rows = [s if i < k else dataclasses.replace(s, tl_g=held.tl_g if i == k - 1 else rest,
+                                                ts_g=held.ts_g if i == k - 1 else rest)
+            for i, s in enumerate(plan.steps)]
+    sched = dataclasses.replace(plan, steps=tuple(rows))
+    by = {a: verify_sections_plan(sched, ARC, DESC, step_mm=STEP_MM, approach=a).steps[k]
+          for a in ("relax", "relax-insert")}
+    assert held.ts_g[0] - held.tl_g[0] > 500.0  # s1 pulled hard at the step before
+    assert by["relax-insert"].reached.theta_deg[3] == 0.0
+    assert abs(by["relax"].reached.theta_deg[3]) > 0.5

@@ -9,13 +9,15 @@ bending and releasing branches, followed along the straight ramp from the previo
 robot is driven), from the angles it predicted at the step before: it uses the map and its own
 commanded history, never the robot.
 
-Per step (``approach="relax"``, the default: every section is first brought to rest, as the
-twin's ``relax`` approach does, and that ramp is predicted too; ``"direct"``: straight from the
-previous command): candidates are the ``sections-ftl`` solution of the step (the seed, its whole
-schedule planned first), the previous command, points between the two, and axis and random
-moves around the best so far (four rounds: 400, 200, 100, 40 g); each is scored by its
-predicted angles' ``rss_mm`` (one batched forward call per round). The plan's angles are the
-predicted ones; ``plan.info["approach"]`` says how it is to be executed.
+Per step (``approach="relax-insert"``, the default: every section is first brought to rest at
+the previous step's depth, before the robot advances, and that ramp is predicted too;
+``"relax"``: the same at the new depth, the newly outside joint free while the previous
+tensions come down; ``"direct"``: straight from the previous command): candidates are the
+``sections-ftl`` solution of the step (the seed, its whole schedule planned first), the
+previous command, points between the two, and axis and random moves around the best so far
+(four rounds: 400, 200, 100, 40 g); each is scored by its predicted angles' ``rss_mm`` (one
+batched forward call per round). The plan's angles are the predicted ones;
+``plan.info["approach"]`` says how it is to be executed.
 """
 
 from __future__ import annotations
@@ -40,8 +42,11 @@ from bendmap.planning.sections_result import SectionsPlan
 from bendmap.robot import RobotDescription
 from bendmap.statics.section_release import SectionsRelease, theta_after_ramp
 
-__all__ = ["sections_history_planner", "predicted_theta_from_schedule"]
+__all__ = ["sections_history_planner", "predicted_theta_from_plan",
+           "predicted_theta_from_schedule", "HISTORY_APPROACHES"]
 
+#: The approaches the planner can predict (``verify_sections_plan``'s, less ``auto``).
+HISTORY_APPROACHES = ("direct", "relax", "relax-insert")
 _BLEND = (0.25, 0.5, 0.75)
 _SCALES_G = (400.0, 200.0, 100.0, 40.0)
 _N_RANDOM = 24
@@ -55,13 +60,28 @@ def _check_release(smap: object) -> SectionsRelease:
     return smap
 
 
-def _predict(rel: SectionsRelease, st: SectionsStep, prev_x: np.ndarray, theta: np.ndarray,
+def _predict(rel: SectionsRelease, n_free: int, prev_x: np.ndarray, theta: np.ndarray,
              cands: np.ndarray, n_sub: int) -> np.ndarray:
     """Predicted angles (Q, J) [deg] after ramping from ``prev_x`` (2 S,) with angles ``theta``
-    (J,) to each candidate (Q, 2 S) [gf]; NaN rows where the map has no answer at the end."""
+    (J,) to each candidate (Q, 2 S) [gf], the distal ``n_free`` joints free; NaN rows where
+    the map has no answer at the end."""
     s = len(prev_x) // 2
     return theta_after_ramp(rel, prev_x[:s], prev_x[s:], theta, cands[:, :s], cands[:, s:],
-                            n_sub, st.n_outside)
+                            n_sub, n_free)
+
+
+def _approach(rel: SectionsRelease, approach: str, n_before: int, n_free: int,
+              prev_x: np.ndarray, theta: np.ndarray, n_sub: int
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """The tensions (2 S,) and predicted angles (J,) from which a step's command is ramped:
+    unchanged for ``direct``; after relaxing every section (``T_s = T_l = REST_TL_G``) at
+    this step's depth for ``relax``, at the previous step's (``n_before`` joints free, before
+    the robot advances) for ``relax-insert``."""
+    if approach == "direct":
+        return prev_x, theta
+    rest = np.full(len(prev_x), REST_TL_G)
+    n = n_before if approach == "relax-insert" else n_free
+    return rest, np.nan_to_num(_predict(rel, n, prev_x, theta, rest[None], n_sub)[0])
 
 
 def _cost(st: SectionsStep, theta: np.ndarray, desc: RobotDescription) -> np.ndarray:
@@ -88,41 +108,60 @@ def _step(rel: SectionsRelease, st: SectionsStep, desc: RobotDescription, prev_x
             noise = np.zeros((_N_RANDOM, len(lo)))
             noise[:, free] = rng.normal(0.0, scale, (_N_RANDOM, len(free)))
             cands = np.clip(best_x + np.vstack([axis, noise]), lo, hi)
-        th = _predict(rel, st, prev_x, theta, cands, n_sub)
+        th = _predict(rel, st.n_outside, prev_x, theta, cands, n_sub)
         c = _cost(st, th, desc)
+
         i = int(np.argmin(c))
         if c[i] < best_c:
             best_x, best_th, best_c = cands[i], th[i], float(c[i])
     return best_x, best_th
 
 
-def predicted_theta_from_schedule(rel: SectionsRelease, steps: tuple[SectionsStep, ...],
-                                  tensions_g: np.ndarray, n_sub: int = 8) -> np.ndarray:
+def predicted_theta_from_plan(rel: SectionsRelease, steps: tuple[SectionsStep, ...],
+                              tensions_g: np.ndarray, approach: str = "direct",
+                              n_sub: int = 8) -> np.ndarray:
     """The history-aware prediction (K, J) [deg] of a whole schedule ``tensions_g`` (K, 2 S)
-    [gf] driven step after step from the relaxed robot (what the twin's ``direct`` approach
-    does)."""
+    [gf] driven step after step from the relaxed robot with ``approach`` (``direct``,
+    ``relax`` or ``relax-insert``, as :func:`~bendmap.planning.sections_verify.
+    verify_sections_plan` executes it); the steps with no unit outside are not predicted
+    (their angles are 0)."""
+    _check_approach(approach, "predicted_theta_from_plan")
     n_j = len(steps[0].outside)
     prev = np.full(tensions_g.shape[1], REST_TL_G)
     theta = np.zeros(n_j)
     out = np.zeros((len(steps), n_j))
+    n_before = 0
     for k, st in enumerate(steps):
-        out[k] = theta = _predict(rel, st, prev, np.nan_to_num(theta), tensions_g[k][None],
-                                  n_sub)[0]
-        prev = tensions_g[k]
+        if st.n_outside:
+            prev, theta = _approach(rel, approach, n_before, st.n_outside, prev, theta, n_sub)
+            out[k] = theta = np.nan_to_num(_predict(rel, st.n_outside, prev, theta,
+                                                    tensions_g[k][None], n_sub)[0])
+        prev, n_before = tensions_g[k], st.n_outside
     return out
+
+
+def predicted_theta_from_schedule(rel: SectionsRelease, steps: tuple[SectionsStep, ...],
+                                  tensions_g: np.ndarray, n_sub: int = 8) -> np.ndarray:
+    """:func:`predicted_theta_from_plan` with ``approach="direct"``."""
+    return predicted_theta_from_plan(rel, steps, tensions_g, "direct", n_sub)
+
+
+def _check_approach(approach: str, name: str) -> None:
+    if approach not in HISTORY_APPROACHES:
+        raise DataError(f"unknown approach {approach!r} for {name}; valid: "
+                        f"{', '.join(HISTORY_APPROACHES)}")
 
 
 def sections_history_planner(path: ReferencePath, smap: object, desc: RobotDescription, *,
                              step_mm: float | None = None,
                              tension_limit_g: float = TENSION_LIMIT_G, n_sub: int = 8,
-                             approach: str = "relax", seed: int = 0,
+                             approach: str = "relax-insert", seed: int = 0,
                              name: str = "sections-history") -> SectionsPlan:
     """Plan step after step on the history-aware forward (module docstring); ``smap`` is a
     :class:`~bendmap.statics.section_release.SectionsRelease` of ``desc``."""
     start = time.perf_counter()
     rel = _check_release(smap)
-    if approach not in ("direct", "relax"):
-        raise DataError(f"unknown approach {approach!r} for {name}; valid: direct, relax")
+    _check_approach(approach, name)
     seed_plan = sections_ftl_planner(path, rel.smap, desc, step_mm=step_mm,
                                      tension_limit_g=tension_limit_g, seed=seed)
     steps = sections_insertion_steps(path, desc, step_mm=step_mm)
@@ -133,16 +172,15 @@ def sections_history_planner(path: ReferencePath, smap: object, desc: RobotDescr
     prev = np.full(2 * s, REST_TL_G)
     theta = np.zeros(len(steps[0].outside))
     rows = []
-    rest = np.full(2 * s, REST_TL_G)
+    n_before = 0
     for k, (st, ps) in enumerate(zip(steps, seed_plan.steps, strict=True)):
         seed_x = np.array(ps.tl_g + ps.ts_g)
-        if st.n_outside and approach == "relax":
-            theta = np.nan_to_num(_predict(rel, st, prev, theta, rest[None], n_sub)[0])
-            prev = rest
         if st.n_outside:
+            prev, theta = _approach(rel, approach, n_before, st.n_outside, prev, theta, n_sub)
             prev, theta = _step(rel, st, desc, prev, theta, seed_x, lo[k], hi[k], rng, n_sub)
         else:
             prev = seed_x
+        n_before = st.n_outside
         rows.append(sections_plan_step(rel.smap, st, prev[:s], prev[s:], unit, theta))
     info: dict[str, float | str] = {"tension_limit_g": tension_limit_g, "prediction": "history",
                                     "n_sub": float(n_sub), "approach": approach}

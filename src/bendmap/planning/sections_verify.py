@@ -24,7 +24,7 @@ from bendmap.robot import RobotDescription
 __all__ = ["verify_sections_plan", "APPROACHES"]
 
 #: How each step's tensions are approached on the twin (see :func:`verify_sections_plan`).
-APPROACHES = ("direct", "auto", "relax")
+APPROACHES = ("direct", "auto", "relax", "relax-insert")
 
 
 def verify_sections_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescription, *,
@@ -38,7 +38,9 @@ def verify_sections_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDes
     rising), so each step is approached on the bending branch the map describes; ``relax``
     first brings every section to rest (``T_s = T_l = REST_TL_G``) before each step, so each
     step is reached from the relaxed robot, as the map was calibrated (what friction kept from
-    earlier steps is let go).
+    earlier steps is let go); ``relax-insert`` does the same but relaxes at the previous step's
+    depth, before the robot advances: a joint leaves the channel with its sections at rest,
+    not under the previous step's tensions.
 
     ``propagation`` is a :class:`bendmap.twin.propagation.PropagationParams` (default: the
     twin's); ``step_g`` the largest tension increment of a move [gf].
@@ -59,18 +61,19 @@ def verify_sections_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDes
     act = np.full((1, desc.n_sections, 2), REST_TL_G)
     state = relaxed_state(joints, act, ~steps[0].outside[None])
     out = []
+    before = ~steps[0].outside[None]  # the clamp at the previous depth
     for st, ps in zip(steps, plan.steps, strict=True):
         clamp = ~st.outside[None]
         new = np.stack([np.asarray(ps.tl_g), np.asarray(ps.ts_g)], axis=1)[None]
         unload = (new[..., 1] < act[..., 1] - 1e-9) | (new[..., 0] > act[..., 0] + 1e-9)
-        if approach == "relax":
+        if approach in ("relax", "relax-insert"):
             state = move_sections(joints, state, np.full_like(act, REST_TL_G), step_g=step_g,
-                                  clamp=clamp)
+                                  clamp=before if approach == "relax-insert" else clamp)
         elif approach == "auto" and unload.any():
             relax = act.copy()
             relax[..., 1] = np.where(unload, relax[..., 0], relax[..., 1])
             state = move_sections(joints, state, relax, step_g=step_g, clamp=clamp)
-        act = new
+        act, before = new, clamp
         state = move_sections(joints, state, act, step_g=step_g, clamp=clamp)
         theta = np.where(st.outside, state.theta_deg[0], 0.0)
         sc = scores_from_theta(theta, st.insertion, unit=unit).as_dict()
