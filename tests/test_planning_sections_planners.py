@@ -108,3 +108,18 @@ def test_relax_insert_relaxes_before_the_robot_advances(plans):
     assert held.ts_g[0] - held.tl_g[0] > 500.0  # s1 pulled hard at the step before
     assert by["relax-insert"].reached.theta_deg[3] == 0.0
     assert abs(by["relax"].reached.theta_deg[3]) > 0.5
+
+
+def test_map_only_plans_are_executed_from_rest_unless_limited_per_step(plans, smap):
+    """A map-only plan scores every step from rest, so it is planned for ``relax-insert``
+    (what ``plan_sections`` verifies it with); one limited to ``|dT|`` per step moves from step
+    to step (``auto``)."""
+    assert plans["sections-warm"].info["approach"] == "relax-insert"
+    assert plans["sections-warm-smooth"].info["approach"] == "auto"
+    verified = plan_sections("sections-warm", ARC, smap, DESC, step_mm=STEP_MM)
+    own = verify_sections_plan(plans["sections-warm"], ARC, DESC, step_mm=STEP_MM,
+                               approach="relax-insert")
+    assert [s.reached.rss_mm for s in verified.steps] == [s.reached.rss_mm for s in own.steps]
+    assert verified.summary()["reached_mean_rss_mm"] < verify_sections_plan(
+        plans["sections-warm"], ARC, DESC, step_mm=STEP_MM, approach="auto"
+    ).summary()["reached_mean_rss_mm"]

@@ -39,6 +39,7 @@ from bendmap.planning.sections_insertion import (
     unit_of,
 )
 from bendmap.planning.sections_result import SectionsPlan
+from bendmap.planning.sections_verify import planned_approach
 from bendmap.robot import RobotDescription
 
 __all__ = ["sections_ftl_planner", "bounds_of_steps"]
@@ -218,5 +219,6 @@ def sections_ftl_planner(path: ReferencePath, smap: object, desc: RobotDescripti
     s = desc.n_sections
     rows = sections_plan_steps(smap, steps, tens[:, :s], tens[:, s:], unit)
     info: dict[str, float | str] = {"tension_limit_g": tension_limit_g,
-                                    "max_dt_g": float("nan") if max_dt_g is None else max_dt_g}
+                                    "max_dt_g": float("nan") if max_dt_g is None else max_dt_g,
+                                    "approach": planned_approach(max_dt_g)}
     return SectionsPlan(name, desc.unit_names, rows, time.perf_counter() - start, info)

@@ -29,6 +29,7 @@ from bendmap.planning.sections_insertion import (
     unit_of,
 )
 from bendmap.planning.sections_result import SectionsPlan
+from bendmap.planning.sections_verify import planned_approach
 from bendmap.robot import RobotDescription
 
 __all__ = ["sections_warm_planner", "sections_straight"]
@@ -142,5 +143,6 @@ def sections_warm_planner(path: ReferencePath, smap: object, desc: RobotDescript
             tl, ts = _plan_step(smap, st, desc, tl, ts, max_dt_g, tension_limit_g, maxiter)
         rows.append(sections_plan_step(smap, st, tl, ts, unit))
     info: dict[str, float | str] = {"tension_limit_g": tension_limit_g,
-                                    "max_dt_g": float("nan") if max_dt_g is None else max_dt_g}
+                                    "max_dt_g": float("nan") if max_dt_g is None else max_dt_g,
+                                    "approach": planned_approach(max_dt_g)}
     return SectionsPlan(name, desc.unit_names, tuple(rows), time.perf_counter() - start, info)

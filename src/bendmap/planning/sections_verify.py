@@ -21,10 +21,18 @@ from bendmap.planning.sections_insertion import REST_TL_G, sections_insertion_st
 from bendmap.planning.sections_result import SectionsPlan
 from bendmap.robot import RobotDescription
 
-__all__ = ["verify_sections_plan", "APPROACHES"]
+__all__ = ["verify_sections_plan", "APPROACHES", "planned_approach"]
 
 #: How each step's tensions are approached on the twin (see :func:`verify_sections_plan`).
 APPROACHES = ("direct", "auto", "relax", "relax-insert")
+
+
+def planned_approach(max_dt_g: float | None) -> str:
+    """The approach a map-only plan is made for: each step planned from rest (no limit on the
+    tension change per step) is executed from rest, relaxed before the robot advances
+    (``relax-insert``); a plan with ``|dT| <= max_dt_g`` per step moves from step to step
+    (``auto``)."""
+    return "relax-insert" if max_dt_g is None else "auto"
 
 
 def verify_sections_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescription, *,
