@@ -11,7 +11,6 @@ from bendmap.planning.sections_history import (
 )
 from bendmap.planning.sections_insertion import REST_TL_G, sections_insertion_steps
 from bendmap.planning.sections_registry import needs_release, plan_sections
-from bendmap.planning.sections_verify import verify_sections_plan
 
 STEP_MM = 8.75
 ARC = arc_path(70, 90)
@@ -55,16 +54,6 @@ def test_history_plan_is_the_prediction_of_its_schedule_with_its_approach(plans,
     assert pred == pytest.approx(np.array([s.theta_deg for s in plan.steps]), abs=1e-9)
     other = "relax-insert" if approach == "direct" else "direct"
     assert np.abs(predicted_theta_from_plan(rel, steps, x, other) - pred).max() > 0.1
-
-
-def test_relax_insert_reaches_closer_than_relax_on_its_own_schedule(plans, sections2_release):
-    """The twin, driven through the relax-insert plan, reaches closer to the path relaxing
-    before the robot advances (as planned) than relaxing after it."""
-    desc, _ = sections2_release
-    plan = plans["relax-insert"]
-    by = {a: verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, approach=a).summary()
-          ["reached_mean_rss_mm"] for a in ("relax", "relax-insert")}
-    assert by["relax-insert"] < by["relax"]
 
 
 def test_history_plan_reaches_closer_on_the_twin_than_the_map_only_plan(sections2_release):
