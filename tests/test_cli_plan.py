@@ -161,6 +161,8 @@ def test_plan_figure_as_pdf(tmp_path, capsys):
      "unknown planner 'algorithm1' for a multi-section robot; valid: sections-algorithm1"),
     (["plan", "--sections", "2", "--arc-radius", "70", "--execute", "closed-loop"],
      "--execute closed-loop: bendmap.control does not drive a multi-section robot yet"),
+    (["plan", "--arc-radius", "40", "--approach", "relax-insert"],
+     "--approach relax-insert relaxes the sections of a multi-section robot"),
 ])
 def test_plan_sections_errors_exit_2(argv, match, capsys):
     assert main(argv) == 2

@@ -98,10 +98,11 @@ def test_choices_are_listed():
 def test_plan_approaches_are_the_verifiers():
     from bendmap._cli.plan import APPROACHES
     from bendmap._cli.validate import ROBOTS, SECTION_METHODS
+    from bendmap.planning.sections_verify import APPROACHES as SECTIONS_VERIFY
     from bendmap.planning.verify import APPROACHES as VERIFY
     from bendmap.validation.sections import SECTION_METHODS as SECTIONS
 
-    assert APPROACHES == VERIFY and SECTION_METHODS == SECTIONS and ROBOTS == ("twin", "bench")
+    assert set(APPROACHES) == set(VERIFY) | set(SECTIONS_VERIFY) and SECTION_METHODS == SECTIONS and ROBOTS == ("twin", "bench")
 
 
 def test_planner_choices_are_the_registries():

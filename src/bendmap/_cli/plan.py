@@ -29,8 +29,9 @@ USAGE = """bendmap plan [MAP.json] (--arc-radius MM [--arc-angle DEG] | --path P
 EVALUATE_USAGE = ("bendmap plan evaluate CONFIG.csv (--arc-radius MM [--arc-angle DEG] | --path "
                   "PATH.csv) [options]")
 
-#: How the twin approaches each step's tensions (bendmap.planning.verify.APPROACHES).
-APPROACHES = ("direct", "relax", "auto")
+#: How the twin approaches each step's tensions (bendmap.planning.verify.APPROACHES, and
+#: for ``--sections`` also bendmap.planning.sections_verify's ``relax-insert``).
+APPROACHES = ("direct", "relax", "auto", "relax-insert")
 
 #: Planner names of bendmap.planning.registry (one section) and of
 #: bendmap.planning.sections_registry (``--sections``), kept here so that building the parser
@@ -112,7 +113,8 @@ def register(subparsers: Any) -> None:
                    help="do not verify the plan on the digital twin (no `reached` scores)")
     p.add_argument("--approach", choices=APPROACHES, default=None,
                    help="on the twin: go from step to step directly, release T_s to T_l before "
-                   "each step, or only before moves that unload the bend (default: the "
+                   "each step, or only before moves that unload the bend; with --sections also "
+                   "relax-insert: every section relaxed before the robot advances (default: the "
                    "planner's own: direct for algorithm1, auto for actuator)")
     p.add_argument("--execute", choices=("open-loop", "closed-loop"), default="open-loop",
                    help="how the twin executes the plan for the `reached` scores: the planned "
@@ -264,6 +266,9 @@ def run(args: argparse.Namespace) -> int:
     """Run ``bendmap plan`` or ``bendmap plan evaluate``."""
     from bendmap.planning.registry import get_planner, planner_names
 
+    if args.approach == "relax-insert" and args.sections is None:
+        raise DataError("--approach relax-insert relaxes the sections of a multi-section robot "
+                        "before it advances: give --sections S, or one of direct, relax, auto")
     if args.evaluate:
         return _evaluate(args)
     ops = list(args.operands)
