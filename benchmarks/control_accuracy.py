@@ -1,14 +1,16 @@
 """Closed loop vs open loop on the twin: validation errors, commands, path execution.
 
     python3 benchmarks/control_accuracy.py --seeds 0 1 2 [--sizes 1 2 3] [--approaches bend mixed]
-        [--jobs 2]
+        [--jobs 2] [--control sure_loose=0.8 dip_units=2]
 
 Prints Markdown tables (docs/control.md): mean % error and mean / max commands per target of
 the paper's method, bendmap's open-loop method and closed-loop, on the same seeded twins; then
 the R = 40 mm arc (Algorithm 1) planned, open-loop reached and closed-loop reached rss.
 ``--jobs N`` runs the (seed, size, approach) cases in N processes (the same numbers: every case
-builds its own seeded twins). Each line ends with the closed loop's share of the mean % error
-by why a target ended (``reached``, ``step_floor``, ``budget``, ...).
+builds its own seeded twins). ``--control NAME=VALUE ...`` overrides the closed loop's
+:class:`~bendmap.control.settings.ControlSettings` (``sure_loose=0.8 dip_units=2``: the loop of
+before the budget-dependent rule, for side-by-side runs). Each line ends with the closed loop's
+share of the mean % error by why a target ended (``reached``, ``step_floor``, ``budget``, ...).
 """
 
 from __future__ import annotations
@@ -25,10 +27,12 @@ import numpy as np
 
 from bendmap.control import target as _target
 from bendmap.control.path import execute_plan_closed_loop
+from bendmap.control.settings import ControlSettings
 from bendmap.planning.standard import standard_plans
 from bendmap.reference import reference_map
 from bendmap.twin.noise import DEFAULT_NOISE
 from bendmap.twin.robot import TwinRobot
+from bendmap.validation import runs as _runs
 from bendmap.validation.runs import demo_validation, methods_for_sweeps
 
 METHODS = ("paper", "bendmap", "closed-loop")
@@ -51,11 +55,32 @@ def _recorded() -> Iterator[list[Any]]:
         _target.ClosedLoopController.reach = reach  # type: ignore[method-assign]
 
 
-def _case(case: tuple[int, int, str]) -> dict[tuple[str, str], Any]:
-    """One (seed, size, approach): each method's (mean %, mean commands, max commands) and the
-    closed loop's % error summed by reason, over the number of targets."""
-    seed, n, approach = case
-    with _recorded() as targets:
+@contextmanager
+def _control(overrides: dict[str, float]) -> Iterator[None]:
+    """The closed-loop method of the block built with these ControlSettings overrides."""
+    built = _runs.closed_loop_method
+    settings = ControlSettings(**overrides)  # type: ignore[arg-type]
+    _runs.closed_loop_method = lambda bendmap, control=None: built(bendmap, settings)
+    try:
+        yield
+    finally:
+        _runs.closed_loop_method = built
+
+
+def _overrides(items: list[str]) -> dict[str, float]:
+    """``NAME=VALUE`` pairs (integers stay integers)."""
+    out: dict[str, float] = {}
+    for item in items:
+        name, _, value = item.partition("=")
+        out[name] = int(value) if value.lstrip("-").isdigit() else float(value)
+    return out
+
+
+def _case(case: tuple[int, int, str, tuple[str, ...]]) -> dict[tuple[str, str], Any]:
+    """One (seed, size, approach, control overrides): each method's (mean %, mean commands,
+    max commands) and the closed loop's % error summed by reason, over the number of targets."""
+    seed, n, approach, control = case
+    with _recorded() as targets, _control(_overrides(list(control))):
         runs = demo_validation(seed=seed, sizes=[n], approaches=[approach], methods=METHODS)
     out: dict[tuple[str, str], Any] = {}
     for r in runs:
@@ -71,13 +96,14 @@ def _case(case: tuple[int, int, str]) -> dict[tuple[str, str], Any]:
 
 
 def validation_table(seeds: list[int], sizes: list[int], approaches: list[str],
-                     jobs: int = 1) -> str:
-    cases = [(seed, n, a) for seed in seeds for n in sizes for a in approaches]
+                     jobs: int = 1, control: tuple[str, ...] = ()) -> str:
+    cases = [(seed, n, a, control) for seed in seeds for n in sizes for a in approaches]
     by_case: dict[tuple[int, int, str], dict[tuple[str, str], Any]] = {}
     with ProcessPoolExecutor(jobs) if jobs > 1 else nullcontext() as pool:
         done = pool.map(_case, cases) if pool is not None else map(_case, cases)
         for case, res in zip(cases, done, strict=True):
-            by_case[case] = res  # one line per case as it ends (a partial run still reports)
+            # one line per case as it ends (a partial run still reports)
+            by_case[(case[0], case[1], case[2])] = res
             print(f"# seed {case[0]} n {case[1]} {case[2]}: "
                   + ", ".join(f"{k[1]} {v[0]:.2f} % / {v[1]:.1f}" for k, v in res.items()
                               if k[0] == "method"), file=sys.stderr, flush=True)
@@ -124,9 +150,12 @@ def main() -> None:
     p.add_argument("--no-path", action="store_true", help="skip the path execution table")
     p.add_argument("--no-validation", action="store_true", help="skip the validation table")
     p.add_argument("--jobs", type=int, default=1, help="processes for the validation cases")
+    p.add_argument("--control", nargs="*", default=[], metavar="NAME=VALUE",
+                   help="ControlSettings overrides of the closed loop (validation table)")
     a = p.parse_args()
     if not a.no_validation:
-        print(validation_table(a.seeds, a.sizes, a.approaches, a.jobs), flush=True)
+        print(validation_table(a.seeds, a.sizes, a.approaches, a.jobs, tuple(a.control)),
+              flush=True)
     if not a.no_path:
         print()
         print(path_table(a.seeds))

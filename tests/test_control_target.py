@@ -131,6 +131,10 @@ def test_settings_and_results_are_validated():
         ControlSettings(max_commands=0)
     with pytest.raises(DataError, match=r"tolerance_deg must be in"):
         ControlSettings(tolerance_deg=-1.0)
+    with pytest.raises(DataError, match=r"sure_loose must be in 0..1, got 1.5"):
+        ControlSettings(sure_loose=1.5)
+    with pytest.raises(DataError, match=r"sure_reserve must be an integer in 0..100, got -1"):
+        ControlSettings(sure_reserve=-1)
     with pytest.raises(DataError, match=r"TargetResult.reason 'lost'"):
         TargetResult(unit="unit", theta_target_deg=1.0, tl_g=1.0, ts_g=1.0, theta_deg={},
                      commands=0, reason="lost")

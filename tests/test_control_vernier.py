@@ -1,6 +1,7 @@
 import numpy as np
 
 from bendmap.control.particles import ParticleChain
+from bendmap.control.settings import ControlSettings
 from bendmap.control.vernier import best_path, candidate_paths
 from bendmap.sweeps.table import TENSION_RANGE_G
 
@@ -50,3 +51,28 @@ def test_best_path_takes_no_path_that_may_land_farther_away():
     # asking for certainty above 1 rules out every path
     assert best_path(pc, candidate_paths(150.0, 600.0, 900.0), 0, now + 0.8, 0.1, 0.8,
                      ts_cap_g=900.0, sure=1.01) is None
+
+
+def test_with_budget_left_a_likely_correction_is_taken_near_the_end_only_a_sure_one():
+    # broad prior (nothing measured yet): a 0.3 deg bend is likely, not nearly certain, to
+    # land closer; the strict rule (0.8 of the weight) refuses it, the loose one (0.5) takes it
+    s = ControlSettings(max_commands=8, sure_loose=0.5)
+    results = {}
+    for sent in (0, 7):  # 8 commands left, or the last one
+        pc = ParticleChain(1, n_particles=40, seed=0)
+        pc.reset(150.0)
+        pc.advance(150.0, 600.0)
+        now = float(pc.theta_deg @ pc.weights)
+        paths = candidate_paths(150.0, 600.0, 1000.0, detours=False)
+        results[sent] = best_path(pc, paths, 0, now + 0.3, 0.1, 0.3, ts_cap_g=1000.0,
+                                  sure=s.sure_rule(sent))
+        strict = best_path(pc, paths, 0, now + 0.3, 0.1, 0.3, ts_cap_g=1000.0,
+                           sure=s.sure_strict)
+        assert strict is None
+    assert results[0] is not None and results[0][-1][0] == 150.0  # at the target's T_l
+    assert results[7] is None
+    # the rule itself: loose while sure_reserve commands remain after the path, else strict
+    rule = s.sure_rule(4)
+    assert rule(1) == rule(2) == s.sure_loose < s.sure_strict
+    assert s.sure_rule(6)(1) == s.sure_rule(5)(2) == s.sure_strict
+    assert ControlSettings(sure_loose=0.8).sure_rule(0)(1) == 0.8  # one fixed rule

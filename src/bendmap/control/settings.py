@@ -10,7 +10,7 @@ reached, why (:data:`REASONS`).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
@@ -79,8 +79,16 @@ class ControlSettings:
     dip_units : int
         Chains of at most this many units may, as the last resort before ``step_floor``,
         correct with a T_l dip (release toward a low T_l, re-bend at the target's T_l;
-        :func:`bendmap.control.vernier.candidate_paths`); 0 never dips. Three units do not:
-        their particles predict so deep a detour too poorly.
+        :func:`bendmap.control.vernier.candidate_paths`); 0 never dips. Three units'
+        particles predict so deep a detour poorly; with commands left a bad one can be
+        undone (``sure_loose``; docs/control.md measures both).
+    sure_strict, sure_loose : float
+        The particles' weight a correction must be predicted to land closer for: ``sure_loose``
+        while at least ``sure_reserve`` commands remain after it (a bad one can be undone),
+        else ``sure_strict`` (:meth:`sure_rule`). ``sure_loose = sure_strict`` (the default) is
+        one fixed rule.
+    sure_reserve : int
+        Commands that must remain after a correction for ``sure_loose`` to apply.
     """
 
     tolerance_deg: float = 0.1
@@ -96,11 +104,15 @@ class ControlSettings:
     frozen_repeats: int = 4
     lattice_particles: int = 48
     dip_units: int = 2
+    sure_strict: float = 0.8
+    sure_loose: float = 0.8
+    sure_reserve: int = 2
 
     def __post_init__(self) -> None:
         for name, lo, hi in (("max_commands", 1, 100), ("settle_samples", 0, 1000),
                              ("window_samples", 1, 10000), ("frozen_repeats", 0, 1000),
-                             ("lattice_particles", 0, 4096), ("dip_units", 0, 3)):
+                             ("lattice_particles", 0, 4096), ("dip_units", 0, 3),
+                             ("sure_reserve", 0, 100)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
                 raise DataError(f"ControlSettings.{name} must be an integer in {lo}..{hi}, "
@@ -114,6 +126,20 @@ class ControlSettings:
         _check("stop_margin_deg", self.stop_margin_deg, 0.0, 5.0)
         _check("overshoot_deg", self.overshoot_deg, 0.0, 5.0)
         _check("min_step_g", self.min_step_g, 0.1, 500.0)
+        _check("sure_strict", self.sure_strict, 0.0, 1.0)
+        _check("sure_loose", self.sure_loose, 0.0, 1.0)
+
+    def sure_from_left(self, left: int) -> float:
+        """The weight a correction must be predicted to land closer for, when ``left``
+        commands remain after it: ``sure_loose`` while ``sure_reserve`` remain to undo a bad
+        one, ``sure_strict`` near the end of the budget."""
+        return self.sure_loose if left >= self.sure_reserve else self.sure_strict
+
+    def sure_rule(self, commands_sent: int) -> Callable[[int], float]:
+        """``sure`` of :func:`bendmap.control.vernier.best_path` after ``commands_sent``
+        commands: the threshold for a path of that many set-points (:meth:`sure_from_left`)."""
+        left = self.max_commands - commands_sent
+        return lambda points: self.sure_from_left(left - points)
 
     @property
     def dead_band_deg(self) -> float:

@@ -211,15 +211,17 @@ class ClosedLoopController:
     def _lattice_path(self, t: _Trial) -> Path | None:
         """The particles' choice of the next tension path (None: nothing lands closer)."""
         assert self.particles is not None
-        detours = t.n + 2 <= self.settings.max_commands
-        args = (self.particles, self.units.index(t.unit), t.theta, self.settings.tolerance_deg,
+        s = self.settings
+        detours = t.n + 2 <= s.max_commands
+        sure = s.sure_rule(t.n)
+        args = (self.particles, self.units.index(t.unit), t.theta, s.tolerance_deg,
                 t.theta - t.meas[t.unit])
         path = best_path(args[0], candidate_paths(t.tl, t.ts_now, t.cap, detours=detours),
-                         *args[1:], ts_cap_g=t.cap)
-        if path is None and detours and self.n_units <= self.settings.dip_units:
+                         *args[1:], ts_cap_g=t.cap, sure=sure)
+        if path is None and detours and self.n_units <= s.dip_units:
             # the last resort before giving up: a T_l dip (vernier.candidate_paths)
             dips = [p for p in candidate_paths(t.tl, t.ts_now, t.cap, dips=True) if len(p) > 1]
-            path = best_path(args[0], dips, *args[1:], ts_cap_g=t.cap)
+            path = best_path(args[0], dips, *args[1:], ts_cap_g=t.cap, sure=sure)
         return path
 
     def _short_at_cap(self, t: _Trial) -> bool:

@@ -13,7 +13,7 @@ when it is worth its extra command, and none the particles do not trust to land 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -120,16 +120,18 @@ def _joined(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...]) -> tuple[np.nd
 def best_path(pc: ParticleChain, paths: Sequence[Path], unit_index: int, theta_deg: float,
               tolerance_deg: float, error_now_deg: float, *, detour_cost: float = 0.15,
               max_points: int = 2, ts_cap_g: float = math.inf, n_sample: int = 24,
-              sure: float = 0.8) -> Path | None:
+              sure: float | Callable[[int], float] = 0.8) -> Path | None:
     """The path most likely to land ``unit_index`` within ``tolerance_deg`` of ``theta_deg``.
 
     Score: probability of a hit (particle weights) minus ``detour_cost`` per extra set-point;
     detours are predicted only where no single set-point scores ``1 - detour_cost`` (none
     could win), and the best few paths are refined once on a finer grid. Only paths that
     land closer than the present |error| ``error_now_deg`` (by half the tolerance) for at
-    least ``sure`` of the weight are taken: a correction must not make things worse. Where
-    none is likely to hit (< 0.2), the one of smallest expected |error|, if that beats the
-    present |error| by half the tolerance; else None.
+    least ``sure`` of the weight are taken: a correction must not make things worse. ``sure``
+    may depend on the path's number of set-points (a callable of it): the budget it leaves
+    (:meth:`bendmap.control.settings.ControlSettings.sure_from_left`). Where none is likely to
+    hit (< 0.2), the one of smallest expected |error|, if that beats the present |error| by
+    half the tolerance; else None.
     """
     singles = [p for p in paths if len(p) == 1]
     detours = [p for p in paths if 1 < len(p) <= max_points]
@@ -150,12 +152,14 @@ def best_path(pc: ParticleChain, paths: Sequence[Path], unit_index: int, theta_d
             if len(p) <= max_points]
     every += fine
     score, hit, mean_err, closer = _joined(cols, _scores(pc, fine, *args))
-    score = np.where(closer >= sure, score, -np.inf)
+    need = np.array([sure(len(p)) if callable(sure) else sure for p in every])
+    trusted = closer >= need
+    score = np.where(trusted, score, -np.inf)
     k = int(np.argmax(score))
-    if hit[k] >= 0.2 and closer[k] >= sure:
+    if hit[k] >= 0.2 and trusted[k]:
         return every[k]
-    k = int(np.argmin(np.where(closer >= sure, mean_err, np.inf)))
-    ok = closer[k] >= sure and mean_err[k] < abs(error_now_deg) - 0.5 * tolerance_deg
+    k = int(np.argmin(np.where(trusted, mean_err, np.inf)))
+    ok = bool(trusted[k]) and mean_err[k] < abs(error_now_deg) - 0.5 * tolerance_deg
     return every[k] if ok else None
 
 
