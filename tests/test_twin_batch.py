@@ -13,6 +13,12 @@ from bendmap.twin.params import shipped_twin_params
 from bendmap.twin.robot import TwinRobot
 
 P = shipped_twin_params()
+
+
+@pytest.fixture(autouse=True)
+def _numpy_path(monkeypatch):
+    monkeypatch.setenv("BENDMAP_TWIN_KERNEL", "numpy")
+
 #: The shipped calibration, and variants that switch on the other branches of the physics.
 CASES = {"shipped": P,
          "tension loss": P.with_values(tension_loss_per_unit=0.04),

@@ -19,6 +19,10 @@ increment-by-increment path (the increments ``f = i / k``, the tensions
 bit-identical to looping :func:`~bendmap.twin.chain.theta_from_history` over the chains
 (``tests/test_twin_batch.py`` checks it). The loop runs once per slip event or window, for
 the whole batch, instead of once per increment and chain.
+
+With numba installed (``bendmap[fast]``) the same ramps run compiled, joint by joint and
+increment by increment (:mod:`bendmap.twin.kernel`), with the same numbers; the numpy path
+above stays, for the dynamic overshoot and for ``BENDMAP_TWIN_KERNEL=numpy``.
 """
 
 from __future__ import annotations
@@ -29,6 +33,7 @@ import numpy as np
 
 from bendmap.errors import DataError
 from bendmap.twin.chain import StepResult
+from bendmap.twin.kernel import backend, theta_from_ramps_compiled
 from bendmap.twin.model import (
     _TOL,
     JointSet,
@@ -137,6 +142,9 @@ def theta_from_ramps(js: JointSet, chains: Sequence[int], theta_deg: np.ndarray,
     first_joint = np.concatenate(([0], np.cumsum(sizes)[:-1]))
     k = increments_of_ramps(start, end, step_g)
     rising = (end[:, 1] >= start[:, 1])[owner]
+    if js.overshoot == 0 and backend() == "numba":  # the same numbers, compiled
+        theta, slipped = theta_from_ramps_compiled(js, sizes, theta, start, end, k)
+        return _ends(js, theta, slipped, start, end, k, owner, rising)
     done = np.zeros(len(sizes), np.int64)
     slipped = np.zeros(len(js), bool)
     most = max(_MIN_WINDOW, _WINDOW_CELLS // len(js))
@@ -164,6 +172,12 @@ def theta_from_ramps(js: JointSet, chains: Sequence[int], theta_deg: np.ndarray,
             ev = event[owner]
             theta = np.where(ev, new, theta)
             slipped = np.where(ev & finished_now[owner], slip, slipped)
+    return _ends(js, theta, slipped, start, end, k, owner, rising)
+
+
+def _ends(js: JointSet, theta: np.ndarray, slipped: np.ndarray, start: np.ndarray,
+          end: np.ndarray, k: np.ndarray, owner: np.ndarray, rising: np.ndarray) -> StepResult:
+    """The state after the last increment: the loads there beside the angles and flags."""
     tl_end, ts_end = _tensions(start, end, k[None, :], k)
     m_t, normal = joint_loads(js, tl_end[0, owner], ts_end[0, owner], rising)
     return StepResult(theta, slipped, m_t, normal)

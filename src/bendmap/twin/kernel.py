@@ -1,0 +1,89 @@
+"""The twin's slow ramps compiled (numba), joint by joint and increment by increment.
+
+:func:`bendmap.twin.batch.theta_from_ramps` steps many chains at once in numpy, paying the
+Python overhead once per slip event of the batch. This module gives it a compiled path: the
+same quasi-static physics (:mod:`bendmap.twin.model`: the loads, the stick test, the landing,
+the rod seating and the tension loss) written as scalar float64 operations in the same order
+as the numpy expressions, so the angles and slipped flags are **bit-identical** to the numpy
+path (``tests/test_twin_kernel.py`` and ``tests/test_twin_batch.py`` check it on the shipped
+calibration and its variants). The joints of a chain interact only through the tendon
+tensions, so every joint follows its own ramp, increment by increment, with no windows.
+
+numba is optional (``pip install 'bendmap[fast]'``) and imported lazily, on the first ramp;
+its machine code is cached on disk (``cache=True``), so a Dask worker loads it instead of
+compiling it. The dynamic overshoot (``JointSet.overshoot > 0``: an energy bisection) stays
+on the numpy path. ``BENDMAP_TWIN_KERNEL`` chooses: ``auto`` (default: numba when it is
+installed), ``numba`` (required: a missing numba raises with the install line) or ``numpy``.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from functools import lru_cache
+
+import numpy as np
+
+from bendmap.errors import DataError, require
+from bendmap.twin.model import JointSet
+
+__all__ = ["BACKENDS", "backend", "compiled_ramps", "theta_from_ramps_compiled"]
+
+#: Values of ``BENDMAP_TWIN_KERNEL``.
+BACKENDS: tuple[str, ...] = ("auto", "numba", "numpy")
+_ENV = "BENDMAP_TWIN_KERNEL"
+
+
+def backend() -> str:
+    """The kernel :func:`~bendmap.twin.batch.theta_from_ramps` uses: ``numba`` or ``numpy``."""
+    choice = os.environ.get(_ENV, "auto").strip().lower() or "auto"
+    if choice not in BACKENDS:
+        raise DataError(f"{_ENV}={choice!r}: expected one of {', '.join(BACKENDS)}")
+    if choice == "numpy":
+        return "numpy"
+    if choice == "numba":
+        compiled_ramps()
+        return "numba"
+    return "numba" if _numba_installed() else "numpy"
+
+
+@lru_cache(maxsize=1)
+def _numba_installed() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("numba") is not None
+
+
+@lru_cache(maxsize=1)
+def compiled_ramps() -> Callable[..., None]:
+    """The compiled ramp kernel (numba imported, the cached machine code loaded, once)."""
+    require("numba", "fast")
+    from bendmap.twin._numba_ramps import ramps
+
+    return ramps  # type: ignore[no-any-return]
+
+
+def _joint_table(js: JointSet) -> np.ndarray:
+    """The per-joint arrays of ``js`` as one (10, J) float64 table, in the kernel's order."""
+    return np.ascontiguousarray(np.vstack([
+        js.fric_mm, js.preload_nmm, js.kinetic, js.clear_deg, js.engage_deg, js.rod_k,
+        js.wedge_phi, js.wedge_k, js.depth, js.seat_ratio]), dtype=np.float64)
+
+
+def theta_from_ramps_compiled(js: JointSet, sizes: np.ndarray, theta_deg: np.ndarray,
+                              start_g: np.ndarray, end_g: np.ndarray, k: np.ndarray
+                              ) -> tuple[np.ndarray, np.ndarray]:
+    """Angles [deg] and slipped flags (of each ramp's last increment) after every chain's
+    ramp, shape (J,) each; the inputs as checked by :func:`~bendmap.twin.batch.theta_from_ramps`
+    (``sizes``: joints per chain, ``k``: increments per ramp). ``js.overshoot`` must be 0."""
+    if js.overshoot != 0:
+        raise DataError("the compiled twin kernel has no dynamic overshoot; use the numpy path")
+    theta = np.array(theta_deg, dtype=np.float64)
+    slipped = np.zeros(len(theta), dtype=np.bool_)
+    compiled_ramps()(_joint_table(js), float(js.arm_mm), float(js.max_deg), float(js.loss),
+                     float(js.seat_n), bool(js.seating),
+                     np.ascontiguousarray(sizes, dtype=np.int64),
+                     np.ascontiguousarray(start_g, dtype=np.float64),
+                     np.ascontiguousarray(end_g, dtype=np.float64),
+                     np.ascontiguousarray(k, dtype=np.int64), theta, slipped)
+    return theta, slipped
