@@ -1,5 +1,9 @@
 """Protocols in lock step (bendmap.twin.lockstep): their twins' moves stepped together, the
-results bit-identical to every protocol run alone on a TwinRobot."""
+results bit-identical to every protocol run alone on a TwinRobot. Every test runs on both
+twin kernels: numpy (cooperative threads) and numba (the jobs one after the other)."""
+
+import importlib.util
+import threading
 
 import numpy as np
 import pytest
@@ -12,6 +16,13 @@ from bendmap.twin.params import shipped_twin_params
 from bendmap.twin.robot import TwinRobot
 
 P = shipped_twin_params()
+KERNELS = ["numpy"] + (["numba"] if importlib.util.find_spec("numba") else [])
+
+
+@pytest.fixture(autouse=True, params=KERNELS)
+def kernel(request, monkeypatch):
+    monkeypatch.setenv("BENDMAP_TWIN_KERNEL", request.param)
+    return request.param
 
 
 def _walk(robot, moves):
@@ -78,3 +89,17 @@ def test_a_lockstep_robot_outside_its_job_refuses_to_move():
     run_in_lockstep([lambda ls: robots.append(LockstepRobot(ls, 1, P, seed=0))])
     with pytest.raises(DataError, match=r"a LockstepRobot moves only inside the job"):
         robots[0].apply(100.0, 300.0)
+
+
+def test_the_jobs_run_in_threads_on_numpy_and_in_the_caller_on_the_compiled_twin(kernel):
+    where = []
+
+    def job(ls):
+        where.append(threading.get_ident())
+        robot = LockstepRobot(ls, 2, P, seed=1)
+        robot.apply(300.0, 1500.0)
+        return ls.alone
+
+    out = run_in_lockstep([job, job])
+    assert [o.get() for o in out] == [kernel == "numba"] * 2
+    assert (set(where) == {threading.get_ident()}) == (kernel == "numba")

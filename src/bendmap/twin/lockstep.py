@@ -12,6 +12,10 @@ over every chain, and the protocols resume one by one, in the order they were gi
 (each chain jumps to its own slip events), every robot keeps its own random generator, and
 only one thread runs at a time, so every protocol returns exactly what it returns run alone
 on a :class:`~bendmap.twin.robot.TwinRobot` (``tests/test_twin_lockstep.py``).
+
+With the compiled twin (:mod:`bendmap.twin.kernel`) a move costs too little for the turn-taking
+to pay: the protocols then run one after the other in the calling thread, each move stepped
+at once (``Lockstep(alone=True)``), with the same results.
 """
 
 from __future__ import annotations
@@ -70,7 +74,8 @@ class _Move:
 class Lockstep:
     """The turn-taking of :func:`run_in_lockstep` (one per call; robots are made on it)."""
 
-    def __init__(self) -> None:
+    def __init__(self, *, alone: bool = False) -> None:
+        self.alone = alone  # step every move at once, in the caller's thread
         self._pending: list[_Move] = []
         self._back = threading.Semaphore(0)  # a protocol thread hands the turn back
         self.batches = 0  # number of batched steps taken (diagnostics)
@@ -82,6 +87,11 @@ class Lockstep:
             raise DataError("a LockstepRobot moves only inside the job run_in_lockstep gave "
                             "it (use TwinRobot elsewhere)")
         move = _Move(robot, start, end)
+        if self.alone:
+            self._step_group([move])
+            self.batches += 1
+            assert move.result is not None  # set by _step_group
+            return move.result
         self._pending.append(move)
         self._back.release()
         move.wake.acquire()
@@ -163,7 +173,12 @@ class Outcome:
 def run_in_lockstep(jobs: Sequence[Callable[[Lockstep], Any]]) -> list[Outcome]:
     """Run ``job(lockstep)`` for every job, their twins' moves stepped together (module
     docstring); one :class:`Outcome` per job, in order. A job makes its robots with
-    ``LockstepRobot(lockstep, ...)``."""
+    ``LockstepRobot(lockstep, ...)``. With the compiled twin the jobs run one after the other
+    in this thread (module docstring)."""
+    from bendmap.twin.kernel import backend
+
+    if backend() == "numba":
+        return _one_by_one(jobs)
     ls = Lockstep()
     outcomes: list[Outcome | None] = [None] * len(jobs)
     gates = [threading.Semaphore(0) for _ in jobs]
@@ -191,3 +206,19 @@ def run_in_lockstep(jobs: Sequence[Callable[[Lockstep], Any]]) -> list[Outcome]:
         t.join()
     return [o if o is not None else Outcome(error=RuntimeError("job did not run"))
             for o in outcomes]
+
+
+def _one_by_one(jobs: Sequence[Callable[[Lockstep], Any]]) -> list[Outcome]:
+    """:func:`run_in_lockstep` without threads: each job alone, every move stepped at once."""
+    ls = Lockstep(alone=True)
+    ls.threads.add(threading.get_ident())
+    outcomes = []
+    try:
+        for job in jobs:
+            try:
+                outcomes.append(Outcome(value=job(ls)))
+            except Exception as exc:  # noqa: BLE001 - reported through the outcome
+                outcomes.append(Outcome(error=exc))
+    finally:
+        ls.threads.discard(threading.get_ident())
+    return outcomes
