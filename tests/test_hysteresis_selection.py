@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from bendmap.errors import DataError
+from bendmap.errors import DataError, InfeasibleError
 from bendmap.hysteresis.branchmap import hysteresis_map_from_sweeps
 from bendmap.hysteresis.methods import BendmapMethod, PaperMethod
 from bendmap.hysteresis.selection import (
@@ -112,3 +112,23 @@ def test_paper_method_on_a_real_statics_map_noise_free(data):
     p_rel = paper.approach_summaries()["release"]["mean_abs_error_deg"]
     o_rel = ours.approach_summaries()["release"]["mean_abs_error_deg"]
     assert p_rel > 1.0 and o_rel < 0.1 * p_rel
+
+
+def test_one_query_on_the_levels_kernel_equals_the_generic_bisection(data):
+    from bendmap.hysteresis.surface import theta_by_bisection
+
+    _, statics, _ = data
+    rng = np.random.default_rng(5)
+    for unit in ("distal", "proximal"):
+        for direction in ("bend", "release"):
+            br = LevelsBranch(statics, 2, unit, direction)
+            for tl, ts in zip(rng.uniform(60.0, 1100.0, 40), rng.uniform(100.0, 3000.0, 40),
+                              strict=True):
+                lo, hi = np.float64(0.5), np.float64(19.0)
+                fast = br.theta_from_ts(float(tl), np.float64(ts), lo, hi)
+                slow = theta_by_bisection(br.ts_g, float(tl), float(ts), lo, hi)
+                assert fast == slow and np.ndim(fast) == 0
+    arrays = br.theta_from_ts(np.array([400.0, 800.0]), np.array([900.0, 1500.0]), 0.5, 19.0)
+    assert arrays.shape == (2,) and np.all((arrays > 0.5) & (arrays < 19.0))
+    with pytest.raises(InfeasibleError, match="must be finite"):  # the generic path's error
+        br.theta_from_ts(float("nan"), 900.0, 0.5, 19.0)

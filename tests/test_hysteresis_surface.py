@@ -1,5 +1,7 @@
 """Tests of the pooled surfaces T_s(theta, T_l) (``bendmap.hysteresis.surface``)."""
 
+import importlib.util
+
 import numpy as np
 import pytest
 
@@ -88,8 +90,14 @@ def test_surface_prefers_affine_tl_and_rejects_bad_input():
         surface_from_points(th, tl, ts, orders=((9, 1),))
 
 
+KERNELS = ["numpy"] + (["numba"] if importlib.util.find_spec("numba") else [])
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
 @pytest.mark.parametrize("p, q", [(5, 1), (3, 2), (1, 0)])
-def test_theta_from_ts_on_arrays_has_the_bits_of_the_generic_bisection(p, q):
+def test_theta_from_ts_on_arrays_has_the_bits_of_the_generic_bisection(p, q, kernel,
+                                                                      monkeypatch):
+    monkeypatch.setenv("BENDMAP_KERNEL", kernel)
     """The prepared bisection (T_l powers once, one design buffer) against
     ``theta_by_bisection`` over ``ts_g``: the same float64 operations, so the same bits."""
     rng = np.random.default_rng(p * 10 + q)
@@ -106,3 +114,34 @@ def test_theta_from_ts_on_arrays_has_the_bits_of_the_generic_bisection(p, q):
     assert got.shape == (257,) and got.tobytes() == want.tobytes()
     np.testing.assert_allclose(surf.ts_g(got, tl), np.clip(ts, surf.ts_g(lo, tl),
                                                            surf.ts_g(hi, tl)), atol=1e-6)
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_array_bisection_near_ties_take_the_exact_design(kernel, monkeypatch):
+    """Targets placed exactly on the surface at a halving's midpoint (Horner cannot tell the
+    side there) and the fitted surfaces of the reference map: the bits of the generic
+    bisection."""
+    monkeypatch.setenv("BENDMAP_KERNEL", kernel)
+    from bendmap.reference import reference_bendmap
+
+    surf = SurfaceFit(coef=np.array([0.0, 1.0]), theta_order=1, tl_order=0, rms_g=0.0,
+                      cv_rms_g=0.0, n_samples=3)
+    lo, hi = np.array([0.0, 0.0, 5.0]), np.array([20.0, 20.0, 7.5])
+    ts = surf.ts_g(np.array([10.0, 15.0, 6.25]), 400.0)  # each a midpoint of its bisection
+    tl = np.full(3, 400.0)
+    got = surf.theta_from_ts(tl, ts, lo, hi)
+    assert got.tobytes() == theta_by_bisection(surf.ts_g, tl, ts, lo, hi).tobytes()
+    rng = np.random.default_rng(8)
+    hmap, _ = reference_bendmap()
+    checked = 0
+    for br in hmap.units.values():
+        for model in (br.bend, br.release):
+            if not isinstance(model, SurfaceFit):
+                continue
+            tl = rng.uniform(100.0, 1000.0, 300)
+            ts = rng.uniform(200.0, 3000.0, 300)
+            got = model.theta_from_ts(tl, ts, 0.5, 19.0)
+            want = theta_by_bisection(model.ts_g, tl, ts, 0.5, 19.0)
+            assert got.tobytes() == want.tobytes()
+            checked += 1
+    assert checked > 0

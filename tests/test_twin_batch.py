@@ -17,7 +17,7 @@ P = shipped_twin_params()
 
 @pytest.fixture(autouse=True)
 def _numpy_path(monkeypatch):
-    monkeypatch.setenv("BENDMAP_TWIN_KERNEL", "numpy")
+    monkeypatch.setenv("BENDMAP_KERNEL", "numpy")
 
 #: The shipped calibration, and variants that switch on the other branches of the physics.
 CASES = {"shipped": P,

@@ -18,7 +18,7 @@ COMPILED = [c for c in CASES if CASES[c].overshoot == 0]
 
 
 def _run(monkeypatch, name, js, chains, theta, points, step_g):
-    monkeypatch.setenv("BENDMAP_TWIN_KERNEL", name)
+    monkeypatch.setenv("BENDMAP_KERNEL", name)
     out = []
     for a, b in zip(points[:-1], points[1:], strict=True):
         res = theta_from_ramps(js, chains, theta, a, b, step_g=step_g)
@@ -46,7 +46,7 @@ def test_compiled_ramps_equal_the_numpy_path_bit_for_bit(monkeypatch, case, step
 
 
 def test_compiled_ramp_equals_the_increment_by_increment_reference(monkeypatch):
-    monkeypatch.setenv("BENDMAP_TWIN_KERNEL", "numba")
+    monkeypatch.setenv("BENDMAP_KERNEL", "numba")
     js, _ = _joints(CASES["shipped"], [3], seed=2)
     theta = np.zeros(3)
     now = np.array([300.0, 300.0])
@@ -61,7 +61,7 @@ def test_compiled_ramp_equals_the_increment_by_increment_reference(monkeypatch):
 def test_a_validation_robot_reads_the_same_angles_on_both_paths(monkeypatch):
     got = {}
     for name in ("numba", "numpy"):
-        monkeypatch.setenv("BENDMAP_TWIN_KERNEL", name)
+        monkeypatch.setenv("BENDMAP_KERNEL", name)
         robot = TwinRobot(3, noise=DEFAULT_NOISE, seed=4)
         got[name] = []
         for tl, ts in [(150.0, 150.0), (150.0, 900.0), (400.0, 2200.0), (400.0, 600.0),
@@ -73,14 +73,14 @@ def test_a_validation_robot_reads_the_same_angles_on_both_paths(monkeypatch):
 
 
 def test_the_backend_switch(monkeypatch):
-    monkeypatch.setenv("BENDMAP_TWIN_KERNEL", "numpy")
+    monkeypatch.setenv("BENDMAP_KERNEL", "numpy")
     assert kernel.backend() == "numpy"
-    monkeypatch.setenv("BENDMAP_TWIN_KERNEL", "numba")
+    monkeypatch.setenv("BENDMAP_KERNEL", "numba")
     assert kernel.backend() == "numba"
-    monkeypatch.setenv("BENDMAP_TWIN_KERNEL", "auto")
+    monkeypatch.setenv("BENDMAP_KERNEL", "auto")
     assert kernel.backend() == "numba"
-    monkeypatch.setenv("BENDMAP_TWIN_KERNEL", "fortran")
-    with pytest.raises(DataError, match=r"BENDMAP_TWIN_KERNEL='fortran': expected one of "
+    monkeypatch.setenv("BENDMAP_KERNEL", "fortran")
+    with pytest.raises(DataError, match=r"BENDMAP_KERNEL='fortran': expected one of "
                                         r"auto, numba, numpy"):
         kernel.backend()
 

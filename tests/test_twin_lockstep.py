@@ -21,7 +21,7 @@ KERNELS = ["numpy"] + (["numba"] if importlib.util.find_spec("numba") else [])
 
 @pytest.fixture(autouse=True, params=KERNELS)
 def kernel(request, monkeypatch):
-    monkeypatch.setenv("BENDMAP_TWIN_KERNEL", request.param)
+    monkeypatch.setenv("BENDMAP_KERNEL", request.param)
     return request.param
 
 

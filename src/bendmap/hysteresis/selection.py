@@ -22,6 +22,7 @@ reported beside it.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -30,6 +31,8 @@ import numpy as np
 from bendmap.errors import DataError
 from bendmap.hysteresis.branchmap import HysteresisMap
 from bendmap.hysteresis.surface import SurfaceFit, _design, lsq_coef, theta_by_bisection
+from bendmap.statics.kernel import LevelKernel
+from bendmap.statics.map import StaticsMap
 from bendmap.sweeps.branches import BranchSettings, branch_points
 from bendmap.sweeps.table import Sweeps
 
@@ -63,7 +66,17 @@ class LevelsBranch:
             extrapolate=True), dtype=float)
 
     def theta_from_ts(self, tl_g: Any, ts_g: Any, lo_deg: Any, hi_deg: Any) -> np.ndarray:
-        """Angle on this branch at ``(tl_g, ts_g)`` within ``[lo_deg, hi_deg]`` [deg]."""
+        """Angle on this branch at ``(tl_g, ts_g)`` within ``[lo_deg, hi_deg]`` [deg].
+
+        One query on a :class:`~bendmap.statics.map.StaticsMap` bisects the unit's level
+        kernel directly (its interval over T_l found once, not at every halving): the same
+        numbers as :func:`theta_by_bisection` over :meth:`ts_g`."""
+        if isinstance(self.statics, StaticsMap) and all(
+                np.ndim(a) == 0 for a in (tl_g, ts_g, lo_deg, hi_deg)):
+            t, s, a, b = (float(v) for v in (tl_g, ts_g, lo_deg, hi_deg))
+            if math.isfinite(t) and math.isfinite(a) and math.isfinite(b):
+                kernel = self.statics.unit_map(self.n_units, self.unit, self.direction).kernel
+                return _bisect_kernel(kernel, t, s, a, b)
         return theta_by_bisection(self.ts_g, tl_g, ts_g, lo_deg, hi_deg)
 
     def to_dict(self) -> dict[str, Any]:
@@ -71,6 +84,21 @@ class LevelsBranch:
         raise DataError(f"n_units={self.n_units}, unit={self.unit}, {self.direction}: a "
                         "branch on the paper's per-level curves is saved with its statics map "
                         "(bendmap fit), not in a hysteresis map")
+
+
+def _bisect_kernel(kernel: LevelKernel, tl: float, ts: float, lo: float, hi: float
+                   ) -> np.ndarray:
+    """:func:`theta_by_bisection`'s scalar halvings on ``kernel.blend_ts_scalar`` at ``tl``:
+    the bits of ``StaticsMap.ts_from_theta(..., extrapolate=True)`` at every halving."""
+    j, w = kernel.interval_scalar(tl)
+    blend = kernel.blend_ts_scalar
+    for _ in range(48):
+        m = 0.5 * (lo + hi)
+        if blend(j, w, m) < ts:
+            lo = m
+        else:
+            hi = m
+    return np.float64(0.5 * (lo + hi))  # type: ignore[return-value]
 
 
 def _held_out(statics: Any, n: int, unit: str, direction: str, th: np.ndarray,

@@ -188,6 +188,8 @@ def _bisect_surface(coef: np.ndarray, p: int, q: int, tl_g: np.ndarray | float,
                       np.broadcast_arrays(tl_g, ts_g, lo_deg, hi_deg))
     v = (tl - _V_MID_G) / _V_HALF_G
     vp = [v ** j for j in range(q + 1)]
+    if tl.ndim == 1 and _compiled():
+        return _bisect_compiled(coef, p, q, vp, ts, lo, hi)
     out = np.empty((*tl.shape, (p + 1) * (q + 1)))
     ones = np.ones_like(v)  # u ** 0, whatever u
     for j in range(q + 1):
@@ -202,6 +204,45 @@ def _bisect_surface(coef: np.ndarray, p: int, q: int, tl_g: np.ndarray | float,
         up = out @ coef < ts
         lo = np.where(up, mid, lo)
         hi = np.where(up, hi, mid)
+    return 0.5 * (lo + hi)  # type: ignore[no-any-return]
+
+
+def _compiled() -> bool:
+    from bendmap.twin.kernel import backend
+
+    return backend() == "numba"
+
+
+def _bisect_compiled(coef: np.ndarray, p: int, q: int, vp: list[np.ndarray], ts: np.ndarray,
+                     lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """:func:`_bisect_surface` with numba (``bendmap[fast]``): the halvings whose every
+    decision is certain from a Horner evaluation and its error bound run compiled
+    (:func:`bendmap.hysteresis._numba_surface.sure_halvings`); the others (near the root,
+    typically the last quarter) are decided by the exact design, as on the numpy path. Every
+    decision is the exact one, so the bits are the same."""
+    from bendmap.hysteresis._numba_surface import sure_halvings
+
+    table = np.ascontiguousarray(np.reshape(coef, (q + 1, p + 1)), dtype=float)
+    v_table = np.ascontiguousarray(np.vstack(vp), dtype=float)
+    ts = np.ascontiguousarray(ts)
+    lo, hi = np.ascontiguousarray(lo), np.ascontiguousarray(hi)
+    out: np.ndarray | None = None
+    k = 0
+    while (k := sure_halvings(table, v_table, ts, lo, hi, k, 48, _U_MID_DEG, _U_HALF_DEG)) < 48:
+        if out is None:
+            out = np.empty((ts.size, (p + 1) * (q + 1)))
+            ones = np.ones_like(ts)  # u ** 0, whatever u
+            for j in range(q + 1):
+                np.multiply(ones, vp[j], out=out[:, j * (p + 1)])
+        mid = 0.5 * (lo + hi)
+        u = (mid - _U_MID_DEG) / _U_HALF_DEG
+        for i in range(1, p + 1):
+            ui = u ** i
+            for j in range(q + 1):
+                np.multiply(ui, vp[j], out=out[:, j * (p + 1) + i])
+        up = out @ coef < ts
+        lo, hi = np.where(up, mid, lo), np.where(up, hi, mid)
+        k += 1
     return 0.5 * (lo + hi)  # type: ignore[no-any-return]
 
 

@@ -22,7 +22,7 @@ the whole batch, instead of once per increment and chain.
 
 With numba installed (``bendmap[fast]``) the same ramps run compiled, joint by joint and
 increment by increment (:mod:`bendmap.twin.kernel`), with the same numbers; the numpy path
-above stays, for the dynamic overshoot and for ``BENDMAP_TWIN_KERNEL=numpy``.
+above stays, for the dynamic overshoot and for ``BENDMAP_KERNEL=numpy``.
 """
 
 from __future__ import annotations

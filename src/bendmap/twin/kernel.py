@@ -12,7 +12,7 @@ tensions, so every joint follows its own ramp, increment by increment, with no w
 numba is optional (``pip install 'bendmap[fast]'``) and imported lazily, on the first ramp;
 its machine code is cached on disk (``cache=True``), so a Dask worker loads it instead of
 compiling it. The dynamic overshoot (``JointSet.overshoot > 0``: an energy bisection) stays
-on the numpy path. ``BENDMAP_TWIN_KERNEL`` chooses: ``auto`` (default: numba when it is
+on the numpy path. ``BENDMAP_KERNEL`` chooses: ``auto`` (default: numba when it is
 installed), ``numba`` (required: a missing numba raises with the install line) or ``numpy``.
 """
 
@@ -29,9 +29,9 @@ from bendmap.twin.model import JointSet
 
 __all__ = ["BACKENDS", "backend", "compiled_ramps", "theta_from_ramps_compiled"]
 
-#: Values of ``BENDMAP_TWIN_KERNEL``.
+#: Values of ``BENDMAP_KERNEL``.
 BACKENDS: tuple[str, ...] = ("auto", "numba", "numpy")
-_ENV = "BENDMAP_TWIN_KERNEL"
+_ENV = "BENDMAP_KERNEL"
 
 
 def backend() -> str:
