@@ -2,6 +2,8 @@
 bendmap.twin.generate.sweeps_from_twin): bit-identical to stepping every increment, the
 loop sweeps_from_twin ran before (kept here as the reference)."""
 
+import importlib.util
+
 import numpy as np
 import pytest
 
@@ -21,6 +23,14 @@ from bendmap.twin.noise import (
 from bendmap.twin.params import shipped_twin_params
 
 P = shipped_twin_params()
+KERNELS = ["numpy"] + (["numba"] if importlib.util.find_spec("numba") else [])
+
+
+@pytest.fixture(autouse=True, params=KERNELS)
+def kernel(request, monkeypatch):
+    """Both sweep paths: the numpy windows and the compiled increment loop."""
+    monkeypatch.setenv("BENDMAP_KERNEL", request.param)
+    return request.param
 
 
 def _stepwise(p, *, sizes, tl_levels_g, noise=DEFAULT_NOISE, seed=0, record_every_g=6.0,
@@ -106,11 +116,16 @@ PARAMS = {"shipped": P, "tension loss": P.with_values(tension_loss_per_unit=0.04
                                        seat_scale=(1.0, 0.5, -0.9, -0.5, 1.5, 2.0))}
 
 
+_REFERENCE: dict = {}
+
+
 @pytest.mark.parametrize("case", CASES)
 @pytest.mark.parametrize("params", PARAMS)
 def test_event_stepped_sweeps_equal_the_increment_loop_bit_for_bit(case, params):
     kw = CASES[case]
-    want = _stepwise(PARAMS[params], **kw).columns()
+    if (case, params) not in _REFERENCE:  # the slow loop once for both kernels
+        _REFERENCE[case, params] = _stepwise(PARAMS[params], **kw).columns()
+    want = _REFERENCE[case, params]
     got = sweeps_from_twin(PARAMS[params], **kw).columns()
     assert list(got) == list(want)
     for name in want:

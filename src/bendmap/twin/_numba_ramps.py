@@ -74,6 +74,22 @@ def _settle_joint(p: Any, j: int, th: float, m_t: float, normal: float, max_deg:
 
 
 @_jit
+def _loads(p: Any, j: int, tl: float, ts: float, rising: bool, arm: float, loss: float,
+           seat_n: float, seating: bool) -> tuple[float, float, float]:
+    """model.joint_loads and model.seat_factor: ``(M_t, N, seating factor)``."""
+    if loss > 0:
+        g = (1.0 - loss) ** p[8, j]
+        g = g if rising else 1.0 / g
+        ts, tl = ts * g, tl / g
+    m_t, normal = arm * (ts - tl) * N_PER_G, (ts + tl) * N_PER_G
+    fac = 1.0
+    if seating:
+        t_a = 0.5 * (normal - abs(m_t) / arm)
+        fac = 1.0 + p[9, j] * np.exp(-max(t_a, 0.0) / seat_n)
+    return m_t, normal, fac
+
+
+@_jit
 def ramps(p: Any, arm: float, max_deg: float, loss: float, seat_n: float, seating: bool,
           sizes: Any, start: Any, end: Any, k: Any, theta: Any, slipped: Any) -> None:
     """Every chain's ramp (batch.theta_from_ramps), joint by joint: ``theta`` and
@@ -85,20 +101,58 @@ def ramps(p: Any, arm: float, max_deg: float, loss: float, seat_n: float, seatin
         rising = ts1 >= ts0
         for j in range(j0, j0 + sizes[c]):
             th, sl = theta[j], False
-            g = 1.0
-            if loss > 0:  # model.joint_loads
-                g = (1.0 - loss) ** p[8, j]
-                g = g if rising else 1.0 / g
             for i in range(1, kc + 1):
                 f = i / kc
-                tl, ts = tl0 + f * (tl1 - tl0), ts0 + f * (ts1 - ts0)
-                if loss > 0:
-                    ts, tl = ts * g, tl / g
-                m_t, normal = arm * (ts - tl) * N_PER_G, (ts + tl) * N_PER_G
-                fac = 1.0
-                if seating:  # model.seat_factor
-                    t_a = 0.5 * (normal - abs(m_t) / arm)
-                    fac = 1.0 + p[9, j] * np.exp(-max(t_a, 0.0) / seat_n)
+                m_t, normal, fac = _loads(p, j, tl0 + f * (tl1 - tl0), ts0 + f * (ts1 - ts0),
+                                          rising, arm, loss, seat_n, seating)
                 th, sl = _settle_joint(p, j, th, m_t, normal, max_deg, fac)
             theta[j], slipped[j] = th, sl
         j0 += sizes[c]
+
+
+@_jit
+def sweeps(p: Any, scalars: Any, seating: bool, sizes: Any, tl_g: Any, theta: Any,
+           every: int, out_i: Any, out_f: Any, out_th: Any, finish: Any) -> int:
+    """Every sweep (sweep_stepping.sweep_samples), increment by increment, as the step loop
+    ran it: ``theta`` (J,) is written in place; sample ``r`` goes to ``out_i[r]`` (step,
+    falling, sweep), ``out_f[r]`` (T_s, travel) and ``out_th[r]``; returns the number of
+    samples (-1 when they outgrow the buffers). ``scalars``: arm, stop angle, loss, seat_n,
+    step_g, overtravel_g, max_ts_g."""
+    arm, max_deg, loss, seat_n, step_g, over_g, max_ts = (scalars[0], scalars[1], scalars[2],
+                                                          scalars[3], scalars[4], scalars[5],
+                                                          scalars[6])
+    cap, n_rec, j0 = out_i.shape[0], 0, 0
+    for c in range(len(sizes)):
+        n, tl, ts, travel, past, phase, k = sizes[c], tl_g[c], tl_g[c], 0.0, -1.0, 0, 0
+        record, falling = True, False
+        while True:
+            if record:
+                if n_rec == cap:
+                    return -1
+                out_i[n_rec, 0], out_i[n_rec, 1], out_i[n_rec, 2] = k, falling, c
+                out_f[n_rec, 0], out_f[n_rec, 1] = ts, travel
+                for j in range(n):
+                    out_th[n_rec, j] = theta[j0 + j]
+                n_rec += 1
+            if phase == 2:
+                break
+            k += 1
+            up = phase == 0
+            ts = ts + step_g if up else max(ts - step_g, tl)
+            travel += step_g
+            low = np.inf
+            for j in range(j0, j0 + n):
+                m_t, normal, fac = _loads(p, j, tl, ts, up, arm, loss, seat_n, seating)
+                theta[j] = _settle_joint(p, j, theta[j], m_t, normal, max_deg, fac)[0]
+                low = min(low, abs(theta[j]))
+            if up and low >= max_deg - 1e-9:
+                past = max(past, 0.0) + step_g
+            turn = up and (past > over_g or ts >= max_ts)
+            done = not up and ts <= tl
+            record, falling = k % every == 0 or turn or done, not up
+            if turn:
+                phase = 1
+            elif done:
+                phase, finish[c] = 2, k
+        j0 += n
+    return n_rec

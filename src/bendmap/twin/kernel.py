@@ -21,13 +21,15 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 
 from bendmap.errors import DataError, require
 from bendmap.twin.model import JointSet
 
-__all__ = ["BACKENDS", "backend", "compiled_ramps", "theta_from_ramps_compiled"]
+__all__ = ["BACKENDS", "backend", "compiled_ramps", "theta_from_ramps_compiled",
+           "sweep_samples_compiled"]
 
 #: Values of ``BENDMAP_KERNEL``.
 BACKENDS: tuple[str, ...] = ("auto", "numba", "numpy")
@@ -87,3 +89,35 @@ def theta_from_ramps_compiled(js: JointSet, sizes: np.ndarray, theta_deg: np.nda
                      np.ascontiguousarray(end_g, dtype=np.float64),
                      np.ascontiguousarray(k, dtype=np.int64), theta, slipped)
     return theta, slipped
+
+
+def sweep_samples_compiled(js: JointSet, chains: np.ndarray, tl_g: np.ndarray,
+                           theta_deg: np.ndarray, *, step_g: float, every: int,
+                           overtravel_g: float, max_ts_g: float) -> Any:
+    """:func:`bendmap.twin.sweep_stepping.sweep_samples` compiled: every sweep increment by
+    increment, as the step loop ran them (the same samples, bit for bit; in sweep order)."""
+    from bendmap.twin._numba_ramps import sweeps
+    from bendmap.twin.sweep_stepping import SweepSamples
+
+    if js.overshoot != 0:
+        raise DataError("the compiled twin kernel has no dynamic overshoot; use the numpy path")
+    compiled_ramps()
+    sizes = np.ascontiguousarray(chains, dtype=np.int64)
+    tl = np.ascontiguousarray(tl_g, dtype=np.float64)
+    scalars = np.array([js.arm_mm, js.max_deg, js.loss, js.seat_n, step_g, overtravel_g,
+                        max_ts_g], dtype=np.float64)
+    span = np.ceil(np.maximum(max_ts_g - tl, 0.0) / step_g) + np.ceil(overtravel_g / step_g)
+    cap = int((2 * span + 8).sum() // every + 4 * sizes.size + 16)
+    while True:
+        theta = np.array(theta_deg, dtype=np.float64)
+        out_i = np.zeros((cap, 3), dtype=np.int64)
+        out_f = np.zeros((cap, 2), dtype=np.float64)
+        out_th = np.full((cap, int(sizes.max())), np.nan)
+        finish = np.zeros(sizes.size, dtype=np.int64)
+        n = sweeps(_joint_table(js), scalars, bool(js.seating), sizes, tl, theta, int(every),
+                   out_i, out_f, out_th, finish)
+        if n >= 0:
+            break
+        cap *= 2  # pragma: no cover - the bound above holds for the sweeps' ramps
+    return SweepSamples(out_i[:n, 0], out_i[:n, 1].astype(bool), out_i[:n, 2], out_f[:n, 0],
+                        out_f[:n, 1], out_th[:n], finish)

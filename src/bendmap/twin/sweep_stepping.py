@@ -15,6 +15,8 @@ increment (``tests/test_twin_sweep_stepping.py`` checks it against that loop).
 
 :func:`sweep_samples` returns the samples in no particular order, with the increment that
 took each one; the caller draws the sensor noise in the increment order of the step loop.
+With numba (``bendmap[fast]``) the sweeps run compiled, increment by increment
+(:func:`bendmap.twin.kernel.sweep_samples_compiled`), with the same samples.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bendmap.twin.batch import _first_slips
+from bendmap.twin.kernel import backend, sweep_samples_compiled
 from bendmap.twin.model import JointSet, settle
 
 __all__ = ["SweepSamples", "sweep_samples"]
@@ -188,6 +191,10 @@ def sweep_samples(js: JointSet, chains: np.ndarray, tl_g: np.ndarray, theta_deg:
     """Run every sweep (module docstring) from settled angles ``theta_deg`` (J,) at
     ``T_s = T_l``; ``chains`` (C,) joints per sweep, ``tl_g`` (C,) its T_l [gf]."""
     chains = np.asarray(chains, np.int64)
+    if js.overshoot == 0 and backend() == "numba":  # the same samples, compiled
+        return sweep_samples_compiled(js, chains, tl_g, theta_deg, step_g=step_g, every=every,
+                                      overtravel_g=overtravel_g,  # type: ignore[no-any-return]
+                                      max_ts_g=max_ts_g)
     n_sim = chains.size
     starts = np.concatenate(([0], np.cumsum(chains)[:-1]))
     ramp = _Ramp(js, np.repeat(np.arange(n_sim), chains), starts, tl_g, step_g, every,
