@@ -131,6 +131,9 @@ def test_array_bisection_near_ties_take_the_exact_design(kernel, monkeypatch):
     tl = np.full(3, 400.0)
     got = surf.theta_from_ts(tl, ts, lo, hi)
     assert got.tobytes() == theta_by_bisection(surf.ts_g, tl, ts, lo, hi).tobytes()
+    for i in range(3):
+        one = surf.theta_from_ts(400.0, float(ts[i]), float(lo[i]), float(hi[i]))
+        assert one == got[i]
     rng = np.random.default_rng(8)
     hmap, _ = reference_bendmap()
     checked = 0
@@ -143,5 +146,9 @@ def test_array_bisection_near_ties_take_the_exact_design(kernel, monkeypatch):
             got = model.theta_from_ts(tl, ts, 0.5, 19.0)
             want = theta_by_bisection(model.ts_g, tl, ts, 0.5, 19.0)
             assert got.tobytes() == want.tobytes()
+            for t, f in zip(tl[:40], ts[:40], strict=True):  # one query at a time
+                one = model.theta_from_ts(float(t), np.float64(f), np.float64(0.5), 19.0)
+                assert np.ndim(one) == 0
+                assert one == theta_by_bisection(model.ts_g, float(t), float(f), 0.5, 19.0)
             checked += 1
     assert checked > 0

@@ -123,9 +123,34 @@ class SurfaceFit:
         values beyond the range saturate at its ends.
         """
         if all(np.ndim(a) == 0 for a in (tl_g, ts_g, lo_deg, hi_deg)):
+            if _compiled():
+                return self._bisect_one_compiled(float(tl_g), float(ts_g),  # type: ignore[arg-type]
+                                                 float(lo_deg), float(hi_deg))  # type: ignore[arg-type]
             return theta_by_bisection(self.ts_g, tl_g, ts_g, lo_deg, hi_deg)
         return _bisect_surface(self.coef, self.theta_order, self.tl_order, tl_g, ts_g,
                                lo_deg, hi_deg)
+
+    def _bisect_one_compiled(self, tl: float, ts: float, lo: float, hi: float) -> np.ndarray:
+        """:func:`theta_by_bisection` of one query, its certain halvings compiled (as
+        :func:`_bisect_compiled`), the others decided by :meth:`ts_g` as there: the same bits."""
+        from bendmap.hysteresis._numba_surface import sure_halvings
+
+        p, q = self.theta_order, self.tl_order
+        v = (np.float64(tl) - _V_MID_G) / _V_HALF_G
+        table = np.reshape(self.coef, (q + 1, p + 1))
+        v_table = np.array([[v ** j] for j in range(q + 1)])
+        target = np.array([ts])
+        a, b = np.array([lo]), np.array([hi])
+        k = 0
+        while (k := sure_halvings(table, v_table, target, a, b, k, 48, _U_MID_DEG,
+                                  _U_HALF_DEG)) < 48:
+            m = 0.5 * (float(a[0]) + float(b[0]))
+            if self.ts_g(m, tl) < ts:
+                a[0] = m
+            else:
+                b[0] = m
+            k += 1
+        return np.float64(0.5 * (float(a[0]) + float(b[0])))  # type: ignore[return-value]
 
     def to_dict(self) -> dict[str, object]:
         """Plain JSON-ready dict (see :meth:`from_dict`)."""

@@ -118,7 +118,8 @@ class Lockstep:
     def _step_group(group: list[_Move]) -> None:
         robots = [m.robot for m in group]
         sizes = [r.n_units for r in robots]
-        js = joint_set_from_sets([r.joint_set for r in robots])
+        js = robots[0].joint_set if len(robots) == 1 else \
+            joint_set_from_sets([r.joint_set for r in robots])
         theta = np.concatenate([r.state.theta_deg for r in robots])
         res = theta_from_ramps(js, sizes, theta, np.concatenate([m.start for m in group]),
                                np.concatenate([m.end for m in group]),
