@@ -140,27 +140,41 @@ def levels_lolo_rms(statics: Any, n: int, unit: str, direction: str, th: np.ndar
                     tl: np.ndarray, ts: np.ndarray, *, in_deg: bool = False) -> float:
     """Leave-one-level-out RMS of the paper's interpolation (neighbour curves only), of T_s
     [gf], or with ``in_deg`` of the angle error it causes [deg] (see the module docstring)."""
+    err = _lolo_errors(statics, None, n, unit, direction, th, tl, ts)["levels"]
+    return _rms([e * w for e, w in err] if in_deg else [e for e, _ in err])
+
+
+def _lolo_errors(statics: Any, fit: SurfaceFit | None, n: int, unit: str, direction: str,
+                 th: np.ndarray, tl: np.ndarray, ts: np.ndarray
+                 ) -> dict[str, list[tuple[np.ndarray, np.ndarray]]]:
+    """Per held-out level, the T_s errors [gf] of the paper's interpolation (``levels``) and,
+    given ``fit``, of the surface refitted without the level (``surface``), each with the
+    1 / slope [deg/gf] that turns them into angle errors (:func:`_per_deg`); computed once
+    for both scores."""
     from bendmap.statics.curve import ts_from_curve
 
-    err = []
+    out: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {"levels": [], "surface": []}
     for i, sel in _held_out(statics, n, unit, direction, th, tl):
+        per_deg = _per_deg(statics, n, unit, direction, i, th[sel])
         e = _blend(statics, n, unit, direction, i, th[sel], ts_from_curve) - ts[sel]
-        err.append(e * _per_deg(statics, n, unit, direction, i, th[sel]) if in_deg else e)
-    return _rms(err)
+        out["levels"].append((e, per_deg))
+        if fit is not None:
+            p, q = fit.theta_order, fit.tl_order
+            rest = tl != statics.unit_map(n, unit, direction).levels_g[i]
+            coef = lsq_coef(_design(th[rest], tl[rest], p, q), ts[rest])
+            out["surface"].append((_design(th[sel], tl[sel], p, q) @ coef - ts[sel], per_deg))
+    return out
 
 
-def _surface_lolo_rms(statics: Any, fit: SurfaceFit, n: int, unit: str, direction: str,
-                      th: np.ndarray, tl: np.ndarray, ts: np.ndarray, *,
-                      in_deg: bool = False) -> float:
-    p, q = fit.theta_order, fit.tl_order
-    err = []
-    for i, sel in _held_out(statics, n, unit, direction, th, tl):
-        lev = statics.unit_map(n, unit, direction).levels_g[i]
-        rest = tl != lev
-        coef = lsq_coef(_design(th[rest], tl[rest], p, q), ts[rest])
-        e = _design(th[sel], tl[sel], p, q) @ coef - ts[sel]
-        err.append(e * _per_deg(statics, n, unit, direction, i, th[sel]) if in_deg else e)
-    return _rms(err)
+def _scores(statics: Any, fit: SurfaceFit, n: int, unit: str, direction: str, th: np.ndarray,
+            tl: np.ndarray, ts: np.ndarray) -> dict[str, float]:
+    """Both models' leave-one-level-out RMS in T_s [gf] and in angle [deg]."""
+    err = _lolo_errors(statics, fit, n, unit, direction, th, tl, ts)
+    out = {}
+    for model in ("surface", "levels"):
+        out[f"{model}_lolo_rms_g"] = _rms([e for e, _ in err[model]])
+        out[f"{model}_lolo_rms_deg"] = _rms([e * w for e, w in err[model]])
+    return out
 
 
 def select_branch_models(hmap: HysteresisMap, statics: Any, sweeps: Sweeps,
@@ -196,16 +210,12 @@ def select_branch_models(hmap: HysteresisMap, statics: Any, sweeps: Sweeps,
                                      "levels_lolo_rms_g": float("nan"), "chosen": "surface"}
             if isinstance(fit, SurfaceFit) and direction in statics.directions(n):
                 th, tl, ts = branch_points(sweeps, n, unit, direction, settings)
-                s_rms = _surface_lolo_rms(statics, fit, n, unit, direction, th, tl, ts)
-                l_rms = levels_lolo_rms(statics, n, unit, direction, th, tl, ts)
-                s_deg = _surface_lolo_rms(statics, fit, n, unit, direction, th, tl, ts,
-                                          in_deg=True)
-                l_deg = levels_lolo_rms(statics, n, unit, direction, th, tl, ts, in_deg=True)
-                entry.update(surface_lolo_rms_g=s_rms, levels_lolo_rms_g=l_rms,
-                             surface_lolo_rms_deg=s_deg, levels_lolo_rms_deg=l_deg)
-                if not s_deg < (1.0 - SURFACE_MARGIN) * l_deg:
+                entry.update(_scores(statics, fit, n, unit, direction, th, tl, ts))
+                if not entry["surface_lolo_rms_deg"] < (1.0 - SURFACE_MARGIN) * \
+                        entry["levels_lolo_rms_deg"]:
                     entry["chosen"] = "levels"
-                    chosen[direction] = LevelsBranch(statics, n, unit, direction, l_rms)
+                    chosen[direction] = LevelsBranch(statics, n, unit, direction,
+                                                     entry["levels_lolo_rms_g"])
             report[f"{n}:{unit}:{direction}"] = entry
         units[(n, unit)] = replace(br, bend=chosen.get("bend", br.bend),
                                    release=chosen.get("release", br.release))
