@@ -1,6 +1,7 @@
 """One chunk of Monte-Carlo robots (``robot_rows``), this tree against an older commit.
 
     python3 benchmarks/bench_mc_robots.py [--baseline REV] [--robots K] [--rounds N] [--clock cpu]
+                                          [--numpy-too]
 
 The baseline commit's ``src`` is extracted with ``git archive`` into a temporary folder;
 every round computes robots ``0 .. K-1`` of the paper protocol (``--units 3``, seed 1) once
@@ -10,8 +11,11 @@ ratio is the median of the same-round ratios, per robot and per stage. The CPU t
 process per robot (``time.process_time``, every thread) is reported beside the wall time: on
 a shared machine it moves much less with the load. The rows of the two versions (every value
 but the times) are checked identical before anything is reported. Default baseline: the
-commit the fit speed-up started from (``c56260e`` is the one before the lock-stepped
-validation and the event-stepped sweeps).
+commit the compiled twin started from (``e82291d`` is the one before the bit-identical fit
+speed-up, ``c56260e`` the one before the lock-stepped validation and the event-stepped sweeps).
+With ``--numpy-too`` this tree also runs with ``BENDMAP_KERNEL=numpy`` (no compiled kernels),
+a third version in the same rounds. Each child process pays its one-off kernel load (numba's
+import and the cached machine code) inside its first robot, amortised over the K robots.
 """
 
 from __future__ import annotations
@@ -28,7 +32,7 @@ import _bench
 from _bench import emit, median, row
 
 ROOT = Path(__file__).resolve().parents[1]
-BASELINE = "e82291d"
+BASELINE = "b3ee949"
 _CHILD = """
 import json, sys, time, types
 from bendmap.studies import montecarlo as mc
@@ -47,9 +51,10 @@ print(json.dumps({"per_robot_s": dt / len(idx), "cpu_per_robot_s": dc / len(idx)
 """
 
 
-def _run(src: Path, robots: int, clock: str) -> dict:
+def _run(src: Path, robots: int, clock: str, kernel: str = "auto") -> dict:
     env = {**os.environ, "PYTHONPATH": str(src), "OPENBLAS_NUM_THREADS": "1",
-           "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}  # as on a Dask worker
+           "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",  # as on a Dask worker
+           "BENDMAP_KERNEL": kernel}
     out = subprocess.run([sys.executable, "-c", _CHILD, str(robots), clock], env=env, check=True,
                          capture_output=True, text=True).stdout
     return json.loads(out.splitlines()[-1])
@@ -62,6 +67,8 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--clock", choices=("wall", "cpu"), default="wall",
                     help="stage times in wall or CPU seconds (CPU: steadier under load)")
+    ap.add_argument("--numpy-too", action="store_true",
+                    help="also run this tree with BENDMAP_KERNEL=numpy (a third version)")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         dest = Path(tmp) / "base"
@@ -69,33 +76,44 @@ def main() -> None:
         tar = subprocess.run(["git", "-C", str(ROOT), "archive", a.baseline, "src"],
                              capture_output=True, check=True).stdout
         subprocess.run(["tar", "-x", "-C", str(dest)], input=tar, check=True)
-        versions = {a.baseline: dest / "src", "this tree": Path(_bench.SRC)}
+        versions = {a.baseline: (dest / "src", "auto"), "this tree": (Path(_bench.SRC), "auto")}
+        if a.numpy_too:
+            versions["this tree, numpy kernel"] = (Path(_bench.SRC), "numpy")
         got: dict[str, list[dict]] = {k: [] for k in versions}
         for _ in range(a.rounds):
-            for name, src in versions.items():
-                got[name].append(_run(src, a.robots, a.clock))
-    base, new = got[a.baseline], got["this tree"]
-    if any(b["rows"] != n["rows"] for b, n in zip(base, new, strict=True)):
-        raise SystemExit("the two versions gave different rows")
+            for name, (src, kernel) in versions.items():
+                got[name].append(_run(src, a.robots, a.clock, kernel))
+    base = got[a.baseline]
+    for other in list(versions)[1:]:
+        if any(b["rows"] != n["rows"] for b, n in zip(base, got[other], strict=True)):
+            raise SystemExit(f"{a.baseline} and {other} gave different rows")
+    rows = _table(a, base, got["this tree"], "this tree")
+    if a.numpy_too:
+        rows += _table(a, base, got["this tree, numpy kernel"], "this tree, numpy kernel")
+    emit(rows)
+
+
+def _table(a: argparse.Namespace, base: list[dict], new: list[dict], label: str) -> list:
+    """The rows of one version against the baseline (medians; same-round ratios)."""
     name = (f"montecarlo robots (paper protocol, --units 3, {a.robots} robots in one chunk, "
             f"stages in {a.clock} s)")
     ratio = median([b["per_robot_s"] / n["per_robot_s"] for b, n in zip(base, new, strict=True)])
     cpu = median([b["cpu_per_robot_s"] / n["cpu_per_robot_s"]
                   for b, n in zip(base, new, strict=True)])
     rows = [row(name, f"per robot ({a.baseline})", median([b["per_robot_s"] for b in base]), "s"),
-            row(name, "per robot (this tree)", median([n["per_robot_s"] for n in new]), "s",
+            row(name, f"per robot ({label})", median([n["per_robot_s"] for n in new]), "s",
                 ratio=ratio, ratio_to=f"faster than {a.baseline}"),
             row(name, f"CPU per robot ({a.baseline})",
                 median([b["cpu_per_robot_s"] for b in base]), "s"),
-            row(name, "CPU per robot (this tree)", median([n["cpu_per_robot_s"] for n in new]),
+            row(name, f"CPU per robot ({label})", median([n["cpu_per_robot_s"] for n in new]),
                 "s", ratio=cpu, ratio_to=f"less CPU than {a.baseline}")]
     for s in base[0]["stages"]:
         rows.append(row(name, f"  {s} ({a.baseline})", median([r["stages"][s] for r in base]), "s"))
-        rows.append(row(name, f"  {s} (this tree)", median([r["stages"][s] for r in new]), "s",
+        rows.append(row(name, f"  {s} ({label})", median([r["stages"][s] for r in new]), "s",
                         ratio=median([b["stages"][s] / n["stages"][s]
                                       for b, n in zip(base, new, strict=True)]),
                         ratio_to=f"faster than {a.baseline}"))
-    emit(rows)
+    return rows
 
 
 if __name__ == "__main__":
