@@ -21,7 +21,6 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 from functools import lru_cache
-from typing import Any
 
 import numpy as np
 
@@ -93,11 +92,11 @@ def theta_from_ramps_compiled(js: JointSet, sizes: np.ndarray, theta_deg: np.nda
 
 def sweep_samples_compiled(js: JointSet, chains: np.ndarray, tl_g: np.ndarray,
                            theta_deg: np.ndarray, *, step_g: float, every: int,
-                           overtravel_g: float, max_ts_g: float) -> Any:
+                           overtravel_g: float, max_ts_g: float) -> tuple[np.ndarray, ...]:
     """:func:`bendmap.twin.sweep_stepping.sweep_samples` compiled: every sweep increment by
-    increment, as the step loop ran them (the same samples, bit for bit; in sweep order)."""
+    increment, as the step loop ran them (the same samples, bit for bit; in sweep order).
+    Returns the fields of a :class:`~bendmap.twin.sweep_stepping.SweepSamples`, in order."""
     from bendmap.twin._numba_ramps import sweeps
-    from bendmap.twin.sweep_stepping import SweepSamples
 
     if js.overshoot != 0:
         raise DataError("the compiled twin kernel has no dynamic overshoot; use the numpy path")
@@ -119,5 +118,5 @@ def sweep_samples_compiled(js: JointSet, chains: np.ndarray, tl_g: np.ndarray,
         if n >= 0:
             break
         cap *= 2  # pragma: no cover - the bound above holds for the sweeps' ramps
-    return SweepSamples(out_i[:n, 0], out_i[:n, 1].astype(bool), out_i[:n, 2], out_f[:n, 0],
-                        out_f[:n, 1], out_th[:n], finish)
+    return (out_i[:n, 0], out_i[:n, 1].astype(bool), out_i[:n, 2], out_f[:n, 0], out_f[:n, 1],
+            out_th[:n], finish)
