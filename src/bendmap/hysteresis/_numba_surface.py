@@ -1,5 +1,6 @@
-"""The numba part of :func:`bendmap.hysteresis.surface._bisect_surface` (imported only when
-numba is installed and chosen: ``bendmap.twin.kernel.backend``).
+"""The numba path of the surface bisections of :mod:`bendmap.hysteresis.surface` (imported
+only when numba is installed and chosen: ``bendmap.twin.kernel.backend``): on arrays
+(:func:`bisect_arrays`) and for one query (:func:`bisect_one`).
 
 :func:`sure_halvings` runs the bisection's halvings for as long as every row's side of its
 target is certain from a Horner evaluation of the surface and a bound on how far the exact
@@ -9,6 +10,7 @@ within that bound, which the caller then decides by the exact design.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numba
@@ -54,3 +56,58 @@ def sure_halvings(coef: Any, vp: Any, ts: Any, lo: Any, hi: Any, start: int, sto
             else:
                 hi[r] = mid
     return stop
+
+
+def bisect_arrays(coef: np.ndarray, p: int, q: int, vp: list[np.ndarray], ts: np.ndarray,
+                  lo: np.ndarray, hi: np.ndarray, u_scale: tuple[float, float]) -> np.ndarray:
+    """:func:`bendmap.hysteresis.surface._bisect_surface` with numba (``bendmap[fast]``):
+    the halvings whose every decision is certain from a Horner evaluation and its error bound
+    run compiled (:func:`sure_halvings`); the others (near the root, typically the last
+    quarter) are decided by the exact design, as on the numpy path. Every decision is the
+    exact one, so the bits are the same. ``vp``: the powers ``v ** j``; ``u_scale``: the
+    centre and half-width of ``u`` [deg]."""
+    u_mid, u_half = u_scale
+    table = np.ascontiguousarray(np.reshape(coef, (q + 1, p + 1)), dtype=float)
+    v_table = np.ascontiguousarray(np.vstack(vp), dtype=float)
+    ts = np.ascontiguousarray(ts)
+    lo, hi = np.ascontiguousarray(lo), np.ascontiguousarray(hi)
+    out: np.ndarray | None = None
+    k = 0
+    while (k := sure_halvings(table, v_table, ts, lo, hi, k, 48, u_mid, u_half)) < 48:
+        if out is None:
+            out = np.empty((ts.size, (p + 1) * (q + 1)))
+            ones = np.ones_like(ts)  # u ** 0, whatever u
+            for j in range(q + 1):
+                np.multiply(ones, vp[j], out=out[:, j * (p + 1)])
+        mid = 0.5 * (lo + hi)
+        u = (mid - u_mid) / u_half
+        for i in range(1, p + 1):
+            ui = u ** i
+            for j in range(q + 1):
+                np.multiply(ui, vp[j], out=out[:, j * (p + 1) + i])
+        up = out @ coef < ts
+        lo, hi = np.where(up, mid, lo), np.where(up, hi, mid)
+        k += 1
+    return 0.5 * (lo + hi)  # type: ignore[no-any-return]
+
+
+def bisect_one(coef: np.ndarray, p: int, q: int, ts_of: Callable[[float, float], Any],
+               v: float, tl: float, ts: float, lo: float, hi: float,
+               u_scale: tuple[float, float]) -> np.ndarray:
+    """:func:`~bendmap.hysteresis.surface.theta_by_bisection` of one query on a surface
+    (``ts_of``, its ``coef`` and orders; ``v`` the scaled ``tl``), its certain halvings
+    compiled (as :func:`bisect_arrays`), the others decided by ``ts_of`` as there: the same
+    bits."""
+    table = np.reshape(coef, (q + 1, p + 1))
+    v_table = np.array([[v ** j] for j in range(q + 1)])
+    target = np.array([ts])
+    a, b = np.array([lo]), np.array([hi])
+    k = 0
+    while (k := sure_halvings(table, v_table, target, a, b, k, 48, *u_scale)) < 48:
+        m = 0.5 * (float(a[0]) + float(b[0]))
+        if ts_of(m, tl) < ts:
+            a[0] = m
+        else:
+            b[0] = m
+        k += 1
+    return np.float64(0.5 * (float(a[0]) + float(b[0])))  # type: ignore[return-value]

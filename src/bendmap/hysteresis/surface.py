@@ -124,33 +124,16 @@ class SurfaceFit:
         """
         if all(np.ndim(a) == 0 for a in (tl_g, ts_g, lo_deg, hi_deg)):
             if _compiled():
-                return self._bisect_one_compiled(float(tl_g), float(ts_g),  # type: ignore[arg-type]
-                                                 float(lo_deg), float(hi_deg))  # type: ignore[arg-type]
+                from bendmap.hysteresis._numba_surface import bisect_one
+
+                t = float(tl_g)  # type: ignore[arg-type]
+                v = (np.float64(t) - _V_MID_G) / _V_HALF_G  # as _ts_scalar
+                return bisect_one(self.coef, self.theta_order, self.tl_order, self.ts_g, v, t,
+                                  float(ts_g), float(lo_deg),  # type: ignore[arg-type]
+                                  float(hi_deg), (_U_MID_DEG, _U_HALF_DEG))  # type: ignore[arg-type]
             return theta_by_bisection(self.ts_g, tl_g, ts_g, lo_deg, hi_deg)
         return _bisect_surface(self.coef, self.theta_order, self.tl_order, tl_g, ts_g,
                                lo_deg, hi_deg)
-
-    def _bisect_one_compiled(self, tl: float, ts: float, lo: float, hi: float) -> np.ndarray:
-        """:func:`theta_by_bisection` of one query, its certain halvings compiled (as
-        :func:`_bisect_compiled`), the others decided by :meth:`ts_g` as there: the same bits."""
-        from bendmap.hysteresis._numba_surface import sure_halvings
-
-        p, q = self.theta_order, self.tl_order
-        v = (np.float64(tl) - _V_MID_G) / _V_HALF_G
-        table = np.reshape(self.coef, (q + 1, p + 1))
-        v_table = np.array([[v ** j] for j in range(q + 1)])
-        target = np.array([ts])
-        a, b = np.array([lo]), np.array([hi])
-        k = 0
-        while (k := sure_halvings(table, v_table, target, a, b, k, 48, _U_MID_DEG,
-                                  _U_HALF_DEG)) < 48:
-            m = 0.5 * (float(a[0]) + float(b[0]))
-            if self.ts_g(m, tl) < ts:
-                a[0] = m
-            else:
-                b[0] = m
-            k += 1
-        return np.float64(0.5 * (float(a[0]) + float(b[0])))  # type: ignore[return-value]
 
     def to_dict(self) -> dict[str, object]:
         """Plain JSON-ready dict (see :meth:`from_dict`)."""
@@ -214,7 +197,9 @@ def _bisect_surface(coef: np.ndarray, p: int, q: int, tl_g: np.ndarray | float,
     v = (tl - _V_MID_G) / _V_HALF_G
     vp = [v ** j for j in range(q + 1)]
     if tl.ndim == 1 and _compiled():
-        return _bisect_compiled(coef, p, q, vp, ts, lo, hi)
+        from bendmap.hysteresis._numba_surface import bisect_arrays
+
+        return bisect_arrays(coef, p, q, vp, ts, lo, hi, (_U_MID_DEG, _U_HALF_DEG))
     out = np.empty((*tl.shape, (p + 1) * (q + 1)))
     ones = np.ones_like(v)  # u ** 0, whatever u
     for j in range(q + 1):
@@ -236,39 +221,6 @@ def _compiled() -> bool:
     from bendmap.twin.kernel import backend
 
     return backend() == "numba"
-
-
-def _bisect_compiled(coef: np.ndarray, p: int, q: int, vp: list[np.ndarray], ts: np.ndarray,
-                     lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """:func:`_bisect_surface` with numba (``bendmap[fast]``): the halvings whose every
-    decision is certain from a Horner evaluation and its error bound run compiled
-    (:func:`bendmap.hysteresis._numba_surface.sure_halvings`); the others (near the root,
-    typically the last quarter) are decided by the exact design, as on the numpy path. Every
-    decision is the exact one, so the bits are the same."""
-    from bendmap.hysteresis._numba_surface import sure_halvings
-
-    table = np.ascontiguousarray(np.reshape(coef, (q + 1, p + 1)), dtype=float)
-    v_table = np.ascontiguousarray(np.vstack(vp), dtype=float)
-    ts = np.ascontiguousarray(ts)
-    lo, hi = np.ascontiguousarray(lo), np.ascontiguousarray(hi)
-    out: np.ndarray | None = None
-    k = 0
-    while (k := sure_halvings(table, v_table, ts, lo, hi, k, 48, _U_MID_DEG, _U_HALF_DEG)) < 48:
-        if out is None:
-            out = np.empty((ts.size, (p + 1) * (q + 1)))
-            ones = np.ones_like(ts)  # u ** 0, whatever u
-            for j in range(q + 1):
-                np.multiply(ones, vp[j], out=out[:, j * (p + 1)])
-        mid = 0.5 * (lo + hi)
-        u = (mid - _U_MID_DEG) / _U_HALF_DEG
-        for i in range(1, p + 1):
-            ui = u ** i
-            for j in range(q + 1):
-                np.multiply(ui, vp[j], out=out[:, j * (p + 1) + i])
-        up = out @ coef < ts
-        lo, hi = np.where(up, mid, lo), np.where(up, hi, mid)
-        k += 1
-    return 0.5 * (lo + hi)  # type: ignore[no-any-return]
 
 
 def _columns(p: int, q: int, p_max: int) -> np.ndarray:
