@@ -97,3 +97,24 @@ def test_branch_ranges_raise_outside_the_levels_unless_extrapolating(hmap1):
 
 def test_repr_is_short(hmap2):
     assert repr(hmap2) == f"HysteresisMap(sizes=(2,), units={len(hmap2.units)})"
+
+
+def test_scalar_ranges_are_the_array_path_bit_for_bit(hmap1, hmap2):
+    rng = np.random.default_rng(7)
+    for br in (*hmap1.units.values(), *hmap2.units.values()):
+        a, b = float(br.levels_g[0]), float(br.levels_g[-1])
+        # inside, on every level, beyond both ends (extrapolated) and NaN
+        tls = [*rng.uniform(a, b, 200).tolist(), *br.levels_g.tolist(),
+               *rng.uniform(a - 300.0, b + 300.0, 50).tolist(), float("nan"), int(a) + 1]
+        for tl in tls:
+            for direction in ("bend", "release"):
+                ext = not a <= tl <= b
+                got = br.theta_range_deg(tl, direction, extrapolate=ext)
+                want = br.theta_range_deg(np.asarray([tl], float), direction, extrapolate=ext)
+                for g, w in zip(got, want, strict=True):
+                    assert isinstance(g, np.ndarray) and g.shape == ()
+                    np.testing.assert_array_equal(g, w[0])
+                    assert g.tobytes() == w[0].tobytes() or np.isnan(w[0])
+    br = hmap1.branches(1, "unit")
+    with pytest.raises(InfeasibleError, match="direction=release: T_l=-5 g is outside"):
+        br.theta_range_deg(-5.0, "release")

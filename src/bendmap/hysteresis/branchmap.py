@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any, Protocol
 
 import numpy as np
@@ -31,7 +32,7 @@ import numpy as np
 from bendmap.errors import DataError, InfeasibleError
 from bendmap.hysteresis.surface import SurfaceFit, surface_from_points
 from bendmap.naming import check_direction, check_n_units, check_unit, unit_names
-from bendmap.statics.levels import interp_levels
+from bendmap.statics.levels import blend_levels, check_levels, interp_levels
 from bendmap.sweeps.branches import BranchSettings, branch_points
 from bendmap.sweeps.table import Sweeps
 
@@ -110,13 +111,41 @@ class UnitBranches:
         (``reason="tl_range"``) unless ``extrapolate``
         (:func:`bendmap.statics.levels.interp_levels`).
         """
-        if check_direction(direction) == "bend":
+        bend = check_direction(direction) == "bend"
+        if isinstance(tl_g, float | int) and not isinstance(tl_g, bool):
+            got = self._range_scalar(float(tl_g), bend, extrapolate)
+            if got is not None:
+                return got
+        if bend:
             lo, hi = self.bend_theta_onset_deg, self.bend_theta_max_deg
         else:
             lo, hi = self.release_theta_onset_deg, self.release_theta_max_deg
         where = f"n_units={self.n_units}, unit={self.unit}, direction={direction}"
         return (interp_levels(tl_g, self.levels_g, lo, extrapolate=extrapolate, where=where),
                 interp_levels(tl_g, self.levels_g, hi, extrapolate=True))
+
+    @cached_property
+    def _range_lists(self) -> tuple[list[float], list[float], dict[bool, tuple[list[float], ...]]]:
+        """The levels, ``1 / diff(levels)`` and the ranges as Python floats (scalar path)."""
+        lv = check_levels(self.levels_g)  # the array path's DataError on bad levels
+        return (lv.tolist(), (1.0 / np.diff(lv)).tolist(),
+                {True: (self.bend_theta_onset_deg.tolist(), self.bend_theta_max_deg.tolist()),
+                 False: (self.release_theta_onset_deg.tolist(),
+                         self.release_theta_max_deg.tolist())})
+
+    def _range_scalar(self, tl: float, bend: bool, extrapolate: bool
+                      ) -> tuple[np.ndarray, np.ndarray] | None:
+        """:meth:`theta_range_deg` of one T_l with the float operations of
+        :func:`~bendmap.statics.levels.interp_levels` (same bits); None when it must raise."""
+        lv, inv, ranges = self._range_lists
+        if not extrapolate and (tl < lv[0] or tl > lv[-1]):
+            return None  # the array path raises its error
+        j = 0
+        for t in lv[1:-1]:
+            j += tl >= t
+        w = (tl - lv[j]) * inv[j]
+        lo, hi = ranges[bend]
+        return (np.array(blend_levels(j, w, lo)), np.array(blend_levels(j, w, hi)))
 
     def _surface(self, direction: str) -> BranchModel:
         return self.bend if check_direction(direction) == "bend" else self.release
