@@ -72,17 +72,10 @@ def test_a_validation_robot_reads_the_same_angles_on_both_paths(monkeypatch):
     assert max(abs(v) for v in got["numba"][-1]) > 5.0
 
 
-def test_the_backend_switch(monkeypatch):
-    monkeypatch.setenv("BENDMAP_KERNEL", "numpy")
-    assert kernel.backend() == "numpy"
-    monkeypatch.setenv("BENDMAP_KERNEL", "numba")
-    assert kernel.backend() == "numba"
-    monkeypatch.setenv("BENDMAP_KERNEL", "auto")
-    assert kernel.backend() == "numba"
-    monkeypatch.setenv("BENDMAP_KERNEL", "fortran")
-    with pytest.raises(DataError, match=r"BENDMAP_KERNEL='fortran': expected one of "
-                                        r"auto, numba, numpy"):
-        kernel.backend()
+def test_the_backend_switch_is_the_shared_one():
+    from bendmap import _compiled
+
+    assert kernel.backend is _compiled.backend and kernel.BACKENDS == _compiled.BACKENDS
 
 
 def test_the_compiled_kernel_refuses_the_dynamic_overshoot():

@@ -1,5 +1,5 @@
 """The numba path of the surface bisections of :mod:`bendmap.hysteresis.surface` (imported
-only when numba is installed and chosen: ``bendmap.twin.kernel.backend``): on arrays
+only when numba is installed and chosen: ``bendmap._compiled.backend``): on arrays
 (:func:`bisect_arrays`) and for one query (:func:`bisect_one`).
 
 :func:`sure_halvings` runs the bisection's halvings for as long as every row's side of its

@@ -218,7 +218,7 @@ def _bisect_surface(coef: np.ndarray, p: int, q: int, tl_g: np.ndarray | float,
 
 
 def _compiled() -> bool:
-    from bendmap.twin.kernel import backend
+    from bendmap._compiled import backend
 
     return backend() == "numba"
 

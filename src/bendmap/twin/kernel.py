@@ -12,47 +12,24 @@ tensions, so every joint follows its own ramp, increment by increment, with no w
 numba is optional (``pip install 'bendmap[fast]'``) and imported lazily, on the first ramp;
 its machine code is cached on disk (``cache=True``), so a Dask worker loads it instead of
 compiling it. The dynamic overshoot (``JointSet.overshoot > 0``: an energy bisection) stays
-on the numpy path. ``BENDMAP_KERNEL`` chooses: ``auto`` (default: numba when it is
-installed), ``numba`` (required: a missing numba raises with the install line) or ``numpy``.
+on the numpy path. ``BENDMAP_KERNEL`` chooses (:func:`bendmap._compiled.backend`, re-exported
+here): ``auto`` (default: numba when it is installed), ``numba`` (required: a missing numba
+raises with the install line) or ``numpy``.
 """
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable
 from functools import lru_cache
 
 import numpy as np
 
+from bendmap._compiled import BACKENDS, backend
 from bendmap.errors import DataError, require
 from bendmap.twin.model import JointSet
 
 __all__ = ["BACKENDS", "backend", "compiled_ramps", "theta_from_ramps_compiled",
            "sweep_samples_compiled"]
-
-#: Values of ``BENDMAP_KERNEL``.
-BACKENDS: tuple[str, ...] = ("auto", "numba", "numpy")
-_ENV = "BENDMAP_KERNEL"
-
-
-def backend() -> str:
-    """The kernel :func:`~bendmap.twin.batch.theta_from_ramps` uses: ``numba`` or ``numpy``."""
-    choice = os.environ.get(_ENV, "auto").strip().lower() or "auto"
-    if choice not in BACKENDS:
-        raise DataError(f"{_ENV}={choice!r}: expected one of {', '.join(BACKENDS)}")
-    if choice == "numpy":
-        return "numpy"
-    if choice == "numba":
-        compiled_ramps()
-        return "numba"
-    return "numba" if _numba_installed() else "numpy"
-
-
-@lru_cache(maxsize=1)
-def _numba_installed() -> bool:
-    import importlib.util
-
-    return importlib.util.find_spec("numba") is not None
 
 
 @lru_cache(maxsize=1)
