@@ -132,3 +132,21 @@ def test_one_query_on_the_levels_kernel_equals_the_generic_bisection(data):
     assert arrays.shape == (2,) and np.all((arrays > 0.5) & (arrays < 19.0))
     with pytest.raises(InfeasibleError, match="must be finite"):  # the generic path's error
         br.theta_from_ts(float("nan"), 900.0, 0.5, 19.0)
+
+
+def test_the_compiled_levels_bisection_is_the_python_one_bit_for_bit(data, monkeypatch):
+    pytest.importorskip("numba")
+    _, statics, _ = data
+    rng = np.random.default_rng(11)
+    tls = rng.uniform(-200.0, 1400.0, 60)  # inside the levels and both ends continued
+    tss = rng.uniform(-100.0, 3500.0, 60)
+    got = {}
+    for kernel in ("numba", "numpy"):
+        monkeypatch.setenv("BENDMAP_KERNEL", kernel)
+        got[kernel] = [LevelsBranch(statics, 2, unit, d).theta_from_ts(
+            float(tl), float(ts), 0.5, 19.0)
+            for unit in ("distal", "proximal") for d in ("bend", "release")
+            for tl, ts in zip(tls, tss, strict=True)]
+    assert [g.tobytes() for g in got["numba"]] == [g.tobytes() for g in got["numpy"]]
+    assert all(type(g) is np.float64 for g in got["numba"])
+    assert len({float(g) for g in got["numba"]}) > 100  # not all saturated at one end

@@ -111,3 +111,32 @@ def bisect_one(coef: np.ndarray, p: int, q: int, ts_of: Callable[[float, float],
             b[0] = m
         k += 1
     return np.float64(0.5 * (float(a[0]) + float(b[0])))  # type: ignore[return-value]
+
+
+@numba.njit(cache=True, nogil=True)
+def _level_ts(coef: Any, cen: Any, scl: Any, brk: Any, j: int, theta: float) -> float:
+    """``LevelKernel.level_ts_scalar``: the piece of ``theta`` on level ``j``, Horner's rule
+    from the top row of ``coef`` (a leading zero stays zero: the bits of the trimmed terms)."""
+    p = 4 * j + (theta > brk[j, 0]) + (theta > brk[j, 1]) + (theta > brk[j, 2])
+    u = (theta - cen[p]) * scl[p]
+    r = coef[coef.shape[0] - 1, p]
+    for i in range(coef.shape[0] - 2, -1, -1):
+        r = r * u + coef[i, p]
+    return r  # type: ignore[no-any-return]
+
+
+@numba.njit(cache=True, nogil=True)
+def bisect_levels(coef: Any, cen: Any, scl: Any, brk: Any, j: int, w: float, ts: float,
+                  lo: float, hi: float) -> float:
+    """``bendmap.hysteresis.selection._bisect_kernel`` compiled: 48 halvings on
+    ``LevelKernel.blend_ts_scalar`` at the interval ``(j, w)``, the same operations (and so
+    the same bits); ``coef``, ``cen``, ``scl``, ``brk`` are the kernel's arrays."""
+    for _ in range(48):
+        m = 0.5 * (lo + hi)
+        a = _level_ts(coef, cen, scl, brk, j, m)
+        b = _level_ts(coef, cen, scl, brk, j + 1, m)
+        if a + w * (b - a) < ts:
+            lo = m
+        else:
+            hi = m
+    return 0.5 * (lo + hi)
