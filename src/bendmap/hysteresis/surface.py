@@ -123,6 +123,14 @@ class SurfaceFit:
         values beyond the range saturate at its ends.
         """
         if all(np.ndim(a) == 0 for a in (tl_g, ts_g, lo_deg, hi_deg)):
+            if _compiled():
+                from bendmap.hysteresis._numba_surface import bisect_one
+
+                t = float(tl_g)  # type: ignore[arg-type]
+                v = (np.float64(t) - _V_MID_G) / _V_HALF_G  # as _ts_scalar
+                return bisect_one(self.coef, self.theta_order, self.tl_order, self.ts_g, v, t,
+                                  float(ts_g), float(lo_deg),  # type: ignore[arg-type]
+                                  float(hi_deg), (_U_MID_DEG, _U_HALF_DEG))  # type: ignore[arg-type]
             return theta_by_bisection(self.ts_g, tl_g, ts_g, lo_deg, hi_deg)
         return _bisect_surface(self.coef, self.theta_order, self.tl_order, tl_g, ts_g,
                                lo_deg, hi_deg)
@@ -188,6 +196,10 @@ def _bisect_surface(coef: np.ndarray, p: int, q: int, tl_g: np.ndarray | float,
                       np.broadcast_arrays(tl_g, ts_g, lo_deg, hi_deg))
     v = (tl - _V_MID_G) / _V_HALF_G
     vp = [v ** j for j in range(q + 1)]
+    if tl.ndim == 1 and _compiled():
+        from bendmap.hysteresis._numba_surface import bisect_arrays
+
+        return bisect_arrays(coef, p, q, vp, ts, lo, hi, (_U_MID_DEG, _U_HALF_DEG))
     out = np.empty((*tl.shape, (p + 1) * (q + 1)))
     ones = np.ones_like(v)  # u ** 0, whatever u
     for j in range(q + 1):
@@ -203,6 +215,12 @@ def _bisect_surface(coef: np.ndarray, p: int, q: int, tl_g: np.ndarray | float,
         lo = np.where(up, mid, lo)
         hi = np.where(up, hi, mid)
     return 0.5 * (lo + hi)  # type: ignore[no-any-return]
+
+
+def _compiled() -> bool:
+    from bendmap._compiled import backend
+
+    return backend() == "numba"
 
 
 def _columns(p: int, q: int, p_max: int) -> np.ndarray:
