@@ -102,7 +102,8 @@ def test_plan_approaches_are_the_verifiers():
     from bendmap.planning.verify import APPROACHES as VERIFY
     from bendmap.validation.sections import SECTION_METHODS as SECTIONS
 
-    assert set(APPROACHES) == set(VERIFY) | set(SECTIONS_VERIFY) and SECTION_METHODS == SECTIONS and ROBOTS == ("twin", "bench")
+    assert APPROACHES == tuple(dict.fromkeys(VERIFY + SECTIONS_VERIFY))  # both, in order
+    assert SECTION_METHODS == SECTIONS and ROBOTS == ("twin", "bench")
 
 
 def test_planner_choices_are_the_registries():

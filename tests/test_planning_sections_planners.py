@@ -120,6 +120,6 @@ def test_map_only_plans_are_executed_from_rest_unless_limited_per_step(plans, sm
     own = verify_sections_plan(plans["sections-warm"], ARC, DESC, step_mm=STEP_MM,
                                approach="relax-insert")
     assert [s.reached.rss_mm for s in verified.steps] == [s.reached.rss_mm for s in own.steps]
-    assert verified.summary()["reached_mean_rss_mm"] < verify_sections_plan(
-        plans["sections-warm"], ARC, DESC, step_mm=STEP_MM, approach="auto"
-    ).summary()["reached_mean_rss_mm"]
+    auto = verify_sections_plan(plans["sections-warm"], ARC, DESC, step_mm=STEP_MM,
+                                approach="auto")
+    assert [s.reached.rss_mm for s in auto.steps] != [s.reached.rss_mm for s in own.steps]

@@ -3,10 +3,11 @@
 numba is optional (``pip install 'bendmap[fast]'``). The compiled kernels (the twin's ramps
 and sweeps, :mod:`bendmap.twin.kernel`; the surface bisections,
 :mod:`bendmap.hysteresis._numba_surface`) give the same bits as their numpy paths, which stay.
-``BENDMAP_KERNEL`` chooses for all of them: ``auto`` (default: numba when it is installed),
-``numba`` (required: a missing numba raises with the install line) or ``numpy``. This module
-imports neither numba nor any bendmap package but ``errors``, so the numerical packages can
-ask it without importing one another.
+``BENDMAP_KERNEL`` chooses for all of them: ``auto`` (default: numba when it imports; a
+broken install warns and falls back), ``numba`` (required: a missing or broken numba raises
+with the install line) or ``numpy``. This module imports no bendmap package but ``errors``
+(and numba only when asked, to check it), so the numerical packages can ask it without
+importing one another.
 """
 
 from __future__ import annotations
@@ -44,6 +45,19 @@ def _require_numba() -> None:
 
 @lru_cache(maxsize=1)
 def _numba_installed() -> bool:
+    """numba can be imported. Installed but broken (e.g. built for another numpy): a warning,
+    once, and the numpy kernels."""
     import importlib.util
 
-    return importlib.util.find_spec("numba") is not None
+    if importlib.util.find_spec("numba") is None:
+        return False
+    try:
+        import numba  # noqa: F401
+    except (ImportError, RuntimeError, OSError) as exc:
+        import warnings
+
+        warnings.warn(f"numba is installed but cannot be imported ({exc}); the numpy kernels "
+                      f"run instead (BENDMAP_KERNEL=numpy silences this)", RuntimeWarning,
+                      stacklevel=3)
+        return False
+    return True

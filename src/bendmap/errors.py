@@ -72,8 +72,14 @@ def require(module: str, extra: str) -> Any:
 
     try:
         return importlib.import_module(module)
-    except ImportError as exc:  # pragma: no cover - message checked in tests via a fake name
-        raise MissingDependencyError(
-            f"optional dependency {module!r} is not installed; "
-            f"install it with: python3 -m pip install 'bendmap[{extra}]'"
+    except ImportError as exc:
+        missing = exc.name if isinstance(exc, ModuleNotFoundError) else None
+        if missing is not None and (module == missing or module.startswith(missing + ".")):
+            raise MissingDependencyError(
+                f"optional dependency {module!r} is not installed; "
+                f"install it with: python3 -m pip install 'bendmap[{extra}]'"
+            ) from exc
+        raise MissingDependencyError(  # installed, but broken (e.g. built for another numpy)
+            f"optional dependency {module!r} is installed but cannot be imported ({exc}); "
+            f"reinstall it with: python3 -m pip install --upgrade 'bendmap[{extra}]'"
         ) from exc

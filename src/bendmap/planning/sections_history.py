@@ -110,7 +110,6 @@ def _step(rel: SectionsRelease, st: SectionsStep, desc: RobotDescription, prev_x
             cands = np.clip(best_x + np.vstack([axis, noise]), lo, hi)
         th = _predict(rel, st.n_outside, prev_x, theta, cands, n_sub)
         c = _cost(st, th, desc)
-
         i = int(np.argmin(c))
         if c[i] < best_c:
             best_x, best_th, best_c = cands[i], th[i], float(c[i])

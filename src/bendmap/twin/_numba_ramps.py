@@ -14,7 +14,7 @@ import numba
 import numpy as np
 
 from bendmap.naming import N_PER_G
-from bendmap.twin.model import _TOL
+from bendmap.twin.model import _TOL  # compiled in as constants: numba's cache keys on this file only
 
 _GROW = 1 + _TOL
 _jit = numba.njit(cache=True, nogil=True)

@@ -13,7 +13,7 @@ numba is optional (``pip install 'bendmap[fast]'``) and imported lazily, on the 
 its machine code is cached on disk (``cache=True``), so a Dask worker loads it instead of
 compiling it. The dynamic overshoot (``JointSet.overshoot > 0``: an energy bisection) stays
 on the numpy path. ``BENDMAP_KERNEL`` chooses (:func:`bendmap._compiled.backend`, re-exported
-here): ``auto`` (default: numba when it is installed), ``numba`` (required: a missing numba
+here): ``auto`` (default: numba when it imports), ``numba`` (required: a missing numba
 raises with the install line) or ``numpy``.
 """
 

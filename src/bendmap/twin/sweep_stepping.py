@@ -192,9 +192,11 @@ def sweep_samples(js: JointSet, chains: np.ndarray, tl_g: np.ndarray, theta_deg:
     ``T_s = T_l``; ``chains`` (C,) joints per sweep, ``tl_g`` (C,) its T_l [gf]."""
     chains = np.asarray(chains, np.int64)
     if js.overshoot == 0 and backend() == "numba":  # the same samples, compiled
-        return SweepSamples(*sweep_samples_compiled(
+        step, falling, sim, ts_g, travel_g, theta, finish = sweep_samples_compiled(
             js, chains, tl_g, theta_deg, step_g=step_g, every=every, overtravel_g=overtravel_g,
-            max_ts_g=max_ts_g))
+            max_ts_g=max_ts_g)
+        return SweepSamples(step=step, falling=falling, sim=sim, ts_g=ts_g, travel_g=travel_g,
+                            theta_deg=theta, finish_step=finish)
     n_sim = chains.size
     starts = np.concatenate(([0], np.cumsum(chains)[:-1]))
     ramp = _Ramp(js, np.repeat(np.arange(n_sim), chains), starts, tl_g, step_g, every,
