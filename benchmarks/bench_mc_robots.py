@@ -1,7 +1,7 @@
 """One chunk of Monte-Carlo robots (``robot_rows``), this tree against an older commit.
 
     python3 benchmarks/bench_mc_robots.py [--baseline REV] [--robots K] [--rounds N] [--clock cpu]
-                                          [--numpy-too]
+                                          [--numpy-too] [--fast-too]
 
 The baseline commit's ``src`` is extracted with ``git archive`` into a temporary folder;
 every round computes robots ``0 .. K-1`` of the paper protocol (``--units 3``, seed 1) once
@@ -14,7 +14,10 @@ but the times) are checked identical before anything is reported. Default baseli
 commit the compiled twin started from (``e82291d`` is the one before the bit-identical fit
 speed-up, ``c56260e`` the one before the lock-stepped validation and the event-stepped sweeps).
 With ``--numpy-too`` this tree also runs with ``BENDMAP_KERNEL=numpy`` (no compiled kernels),
-a third version in the same rounds. Each child process pays its one-off kernel load (numba's
+a third version in the same rounds; with ``--fast-too`` this tree also runs with the
+study's fast fit (``MonteCarloConfig(fit="fast")``, the study's default; "this tree" is
+``fit="exact"``), whose rows are not compared (their drift is bounded by
+``tests/test_studies_fit.py``). Each child process pays its one-off kernel load (numba's
 import and the cached machine code) inside its first robot, amortised over the K robots.
 """
 
@@ -38,7 +41,8 @@ import json, sys, time, types
 from bendmap.studies import montecarlo as mc
 if sys.argv[2] == "cpu":  # the stage times in CPU seconds of the process (every thread)
     mc.time = types.SimpleNamespace(perf_counter=time.process_time)
-cfg = mc.MonteCarloConfig(n_units=3, robots=1000, seed=1)
+kw = {"fit": sys.argv[3]} if sys.argv[3] != "-" else {}
+cfg = mc.MonteCarloConfig(n_units=3, robots=1000, seed=1, **kw)
 idx = list(range(int(sys.argv[1])))
 t0, c0 = time.perf_counter(), time.process_time()
 rows = mc.robot_rows(idx, cfg) if hasattr(mc, "robot_rows") else [mc.robot_row(i, cfg) for i in idx]
@@ -51,11 +55,11 @@ print(json.dumps({"per_robot_s": dt / len(idx), "cpu_per_robot_s": dc / len(idx)
 """
 
 
-def _run(src: Path, robots: int, clock: str, kernel: str = "auto") -> dict:
+def _run(src: Path, robots: int, clock: str, kernel: str = "auto", fit: str = "-") -> dict:
     env = {**os.environ, "PYTHONPATH": str(src), "OPENBLAS_NUM_THREADS": "1",
            "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",  # as on a Dask worker
            "BENDMAP_KERNEL": kernel}
-    out = subprocess.run([sys.executable, "-c", _CHILD, str(robots), clock], env=env, check=True,
+    out = subprocess.run([sys.executable, "-c", _CHILD, str(robots), clock, fit], env=env, check=True,
                          capture_output=True, text=True).stdout
     return json.loads(out.splitlines()[-1])
 
@@ -67,6 +71,9 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--clock", choices=("wall", "cpu"), default="wall",
                     help="stage times in wall or CPU seconds (CPU: steadier under load)")
+    ap.add_argument("--fast-too", action="store_true",
+                    help="also run this tree with the study's fast fit (--fit fast), a version "
+                    "whose rows are not compared (its drift is bounded by tests/test_studies_fit.py)")
     ap.add_argument("--numpy-too", action="store_true",
                     help="also run this tree with BENDMAP_KERNEL=numpy (a third version)")
     a = ap.parse_args()
@@ -76,20 +83,26 @@ def main() -> None:
         tar = subprocess.run(["git", "-C", str(ROOT), "archive", a.baseline, "src"],
                              capture_output=True, check=True).stdout
         subprocess.run(["tar", "-x", "-C", str(dest)], input=tar, check=True)
-        versions = {a.baseline: (dest / "src", "auto"), "this tree": (Path(_bench.SRC), "auto")}
+        here = Path(_bench.SRC)
+        exact = "exact"  # the study's default is the fast fit; the baseline knows no --fit
+        versions = {a.baseline: (dest / "src", "auto", "-"), "this tree": (here, "auto", exact)}
         if a.numpy_too:
-            versions["this tree, numpy kernel"] = (Path(_bench.SRC), "numpy")
+            versions["this tree, numpy kernel"] = (here, "numpy", exact)
+        if a.fast_too:
+            versions["this tree, fast fit"] = (here, "auto", "fast")
         got: dict[str, list[dict]] = {k: [] for k in versions}
         for _ in range(a.rounds):
-            for name, (src, kernel) in versions.items():
-                got[name].append(_run(src, a.robots, a.clock, kernel))
+            for name, (src, kernel, fit) in versions.items():
+                got[name].append(_run(src, a.robots, a.clock, kernel, fit))
     base = got[a.baseline]
-    for other in list(versions)[1:]:
+    for other in [v for v in list(versions)[1:] if v != "this tree, fast fit"]:
         if any(b["rows"] != n["rows"] for b, n in zip(base, got[other], strict=True)):
             raise SystemExit(f"{a.baseline} and {other} gave different rows")
     rows = _table(a, base, got["this tree"], "this tree")
     if a.numpy_too:
         rows += _table(a, base, got["this tree, numpy kernel"], "this tree, numpy kernel")
+    if a.fast_too:
+        rows += _table(a, base, got["this tree, fast fit"], "this tree, fast fit")
     emit(rows)
 
 

@@ -46,6 +46,10 @@ def register(subparsers: Any) -> None:
                        "and mixed) and the R = 40 mm plan as reached, per robot.")
     add_units(m, "robot size, number of units", required=True)
     m.add_argument("--robots", type=int, required=True, metavar="R", help="number of robots")
+    m.add_argument("--fit", choices=("fast", "exact"), default="fast",
+                   help="each robot's statics fit: fast (one parabola step refines a two-piece "
+                   "breakpoint; bounded drift, docs/studies.md) or exact (as bendmap fit); "
+                   "default fast")
     _common(m, "study_montecarlo")
     m.set_defaults(func=run_montecarlo)
     d = sub.add_parser("design", help="a grid or Latin hypercube over design parameters",
@@ -89,7 +93,7 @@ def run_montecarlo(args: argparse.Namespace) -> int:
     if args.robots < 1:
         raise DataError(f"--robots must be at least 1, got {args.robots}")
     config = MonteCarloConfig(n_units=args.units, robots=args.robots, seed=args.seed,
-                              protocol=_protocol(args))
+                              protocol=_protocol(args), fit=args.fit)
     doc = montecarlo_study(config, args.out, scheduler=args.scheduler, workers=args.workers,
                            fresh=args.fresh, progress=not (args.no_progress or args.quiet))
     s = doc["summary"]

@@ -38,6 +38,7 @@ _Score = Callable[[Floats, float], float]
 __all__ = ["FitSettings", "fit_curve", "CRITERIA"]
 
 CRITERIA = ("aicc", "bic", "cv")
+REFINEMENTS = ("brent", "parabola")
 
 
 @dataclass(frozen=True)
@@ -60,6 +61,13 @@ class FitSettings:
         Smallest relative drop of the residual RMS that a second piece must bring.
     n_breakpoints : int
         Candidate breakpoints scanned before the breakpoint is refined.
+    refine_breakpoint : str
+        How the best candidate breakpoint of the grid is refined: ``brent`` (default), a
+        bounded Brent search between its neighbours (``xatol`` 0.005 deg); ``parabola``, one
+        step to the vertex of the parabola through the three grid residuals, kept if its
+        residual is lower (the studies' fast fit, ``bendmap.studies.fit``). Written by
+        :meth:`to_dict` only when not ``brent``, so maps of the default fit are byte for byte
+        what they were before the field existed.
     min_piece_fraction : float
         Smallest share of the samples on each side of a breakpoint.
     stop_tol_deg : float
@@ -74,6 +82,7 @@ class FitSettings:
     piecewise_alpha: float = 1e-3
     piecewise_min_gain: float = 0.1
     n_breakpoints: int = 16
+    refine_breakpoint: str = "brent"
     min_piece_fraction: float = 0.15
     stop_tol_deg: float = 0.25
 
@@ -92,6 +101,9 @@ class FitSettings:
             raise DataError(f"piecewise_min_gain must be in [0, 1), got {self.piecewise_min_gain!r}")
         if int(self.n_breakpoints) != self.n_breakpoints or self.n_breakpoints < 3:
             raise DataError(f"n_breakpoints must be an integer >= 3, got {self.n_breakpoints!r}")
+        if self.refine_breakpoint not in REFINEMENTS:
+            raise DataError(f"unknown refine_breakpoint {self.refine_breakpoint!r}; "
+                            f"valid: {', '.join(REFINEMENTS)}")
         if not 0 < self.min_piece_fraction < 0.5:
             raise DataError(f"min_piece_fraction must be in (0, 0.5), got {self.min_piece_fraction!r}")
         if not (math.isfinite(self.stop_tol_deg) and self.stop_tol_deg >= 0):
@@ -101,6 +113,8 @@ class FitSettings:
         """Plain JSON-ready values."""
         d = {k: getattr(self, k) for k in self.__dataclass_fields__}
         d["orders"] = list(self.orders)
+        if self.refine_breakpoint == "brent":
+            del d["refine_breakpoint"]
         return d
 
 
@@ -269,6 +283,28 @@ def _pick(cands: list[_Candidate], lo: float, hi: float) -> _Candidate:
     return min(mono or rows, key=lambda r: r.score)
 
 
+def _refined(grid: Floats, vals: Floats, i: int, rss_at: Callable[[float], float],
+             how: str) -> float:
+    """The breakpoint [deg] refined from the grid's best ``grid[i]`` (``FitSettings``)."""
+    a, c = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
+    if how == "brent":
+        from scipy.optimize import minimize_scalar
+
+        found = minimize_scalar(rss_at, bounds=(float(a), float(c)), method="bounded",
+                                options={"xatol": 0.005})
+        xb, fb = float(found.x), float(found.fun)
+        return xb if fb < vals[i] else float(grid[i])
+    if not 0 < i < grid.size - 1:
+        return float(grid[i])
+    fa, fb, fc = float(vals[i - 1]), float(vals[i]), float(vals[i + 1])
+    h = float(grid[i + 1] - grid[i])  # an even grid
+    curv = fa - 2.0 * fb + fc
+    if not curv > 0:
+        return float(grid[i])
+    x = float(grid[i]) + 0.5 * h * (fa - fc) / curv
+    return x if rss_at(x) < fb else float(grid[i])
+
+
 def _two_piece(th: Floats, ts: Floats, lo: float, hi: float, st: FitSettings,
                score: _Score) -> list[_Candidate] | None:
     """Candidates of the continuous two-piece fit at the best breakpoint, one per order pair."""
@@ -291,13 +327,7 @@ def _two_piece(th: Floats, ts: Floats, lo: float, hi: float, st: FitSettings,
     grid = np.linspace(b_lo, b_hi, st.n_breakpoints)
     vals = lsq.rss_many(lsq.design_two_many(th, lo, grid, hi, pmax, pmax), ts)
     i = int(np.argmin(vals))
-    a, c = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
-    from scipy.optimize import minimize_scalar
-
-    found = minimize_scalar(rss_at, bounds=(float(a), float(c)), method="bounded",
-                            options={"xatol": 0.005})
-    xb, fb = float(found.x), float(found.fun)
-    b = xb if fb < vals[i] else float(grid[i])
+    b = _refined(grid, vals, i, rss_at, st.refine_breakpoint)
     full = lsq.design_two(th, lo, b, hi, pmax, pmax)
     out = []
     for pl in st.orders:

@@ -50,11 +50,14 @@ class MonteCarloConfig:
     scatter: AsBuiltScatter = DEFAULT_AS_BUILT
     protocol: StudyProtocol = PAPER_PROTOCOL
     base: TwinParams | None = None
+    fit: str = "fast"
 
     def __post_init__(self) -> None:
         from bendmap.naming import check_n_units
+        from bendmap.studies.fit import fit_settings
 
         check_n_units(self.n_units)
+        fit_settings(self.fit)  # validates the fit
         if isinstance(self.robots, bool) or not isinstance(self.robots, int) or self.robots < 1:
             raise DataError(f"a study needs at least one robot, got --robots {self.robots!r}")
         robot_seeds(self.seed, 0)  # validates the seed
@@ -63,7 +66,7 @@ class MonteCarloConfig:
         """JSON-ready description (the resume check compares it)."""
         return {"n_units": self.n_units, "robots": self.robots, "seed": self.seed,
                 "scatter": dict(self.scatter.__dict__), "protocol": self.protocol.to_dict(),
-                "base": None if self.base is None else "custom"}
+                "base": None if self.base is None else "custom", "fit": self.fit}
 
 
 @dataclass(frozen=True)
@@ -84,12 +87,15 @@ def calibrate(params: TwinParams, n_units: int, protocol: StudyProtocol, seed: i
                             step_g=protocol.sweep_step_g, record_every_g=protocol.record_every_g)
 
 
-def methods_from_sweeps(sweeps: Any, protocol: StudyProtocol) -> tuple[Any, dict[str, Any]]:
-    """The statics map of ``sweeps`` and the methods of ``protocol`` built on it."""
+def methods_from_sweeps(sweeps: Any, protocol: StudyProtocol, fit: str = "exact"
+                        ) -> tuple[Any, dict[str, Any]]:
+    """The statics map of ``sweeps`` (study fit ``fit``, :mod:`bendmap.studies.fit`) and the
+    methods of ``protocol`` built on it."""
     from bendmap.statics.map import map_from_sweeps
+    from bendmap.studies.fit import fit_settings
     from bendmap.validation.runs import methods_for_sweeps
 
-    statics = map_from_sweeps(sweeps)
+    statics = map_from_sweeps(sweeps, fit_settings(fit))
     if "bendmap" not in protocol.methods:
         from bendmap.hysteresis.methods import PaperMethod
 
@@ -227,7 +233,7 @@ def _fitted(index: int, config: MonteCarloConfig) -> _Fitted | RobotRow:
                         config.protocol, s_sweeps)
         stage = "fit"
         robot.statics, robot.methods = _timed(robot.values, stage, methods_from_sweeps,
-                                              sweeps, config.protocol)
+                                              sweeps, config.protocol, config.fit)
     except BendmapError as exc:
         return _failed(robot, stage, exc)
     return robot

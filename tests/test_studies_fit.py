@@ -1,0 +1,73 @@
+"""The studies' fast fit (bendmap.studies.fit): the exact fit is bendmap fit's, bit for bit;
+the fast one drifts from it within the bounds docs/studies.md gives."""
+
+import math
+
+import numpy as np
+import pytest
+
+from bendmap.errors import DataError
+from bendmap.reference import reference_sweeps
+from bendmap.statics.fitting import FitSettings
+from bendmap.statics.map import map_from_sweeps
+from bendmap.studies.fit import FITS, drift_from_maps, fit_settings
+from bendmap.studies.montecarlo import MonteCarloConfig, calibrate, robot_row
+from bendmap.studies.protocol import PAPER_PROTOCOL, StudyProtocol
+from bendmap.studies.scatter import params_from_scatter, robot_seeds
+from bendmap.twin.params import shipped_twin_params
+
+# bounds (docs/studies.md, "The fast fit"): measured maxima on the reference sweeps and on
+# robots 0-7 of seed 1, with some headroom
+REF_TS_G, REF_R2, REF_RMSE_PCT = 30.0, 1e-5, 0.1
+ROBOT_TS_G, ROBOT_R2, ROBOT_RMSE_PCT, ROBOT_ORDER_CHANGES = 75.0, 5e-4, 2.0, 2
+VALIDATION_PTS = 0.1
+
+
+def test_exact_is_the_default_fit_and_fast_only_changes_the_breakpoint_refinement():
+    assert FITS["exact"] == FitSettings()
+    assert fit_settings("fast") == FitSettings(refine_breakpoint="parabola")
+    assert "refine_breakpoint" not in FitSettings().to_dict()  # saved maps unchanged
+    assert FitSettings(refine_breakpoint="parabola").to_dict()["refine_breakpoint"] == "parabola"
+    with pytest.raises(DataError, match="--fit 'quick'; valid: exact, fast"):
+        fit_settings("quick")
+    with pytest.raises(DataError, match="refine_breakpoint 'golden'"):
+        FitSettings(refine_breakpoint="golden")
+    with pytest.raises(DataError, match="--fit 'slow'"):
+        MonteCarloConfig(fit="slow")
+
+
+def test_fast_fit_on_the_reference_sweeps_stays_within_its_bounds():
+    sw = reference_sweeps()
+    exact = map_from_sweeps(sw)
+    d = drift_from_maps(map_from_sweeps(sw, fit_settings("fast")), exact)
+    assert d.curves == len([c for um in exact.unit_maps for c in um.curves]) > 0
+    assert 0 < d.ts_g <= REF_TS_G  # it does move (else the option would be pointless)
+    assert d.r2 <= REF_R2 and d.rmse_pct <= REF_RMSE_PCT and d.order_changes == 0
+
+
+@pytest.mark.parametrize("index", [0, 3])
+def test_fast_fit_on_as_built_robots_stays_within_its_bounds(index):
+    s_params, s_sweeps, _, _ = (int(v) for v in robot_seeds(1, index).generate_state(4))
+    params = params_from_scatter(shipped_twin_params(), MonteCarloConfig().scatter,
+                                 np.random.default_rng(s_params))
+    sw = calibrate(params, 3, PAPER_PROTOCOL, s_sweeps)
+    d = drift_from_maps(map_from_sweeps(sw, fit_settings("fast")), map_from_sweeps(sw))
+    assert d.ts_g <= ROBOT_TS_G and d.r2 <= ROBOT_R2 and d.rmse_pct <= ROBOT_RMSE_PCT
+    assert d.order_changes <= ROBOT_ORDER_CHANGES
+
+
+SMALL = StudyProtocol(tl_levels_g=(100.0, 500.0, 1000.0), theta_deg=(8.0, 14.0),
+                      tl_g=(150.0, 400.0), approaches=("bend", "mixed"))
+
+
+def test_fast_fit_moves_the_validation_errors_by_at_most_a_tenth_of_a_point():
+    for index in (0, 1):
+        rows = {fit: robot_row(index, MonteCarloConfig(n_units=2, robots=2, seed=5,
+                                                       protocol=SMALL, fit=fit))
+                for fit in ("exact", "fast")}
+        assert rows["exact"].status == rows["fast"].status == "ok"
+        cols = [k for k in rows["exact"].values if k.startswith("validation_")]
+        assert len(cols) == 5
+        for k in cols:
+            a, b = rows["exact"].values[k], rows["fast"].values[k]
+            assert math.isfinite(a) and abs(a - b) <= VALIDATION_PTS, (index, k, a, b)
