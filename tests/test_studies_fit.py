@@ -25,7 +25,10 @@ VALIDATION_PTS = 0.1
 
 def test_exact_is_the_default_fit_and_fast_only_changes_the_breakpoint_refinement():
     assert FITS["exact"] == FitSettings()
-    assert fit_settings("fast") == FitSettings(refine_breakpoint="parabola")
+    assert fit_settings("fast") == FitSettings(refine_breakpoint="parabola", two_piece_screen=0.5)
+    assert "two_piece_screen" not in FitSettings().to_dict()
+    with pytest.raises(DataError, match="two_piece_screen must be in \\[0, 1\\)"):
+        FitSettings(two_piece_screen=1.0)
     assert "refine_breakpoint" not in FitSettings().to_dict()  # saved maps unchanged
     assert FitSettings(refine_breakpoint="parabola").to_dict()["refine_breakpoint"] == "parabola"
     with pytest.raises(DataError, match="--fit 'quick'; valid: exact, fast"):
@@ -71,3 +74,15 @@ def test_fast_fit_moves_the_validation_errors_by_at_most_a_tenth_of_a_point():
         for k in cols:
             a, b = rows["exact"].values[k], rows["fast"].values[k]
             assert math.isfinite(a) and abs(a - b) <= VALIDATION_PTS, (index, k, a, b)
+
+
+def test_the_two_piece_screen_alone_keeps_every_curve_of_the_reference_sweeps():
+    sw = reference_sweeps()
+    exact = map_from_sweeps(sw)
+    screened = map_from_sweeps(sw, FitSettings(two_piece_screen=0.5))
+    dropped = 0
+    for a, b in zip(screened.unit_maps, exact.unit_maps, strict=True):
+        for ca, cb in zip(a.curves, b.curves, strict=True):
+            assert ca.pieces == cb.pieces and ca.r2 == cb.r2  # the same curve, bit for bit
+            dropped += ca.f_test_p is None and cb.f_test_p is not None
+    assert dropped > 0  # the screen did skip two-piece searches

@@ -68,6 +68,12 @@ class FitSettings:
         residual is lower (the studies' fast fit, ``bendmap.studies.fit``). Written by
         :meth:`to_dict` only when not ``brent``, so maps of the default fit are byte for byte
         what they were before the field existed.
+    two_piece_screen : float
+        0 (default): every two-piece fit is refined and tested. ``s`` in (0, 1): the two-piece
+        fit is dropped before its refinement when the breakpoint grid's best residual
+        (largest orders) cannot give a gain of ``s * piecewise_min_gain`` over the best single
+        polynomial (the studies' fast fit; ``f_test_p`` is then None). Written by
+        :meth:`to_dict` only when not 0.
     min_piece_fraction : float
         Smallest share of the samples on each side of a breakpoint.
     stop_tol_deg : float
@@ -83,6 +89,7 @@ class FitSettings:
     piecewise_min_gain: float = 0.1
     n_breakpoints: int = 16
     refine_breakpoint: str = "brent"
+    two_piece_screen: float = 0.0
     min_piece_fraction: float = 0.15
     stop_tol_deg: float = 0.25
 
@@ -104,6 +111,8 @@ class FitSettings:
         if self.refine_breakpoint not in REFINEMENTS:
             raise DataError(f"unknown refine_breakpoint {self.refine_breakpoint!r}; "
                             f"valid: {', '.join(REFINEMENTS)}")
+        if not 0 <= self.two_piece_screen < 1:
+            raise DataError(f"two_piece_screen must be in [0, 1), got {self.two_piece_screen!r}")
         if not 0 < self.min_piece_fraction < 0.5:
             raise DataError(f"min_piece_fraction must be in (0, 0.5), got {self.min_piece_fraction!r}")
         if not (math.isfinite(self.stop_tol_deg) and self.stop_tol_deg >= 0):
@@ -115,6 +124,8 @@ class FitSettings:
         d["orders"] = list(self.orders)
         if self.refine_breakpoint == "brent":
             del d["refine_breakpoint"]
+        if self.two_piece_screen == 0.0:
+            del d["two_piece_screen"]
         return d
 
 
@@ -237,7 +248,7 @@ def fit_curve(theta_deg: ArrayLike, ts_g: ArrayLike, settings: FitSettings | Non
         best = _pick(singles + _monotone_singles(th, ts, lo, hi, st, score), lo, hi)
     p_value = None
     if st.piecewise:
-        two = _two_piece(th, ts, lo, hi, st, score)
+        two = _two_piece(th, ts, lo, hi, st, score, best.rss)
         if two is not None:
             cand = _pick(two, lo, hi)
             rss1, k1 = best.rss, best.n_coef
@@ -306,7 +317,7 @@ def _refined(grid: Floats, vals: Floats, i: int, rss_at: Callable[[float], float
 
 
 def _two_piece(th: Floats, ts: Floats, lo: float, hi: float, st: FitSettings,
-               score: _Score) -> list[_Candidate] | None:
+               score: _Score, rss1: float) -> list[_Candidate] | None:
     """Candidates of the continuous two-piece fit at the best breakpoint, one per order pair."""
     n = th.size
     pmax = max(st.orders)
@@ -327,6 +338,9 @@ def _two_piece(th: Floats, ts: Floats, lo: float, hi: float, st: FitSettings,
     grid = np.linspace(b_lo, b_hi, st.n_breakpoints)
     vals = lsq.rss_many(lsq.design_two_many(th, lo, grid, hi, pmax, pmax), ts)
     i = int(np.argmin(vals))
+    if st.two_piece_screen > 0 and rss1 > 0 and \
+            1.0 - math.sqrt(max(float(vals[i]), 0.0) / rss1) < st.two_piece_screen * st.piecewise_min_gain:
+        return None
     b = _refined(grid, vals, i, rss_at, st.refine_breakpoint)
     full = lsq.design_two(th, lo, b, hi, pmax, pmax)
     out = []

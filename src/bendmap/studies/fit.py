@@ -26,7 +26,7 @@ __all__ = ["FITS", "fit_settings", "FitDrift", "drift_from_maps"]
 #: The study fits by name; ``exact`` is the default fit of ``bendmap fit``.
 FITS: dict[str, FitSettings] = {
     "exact": FitSettings(),
-    "fast": FitSettings(refine_breakpoint="parabola"),
+    "fast": FitSettings(refine_breakpoint="parabola", two_piece_screen=0.5),
 }
 
 
