@@ -47,9 +47,9 @@ def register(subparsers: Any) -> None:
     add_units(m, "robot size, number of units", required=True)
     m.add_argument("--robots", type=int, required=True, metavar="R", help="number of robots")
     m.add_argument("--fit", choices=("fast", "exact"), default="fast",
-                   help="each robot's statics fit: fast (one parabola step refines a two-piece "
-                   "breakpoint; bounded drift, docs/studies.md) or exact (as bendmap fit); "
-                   "default fast")
+                   help="each robot's statics fit: fast (two-piece fits screened, their breakpoint "
+                   "refined by one parabola step; bounded drift, docs/studies.md) or exact "
+                   "(as bendmap fit); default fast")
     _common(m, "study_montecarlo")
     m.set_defaults(func=run_montecarlo)
     d = sub.add_parser("design", help="a grid or Latin hypercube over design parameters",

@@ -3,7 +3,9 @@
 ``exact`` is what ``bendmap fit`` does (:class:`~bendmap.statics.fitting.FitSettings`
 defaults). ``fast`` refines each two-piece breakpoint by one parabola step through the
 breakpoint grid's three best residuals instead of the bounded Brent search
-(``refine_breakpoint="parabola"``): about 10 fewer least-squares solves per curve. The
+(``refine_breakpoint="parabola"``): about 10 fewer least-squares solves per curve; and it
+drops a two-piece fit before any refinement when the breakpoint grid's best cannot give half
+the gain the fit must bring (``two_piece_screen=0.5``; the same curve, ``f_test_p`` None). The
 residual sum of squares is nearly flat in the breakpoint, so the fits move by little in
 quality but can move visibly in shape near a range's ends, and a near-tie between orders may
 go the other way; the bounds measured and tested (``tests/test_studies_fit.py``) are in
