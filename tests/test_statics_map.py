@@ -356,3 +356,30 @@ def test_a_bending_branch_with_few_samples_is_fitted_with_the_orders_they_allow(
     ts, want = (float(smap.ts_from_theta(10.0, 300.0, n_units=1, unit="unit")),
                 np.polynomial.Polynomial(curves[("unit", 300.0)])(10.0))
     assert abs(ts - want) < 0.1 * want  # a line through 3 samples of the cubic
+
+
+def test_a_releasing_branch_that_does_not_move_is_left_out_with_a_warning(caplog):
+    """An as-built robot (the Monte-Carlo study's robot 270 of seed 2, its calibration sweeps
+    of the 1-, 2- and 3-unit assemblies) whose 3-unit assembly's distal joint stays at the
+    stop while T_s is released at 1000 g: that level has no releasing branch to fit. It is
+    left out, said in a warning; every other level and branch is fitted (it used to fail the
+    whole map, and the robot's row)."""
+    from bendmap.studies.montecarlo import MonteCarloConfig, calibrate
+    from bendmap.studies.scatter import params_from_scatter, robot_seeds
+    from bendmap.twin.params import shipped_twin_params
+
+    cfg = MonteCarloConfig(n_units=3, robots=1000, seed=2)
+    s_params, s_sweeps, _, _ = (int(v) for v in robot_seeds(cfg.seed, 270).generate_state(4))
+    params = params_from_scatter(shipped_twin_params(), cfg.scatter,
+                                 np.random.default_rng(s_params))
+    sw = calibrate(params, 3, cfg.protocol, s_sweeps)
+    with caplog.at_level("WARNING", logger="bendmap.statics.map"):
+        smap = map_from_sweeps(sw)
+    said = [r.getMessage() for r in caplog.records if "does not move" in r.getMessage()]
+    assert len(said) == 1, said
+    assert "n_units=3, unit=distal, release, T_l=1000 g" in said[0]
+    assert "level left out" in said[0]
+    levels = {(m.n_units, m.unit, m.direction): tuple(m.levels_g) for m in smap.unit_maps}
+    every = tuple(cfg.protocol.tl_levels_g)
+    assert levels.pop((3, "distal", "release")) == every[:-1]
+    assert len(levels) == 11 and all(v == every for v in levels.values())

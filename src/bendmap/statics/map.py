@@ -230,6 +230,11 @@ def map_from_sweeps(sweeps: Sweeps, settings: FitSettings | None = None, *,
             th_on = float(np.median([o.theta_after_deg for o in on]))
             th_max = float(np.median(tmax)) if stop is None else min(float(np.median(tmax)),
                                                                       stop)
+            if direction == "release" and not th_max > th_on:  # held at the stop all the way
+                log.warning("%s: n_units=%d, unit=%s, release, T_l=%g g: the joint does not "
+                            "move on its releasing branch (range [%.4g, %.4g] deg is empty); "
+                            "level left out", sweeps.source, n, unit, tl, th_on, th_max)
+                continue
             th_cat, ts_cat = np.concatenate(th_all), np.concatenate(ts_all)
             st_level = release_settings(st, th_cat.size)
             if st_level is not st:
