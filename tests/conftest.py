@@ -1,5 +1,7 @@
 """Shared fixtures."""
 
+import importlib.util
+
 import pytest
 
 from bendmap.hysteresis.branchmap import hysteresis_map_from_sweeps
@@ -95,3 +97,15 @@ def sections4():
     """``(robot, map)``: four sections of three units (the 12-unit robot), a small fast map."""
     desc = _sections_robot(4)
     return desc, _sections_map(desc, 5.0, 30.0)
+
+
+#: The kernels a machine can run (``BENDMAP_KERNEL``): numpy always, numba where installed.
+KERNELS = ["numpy"] + (["numba"] if importlib.util.find_spec("numba") else [])
+
+
+@pytest.fixture(params=KERNELS)
+def kernel(request, monkeypatch):
+    """Each kernel in turn (``BENDMAP_KERNEL`` set for the test); a module that runs every test
+    on both says ``pytestmark = pytest.mark.usefixtures("kernel")``."""
+    monkeypatch.setenv("BENDMAP_KERNEL", request.param)
+    return request.param

@@ -1,6 +1,5 @@
 """Tests of the pooled surfaces T_s(theta, T_l) (``bendmap.hysteresis.surface``)."""
 
-import importlib.util
 
 import numpy as np
 import pytest
@@ -90,16 +89,11 @@ def test_surface_prefers_affine_tl_and_rejects_bad_input():
         surface_from_points(th, tl, ts, orders=((9, 1),))
 
 
-KERNELS = ["numpy"] + (["numba"] if importlib.util.find_spec("numba") else [])
-
-
-@pytest.mark.parametrize("kernel", KERNELS)
 @pytest.mark.parametrize("p, q", [(5, 1), (3, 2), (1, 0)])
-def test_theta_from_ts_on_arrays_has_the_bits_of_the_generic_bisection(p, q, kernel,
-                                                                      monkeypatch):
-    monkeypatch.setenv("BENDMAP_KERNEL", kernel)
+def test_theta_from_ts_on_arrays_has_the_bits_of_the_generic_bisection(p, q, kernel):
     """The prepared bisection (T_l powers once, one design buffer) against
-    ``theta_by_bisection`` over ``ts_g``: the same float64 operations, so the same bits."""
+    ``theta_by_bisection`` over ``ts_g``: the same float64 operations, so the same bits
+    (each kernel, the conftest fixture)."""
     rng = np.random.default_rng(p * 10 + q)
     coef = np.zeros((p + 1) * (q + 1))
     coef[0], coef[1] = 600.0, 250.0  # increasing in theta on the range
@@ -116,12 +110,10 @@ def test_theta_from_ts_on_arrays_has_the_bits_of_the_generic_bisection(p, q, ker
                                                            surf.ts_g(hi, tl)), atol=1e-6)
 
 
-@pytest.mark.parametrize("kernel", KERNELS)
-def test_array_bisection_near_ties_take_the_exact_design(kernel, monkeypatch):
+def test_array_bisection_near_ties_take_the_exact_design(kernel):
     """Targets placed exactly on the surface at a halving's midpoint (Horner cannot tell the
     side there) and the fitted surfaces of the reference map: the bits of the generic
-    bisection."""
-    monkeypatch.setenv("BENDMAP_KERNEL", kernel)
+    bisection (each kernel, the conftest fixture)."""
     from bendmap.reference import reference_bendmap
 
     surf = SurfaceFit(coef=np.array([0.0, 1.0]), theta_order=1, tl_order=0, rms_g=0.0,

@@ -2,7 +2,6 @@
 results bit-identical to every protocol run alone on a TwinRobot. Every test runs on both
 twin kernels: numpy (cooperative threads) and numba (the jobs one after the other)."""
 
-import importlib.util
 import threading
 
 import numpy as np
@@ -16,13 +15,7 @@ from bendmap.twin.params import shipped_twin_params
 from bendmap.twin.robot import TwinRobot
 
 P = shipped_twin_params()
-KERNELS = ["numpy"] + (["numba"] if importlib.util.find_spec("numba") else [])
-
-
-@pytest.fixture(autouse=True, params=KERNELS)
-def kernel(request, monkeypatch):
-    monkeypatch.setenv("BENDMAP_KERNEL", request.param)
-    return request.param
+pytestmark = pytest.mark.usefixtures("kernel")  # conftest: both kernels
 
 
 def _walk(robot, moves):

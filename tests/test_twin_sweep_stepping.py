@@ -2,7 +2,6 @@
 bendmap.twin.generate.sweeps_from_twin): bit-identical to stepping every increment, the
 loop sweeps_from_twin ran before (kept here as the reference)."""
 
-import importlib.util
 
 import numpy as np
 import pytest
@@ -23,14 +22,8 @@ from bendmap.twin.noise import (
 from bendmap.twin.params import shipped_twin_params
 
 P = shipped_twin_params()
-KERNELS = ["numpy"] + (["numba"] if importlib.util.find_spec("numba") else [])
-
-
-@pytest.fixture(autouse=True, params=KERNELS)
-def kernel(request, monkeypatch):
-    """Both sweep paths: the numpy windows and the compiled increment loop."""
-    monkeypatch.setenv("BENDMAP_KERNEL", request.param)
-    return request.param
+# both sweep paths (conftest): the numpy windows and the compiled increment loop
+pytestmark = pytest.mark.usefixtures("kernel")
 
 
 def _stepwise(p, *, sizes, tl_levels_g, noise=DEFAULT_NOISE, seed=0, record_every_g=6.0,

@@ -17,7 +17,7 @@ from functools import lru_cache
 
 from bendmap.errors import DataError, require
 
-__all__ = ["BACKENDS", "backend"]
+__all__ = ["BACKENDS", "backend", "compiled"]
 
 #: Values of ``BENDMAP_KERNEL``.
 BACKENDS: tuple[str, ...] = ("auto", "numba", "numpy")
@@ -36,6 +36,11 @@ def backend() -> str:
         _require_numba()
         return "numba"
     return "numba" if _numba_installed() else "numpy"
+
+
+def compiled() -> bool:
+    """The compiled kernels run (:func:`backend` is ``numba``)."""
+    return backend() == "numba"
 
 
 @lru_cache(maxsize=1)

@@ -16,6 +16,8 @@ from typing import Any
 import numba
 import numpy as np
 
+from bendmap.hysteresis._halving import HALVINGS, design_buffer, exact_halving
+
 _EPS = float(np.finfo(np.float64).eps)
 
 
@@ -73,20 +75,11 @@ def bisect_arrays(coef: np.ndarray, p: int, q: int, vp: list[np.ndarray], ts: np
     lo, hi = np.ascontiguousarray(lo), np.ascontiguousarray(hi)
     out: np.ndarray | None = None
     k = 0
-    while (k := sure_halvings(table, v_table, ts, lo, hi, k, 48, u_mid, u_half)) < 48:
+    while (k := sure_halvings(table, v_table, ts, lo, hi, k, HALVINGS, u_mid, u_half)) \
+            < HALVINGS:
         if out is None:
-            out = np.empty((ts.size, (p + 1) * (q + 1)))
-            ones = np.ones_like(ts)  # u ** 0, whatever u
-            for j in range(q + 1):
-                np.multiply(ones, vp[j], out=out[:, j * (p + 1)])
-        mid = 0.5 * (lo + hi)
-        u = (mid - u_mid) / u_half
-        for i in range(1, p + 1):
-            ui = u ** i
-            for j in range(q + 1):
-                np.multiply(ui, vp[j], out=out[:, j * (p + 1) + i])
-        up = out @ coef < ts
-        lo, hi = np.where(up, mid, lo), np.where(up, hi, mid)
+            out = design_buffer(vp, p, q, ts.shape)
+        lo, hi = exact_halving(out, coef, vp, p, q, ts, lo, hi, u_scale)
         k += 1
     return 0.5 * (lo + hi)  # type: ignore[no-any-return]
 
@@ -103,7 +96,8 @@ def bisect_one(coef: np.ndarray, p: int, q: int, ts_of: Callable[[float, float],
     target = np.array([ts])
     a, b = np.array([lo]), np.array([hi])
     k = 0
-    while (k := sure_halvings(table, v_table, target, a, b, k, 48, *u_scale)) < 48:
+    while (k := sure_halvings(table, v_table, target, a, b, k, HALVINGS, *u_scale)) \
+            < HALVINGS:
         m = 0.5 * (float(a[0]) + float(b[0]))
         if ts_of(m, tl) < ts:
             a[0] = m

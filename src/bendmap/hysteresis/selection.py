@@ -28,15 +28,11 @@ from typing import Any
 
 import numpy as np
 
+from bendmap._compiled import compiled
 from bendmap.errors import DataError
+from bendmap.hysteresis._halving import HALVINGS
 from bendmap.hysteresis.branchmap import HysteresisMap
-from bendmap.hysteresis.surface import (
-    SurfaceFit,
-    _compiled,
-    _design,
-    lsq_coef,
-    theta_by_bisection,
-)
+from bendmap.hysteresis.surface import SurfaceFit, _design, lsq_coef, theta_by_bisection
 from bendmap.statics.kernel import LevelKernel
 from bendmap.statics.map import StaticsMap
 from bendmap.sweeps.branches import BranchSettings, branch_points
@@ -98,13 +94,13 @@ def _bisect_kernel(kernel: LevelKernel, tl: float, ts: float, lo: float, hi: flo
     the bits of ``StaticsMap.ts_from_theta(..., extrapolate=True)`` at every halving (compiled
     with numba when ``bendmap._compiled.backend`` says so: the same operations)."""
     j, w = kernel.interval_scalar(tl)
-    if _compiled():
+    if compiled():
         from bendmap.hysteresis._numba_surface import bisect_levels
 
         return np.float64(bisect_levels(kernel.coef, kernel.cen, kernel.scl, kernel.brk, j, w,
                                         ts, lo, hi))  # type: ignore[return-value]
     blend = kernel.blend_ts_scalar
-    for _ in range(48):
+    for _ in range(HALVINGS):
         m = 0.5 * (lo + hi)
         if blend(j, w, m) < ts:
             lo = m

@@ -24,7 +24,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bendmap._compiled import compiled
 from bendmap.errors import DataError
+from bendmap.hysteresis._halving import HALVINGS, design_buffer, exact_halving
 
 __all__ = ["SurfaceFit", "surface_from_points", "check_orders", "DEFAULT_ORDERS",
            "theta_by_bisection", "lsq_coef"]
@@ -123,7 +125,7 @@ class SurfaceFit:
         values beyond the range saturate at its ends.
         """
         if all(np.ndim(a) == 0 for a in (tl_g, ts_g, lo_deg, hi_deg)):
-            if _compiled():
+            if compiled():
                 from bendmap.hysteresis._numba_surface import bisect_one
 
                 t = float(tl_g)  # type: ignore[arg-type]
@@ -169,7 +171,7 @@ def theta_by_bisection(ts_of: Callable[[np.ndarray, np.ndarray], np.ndarray],
             and np.ndim(hi_deg) == 0:
         t, s = float(tl_g), float(ts_g)  # type: ignore[arg-type]
         a, b = float(lo_deg), float(hi_deg)  # type: ignore[arg-type]
-        for _ in range(48):
+        for _ in range(HALVINGS):
             m = 0.5 * (a + b)
             if ts_of(m, t) < s:  # type: ignore[arg-type]
                 a = m
@@ -178,7 +180,7 @@ def theta_by_bisection(ts_of: Callable[[np.ndarray, np.ndarray], np.ndarray],
         return np.float64(0.5 * (a + b))  # type: ignore[return-value]
     tl, ts, lo, hi = (np.array(a, dtype=float) for a in
                       np.broadcast_arrays(tl_g, ts_g, lo_deg, hi_deg))
-    for _ in range(48):
+    for _ in range(HALVINGS):
         mid = 0.5 * (lo + hi)
         up = ts_of(mid, tl) < ts
         lo = np.where(up, mid, lo)
@@ -196,31 +198,14 @@ def _bisect_surface(coef: np.ndarray, p: int, q: int, tl_g: np.ndarray | float,
                       np.broadcast_arrays(tl_g, ts_g, lo_deg, hi_deg))
     v = (tl - _V_MID_G) / _V_HALF_G
     vp = [v ** j for j in range(q + 1)]
-    if tl.ndim == 1 and _compiled():
+    if tl.ndim == 1 and compiled():
         from bendmap.hysteresis._numba_surface import bisect_arrays
 
         return bisect_arrays(coef, p, q, vp, ts, lo, hi, (_U_MID_DEG, _U_HALF_DEG))
-    out = np.empty((*tl.shape, (p + 1) * (q + 1)))
-    ones = np.ones_like(v)  # u ** 0, whatever u
-    for j in range(q + 1):
-        np.multiply(ones, vp[j], out=out[..., j * (p + 1)])
-    for _ in range(48):
-        mid = 0.5 * (lo + hi)
-        u = (mid - _U_MID_DEG) / _U_HALF_DEG
-        for i in range(1, p + 1):
-            ui = u ** i
-            for j in range(q + 1):
-                np.multiply(ui, vp[j], out=out[..., j * (p + 1) + i])
-        up = out @ coef < ts
-        lo = np.where(up, mid, lo)
-        hi = np.where(up, hi, mid)
+    out = design_buffer(vp, p, q, tl.shape)
+    for _ in range(HALVINGS):
+        lo, hi = exact_halving(out, coef, vp, p, q, ts, lo, hi, (_U_MID_DEG, _U_HALF_DEG))
     return 0.5 * (lo + hi)  # type: ignore[no-any-return]
-
-
-def _compiled() -> bool:
-    from bendmap._compiled import backend
-
-    return backend() == "numba"
 
 
 def _columns(p: int, q: int, p_max: int) -> np.ndarray:
