@@ -31,9 +31,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from bendmap._compiled import compiled
 from bendmap.errors import DataError
 from bendmap.twin.chain import StepResult
-from bendmap.twin.kernel import backend, theta_from_ramps_compiled
+from bendmap.twin.kernel import theta_from_ramps_compiled
 from bendmap.twin.model import (
     _TOL,
     JointSet,
@@ -142,7 +143,7 @@ def theta_from_ramps(js: JointSet, chains: Sequence[int], theta_deg: np.ndarray,
     first_joint = np.concatenate(([0], np.cumsum(sizes)[:-1]))
     k = increments_of_ramps(start, end, step_g)
     rising = (end[:, 1] >= start[:, 1])[owner]
-    if js.overshoot == 0 and backend() == "numba":  # the same numbers, compiled
+    if js.overshoot == 0 and compiled():  # the same numbers, compiled
         theta, slipped = theta_from_ramps_compiled(js, sizes, theta, start, end, k)
         return _ends(js, theta, slipped, start, end, k, owner, rising)
     done = np.zeros(len(sizes), np.int64)

@@ -41,6 +41,11 @@ def compiled_ramps() -> Callable[..., None]:
     return ramps  # type: ignore[no-any-return]
 
 
+def _check_no_overshoot(js: JointSet) -> None:
+    if js.overshoot != 0:
+        raise DataError("the compiled twin kernel has no dynamic overshoot; use the numpy path")
+
+
 def _joint_table(js: JointSet) -> np.ndarray:
     """The per-joint arrays of ``js`` as one (10, J) float64 table, in the kernel's order."""
     return np.ascontiguousarray(np.vstack([
@@ -54,8 +59,7 @@ def theta_from_ramps_compiled(js: JointSet, sizes: np.ndarray, theta_deg: np.nda
     """Angles [deg] and slipped flags (of each ramp's last increment) after every chain's
     ramp, shape (J,) each; the inputs as checked by :func:`~bendmap.twin.batch.theta_from_ramps`
     (``sizes``: joints per chain, ``k``: increments per ramp). ``js.overshoot`` must be 0."""
-    if js.overshoot != 0:
-        raise DataError("the compiled twin kernel has no dynamic overshoot; use the numpy path")
+    _check_no_overshoot(js)
     theta = np.array(theta_deg, dtype=np.float64)
     slipped = np.zeros(len(theta), dtype=np.bool_)
     compiled_ramps()(_joint_table(js), float(js.arm_mm), float(js.max_deg), float(js.loss),
@@ -75,8 +79,7 @@ def sweep_samples_compiled(js: JointSet, chains: np.ndarray, tl_g: np.ndarray,
     Returns the fields of a :class:`~bendmap.twin.sweep_stepping.SweepSamples`, in order."""
     from bendmap.twin._numba_ramps import sweeps
 
-    if js.overshoot != 0:
-        raise DataError("the compiled twin kernel has no dynamic overshoot; use the numpy path")
+    _check_no_overshoot(js)
     compiled_ramps()
     sizes = np.ascontiguousarray(chains, dtype=np.int64)
     tl = np.ascontiguousarray(tl_g, dtype=np.float64)

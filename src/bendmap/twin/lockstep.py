@@ -176,9 +176,9 @@ def run_in_lockstep(jobs: Sequence[Callable[[Lockstep], Any]]) -> list[Outcome]:
     docstring); one :class:`Outcome` per job, in order. A job makes its robots with
     ``LockstepRobot(lockstep, ...)``. With the compiled twin the jobs run one after the other
     in this thread (module docstring)."""
-    from bendmap.twin.kernel import backend
+    from bendmap._compiled import compiled
 
-    if backend() == "numba":
+    if compiled():
         return _one_by_one(jobs)
     ls = Lockstep()
     outcomes: list[Outcome | None] = [None] * len(jobs)

@@ -25,8 +25,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bendmap._compiled import compiled
 from bendmap.twin.batch import _first_slips
-from bendmap.twin.kernel import backend, sweep_samples_compiled
+from bendmap.twin.kernel import sweep_samples_compiled
 from bendmap.twin.model import JointSet, settle
 
 __all__ = ["SweepSamples", "sweep_samples"]
@@ -191,7 +192,7 @@ def sweep_samples(js: JointSet, chains: np.ndarray, tl_g: np.ndarray, theta_deg:
     """Run every sweep (module docstring) from settled angles ``theta_deg`` (J,) at
     ``T_s = T_l``; ``chains`` (C,) joints per sweep, ``tl_g`` (C,) its T_l [gf]."""
     chains = np.asarray(chains, np.int64)
-    if js.overshoot == 0 and backend() == "numba":  # the same samples, compiled
+    if js.overshoot == 0 and compiled():  # the same samples, compiled
         step, falling, sim, ts_g, travel_g, theta, finish = sweep_samples_compiled(
             js, chains, tl_g, theta_deg, step_g=step_g, every=every, overtravel_g=overtravel_g,
             max_ts_g=max_ts_g)
