@@ -75,7 +75,8 @@ def main() -> None:
 
 
 def _print_per_target(per_target: dict[int, list]) -> None:
-    """Mean abs. error per target, and the signed error of every section bend."""
+    """Mean abs. error per target, the signed error of every section bend, then the mean abs.
+    error of every section bend (target by target, s1 / s2 / ...)."""
     n_t = max((r.target for rows in per_target.values() for r in rows), default=-1) + 1
     print("\n| S | " + " | ".join(str(t) for t in range(n_t)) + " | signed per section [deg] |")
     print("| ---: |" + " ---: |" * n_t + " --- |")
@@ -88,6 +89,15 @@ def _print_per_target(per_target: dict[int, list]) -> None:
                              if r.section == j]) for j in range(1, s + 1)] if ok else []
             signed.append(" / ".join(f"{e:+.1f}" for e in errs))
         print(f"| {s} | " + " | ".join(cells) + " | " + "; ".join(signed) + " |")
+    print("\n| S | " + " | ".join(f"{t}: abs per section" for t in range(n_t)) + " |")
+    print("| ---: |" + " --- |" * n_t)
+    for s, rows in per_target.items():
+        cells = []
+        for t in range(n_t):
+            ok = [r for r in rows if r.target == t and r.status == "ok"]
+            cells.append(" / ".join(f"{np.mean([r.abs_error_deg for r in ok if r.section == j]):.2f}"
+                                    for j in range(1, s + 1)) if ok else "-")
+        print(f"| {s} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":
