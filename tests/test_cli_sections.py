@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from bendmap.cli import main
-from bendmap.statics.io_sections import load_sections_map
+from bendmap.statics.io_sections import load_sections_map, load_sections_release
 from bendmap.sweeps.io import read_sweeps
 
 ROBOT = Path(__file__).resolve().parents[1] / "examples" / "robot_5x2.toml"
@@ -39,6 +39,8 @@ def test_simulate_and_fit_the_5x2_robot(fitted):
     assert smap.units_per_section == (2,) * 5
     assert smap.arm_mm == (7.5, 7.35, 7.35, 6.95, 6.95)
     assert 0.0 < smap.mu < 0.6
+    rel = load_sections_release(mp)  # schema version 2: the releasing branches inside
+    assert rel.n_joints == 10 and json.loads(mp.read_text())["schema_version"] == 2
 
 
 def test_forward_then_inverse_on_the_5x2_robot(capsys, fitted):

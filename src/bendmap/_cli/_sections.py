@@ -60,9 +60,11 @@ def run_simulate_sections(args: argparse.Namespace) -> int:
 
 
 def fit_sections(args: argparse.Namespace, sweeps: Any) -> int:
-    """Fit a :class:`~bendmap.statics.sections.SectionsMap` to multi-section sweeps."""
+    """Fit a :class:`~bendmap.statics.sections.SectionsMap` to multi-section sweeps and write
+    it with the releasing branches of the same sweeps (schema version 2)."""
     from bendmap.robot import default_hole_radius_mm
     from bendmap.statics.io_sections import save_sections_map
+    from bendmap.statics.section_release import sections_release_from_sweeps
     from bendmap.statics.sections import sections_map_from_sweeps
     from bendmap.sweeps.sections import units_per_section_of
 
@@ -76,7 +78,7 @@ def fit_sections(args: argparse.Namespace, sweeps: Any) -> int:
     else:
         arms = tuple(default_hole_radius_mm(j) for j in range(len(k)))
     smap = sections_map_from_sweeps(sweeps, arms)
-    save_sections_map(smap, args.out)
+    save_sections_map(smap, args.out, sections_release_from_sweeps(sweeps, smap))
     out = {"map": str(args.out), "n_sections": smap.n_sections,
            "units_per_section": list(smap.units_per_section), "arm_mm": list(arms),
            "mu": smap.mu, "fit_rms_deg": smap.fit_rms_deg}

@@ -158,9 +158,11 @@ def _settings(cls: type[_S], d: dict[str, Any], f: _Fields, where: str) -> _S:
         raise f.fail(where, str(exc)) from None
 
 
-def check_schema(d: Any, source: str, schema: str, what: str) -> _Fields:
-    """The field reader of document ``d`` once it is a JSON object of ``schema`` at
-    :data:`SCHEMA_VERSION` (DataError naming ``source`` and the field otherwise)."""
+def check_schema(d: Any, source: str, schema: str, what: str,
+                 versions: tuple[int, ...] = (SCHEMA_VERSION,)) -> _Fields:
+    """The field reader of document ``d`` once it is a JSON object of ``schema`` at one of
+    ``versions`` (default :data:`SCHEMA_VERSION`; DataError naming ``source`` and the field
+    otherwise)."""
     f = _Fields(source)
     if not isinstance(d, dict):
         raise DataError(f"{source}: not {what} (expected a JSON object)")
@@ -168,9 +170,9 @@ def check_schema(d: Any, source: str, schema: str, what: str) -> _Fields:
     if got != schema:
         raise f.fail("schema", f"expected {schema!r}, got {got!r}")
     version = f.get(d, "schema_version", "", "int")
-    if version != SCHEMA_VERSION:
+    if version not in versions:
         raise f.fail("schema_version", f"unsupported version {version}; this bendmap reads "
-                                       f"version {SCHEMA_VERSION}")
+                                       f"version {', '.join(map(str, versions))}")
     return f
 
 

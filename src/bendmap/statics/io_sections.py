@@ -3,6 +3,10 @@
 
 Each section's map is held in the statics-map form of :mod:`bendmap.statics.io`; loading checks
 every field and rejects unknown schema versions; errors name the file and the field.
+Version 2 adds ``release_joints``: the releasing branch of every joint, distal first (the form
+of :mod:`bendmap.statics.io_release`), or null; the commander
+(:func:`~bendmap.statics.section_commander.command_from_state`) needs them. Version 1 files
+(no such field) are still read.
 """
 
 from __future__ import annotations
@@ -15,34 +19,59 @@ from typing import TYPE_CHECKING, Any
 
 from bendmap.errors import DataError
 from bendmap.fileio import atomic_write_text, json_from_file
-from bendmap.statics.io import SCHEMA_VERSION, check_schema, map_from_dict, map_to_dict
+from bendmap.statics.io import check_schema, map_from_dict, map_to_dict
+from bendmap.statics.io_release import joints_from_list, joints_to_list
 from bendmap.statics.map import StaticsMap
 
 if TYPE_CHECKING:  # imported where used: it imports scipy.optimize (~0.5 s)
+    from bendmap.statics.section_release import SectionsRelease
     from bendmap.statics.sections import SectionsMap
 
-__all__ = ["SECTIONS_SCHEMA", "sections_map_to_dict", "sections_map_from_dict",
-           "save_sections_map", "load_sections_map", "load_any_map"]
+__all__ = ["SECTIONS_SCHEMA", "SECTIONS_SCHEMA_VERSION", "sections_map_to_dict",
+           "sections_map_from_dict", "sections_release_from_dict", "save_sections_map",
+           "load_sections_map", "load_sections_release", "load_any_map"]
 
-#: Schema of a multi-section map (:class:`~bendmap.statics.sections.SectionsMap`), version 1.
+#: Schema of a multi-section map (:class:`~bendmap.statics.sections.SectionsMap`).
 SECTIONS_SCHEMA = "bendmap.sections_map"
+#: The version written; every version in :data:`_READ_VERSIONS` is read.
+SECTIONS_SCHEMA_VERSION = 2
+_READ_VERSIONS = (1, 2)
+_KNOWN = ("schema", "schema_version", "n_sections", "arm_mm", "mu", "fit_rms_deg",
+          "section_maps", "release_joints")
 
 
-def sections_map_to_dict(smap: SectionsMap) -> dict[str, Any]:
-    """The JSON-ready content of a multi-section map: every section's map in the statics-map
-    form, the arms [mm], ``mu`` and the fit's RMS residual (null when not fitted)."""
+def sections_map_to_dict(smap: SectionsMap, release: SectionsRelease | None = None
+                         ) -> dict[str, Any]:
+    """The JSON-ready content of a multi-section map (version 2): every section's map in the
+    statics-map form, the arms [mm], ``mu``, the fit's RMS residual (null when not fitted) and
+    the releasing branches of ``release`` (its map must be ``smap``; null without)."""
+    if release is not None and release.smap is not smap:
+        raise DataError("sections_map_to_dict: the releasing branches belong to another map")
     rms = smap.fit_rms_deg
-    return {"schema": SECTIONS_SCHEMA, "schema_version": SCHEMA_VERSION,
+    return {"schema": SECTIONS_SCHEMA, "schema_version": SECTIONS_SCHEMA_VERSION,
             "n_sections": smap.n_sections, "arm_mm": list(smap.arm_mm), "mu": smap.mu,
             "fit_rms_deg": rms if math.isfinite(rms) else None,
-            "section_maps": [map_to_dict(m) for m in smap.section_maps]}
+            "section_maps": [map_to_dict(m) for m in smap.section_maps],
+            "release_joints": None if release is None else joints_to_list(release.branches)}
 
 
 def sections_map_from_dict(d: Any, *, source: str = "<memory>") -> SectionsMap:
-    """Rebuild a multi-section map; DataError names the source and the field."""
-    f = check_schema(d, source, SECTIONS_SCHEMA, "a sections map")
-    known = ("schema", "schema_version", "n_sections", "arm_mm", "mu", "fit_rms_deg",
-             "section_maps")
+    """Rebuild a multi-section map (version 1 or 2; the releasing branches of version 2 are
+    checked but not kept: :func:`sections_release_from_dict`); DataError names the source and
+    the field."""
+    return _read(d, source)[0]
+
+
+def sections_release_from_dict(d: Any, *, source: str = "<memory>") -> SectionsRelease | None:
+    """The map with its releasing branches, or None where the document holds none (version 1,
+    or ``release_joints`` null)."""
+    return _read(d, source)[1]
+
+
+def _read(d: Any, source: str) -> tuple[SectionsMap, SectionsRelease | None]:
+    f = check_schema(d, source, SECTIONS_SCHEMA, "a sections map", versions=_READ_VERSIONS)
+    version = f.get(d, "schema_version", "", "int")
+    known = _KNOWN if version >= 2 else _KNOWN[:-1]
     extra = sorted(set(d) - set(known))
     if extra:
         raise f.fail(extra[0], f"unknown field; known: {', '.join(known)}")
@@ -57,19 +86,42 @@ def sections_map_from_dict(d: Any, *, source: str = "<memory>") -> SectionsMap:
     if "fit_rms_deg" not in d:
         raise f.fail("fit_rms_deg", "missing")
     rms = f.check(d["fit_rms_deg"], "fit_rms_deg", "float?")
+    from bendmap.statics.section_release import SectionsRelease
     from bendmap.statics.sections import SectionsMap
 
+    if version >= 2 and "release_joints" not in d:
+        raise f.fail("release_joints", "missing (null where the map has no releasing branches)")
+    joints = d.get("release_joints")
+    branches = None if joints is None else joints_from_list(
+        f, f.check(joints, "release_joints", "list"), "release_joints")
     try:
-        return SectionsMap(maps, arms, f.get(d, "mu", "", "float"),
+        smap = SectionsMap(maps, arms, f.get(d, "mu", "", "float"),
                            float("nan") if rms is None else rms)
     except DataError as exc:
         raise DataError(f"{source}: {exc}") from None
+    try:
+        return smap, None if branches is None else SectionsRelease(smap, branches)
+    except DataError as exc:
+        raise f.fail("release_joints", str(exc)) from None
 
 
-def save_sections_map(smap: SectionsMap, path: str | os.PathLike[str]) -> None:
-    """Write a multi-section map as JSON, atomically."""
-    atomic_write_text(path, json.dumps(sections_map_to_dict(smap), indent=1,
+def save_sections_map(smap: SectionsMap, path: str | os.PathLike[str],
+                      release: SectionsRelease | None = None) -> None:
+    """Write a multi-section map (with the releasing branches of ``release``) as JSON,
+    atomically."""
+    atomic_write_text(path, json.dumps(sections_map_to_dict(smap, release), indent=1,
                                        allow_nan=False) + "\n")
+
+
+def load_sections_release(path: str | os.PathLike[str]) -> SectionsRelease:
+    """The map of ``path`` with the releasing branches it holds (DataError where it holds
+    none: a version-1 file, or one written without them)."""
+    rel = sections_release_from_dict(json_from_file(path, "map file"), source=str(Path(path)))
+    if rel is None:
+        raise DataError(f"{Path(path)}: field 'release_joints': the map holds no releasing "
+                        "branches (schema version 1, or saved without them); refit it with "
+                        "bendmap fit SWEEPS.csv -o MAP.json")
+    return rel
 
 
 def load_sections_map(path: str | os.PathLike[str]) -> SectionsMap:
