@@ -105,3 +105,57 @@ def test_plan_sections_reads_a_fitted_map_and_checks_its_size(capsys, fitted):
                         "--no-twin")
     assert code == 2 and len(err.splitlines()) == 1
     assert re.search(r"map\.json: a map of 5 sections; --sections is 2", err)
+
+
+def test_inverse_from_rest_then_from_state_on_the_5x2_robot(capsys, fitted, tmp_path):
+    """``inverse --from-rest`` writes the predicted state; ``--from-state`` starts from it;
+    both are the library's commander on the map file's releasing branches."""
+    from bendmap.statics.io_state import load_state
+    from bendmap.statics.section_commander import command_from_state
+
+    _, mp = fitted
+    s1, s2 = tmp_path / "s1.json", tmp_path / "s2.json"
+    code, out, _ = _run(capsys, "inverse", mp, "--section-bend", "6,8.6,12,19,23.5", "--tl",
+                        "300", "--from-rest", "--state-out", s1, "--json")
+    assert code == 0
+    first = json.loads(out)
+    assert first["route"] in ("stay", "relax_first") and first["state"]["ts_g"] == first["ts_g"]
+    np.testing.assert_allclose(first["predicted_section_bend_deg"], [6, 8.6, 12, 19, 23.5],
+                               atol=0.1)
+    rel = load_sections_release(mp)
+    state = load_state(s1, rel.smap.unit_names, 5)
+    assert list(state.ts_g) == first["ts_g"]
+    target = [5.0, 7.0, 8.0, 11.0, 8.5]
+    code, out, _ = _run(capsys, "inverse", mp, "--section-bend", "5,7,8,11,8.5", "--tl", "300",
+                        "--from-state", s1, "--state-out", s2, "--json")
+    assert code == 0
+    second = json.loads(out)
+    lib = command_from_state(rel, state, target, [300.0] * 5)
+    assert second["ts_g"] == list(lib.ts_g) and second["route"] == lib.route
+    assert np.abs(np.array(second["predicted_section_bend_deg"]) - target).max() <= 1.0
+    assert load_state(s2, rel.smap.unit_names, 5) == lib.state()
+
+
+def test_inverse_commander_options_are_refused_in_one_line(capsys, fitted, tmp_path):
+    _, mp = fitted
+    v1 = tmp_path / "v1.json"
+    doc = json.loads(mp.read_text())
+    del doc["release_joints"]
+    v1.write_text(json.dumps(doc | {"schema_version": 1}))
+    state = tmp_path / "state.json"
+    state.write_text(json.dumps({"schema": "bendmap.sections_state", "schema_version": 1,
+                                 "tl_g": [300.0] * 3, "ts_g": [300.0] * 3, "theta_deg": {}}))
+    bend = ("--section-bend", "5,7,8,11,8.5", "--tl", "300")
+    cases = [(("inverse", v1, *bend, "--from-rest"),
+              "v1.json: field 'release_joints': the map holds no releasing branches"),
+             (("inverse", mp, *bend, "--from-state", state),
+              r"state.json: field 'tl_g': 3 values for a map of 5 sections"),
+             (("inverse", mp, *bend, "--state-out", tmp_path / "x.json"),
+              "--state-out: give --from-state STATE.json or --from-rest"),
+             (("inverse", "--theta", "10", "--tl", "300", "--from-rest"),
+              "--from-rest: only for a multi-section map")]
+    for argv, message in cases:
+        code, out, err = _run(capsys, *argv)
+        assert code == 2, argv
+        assert err.count("\n") == 1 and "Traceback" not in err
+        assert re.search(message, err), (message, err)

@@ -4,6 +4,8 @@
     bendmap fit SWEEPS.csv -o MAP.json [--robot-file ROBOT.toml]   (multi-section sweeps)
     bendmap forward MAP.json --tl G,G,.. --ts G,G,.. [--json]      (a sections map)
     bendmap inverse MAP.json --section-bend DEG,.. --tl G[,G,..] [--json]
+    bendmap inverse MAP.json --section-bend DEG,.. --tl G[,..] --from-state STATE.json|--from-rest
+                    [--state-out NEXT.json] [--json]
 
 Per-section values are comma-separated, distal first (``docs/multisection.md``).
 """
@@ -124,10 +126,44 @@ def inverse_sections(args: argparse.Namespace, smap: Any) -> int:
                         "for a sections map")
     bend = _per_section(args.section_bend, "--section-bend", n, one_for_all=False)
     tl = _per_section(args.tl, "--tl", n, one_for_all=True)
+    if args.from_state is not None or args.from_rest:
+        return _command_sections(args, bend, tl)
+    if args.state_out is not None:
+        raise DataError("--state-out: give --from-state STATE.json or --from-rest (the inverse "
+                        "alone answers from rest on the bending branches and predicts no state)")
     ts = smap.ts_from_section_bend(bend, tl).tolist()
     if args.json:
         print_json({"ts_g": ts, "tl_g": tl, "section_bend_deg": bend})
         return 0
     for j in range(n):
         print(f"s{j + 1}: T_s = {ts[j]:.2f} g  (T_l = {tl[j]:g} g, bend {bend[j]:g} deg)")
+    return 0
+
+
+def _command_sections(args: argparse.Namespace, bend: list[float], tl: list[float]) -> int:
+    """``inverse --from-state|--from-rest``: the ramp-aware commander on the map's releasing
+    branches (:func:`bendmap.statics.section_commander.command_from_state`)."""
+    from bendmap.statics.io_sections import load_sections_release
+    from bendmap.statics.io_state import load_state, save_state, state_to_dict
+    from bendmap.statics.section_commander import SectionsState, command_from_state
+
+    rel = load_sections_release(args.map)
+    names, n = rel.smap.unit_names, rel.smap.n_sections
+    if args.from_rest:
+        state = SectionsState(tuple(tl), tuple(tl), (0.0,) * rel.n_joints)
+    else:
+        state = load_state(args.from_state, names, n)
+    cmd = command_from_state(rel, state, bend, tl)
+    if args.state_out is not None:
+        save_state(cmd.state(), names, args.state_out)
+    if args.json:
+        print_json({"ts_g": list(cmd.ts_g), "tl_g": list(cmd.tl_g), "section_bend_deg": bend,
+                    "route": cmd.route, "predicted_section_bend_deg": list(cmd.section_bend_deg),
+                    "state": state_to_dict(cmd.state(), names)})
+        return 0
+    for j in range(n):
+        print(f"s{j + 1}: T_s = {cmd.ts_g[j]:.2f} g  (T_l = {tl[j]:g} g, bend {bend[j]:g} deg, "
+              f"predicted {cmd.section_bend_deg[j]:.2f} deg)")
+    print(f"route: {cmd.route}" + (f"; state written to {args.state_out}"
+                                   if args.state_out is not None else ""))
     return 0

@@ -105,6 +105,17 @@ def register(subparsers) -> None:
                    help="T_l [g]; for a sections map one for all sections or one per section")
     p.add_argument("--extrapolate", action="store_true",
                    help="allow queries outside the calibrated domain")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--from-state", default=None, metavar="STATE.json",
+                   help="sections map with releasing branches: command the sections from this "
+                   "state (tensions applied, every joint's angle; bendmap.sections_state), "
+                   "predicting the ramp with friction's hold")
+    g.add_argument("--from-rest", action="store_true",
+                   help="sections map with releasing branches: the same from rest (every "
+                   "section at T_s = T_l, straight)")
+    p.add_argument("--state-out", default=None, metavar="STATE.json",
+                   help="with --from-state or --from-rest: write the state the map predicts "
+                   "after the command (the next call's --from-state)")
     _add_batch_args(p, "n_units, unit, theta_deg, tl_g")
     p.set_defaults(func=cmd_inverse)
 
@@ -174,6 +185,12 @@ def cmd_inverse(args) -> int:
     from bendmap.statics.sections import SectionsMap
 
     smap = _load_any(args.map)
+    if not isinstance(smap, SectionsMap):
+        for flag, given in (("--from-state", args.from_state is not None),
+                            ("--from-rest", args.from_rest), ("--state-out", args.state_out)):
+            if given:
+                raise DataError(f"{flag}: only for a multi-section map (bendmap fit of "
+                                "multi-section sweeps)")
     done = _batch_or_check(args, smap, "inverse", ("tl",))
     if done is not None:
         return done
