@@ -13,6 +13,7 @@ from rest (``run_section_validation(..., release=calibrated_sections_release(des
     python3 benchmarks/section_validation.py                  # S = 1..4, seeds 0 1 2
     python3 benchmarks/section_validation.py --sections 2 4 --seeds 0 --ramp
     python3 benchmarks/section_validation.py --sections 1 4 --calibration-seed 20250631
+    python3 benchmarks/section_validation.py --sections 1 4 --sweeps-per-level 3
 """
 
 from __future__ import annotations
@@ -41,6 +42,8 @@ def main() -> None:
     ap.add_argument("--ramp", action="store_true", help="also the ramp-aware commander")
     ap.add_argument("--calibration-seed", type=int, default=None,
                     help="seed of the calibration sweeps (default: the reference dataset's)")
+    ap.add_argument("--sweeps-per-level", type=int, default=1,
+                    help="calibration sweeps per T_l level (seeds from --calibration-seed on)")
     args = ap.parse_args()
     table: dict[tuple[int, str], dict[str, float]] = {}
     per_target: dict[str, dict[int, list]] = {}
@@ -50,11 +53,11 @@ def main() -> None:
     for s in args.sections:
         desc = default_robot(s)
         t0 = time.perf_counter()
-        smap = calibrated_sections_map(desc, args.calibration_seed)
+        smap = calibrated_sections_map(desc, args.calibration_seed, args.sweeps_per_level)
         runs = [("composed", "composed", None), ("isolated", "isolated", None)]
         if args.ramp:
             runs.append(("composed, ramp", "composed", calibrated_sections_release(
-                desc, args.calibration_seed)))
+                desc, args.calibration_seed, args.sweeps_per_level)))
         for name, method, rel in runs:
             rows = [r for seed in args.seeds for r in run_section_validation(
                 smap, method, description=desc, seed=seed, release=rel).rows]

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from bendmap.errors import DataError
+from bendmap.robot import default_robot
 from bendmap.statics.sections import SectionsMap
 from bendmap.validation.section_io import (
     render_section_markdown,
@@ -16,6 +17,7 @@ from bendmap.validation.section_io import (
 from bendmap.validation.sections import (
     SECTION_TARGETS,
     SectionTarget,
+    calibration_sweeps,
     run_section_validation,
     targets_for,
     ts_for_target,
@@ -116,3 +118,24 @@ def test_grid_and_methods_are_checked(sections2):
         ts_for_target(smap, "paper", TARGETS[0])
     with pytest.raises(DataError, match="target of 1 sections for a map of 2"):
         ts_for_target(smap, "composed", SectionTarget((10.0,), (200.0,)))
+
+
+def test_calibration_sweeps_hold_several_sweeps_per_level():
+    """``n_sweeps`` runs at consecutive seeds in one table, the sweep ids kept apart."""
+    desc = default_robot(1)
+    one, nxt = calibration_sweeps(desc, seed=5), calibration_sweeps(desc, seed=6)
+    two = calibration_sweeps(desc, seed=5, n_sweeps=2)
+    n = len(one)
+    assert len(two) == n + len(nxt)
+    assert np.array_equal(two.theta_deg[:n], one.theta_deg)
+    assert np.array_equal(two.theta_deg[n:], nxt.theta_deg)
+    ids_one, ids_two = np.unique(one.sweep_id), np.unique(two.sweep_id)
+    assert len(ids_two) == len(ids_one) + len(np.unique(nxt.sweep_id))
+    assert two.sweep_id[n:].min() > two.sweep_id[:n].max()
+    for tl in np.unique(one.tl_g[one.experiment == "section"]):
+        rows = (two.tl_g == tl) & (two.experiment == "section")
+        assert len(np.unique(two.sweep_id[rows])) == 2 * len(np.unique(one.sweep_id[
+            (one.tl_g == tl) & (one.experiment == "section")]))
+    with pytest.raises(DataError, match=r"n_sweeps=0: sweeps per level must be an integer in "
+                                        r"1\.\.20"):
+        calibration_sweeps(desc, n_sweeps=0)

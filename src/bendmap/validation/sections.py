@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from typing import Any
 
@@ -37,11 +37,12 @@ from bendmap.robot import RobotDescription, default_robot
 from bendmap.statics.section_commander import SectionsState, command_from_state
 from bendmap.statics.section_release import SectionsRelease, sections_release_from_sweeps
 from bendmap.statics.sections import SectionsMap, sections_map_from_sweeps
+from bendmap.sweeps.table import Sweeps
 
 __all__ = ["SECTION_METHODS", "SECTION_TARGETS", "SectionTarget", "SectionValidationRow",
            "SectionValidationResult", "targets_for", "ts_for_target", "calibrated_sections_map",
            "run_section_validation", "check_section_method", "SOLVE_TOL_DEG",
-           "calibrated_sections_release", "RAMP_SUB_STEPS"]
+           "calibrated_sections_release", "RAMP_SUB_STEPS", "calibration_sweeps"]
 
 #: Methods accepted by ``bendmap validate --sections S --method``.
 SECTION_METHODS: tuple[str, ...] = ("composed", "isolated")
@@ -187,26 +188,46 @@ def ts_for_target(smap: SectionsMap, method: str, target: SectionTarget,
         for j, (m, a) in enumerate(zip(smap.section_maps, smap.arm_mm, strict=True))])
 
 
-def calibrated_sections_map(description: RobotDescription, seed: int | None = None
-                            ) -> SectionsMap:
+def calibrated_sections_map(description: RobotDescription, seed: int | None = None,
+                            n_sweeps: int = 1) -> SectionsMap:
     """The composed map of ``description``, calibrated from simulated sweeps of the twin
-    (default noise and scatter; ``seed`` default: the reference dataset's), cached."""
-    return _calibrated(description, seed)[0]
+    (default noise and scatter; ``seed`` default: the reference dataset's; ``n_sweeps`` sweeps
+    per level, :func:`calibration_sweeps`), cached."""
+    return _calibrated(description, seed, n_sweeps)[0]
 
 
-def calibrated_sections_release(description: RobotDescription, seed: int | None = None
-                                ) -> SectionsRelease:
+def calibrated_sections_release(description: RobotDescription, seed: int | None = None,
+                                n_sweeps: int = 1) -> SectionsRelease:
     """:func:`calibrated_sections_map` with the releasing branches of the same sweeps."""
-    return _calibrated(description, seed)[1]
+    return _calibrated(description, seed, n_sweeps)[1]
 
 
-@lru_cache(maxsize=8)
-def _calibrated(description: RobotDescription, seed: int | None
-                ) -> tuple[SectionsMap, SectionsRelease]:
+def calibration_sweeps(description: RobotDescription, seed: int | None = None,
+                       n_sweeps: int = 1) -> Sweeps:
+    """The calibration sweeps of ``description``: ``n_sweeps`` runs of both experiments
+    (:func:`~bendmap.twin.section_sweeps.section_sweeps_from_twin`, seeds ``seed``,
+    ``seed + 1``, ..., default the reference dataset's) in one table, every run's sweep ids
+    after the previous run's, so that every T_l level holds ``n_sweeps`` sweeps."""
+    from bendmap.sweeps.table import concat_sweeps
     from bendmap.twin.generate import REFERENCE_SEED
     from bendmap.twin.section_sweeps import section_sweeps_from_twin
 
-    sweeps = section_sweeps_from_twin(description, seed=REFERENCE_SEED if seed is None else seed)
+    if isinstance(n_sweeps, bool) or not isinstance(n_sweeps, int) or not 1 <= n_sweeps <= 20:
+        raise DataError(f"n_sweeps={n_sweeps!r}: sweeps per level must be an integer in 1..20")
+    first = REFERENCE_SEED if seed is None else int(seed)
+    parts, offset = [], 0
+    for k in range(n_sweeps):
+        sw = section_sweeps_from_twin(description, seed=first + k)
+        ids = sw.sweep_id - sw.sweep_id.min() + offset
+        offset = int(ids.max()) + 1
+        parts.append(replace(sw, sweep_id=ids))
+    return parts[0] if n_sweeps == 1 else concat_sweeps(parts, source=parts[0].source)
+
+
+@lru_cache(maxsize=8)
+def _calibrated(description: RobotDescription, seed: int | None, n_sweeps: int
+                ) -> tuple[SectionsMap, SectionsRelease]:
+    sweeps = calibration_sweeps(description, seed, n_sweeps)
     smap = sections_map_from_sweeps(sweeps, description.hole_radius_mm)
     return smap, sections_release_from_sweeps(sweeps, smap)
 
