@@ -64,7 +64,8 @@ def main() -> None:
             ok = [r for r in rows if r.status == "ok"]
             a = np.array([r.abs_error_deg for r in ok])
             p = np.array([r.pct_error for r in ok])
-            table[s, name] = {"abs": float(a.mean()), "pct": float(p.mean())}
+            table[s, name] = {"abs": float(a.mean()), "pct": float(p.mean()),
+                              "left": float(len(rows) - len(ok))}
             if name != "isolated":
                 per_target.setdefault(name, {})[s] = rows
             print(f"| {s} | {name} | {a.mean():.2f} | {p.mean():.1f} | {a.max():.2f} | "
@@ -74,8 +75,10 @@ def main() -> None:
         if (1, name) in table and (4, name) in table:
             r1 = table[4, name]["abs"] / table[1, name]["abs"]
             r2 = table[4, "isolated"]["abs"] / table[4, name]["abs"]
+            left = table[4, name]["left"] + table[1, name]["left"]
             print(f"\n{name}: S=4 / S=1: {r1:.2f} (target <= 1.5); isolated / {name} at S=4: "
-                  f"{r2:.2f} (target >= 2)")
+                  f"{r2:.2f} (target >= 2)" + (f"; {left:.0f} rows not commanded, so over the "
+                                               "commanded rows only" if left else ""))
     for name, rows_of in per_target.items():
         print(f"\n{name}, per target:")
         _print_per_target(rows_of)
