@@ -12,6 +12,8 @@ from rest (``run_section_validation(..., release=calibrated_sections_release(des
 
     python3 benchmarks/section_validation.py                  # S = 1..4, seeds 0 1 2
     python3 benchmarks/section_validation.py --sections 2 4 --seeds 0 --ramp
+    python3 benchmarks/section_validation.py --sections 1 4 --calibration-seed 20250631
+    python3 benchmarks/section_validation.py --sections 1 4 --sweeps-per-level 3
 """
 
 from __future__ import annotations
@@ -38,6 +40,10 @@ def main() -> None:
     ap.add_argument("--sections", type=int, nargs="+", default=[1, 2, 3, 4])
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     ap.add_argument("--ramp", action="store_true", help="also the ramp-aware commander")
+    ap.add_argument("--calibration-seed", type=int, default=None,
+                    help="seed of the calibration sweeps (default: the reference dataset's)")
+    ap.add_argument("--sweeps-per-level", type=int, default=1,
+                    help="calibration sweeps per T_l level (seeds from --calibration-seed on)")
     args = ap.parse_args()
     table: dict[tuple[int, str], dict[str, float]] = {}
     per_target: dict[str, dict[int, list]] = {}
@@ -47,17 +53,19 @@ def main() -> None:
     for s in args.sections:
         desc = default_robot(s)
         t0 = time.perf_counter()
-        smap = calibrated_sections_map(desc)
+        smap = calibrated_sections_map(desc, args.calibration_seed, args.sweeps_per_level)
         runs = [("composed", "composed", None), ("isolated", "isolated", None)]
         if args.ramp:
-            runs.append(("composed, ramp", "composed", calibrated_sections_release(desc)))
+            runs.append(("composed, ramp", "composed", calibrated_sections_release(
+                desc, args.calibration_seed, args.sweeps_per_level)))
         for name, method, rel in runs:
             rows = [r for seed in args.seeds for r in run_section_validation(
                 smap, method, description=desc, seed=seed, release=rel).rows]
             ok = [r for r in rows if r.status == "ok"]
             a = np.array([r.abs_error_deg for r in ok])
             p = np.array([r.pct_error for r in ok])
-            table[s, name] = {"abs": float(a.mean()), "pct": float(p.mean())}
+            table[s, name] = {"abs": float(a.mean()), "pct": float(p.mean()),
+                              "left": float(len(rows) - len(ok))}
             if name != "isolated":
                 per_target.setdefault(name, {})[s] = rows
             print(f"| {s} | {name} | {a.mean():.2f} | {p.mean():.1f} | {a.max():.2f} | "
@@ -67,15 +75,18 @@ def main() -> None:
         if (1, name) in table and (4, name) in table:
             r1 = table[4, name]["abs"] / table[1, name]["abs"]
             r2 = table[4, "isolated"]["abs"] / table[4, name]["abs"]
+            left = table[4, name]["left"] + table[1, name]["left"]
             print(f"\n{name}: S=4 / S=1: {r1:.2f} (target <= 1.5); isolated / {name} at S=4: "
-                  f"{r2:.2f} (target >= 2)")
+                  f"{r2:.2f} (target >= 2)" + (f"; {left:.0f} rows not commanded, so over the "
+                                               "commanded rows only" if left else ""))
     for name, rows_of in per_target.items():
         print(f"\n{name}, per target:")
         _print_per_target(rows_of)
 
 
 def _print_per_target(per_target: dict[int, list]) -> None:
-    """Mean abs. error per target, and the signed error of every section bend."""
+    """Mean abs. error per target, the signed error of every section bend, then the mean abs.
+    error of every section bend (target by target, s1 / s2 / ...)."""
     n_t = max((r.target for rows in per_target.values() for r in rows), default=-1) + 1
     print("\n| S | " + " | ".join(str(t) for t in range(n_t)) + " | signed per section [deg] |")
     print("| ---: |" + " ---: |" * n_t + " --- |")
@@ -88,6 +99,15 @@ def _print_per_target(per_target: dict[int, list]) -> None:
                              if r.section == j]) for j in range(1, s + 1)] if ok else []
             signed.append(" / ".join(f"{e:+.1f}" for e in errs))
         print(f"| {s} | " + " | ".join(cells) + " | " + "; ".join(signed) + " |")
+    print("\n| S | " + " | ".join(f"{t}: abs per section" for t in range(n_t)) + " |")
+    print("| ---: |" + " --- |" * n_t)
+    for s, rows in per_target.items():
+        cells = []
+        for t in range(n_t):
+            ok = [r for r in rows if r.target == t and r.status == "ok"]
+            cells.append(" / ".join(f"{np.mean([r.abs_error_deg for r in ok if r.section == j]):.2f}"
+                                    for j in range(1, s + 1)) if ok else "-")
+        print(f"| {s} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":
