@@ -5,7 +5,15 @@ import time
 import pytest
 
 from bendmap.errors import DataError, MissingDependencyError
-from bendmap.studies.engine import MAX_CHUNK, ProgressBar, chunks_of, client_for, map_rows
+from bendmap.studies.engine import (
+    MAX_CHUNK,
+    WORKER_MMAP_THRESHOLD_B,
+    ProgressBar,
+    chunks_of,
+    client_for,
+    map_rows,
+    worker_environ,
+)
 
 
 def _square(i, offset):
@@ -60,3 +68,29 @@ def test_batched_map_rows_hands_every_row_of_every_chunk_over_once():
     with client_for(None, workers=2, processes=False) as client:
         map_rows(client, _squares, [3, 1, 2, 5, 4], 10, on_row=got.append, batched=True)
     assert sorted(got) == [11, 14, 19, 26, 35]
+
+
+def test_worker_environ_adds_the_mmap_threshold_and_keeps_dask_s_settings():
+    dask_own = {"MALLOC_TRIM_THRESHOLD_": 65536, "OMP_NUM_THREADS": 1}
+    assert worker_environ(dask_own) == {**dask_own, "MALLOC_MMAP_THRESHOLD_": WORKER_MMAP_THRESHOLD_B}
+    assert worker_environ({"MALLOC_MMAP_THRESHOLD_": 1 << 20})["MALLOC_MMAP_THRESHOLD_"] == 1 << 20
+
+
+def _environ(_i, names):
+    import os
+
+    return [os.environ.get(n) for n in names]
+
+
+def test_local_cluster_workers_are_spawned_with_the_mmap_threshold(monkeypatch):
+    import dask
+
+    monkeypatch.setenv("MALLOC_MMAP_THRESHOLD_", "0")  # restored (unset) afterwards: the Nanny
+    monkeypatch.delenv("MALLOC_MMAP_THRESHOLD_")  # copies its environment into this process
+    names = ["MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "OPENBLAS_NUM_THREADS"]
+    got = []
+    with client_for(None, workers=1, processes=True) as client:
+        map_rows(client, _environ, [0], names, on_row=got.append)
+    dask_own = dask.config.get("distributed.nanny.pre-spawn-environ")
+    assert got == [[str(WORKER_MMAP_THRESHOLD_B), str(dask_own["MALLOC_TRIM_THRESHOLD_"]), "1"]]
+    assert "MALLOC_MMAP_THRESHOLD_" not in dask_own  # the setting is scoped to the cluster

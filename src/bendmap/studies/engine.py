@@ -3,6 +3,10 @@
 :func:`client_for` starts a ``dask.distributed.LocalCluster`` on this machine (the default) or
 connects to a running scheduler (``tcp://HOST:8786``) within a timeout, so an unreachable
 address is a one-line :class:`~bendmap.errors.DataError` after a few seconds, never a hang.
+The LocalCluster's workers are spawned with :func:`worker_environ`: Dask's own settings plus
+glibc's ``MALLOC_MMAP_THRESHOLD_`` (docs/studies.md, "sixth pass": Dask's
+``MALLOC_TRIM_THRESHOLD_`` freezes the mmap threshold at 128 KiB, and every larger numpy
+temporary then costs an mmap, fresh zeroed pages and an munmap: 9 % of a study's CPU).
 :func:`map_rows` submits one task per index (or per chunk of indices) and hands every row to
 ``on_row`` as it completes.
 Every task computes its row from the study seed and its index only
@@ -16,16 +20,30 @@ import logging
 import math
 import sys
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from typing import Any, TextIO
 
 from bendmap.errors import DataError, require
 
-__all__ = ["CONNECT_TIMEOUT_S", "MAX_CHUNK", "client_for", "map_rows", "chunks_of", "ProgressBar"]
+__all__ = ["CONNECT_TIMEOUT_S", "MAX_CHUNK", "WORKER_MMAP_THRESHOLD_B", "client_for",
+           "map_rows", "chunks_of", "worker_environ", "ProgressBar"]
 
 #: How long to wait for a scheduler before giving up [s].
 CONNECT_TIMEOUT_S = 5.0
+
+#: glibc's mmap threshold in the LocalCluster's workers [bytes]: allocations below it come
+#: from the heap, where freed memory is reused. Without Dask's ``MALLOC_TRIM_THRESHOLD_``
+#: glibc raises its threshold itself as large blocks are freed (up to 32 MiB); setting any
+#: of glibc's malloc variables stops that, so the threshold is set here as well.
+WORKER_MMAP_THRESHOLD_B = 4 * 2**20
+
+
+def worker_environ(pre_spawn: Mapping[str, Any]) -> dict[str, Any]:
+    """Dask's ``distributed.nanny.pre-spawn-environ`` ``pre_spawn`` with glibc's
+    ``MALLOC_MMAP_THRESHOLD_`` added (:data:`WORKER_MMAP_THRESHOLD_B`) unless it sets one;
+    a ``MALLOC_MMAP_THRESHOLD_`` in the environment still wins (Dask's rule)."""
+    return {"MALLOC_MMAP_THRESHOLD_": WORKER_MMAP_THRESHOLD_B, **pre_spawn}
 
 
 @contextmanager
@@ -38,9 +56,11 @@ def client_for(scheduler: str | None = None, *, workers: int | None = None,
     if scheduler is None:
         if workers is not None and not (isinstance(workers, int) and 1 <= workers <= 256):
             raise DataError(f"--workers must be an integer in 1..256, got {workers!r}")
-        cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
-                                           processes=processes, dashboard_address=None,
-                                           silence_logs=logging.ERROR)
+        config, key = require("dask.config", "dask"), "distributed.nanny.pre-spawn-environ"
+        with config.set({key: worker_environ(config.get(key, {}))}):
+            cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
+                                               processes=processes, dashboard_address=None,
+                                               silence_logs=logging.ERROR)
         client = distributed.Client(cluster)
         try:
             yield client
