@@ -30,10 +30,11 @@ from typing import Any, Protocol
 import numpy as np
 
 from bendmap.errors import DataError, InfeasibleError
+from bendmap.hysteresis.points import BranchPoints, points_for
 from bendmap.hysteresis.surface import SurfaceFit, surface_from_points
 from bendmap.naming import check_direction, check_n_units, check_unit, unit_names
 from bendmap.statics.levels import blend_levels, check_levels, interp_levels
-from bendmap.sweeps.branches import BranchSettings, branch_points
+from bendmap.sweeps.branches import BranchSettings
 from bendmap.sweeps.table import Sweeps
 
 __all__ = ["BranchModel", "UnitBranches", "HysteresisMap", "hysteresis_map_from_sweeps",
@@ -253,17 +254,17 @@ class HysteresisMap:
         return f"HysteresisMap(sizes={self.sizes()}, units={len(self.units)})"
 
 
-def _fit_unit(sweeps: Sweeps, n: int, unit: str, settings: BranchSettings) -> UnitBranches:
+def _fit_unit(sweeps: Sweeps, n: int, unit: str, points: BranchPoints) -> UnitBranches:
     fits: dict[str, SurfaceFit] = {}
     ranges: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     levels = sweeps.levels(n, "bend")
     for direction in ("bend", "release"):
-        th, tl, ts = branch_points(sweeps, n, unit, direction, settings)
+        th, tl, ts = points(n, unit, direction)
         lv = np.unique(tl)
         if not np.array_equal(levels, lv):
             raise DataError(f"{sweeps.source}: n_units={n}: bend levels {levels.tolist()} and "
                             f"release levels {lv.tolist()} differ")
-        fits[direction] = surface_from_points(th, tl, ts, orders=settings.orders)
+        fits[direction] = surface_from_points(th, tl, ts, orders=points.settings.orders)
         ranges[direction] = (np.asarray([th[tl == v].min() for v in lv]),
                              np.asarray([th[tl == v].max() for v in lv]))
     return UnitBranches(n_units=n, unit=unit, bend=fits["bend"], release=fits["release"],
@@ -273,14 +274,17 @@ def _fit_unit(sweeps: Sweeps, n: int, unit: str, settings: BranchSettings) -> Un
                         release_theta_max_deg=ranges["release"][1])
 
 
-def hysteresis_map_from_sweeps(sweeps: Sweeps,
-                               settings: BranchSettings | None = None) -> HysteresisMap:
+def hysteresis_map_from_sweeps(sweeps: Sweeps, settings: BranchSettings | None = None, *,
+                               points: BranchPoints | None = None) -> HysteresisMap:
     """Fit bending and releasing branches of every unit present in ``sweeps``.
 
     Every size present needs both ``bend`` and ``release`` sweeps at the same T_l levels
-    (at least two); DataError names what is missing.
+    (at least two); DataError names what is missing. ``points``: the branch samples of
+    ``sweeps`` already cut (:class:`~bendmap.hysteresis.points.BranchPoints`, shared with
+    :func:`~bendmap.hysteresis.selection.select_branch_models`).
     """
     settings = settings or BranchSettings()
+    pts = points_for(points, sweeps, settings)
     units: dict[tuple[int, str], UnitBranches] = {}
     for n in sweeps.sizes():
         for direction in ("bend", "release"):
@@ -288,5 +292,5 @@ def hysteresis_map_from_sweeps(sweeps: Sweeps,
                 raise DataError(f"{sweeps.source}: n_units={n} has no {direction} sweeps; "
                                 "the hysteresis map needs both bend and release sweeps")
         for unit in unit_names(n):
-            units[(n, unit)] = _fit_unit(sweeps, n, unit, settings)
+            units[(n, unit)] = _fit_unit(sweeps, n, unit, pts)
     return HysteresisMap(units=units, settings=settings)

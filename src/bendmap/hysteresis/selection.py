@@ -32,10 +32,11 @@ from bendmap._compiled import compiled
 from bendmap.errors import DataError
 from bendmap.hysteresis._halving import HALVINGS
 from bendmap.hysteresis.branchmap import HysteresisMap
+from bendmap.hysteresis.points import BranchPoints, points_for
 from bendmap.hysteresis.surface import SurfaceFit, _design, lsq_coef, theta_by_bisection
 from bendmap.statics.kernel import LevelKernel
 from bendmap.statics.map import StaticsMap
-from bendmap.sweeps.branches import BranchSettings, branch_points
+from bendmap.sweeps.branches import BranchSettings
 from bendmap.sweeps.table import Sweeps
 
 __all__ = ["LevelsBranch", "select_branch_models", "levels_lolo_rms", "SLOPE_FLOOR_G_PER_DEG",
@@ -186,7 +187,8 @@ def _scores(statics: Any, fit: SurfaceFit, n: int, unit: str, direction: str, th
 
 
 def select_branch_models(hmap: HysteresisMap, statics: Any, sweeps: Sweeps,
-                         settings: BranchSettings | None = None
+                         settings: BranchSettings | None = None, *,
+                         points: BranchPoints | None = None
                          ) -> tuple[HysteresisMap, dict[str, dict[str, Any]]]:
     """Keep, per unit and branch, the paper's interpolation unless the surface's leave-one-level-out
     angle RMS is clearly (``SURFACE_MARGIN``) smaller.
@@ -199,6 +201,8 @@ def select_branch_models(hmap: HysteresisMap, statics: Any, sweeps: Sweeps,
         The paper's per-level map of the same sweeps (``bendmap.statics.map.map_from_sweeps``);
         branches it lacks (no release curves) keep the surface.
     sweeps : Sweeps
+    points : BranchPoints, optional
+        The branch samples of ``sweeps`` the surfaces were fitted to (cut once for both).
 
     Returns
     -------
@@ -208,6 +212,7 @@ def select_branch_models(hmap: HysteresisMap, statics: Any, sweeps: Sweeps,
         (``surface_lolo_rms_g``, ``levels_lolo_rms_g``), and ``chosen``.
     """
     settings = settings or hmap.settings
+    pts = points_for(points, sweeps, settings)
     units = {}
     report: dict[str, dict[str, Any]] = {}
     for (n, unit), br in hmap.units.items():
@@ -217,7 +222,7 @@ def select_branch_models(hmap: HysteresisMap, statics: Any, sweeps: Sweeps,
             entry: dict[str, Any] = {"surface_lolo_rms_g": float("nan"),
                                      "levels_lolo_rms_g": float("nan"), "chosen": "surface"}
             if isinstance(fit, SurfaceFit) and direction in statics.directions(n):
-                th, tl, ts = branch_points(sweeps, n, unit, direction, settings)
+                th, tl, ts = pts(n, unit, direction)
                 entry.update(_scores(statics, fit, n, unit, direction, th, tl, ts))
                 if not entry["surface_lolo_rms_deg"] < (1.0 - SURFACE_MARGIN) * \
                         entry["levels_lolo_rms_deg"]:

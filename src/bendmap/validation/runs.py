@@ -73,12 +73,15 @@ def robot_for(name: str, n_units: int, *, seed: int = 0, noise_free: bool = Fals
 
 
 def _bendmap_method(sweeps: Sweeps, statics: Any, recentre: bool = True) -> BendmapMethod:
+    from bendmap.hysteresis.points import BranchPoints
     from bendmap.hysteresis.recentre import recentre_gains_from_sweeps
     from bendmap.hysteresis.selection import select_branch_models
 
-    surfaces = hysteresis_map_from_sweeps(sweeps)
+    points = BranchPoints(sweeps)  # each branch cut once for the surfaces and the selection
+    surfaces = hysteresis_map_from_sweeps(sweeps, points=points)
     gains = recentre_gains_from_sweeps(surfaces, sweeps) if recentre else None
-    return BendmapMethod(select_branch_models(surfaces, statics, sweeps)[0], recentre=gains)
+    chosen = select_branch_models(surfaces, statics, sweeps, points=points)[0]
+    return BendmapMethod(chosen, recentre=gains)
 
 
 @lru_cache(maxsize=2)
