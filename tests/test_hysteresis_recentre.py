@@ -63,3 +63,17 @@ def test_gain_options_are_checked():
     sweeps = double_sweeps(1, step_g=40.0)
     with pytest.raises(DataError, match=r"step_deg must be in \(0, 10\] deg"):
         recentre_gains_from_sweeps(hysteresis_map_from_sweeps(sweeps), sweeps, step_deg=0)
+    with pytest.raises(DataError, match=r"halvings must be an integer in 1..48, got 60"):
+        recentre_gains_from_sweeps(hysteresis_map_from_sweeps(sweeps), sweeps, halvings=60)
+
+
+def test_fewer_halvings_move_the_gains_by_next_to_nothing():
+    """The studies' fast fit stops the residuals' bisections at 36 halvings (about 3e-10 deg
+    on a 20 deg range): the gains move in their last digits at most."""
+    sweeps = double_sweeps(1, step_g=20.0, seed=11, noise_deg=0.02, clearance_scatter_deg=0.4)
+    hmap = hysteresis_map_from_sweeps(sweeps)
+    full = recentre_gains_from_sweeps(hmap, sweeps)
+    fast = recentre_gains_from_sweeps(hmap, sweeps, halvings=36)
+    assert fast.n_trials == full.n_trials
+    for name in ("bend_to_release", "release_to_bend", "same_branch", "corr"):
+        assert getattr(fast, name) == pytest.approx(getattr(full, name), rel=1e-6, abs=1e-9)

@@ -144,3 +144,25 @@ def test_array_bisection_near_ties_take_the_exact_design(kernel):
                 assert one == theta_by_bisection(model.ts_g, float(t), float(f), 0.5, 19.0)
             checked += 1
     assert checked > 0
+
+
+def test_fewer_halvings_have_the_bits_of_the_generic_bisection_on_every_path(kernel):
+    """``halvings=36`` (the studies' fast fit's re-centring residuals): arrays and one query,
+    each kernel, the bits of the 36-halving generic bisection, within 20 deg / 2**36 of the
+    default 48."""
+    rng = np.random.default_rng(36)
+    coef = np.array([600.0, 250.0, 3.0, -1.5, 0.8, 0.2])
+    surf = SurfaceFit(coef=coef, theta_order=2, tl_order=1, rms_g=0.0, cv_rms_g=0.0,
+                      n_samples=10)
+    tl = rng.choice([100.0, 400.0, 1000.0], 65)
+    ts = rng.uniform(300.0, 900.0, 65)
+    lo, hi = rng.uniform(0.0, 3.0, 65), rng.uniform(15.0, 20.0, 65)
+    got = surf.theta_from_ts(tl, ts, lo, hi, halvings=36)
+    want = theta_by_bisection(surf.ts_g, tl, ts, lo, hi, halvings=36)
+    assert got.tobytes() == want.tobytes()
+    full = surf.theta_from_ts(tl, ts, lo, hi)
+    assert np.max(np.abs(got - full)) <= 20.0 / 2**36 and not np.array_equal(got, full)
+    for i in range(0, 65, 8):
+        one = surf.theta_from_ts(float(tl[i]), float(ts[i]), float(lo[i]), float(hi[i]),
+                                 halvings=36)
+        assert one == got[i]

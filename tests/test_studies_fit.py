@@ -10,7 +10,7 @@ from bendmap.errors import DataError
 from bendmap.reference import reference_sweeps
 from bendmap.statics.fitting import FitSettings
 from bendmap.statics.map import map_from_sweeps
-from bendmap.studies.fit import FITS, drift_from_maps, fit_settings
+from bendmap.studies.fit import FITS, RECENTRE_HALVINGS, drift_from_maps, fit_settings
 from bendmap.studies.montecarlo import MonteCarloConfig, calibrate, robot_row
 from bendmap.studies.protocol import PAPER_PROTOCOL, StudyProtocol
 from bendmap.studies.scatter import params_from_scatter, robot_seeds
@@ -26,6 +26,7 @@ VALIDATION_PTS = 0.1
 def test_exact_is_the_default_fit_and_fast_only_changes_the_breakpoint_refinement():
     assert FITS["exact"] == FitSettings()
     assert fit_settings("fast") == FitSettings(refine_breakpoint="parabola", two_piece_screen=0.5)
+    assert RECENTRE_HALVINGS == {"exact": 48, "fast": 36}  # exact: the default bisections
     assert "two_piece_screen" not in FitSettings().to_dict()
     with pytest.raises(DataError, match="two_piece_screen must be in \\[0, 1\\)"):
         FitSettings(two_piece_screen=1.0)

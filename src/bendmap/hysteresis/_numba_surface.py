@@ -61,7 +61,8 @@ def sure_halvings(coef: Any, vp: Any, ts: Any, lo: Any, hi: Any, start: int, sto
 
 
 def bisect_arrays(coef: np.ndarray, p: int, q: int, vp: list[np.ndarray], ts: np.ndarray,
-                  lo: np.ndarray, hi: np.ndarray, u_scale: tuple[float, float]) -> np.ndarray:
+                  lo: np.ndarray, hi: np.ndarray, u_scale: tuple[float, float],
+                  halvings: int = HALVINGS) -> np.ndarray:
     """:func:`bendmap.hysteresis.surface._bisect_surface` with numba (``bendmap[fast]``):
     the halvings whose every decision is certain from a Horner evaluation and its error bound
     run compiled (:func:`sure_halvings`); the others (near the root, typically the last
@@ -75,8 +76,8 @@ def bisect_arrays(coef: np.ndarray, p: int, q: int, vp: list[np.ndarray], ts: np
     lo, hi = np.ascontiguousarray(lo), np.ascontiguousarray(hi)
     out: np.ndarray | None = None
     k = 0
-    while (k := sure_halvings(table, v_table, ts, lo, hi, k, HALVINGS, u_mid, u_half)) \
-            < HALVINGS:
+    while (k := sure_halvings(table, v_table, ts, lo, hi, k, halvings, u_mid, u_half)) \
+            < halvings:
         if out is None:
             out = design_buffer(vp, p, q, ts.shape)
         lo, hi = exact_halving(out, coef, vp, p, q, ts, lo, hi, u_scale)
@@ -86,7 +87,7 @@ def bisect_arrays(coef: np.ndarray, p: int, q: int, vp: list[np.ndarray], ts: np
 
 def bisect_one(coef: np.ndarray, p: int, q: int, ts_of: Callable[[float, float], Any],
                v: float, tl: float, ts: float, lo: float, hi: float,
-               u_scale: tuple[float, float]) -> np.ndarray:
+               u_scale: tuple[float, float], halvings: int = HALVINGS) -> np.ndarray:
     """:func:`~bendmap.hysteresis.surface.theta_by_bisection` of one query on a surface
     (``ts_of``, its ``coef`` and orders; ``v`` the scaled ``tl``), its certain halvings
     compiled (as :func:`bisect_arrays`), the others decided by ``ts_of`` as there: the same
@@ -96,8 +97,8 @@ def bisect_one(coef: np.ndarray, p: int, q: int, ts_of: Callable[[float, float],
     target = np.array([ts])
     a, b = np.array([lo]), np.array([hi])
     k = 0
-    while (k := sure_halvings(table, v_table, target, a, b, k, HALVINGS, *u_scale)) \
-            < HALVINGS:
+    while (k := sure_halvings(table, v_table, target, a, b, k, halvings, *u_scale)) \
+            < halvings:
         m = 0.5 * (float(a[0]) + float(b[0]))
         if ts_of(m, tl) < ts:
             a[0] = m

@@ -30,6 +30,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from bendmap.errors import DataError, InfeasibleError
+from bendmap.hysteresis._halving import HALVINGS
 from bendmap.hysteresis.points import BranchPoints, points_for
 from bendmap.hysteresis.surface import SurfaceFit, surface_from_points
 from bendmap.naming import check_direction, check_n_units, check_unit, unit_names
@@ -58,7 +59,8 @@ class BranchModel(Protocol):
     def ts_g(self, theta_deg: Any, tl_g: Any) -> np.ndarray:
         ...
 
-    def theta_from_ts(self, tl_g: Any, ts_g: Any, lo_deg: Any, hi_deg: Any) -> np.ndarray:
+    def theta_from_ts(self, tl_g: Any, ts_g: Any, lo_deg: Any, hi_deg: Any, *,
+                      halvings: int = HALVINGS) -> np.ndarray:
         ...
 
     def to_dict(self) -> dict[str, Any]:
@@ -180,15 +182,16 @@ class UnitBranches:
         return float(self._surface(direction).ts_g(theta_deg, tl_g))
 
     def theta_on_branch(self, tl_g: np.ndarray | float, ts_g: np.ndarray | float,
-                        direction: str) -> np.ndarray:
+                        direction: str, *, halvings: int = HALVINGS) -> np.ndarray:
         """Angle on a branch at ``(tl_g, ts_g)`` [deg], saturating at the branch's range.
 
         Below the bending branch's first calibrated T_s the unit has not broken away: 0.
-        T_l outside the calibrated levels raises (:meth:`theta_range_deg`).
+        T_l outside the calibrated levels raises (:meth:`theta_range_deg`). ``halvings``:
+        of the surface's bisection (:meth:`~bendmap.hysteresis.surface.SurfaceFit.theta_from_ts`).
         """
         lo, hi = self.theta_range_deg(tl_g, direction)
         surf = self._surface(direction)
-        th = surf.theta_from_ts(tl_g, ts_g, lo, hi)
+        th = surf.theta_from_ts(tl_g, ts_g, lo, hi, halvings=halvings)
         if check_direction(direction) == "bend":
             th = np.where(np.asarray(ts_g) < surf.ts_g(lo, tl_g), 0.0, th)
         return th

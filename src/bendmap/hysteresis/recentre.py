@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bendmap.errors import DataError
+from bendmap.hysteresis._halving import HALVINGS
 from bendmap.hysteresis.branchmap import HysteresisMap
 from bendmap.naming import check_direction
 from bendmap.sweeps.branches import BranchSettings, branch_samples
@@ -59,7 +60,7 @@ class RecentreGains:
         return self.bend_to_release if a == "bend" else self.release_to_bend
 
 
-def _residuals(hmap: HysteresisMap, sweeps: Sweeps, settings: BranchSettings
+def _residuals(hmap: HysteresisMap, sweeps: Sweeps, settings: BranchSettings, halvings: int
                ) -> list[dict[str, tuple[np.ndarray, np.ndarray]]]:
     """Per sweep: ``{direction: (theta_deg, theta - map)}`` on the moving branch."""
     out = []
@@ -75,7 +76,8 @@ def _residuals(hmap: HysteresisMap, sweeps: Sweeps, settings: BranchSettings
                 ts, th = sweeps.ts_g[idx], sweeps.theta_deg[idx]
                 keep = branch_samples(ts, th, d, settings)
                 tl = float(sweeps.tl_g[idx[0]])
-                res[d] = (th[keep], th[keep] - br.theta_on_branch(tl, ts[keep], d))
+                res[d] = (th[keep], th[keep] - br.theta_on_branch(tl, ts[keep], d,
+                                                                  halvings=halvings))
             if len(res) == 2:
                 out.append(res)
     return out
@@ -107,7 +109,8 @@ def _pairs(trials: list[dict[str, tuple[np.ndarray, np.ndarray]]], first: str, s
 
 def recentre_gains_from_sweeps(hmap: HysteresisMap, sweeps: Sweeps,
                                settings: BranchSettings | None = None, *,
-                               step_deg: float = 3.0) -> RecentreGains:
+                               step_deg: float = 3.0, halvings: int = HALVINGS
+                               ) -> RecentreGains:
     """Estimate :class:`RecentreGains` from bend-release sweeps (module docstring).
 
     Parameters
@@ -120,6 +123,10 @@ def recentre_gains_from_sweeps(hmap: HysteresisMap, sweeps: Sweeps,
     step_deg : float
         Angle between the measured point and the next target [deg] (the release approach's
         overshoot).
+    halvings : int
+        Of the surface bisections that put each sample on the map (default
+        :data:`~bendmap.hysteresis._halving.HALVINGS`; the studies' fast fit takes fewer,
+        ``bendmap.studies.fit``).
 
     Returns
     -------
@@ -128,7 +135,9 @@ def recentre_gains_from_sweeps(hmap: HysteresisMap, sweeps: Sweeps,
     """
     if not 0.0 < step_deg <= 10.0:
         raise DataError(f"step_deg must be in (0, 10] deg, got {step_deg!r}")
-    trials = _residuals(hmap, sweeps, settings or hmap.settings)
+    if isinstance(halvings, bool) or not isinstance(halvings, int) or not 1 <= halvings <= HALVINGS:
+        raise DataError(f"halvings must be an integer in 1..{HALVINGS}, got {halvings!r}")
+    trials = _residuals(hmap, sweeps, settings or hmap.settings, halvings)
     grid = np.arange(4.0, 17.5, 1.0)
     b2r = _pairs(trials, "bend", "release", step_deg, grid, 0.5)
     r2b = _pairs(trials, "release", "bend", -step_deg, grid, 0.5)

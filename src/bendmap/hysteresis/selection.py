@@ -68,19 +68,21 @@ class LevelsBranch:
             theta_deg, tl_g, n_units=self.n_units, unit=self.unit, direction=self.direction,
             extrapolate=True), dtype=float)
 
-    def theta_from_ts(self, tl_g: Any, ts_g: Any, lo_deg: Any, hi_deg: Any) -> np.ndarray:
+    def theta_from_ts(self, tl_g: Any, ts_g: Any, lo_deg: Any, hi_deg: Any, *,
+                      halvings: int = HALVINGS) -> np.ndarray:
         """Angle on this branch at ``(tl_g, ts_g)`` within ``[lo_deg, hi_deg]`` [deg].
 
         One query on a :class:`~bendmap.statics.map.StaticsMap` bisects the unit's level
         kernel directly (its interval over T_l found once, not at every halving): the same
-        numbers as :func:`theta_by_bisection` over :meth:`ts_g`."""
-        if isinstance(self.statics, StaticsMap) and all(
+        numbers as :func:`theta_by_bisection` over :meth:`ts_g`, which other ``halvings``
+        than the default take."""
+        if halvings == HALVINGS and isinstance(self.statics, StaticsMap) and all(
                 np.ndim(a) == 0 for a in (tl_g, ts_g, lo_deg, hi_deg)):
             t, s, a, b = (float(v) for v in (tl_g, ts_g, lo_deg, hi_deg))
             if math.isfinite(t) and math.isfinite(a) and math.isfinite(b):
                 kernel = self.statics.unit_map(self.n_units, self.unit, self.direction).kernel
                 return _bisect_kernel(kernel, t, s, a, b)
-        return theta_by_bisection(self.ts_g, tl_g, ts_g, lo_deg, hi_deg)
+        return theta_by_bisection(self.ts_g, tl_g, ts_g, lo_deg, hi_deg, halvings=halvings)
 
     def to_dict(self) -> dict[str, Any]:
         """Not serialisable on its own: the curves belong to the statics map."""

@@ -118,11 +118,13 @@ class SurfaceFit:
         return _design(th, tl, self.theta_order, self.tl_order) @ self.coef
 
     def theta_from_ts(self, tl_g: np.ndarray | float, ts_g: np.ndarray | float,
-                      lo_deg: np.ndarray | float, hi_deg: np.ndarray | float) -> np.ndarray:
+                      lo_deg: np.ndarray | float, hi_deg: np.ndarray | float, *,
+                      halvings: int = HALVINGS) -> np.ndarray:
         """Invert ``T_s(theta, T_l) = ts_g`` for theta in ``[lo_deg, hi_deg]`` [deg].
 
-        Vectorised bisection (the surface is increasing in theta on a calibrated range);
-        values beyond the range saturate at its ends.
+        Vectorised bisection (the surface is increasing in theta on a calibrated range) of
+        ``halvings`` halvings (default :data:`~bendmap.hysteresis._halving.HALVINGS`); values
+        beyond the range saturate at its ends.
         """
         if all(np.ndim(a) == 0 for a in (tl_g, ts_g, lo_deg, hi_deg)):
             if compiled():
@@ -132,10 +134,11 @@ class SurfaceFit:
                 v = (np.float64(t) - _V_MID_G) / _V_HALF_G  # as _ts_scalar
                 return bisect_one(self.coef, self.theta_order, self.tl_order, self.ts_g, v, t,
                                   float(ts_g), float(lo_deg),  # type: ignore[arg-type]
-                                  float(hi_deg), (_U_MID_DEG, _U_HALF_DEG))  # type: ignore[arg-type]
-            return theta_by_bisection(self.ts_g, tl_g, ts_g, lo_deg, hi_deg)
+                                  float(hi_deg), (_U_MID_DEG, _U_HALF_DEG),  # type: ignore[arg-type]
+                                  halvings)
+            return theta_by_bisection(self.ts_g, tl_g, ts_g, lo_deg, hi_deg, halvings=halvings)
         return _bisect_surface(self.coef, self.theta_order, self.tl_order, tl_g, ts_g,
-                               lo_deg, hi_deg)
+                               lo_deg, hi_deg, halvings)
 
     def to_dict(self) -> dict[str, object]:
         """Plain JSON-ready dict (see :meth:`from_dict`)."""
@@ -159,11 +162,12 @@ class SurfaceFit:
 
 def theta_by_bisection(ts_of: Callable[[np.ndarray, np.ndarray], np.ndarray],
                        tl_g: np.ndarray | float, ts_g: np.ndarray | float,
-                       lo_deg: np.ndarray | float, hi_deg: np.ndarray | float) -> np.ndarray:
+                       lo_deg: np.ndarray | float, hi_deg: np.ndarray | float, *,
+                       halvings: int = HALVINGS) -> np.ndarray:
     """Solve ``ts_of(theta, tl_g) = ts_g`` for theta in ``[lo_deg, hi_deg]`` [deg].
 
-    ``ts_of`` must increase with theta on the range; 48 vectorised halvings (resolution
-    ~1e-13 deg on a 20 deg range); values beyond the range saturate at its ends. One query
+    ``ts_of`` must increase with theta on the range; ``halvings`` vectorised halvings (48 by
+    default: resolution ~1e-13 deg on a 20 deg range); values beyond the range saturate at its ends. One query
     (all scalars) runs the same halvings in plain Python floats: the same numbers, without the
     per-halving array overhead.
     """
@@ -171,7 +175,7 @@ def theta_by_bisection(ts_of: Callable[[np.ndarray, np.ndarray], np.ndarray],
             and np.ndim(hi_deg) == 0:
         t, s = float(tl_g), float(ts_g)  # type: ignore[arg-type]
         a, b = float(lo_deg), float(hi_deg)  # type: ignore[arg-type]
-        for _ in range(HALVINGS):
+        for _ in range(halvings):
             m = 0.5 * (a + b)
             if ts_of(m, t) < s:  # type: ignore[arg-type]
                 a = m
@@ -180,7 +184,7 @@ def theta_by_bisection(ts_of: Callable[[np.ndarray, np.ndarray], np.ndarray],
         return np.float64(0.5 * (a + b))  # type: ignore[return-value]
     tl, ts, lo, hi = (np.array(a, dtype=float) for a in
                       np.broadcast_arrays(tl_g, ts_g, lo_deg, hi_deg))
-    for _ in range(HALVINGS):
+    for _ in range(halvings):
         mid = 0.5 * (lo + hi)
         up = ts_of(mid, tl) < ts
         lo = np.where(up, mid, lo)
@@ -190,7 +194,7 @@ def theta_by_bisection(ts_of: Callable[[np.ndarray, np.ndarray], np.ndarray],
 
 def _bisect_surface(coef: np.ndarray, p: int, q: int, tl_g: np.ndarray | float,
                     ts_g: np.ndarray | float, lo_deg: np.ndarray | float,
-                    hi_deg: np.ndarray | float) -> np.ndarray:
+                    hi_deg: np.ndarray | float, halvings: int = HALVINGS) -> np.ndarray:
     """:func:`theta_by_bisection` of ``_design(theta, tl) @ coef`` on arrays, by the same
     float64 operations: the T_l powers and the ``u**0`` columns, which do not change from one
     halving to the next, are computed once, and the design is written into one buffer."""
@@ -201,9 +205,9 @@ def _bisect_surface(coef: np.ndarray, p: int, q: int, tl_g: np.ndarray | float,
     if tl.ndim == 1 and compiled():
         from bendmap.hysteresis._numba_surface import bisect_arrays
 
-        return bisect_arrays(coef, p, q, vp, ts, lo, hi, (_U_MID_DEG, _U_HALF_DEG))
+        return bisect_arrays(coef, p, q, vp, ts, lo, hi, (_U_MID_DEG, _U_HALF_DEG), halvings)
     out = design_buffer(vp, p, q, tl.shape)
-    for _ in range(HALVINGS):
+    for _ in range(halvings):
         lo, hi = exact_halving(out, coef, vp, p, q, ts, lo, hi, (_U_MID_DEG, _U_HALF_DEG))
     return 0.5 * (lo + hi)  # type: ignore[no-any-return]
 

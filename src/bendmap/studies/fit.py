@@ -5,11 +5,13 @@ defaults). ``fast`` refines each two-piece breakpoint by one parabola step throu
 breakpoint grid's three best residuals instead of the bounded Brent search
 (``refine_breakpoint="parabola"``): about 10 fewer least-squares solves per curve; and it
 drops a two-piece fit before any refinement when the breakpoint grid's best cannot give half
-the gain the fit must bring (``two_piece_screen=0.5``; the same curve, ``f_test_p`` None). The
+the gain the fit must bring (``two_piece_screen=0.5``; the same curve, ``f_test_p`` None);
+and it stops the bisections behind the re-centring gains at 36 halvings instead of 48
+(:data:`RECENTRE_HALVINGS`). The
 residual sum of squares is nearly flat in the breakpoint, so the fits move by little in
 quality but can move visibly in shape near a range's ends, and a near-tie between orders may
 go the other way; the bounds measured and tested (``tests/test_studies_fit.py``) are in
-docs/studies.md. The hysteresis map and the model selection are the same code for both.
+docs/studies.md. The hysteresis surfaces and the model selection are the same code for both.
 """
 
 from __future__ import annotations
@@ -23,13 +25,20 @@ from bendmap.errors import DataError
 from bendmap.statics.curve import ts_from_curve
 from bendmap.statics.fitting import FitSettings
 
-__all__ = ["FITS", "fit_settings", "FitDrift", "drift_from_maps"]
+__all__ = ["FITS", "RECENTRE_HALVINGS", "fit_settings", "FitDrift", "drift_from_maps"]
 
 #: The study fits by name; ``exact`` is the default fit of ``bendmap fit``.
 FITS: dict[str, FitSettings] = {
     "exact": FitSettings(),
     "fast": FitSettings(refine_breakpoint="parabola", two_piece_screen=0.5),
 }
+
+#: Halvings of the bisections behind each fit's re-centring gains
+#: (:func:`bendmap.hysteresis.recentre.recentre_gains_from_sweeps`): 48 (``exact``, resolution
+#: about 1e-13 deg) or 36 (``fast``, about 3e-10 deg on a 20 deg range): past about 36 the
+#: compiled bisection cannot decide a halving from its Horner bound and takes the exact
+#: numpy design, so the last 12 cost about as much as the first 36.
+RECENTRE_HALVINGS: dict[str, int] = {"exact": 48, "fast": 36}
 
 
 def fit_settings(fit: str) -> FitSettings:

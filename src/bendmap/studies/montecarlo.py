@@ -92,7 +92,7 @@ def methods_from_sweeps(sweeps: Any, protocol: StudyProtocol, fit: str = "exact"
     """The statics map of ``sweeps`` (study fit ``fit``, :mod:`bendmap.studies.fit`) and the
     methods of ``protocol`` built on it."""
     from bendmap.statics.map import map_from_sweeps
-    from bendmap.studies.fit import fit_settings
+    from bendmap.studies.fit import RECENTRE_HALVINGS, fit_settings
     from bendmap.validation.runs import methods_for_sweeps
 
     statics = map_from_sweeps(sweeps, fit_settings(fit))
@@ -100,7 +100,8 @@ def methods_from_sweeps(sweeps: Any, protocol: StudyProtocol, fit: str = "exact"
         from bendmap.hysteresis.methods import PaperMethod
 
         return statics, {"paper": PaperMethod(statics)}
-    paper, ours = methods_for_sweeps(sweeps, statics_map=statics)
+    paper, ours = methods_for_sweeps(sweeps, statics_map=statics,
+                                     recentre_halvings=RECENTRE_HALVINGS[fit])
     return statics, {"paper": paper, "bendmap": ours}
 
 

@@ -72,14 +72,16 @@ def robot_for(name: str, n_units: int, *, seed: int = 0, noise_free: bool = Fals
     return TwinRobot(n_units, noise=noise, seed=seed)
 
 
-def _bendmap_method(sweeps: Sweeps, statics: Any, recentre: bool = True) -> BendmapMethod:
+def _bendmap_method(sweeps: Sweeps, statics: Any, recentre: bool = True,
+                    halvings: int | None = None) -> BendmapMethod:
     from bendmap.hysteresis.points import BranchPoints
     from bendmap.hysteresis.recentre import recentre_gains_from_sweeps
     from bendmap.hysteresis.selection import select_branch_models
 
     points = BranchPoints(sweeps)  # each branch cut once for the surfaces and the selection
     surfaces = hysteresis_map_from_sweeps(sweeps, points=points)
-    gains = recentre_gains_from_sweeps(surfaces, sweeps) if recentre else None
+    kw: dict[str, Any] = {} if halvings is None else {"halvings": halvings}
+    gains = recentre_gains_from_sweeps(surfaces, sweeps, **kw) if recentre else None
     chosen = select_branch_models(surfaces, statics, sweeps, points=points)[0]
     return BendmapMethod(chosen, recentre=gains)
 
@@ -93,20 +95,23 @@ def _reference_methods(recentre: bool) -> tuple[PaperMethod, BendmapMethod]:
 
 
 def methods_for_sweeps(sweeps: Sweeps | None = None, *, recentre: bool = True,
-                       statics_map: StaticsMap | None = None
+                       statics_map: StaticsMap | None = None,
+                       recentre_halvings: int | None = None
                        ) -> tuple[PaperMethod, BendmapMethod]:
     """Both methods built from ``sweeps`` (default: the embedded reference sweeps, cached).
 
     ``recentre``: bendmap's commander re-centres on the offsets it measures, with gains
     estimated from the same sweeps (:func:`bendmap.hysteresis.recentre.recentre_gains_from_sweeps`).
     ``statics_map``: the map already built from ``sweeps`` (it is not built again).
+    ``recentre_halvings``: the bisection halvings of the gains' residuals (default 48; the
+    studies' fast fit, ``bendmap.studies.fit``, takes fewer).
     """
     if sweeps is None:
         return _reference_methods(bool(recentre))
     from bendmap.statics.map import map_from_sweeps
 
     statics = map_from_sweeps(sweeps) if statics_map is None else statics_map
-    return PaperMethod(statics), _bendmap_method(sweeps, statics, recentre)
+    return PaperMethod(statics), _bendmap_method(sweeps, statics, recentre, recentre_halvings)
 
 
 def methods_from_files(names: Sequence[str] | None = None, *,
