@@ -77,3 +77,37 @@ def test_fewer_halvings_move_the_gains_by_next_to_nothing():
     assert fast.n_trials == full.n_trials
     for name in ("bend_to_release", "release_to_bend", "same_branch", "corr"):
         assert getattr(fast, name) == pytest.approx(getattr(full, name), rel=1e-6, abs=1e-9)
+
+
+def _pairs_one_by_one(trials, first, second, shift_deg, grid, half_window_deg):
+    """The pairing written point by point (as before it was vectorised)."""
+    import numpy as np
+
+    out = []
+    for res in trials:
+        (t1, r1), (t2, r2) = res[first], res[second]
+        if t1.size == 0 or t2.size == 0:
+            continue
+        for t in grid:
+            i = int(np.argmin(np.abs(t1 - (t + shift_deg))))
+            near = np.abs(t2 - t) < half_window_deg
+            if abs(t1[i] - (t + shift_deg)) < half_window_deg and near.sum() >= 2:
+                out.append((float(r1[i]), float(r2[near].mean())))
+    return out
+
+
+def test_vectorised_pairs_are_the_point_by_point_pairs_bit_for_bit():
+    import numpy as np
+
+    from bendmap.hysteresis.recentre import _pairs, _residuals
+
+    sweeps = double_sweeps(1, step_g=20.0, seed=11, noise_deg=0.02, clearance_scatter_deg=0.4)
+    hmap = hysteresis_map_from_sweeps(sweeps)
+    trials = _residuals(hmap, sweeps, hmap.settings, 48)
+    trials.append({"bend": (np.zeros(0), np.zeros(0)), "release": trials[0]["release"]})
+    grid = np.arange(4.0, 17.5, 1.0)
+    for first, second, shift in (("bend", "release", 3.0), ("release", "bend", -3.0),
+                                 ("bend", "bend", -3.0), ("release", "release", 3.0)):
+        want = _pairs_one_by_one(trials, first, second, shift, grid, 0.5)
+        got = _pairs(trials, first, second, shift, grid, 0.5)
+        assert len(want) > 10 and got == want

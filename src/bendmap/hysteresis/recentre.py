@@ -95,15 +95,18 @@ def _pairs(trials: list[dict[str, tuple[np.ndarray, np.ndarray]]], first: str, s
            shift_deg: float, grid: np.ndarray, half_window_deg: float
            ) -> list[tuple[float, float]]:
     out = []
+    shifted = grid + shift_deg
     for res in trials:
         (t1, r1), (t2, r2) = res[first], res[second]
         if t1.size == 0 or t2.size == 0:
             continue
-        for t in grid:
-            i = int(np.argmin(np.abs(t1 - (t + shift_deg))))
-            near = np.abs(t2 - t) < half_window_deg
-            if abs(t1[i] - (t + shift_deg)) < half_window_deg and near.sum() >= 2:
-                out.append((float(r1[i]), float(r2[near].mean())))
+        # every grid point at once: the same differences, argmin and counts as one by one
+        dist = np.abs(t1[None, :] - shifted[:, None])
+        nearest = np.argmin(dist, axis=1)
+        near = np.abs(t2[None, :] - grid[:, None]) < half_window_deg
+        ok = (dist[np.arange(grid.size), nearest] < half_window_deg) & (near.sum(axis=1) >= 2)
+        for g in np.flatnonzero(ok):
+            out.append((float(r1[nearest[g]]), float(r2[near[g]].mean())))
     return out
 
 
