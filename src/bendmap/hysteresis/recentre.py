@@ -65,11 +65,14 @@ def _residuals(hmap: HysteresisMap, sweeps: Sweeps, settings: BranchSettings, ha
     """Per sweep: ``{direction: (theta_deg, theta - map)}`` on the moving branch."""
     out = []
     for (n, unit), br in hmap.units.items():
+        # the unit's rows of each direction found once, then each sweep's among them: the
+        # same indices in the same order as masking the whole table per sweep
+        rows = {d: np.flatnonzero(sweeps.mask(n_units=n, unit=unit, direction=d))
+                for d in ("bend", "release")}
         for sid in np.unique(sweeps.sweep_id[sweeps.mask(n_units=n, unit=unit)]):
             res = {}
             for d in ("bend", "release"):
-                m = sweeps.mask(n_units=n, unit=unit, direction=d) & (sweeps.sweep_id == sid)
-                idx = np.flatnonzero(m)
+                idx = rows[d][sweeps.sweep_id[rows[d]] == sid]
                 idx = idx[np.argsort(sweeps.sample[idx], kind="stable")]
                 if idx.size < 3:
                     break
