@@ -82,11 +82,24 @@ def _environ(_i, names):
     return [os.environ.get(n) for n in names]
 
 
-def test_local_cluster_workers_are_spawned_with_the_mmap_threshold(monkeypatch):
+@pytest.fixture
+def own_environ():
+    """This process's environment restored afterwards: a Nanny copies its pre-spawn settings
+    (OPENBLAS_NUM_THREADS=1, ...) into it, and a BLAS loaded later (SciPy's, lazily) would
+    start single-threaded and change the shipped map's last bits (docs/studies.md)."""
+    import os
+
+    saved = dict(os.environ)
+    os.environ.pop("MALLOC_MMAP_THRESHOLD_", None)
+    yield
+    os.environ.clear()
+    os.environ.update(saved)
+
+
+@pytest.mark.usefixtures("own_environ")
+def test_local_cluster_workers_are_spawned_with_the_mmap_threshold():
     import dask
 
-    monkeypatch.setenv("MALLOC_MMAP_THRESHOLD_", "0")  # restored (unset) afterwards: the Nanny
-    monkeypatch.delenv("MALLOC_MMAP_THRESHOLD_")  # copies its environment into this process
     names = ["MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "OPENBLAS_NUM_THREADS"]
     got = []
     with client_for(None, workers=1, processes=True) as client:
