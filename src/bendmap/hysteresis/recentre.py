@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bendmap.errors import DataError
+from bendmap.hysteresis._halving import HALVINGS
 from bendmap.hysteresis.branchmap import HysteresisMap
 from bendmap.naming import check_direction
 from bendmap.sweeps.branches import BranchSettings, branch_samples
@@ -59,23 +60,27 @@ class RecentreGains:
         return self.bend_to_release if a == "bend" else self.release_to_bend
 
 
-def _residuals(hmap: HysteresisMap, sweeps: Sweeps, settings: BranchSettings
+def _residuals(hmap: HysteresisMap, sweeps: Sweeps, settings: BranchSettings, halvings: int
                ) -> list[dict[str, tuple[np.ndarray, np.ndarray]]]:
     """Per sweep: ``{direction: (theta_deg, theta - map)}`` on the moving branch."""
     out = []
     for (n, unit), br in hmap.units.items():
+        # the unit's rows of each direction found once, then each sweep's among them: the
+        # same indices in the same order as masking the whole table per sweep
+        rows = {d: np.flatnonzero(sweeps.mask(n_units=n, unit=unit, direction=d))
+                for d in ("bend", "release")}
         for sid in np.unique(sweeps.sweep_id[sweeps.mask(n_units=n, unit=unit)]):
             res = {}
             for d in ("bend", "release"):
-                m = sweeps.mask(n_units=n, unit=unit, direction=d) & (sweeps.sweep_id == sid)
-                idx = np.flatnonzero(m)
+                idx = rows[d][sweeps.sweep_id[rows[d]] == sid]
                 idx = idx[np.argsort(sweeps.sample[idx], kind="stable")]
                 if idx.size < 3:
                     break
                 ts, th = sweeps.ts_g[idx], sweeps.theta_deg[idx]
                 keep = branch_samples(ts, th, d, settings)
                 tl = float(sweeps.tl_g[idx[0]])
-                res[d] = (th[keep], th[keep] - br.theta_on_branch(tl, ts[keep], d))
+                res[d] = (th[keep], th[keep] - br.theta_on_branch(tl, ts[keep], d,
+                                                                  halvings=halvings))
             if len(res) == 2:
                 out.append(res)
     return out
@@ -93,21 +98,25 @@ def _pairs(trials: list[dict[str, tuple[np.ndarray, np.ndarray]]], first: str, s
            shift_deg: float, grid: np.ndarray, half_window_deg: float
            ) -> list[tuple[float, float]]:
     out = []
+    shifted = grid + shift_deg
     for res in trials:
         (t1, r1), (t2, r2) = res[first], res[second]
         if t1.size == 0 or t2.size == 0:
             continue
-        for t in grid:
-            i = int(np.argmin(np.abs(t1 - (t + shift_deg))))
-            near = np.abs(t2 - t) < half_window_deg
-            if abs(t1[i] - (t + shift_deg)) < half_window_deg and near.sum() >= 2:
-                out.append((float(r1[i]), float(r2[near].mean())))
+        # every grid point at once: the same differences, argmin and counts as one by one
+        dist = np.abs(t1[None, :] - shifted[:, None])
+        nearest = np.argmin(dist, axis=1)
+        near = np.abs(t2[None, :] - grid[:, None]) < half_window_deg
+        ok = (dist[np.arange(grid.size), nearest] < half_window_deg) & (near.sum(axis=1) >= 2)
+        for g in np.flatnonzero(ok):
+            out.append((float(r1[nearest[g]]), float(r2[near[g]].mean())))
     return out
 
 
 def recentre_gains_from_sweeps(hmap: HysteresisMap, sweeps: Sweeps,
                                settings: BranchSettings | None = None, *,
-                               step_deg: float = 3.0) -> RecentreGains:
+                               step_deg: float = 3.0, halvings: int = HALVINGS
+                               ) -> RecentreGains:
     """Estimate :class:`RecentreGains` from bend-release sweeps (module docstring).
 
     Parameters
@@ -120,6 +129,10 @@ def recentre_gains_from_sweeps(hmap: HysteresisMap, sweeps: Sweeps,
     step_deg : float
         Angle between the measured point and the next target [deg] (the release approach's
         overshoot).
+    halvings : int
+        Of the surface bisections that put each sample on the map (default
+        :data:`~bendmap.hysteresis._halving.HALVINGS`; the studies' fast fit takes fewer,
+        ``bendmap.studies.fit``).
 
     Returns
     -------
@@ -128,7 +141,9 @@ def recentre_gains_from_sweeps(hmap: HysteresisMap, sweeps: Sweeps,
     """
     if not 0.0 < step_deg <= 10.0:
         raise DataError(f"step_deg must be in (0, 10] deg, got {step_deg!r}")
-    trials = _residuals(hmap, sweeps, settings or hmap.settings)
+    if isinstance(halvings, bool) or not isinstance(halvings, int) or not 1 <= halvings <= HALVINGS:
+        raise DataError(f"halvings must be an integer in 1..{HALVINGS}, got {halvings!r}")
+    trials = _residuals(hmap, sweeps, settings or hmap.settings, halvings)
     grid = np.arange(4.0, 17.5, 1.0)
     b2r = _pairs(trials, "bend", "release", step_deg, grid, 0.5)
     r2b = _pairs(trials, "release", "bend", -step_deg, grid, 0.5)

@@ -32,10 +32,11 @@ from bendmap._compiled import compiled
 from bendmap.errors import DataError
 from bendmap.hysteresis._halving import HALVINGS
 from bendmap.hysteresis.branchmap import HysteresisMap
+from bendmap.hysteresis.points import BranchPoints, points_for
 from bendmap.hysteresis.surface import SurfaceFit, _design, lsq_coef, theta_by_bisection
 from bendmap.statics.kernel import LevelKernel
 from bendmap.statics.map import StaticsMap
-from bendmap.sweeps.branches import BranchSettings, branch_points
+from bendmap.sweeps.branches import BranchSettings
 from bendmap.sweeps.table import Sweeps
 
 __all__ = ["LevelsBranch", "select_branch_models", "levels_lolo_rms", "SLOPE_FLOOR_G_PER_DEG",
@@ -67,19 +68,21 @@ class LevelsBranch:
             theta_deg, tl_g, n_units=self.n_units, unit=self.unit, direction=self.direction,
             extrapolate=True), dtype=float)
 
-    def theta_from_ts(self, tl_g: Any, ts_g: Any, lo_deg: Any, hi_deg: Any) -> np.ndarray:
+    def theta_from_ts(self, tl_g: Any, ts_g: Any, lo_deg: Any, hi_deg: Any, *,
+                      halvings: int = HALVINGS) -> np.ndarray:
         """Angle on this branch at ``(tl_g, ts_g)`` within ``[lo_deg, hi_deg]`` [deg].
 
         One query on a :class:`~bendmap.statics.map.StaticsMap` bisects the unit's level
         kernel directly (its interval over T_l found once, not at every halving): the same
-        numbers as :func:`theta_by_bisection` over :meth:`ts_g`."""
-        if isinstance(self.statics, StaticsMap) and all(
+        numbers as :func:`theta_by_bisection` over :meth:`ts_g`, which other ``halvings``
+        than the default take."""
+        if halvings == HALVINGS and isinstance(self.statics, StaticsMap) and all(
                 np.ndim(a) == 0 for a in (tl_g, ts_g, lo_deg, hi_deg)):
             t, s, a, b = (float(v) for v in (tl_g, ts_g, lo_deg, hi_deg))
             if math.isfinite(t) and math.isfinite(a) and math.isfinite(b):
                 kernel = self.statics.unit_map(self.n_units, self.unit, self.direction).kernel
                 return _bisect_kernel(kernel, t, s, a, b)
-        return theta_by_bisection(self.ts_g, tl_g, ts_g, lo_deg, hi_deg)
+        return theta_by_bisection(self.ts_g, tl_g, ts_g, lo_deg, hi_deg, halvings=halvings)
 
     def to_dict(self) -> dict[str, Any]:
         """Not serialisable on its own: the curves belong to the statics map."""
@@ -186,7 +189,8 @@ def _scores(statics: Any, fit: SurfaceFit, n: int, unit: str, direction: str, th
 
 
 def select_branch_models(hmap: HysteresisMap, statics: Any, sweeps: Sweeps,
-                         settings: BranchSettings | None = None
+                         settings: BranchSettings | None = None, *,
+                         points: BranchPoints | None = None
                          ) -> tuple[HysteresisMap, dict[str, dict[str, Any]]]:
     """Keep, per unit and branch, the paper's interpolation unless the surface's leave-one-level-out
     angle RMS is clearly (``SURFACE_MARGIN``) smaller.
@@ -199,6 +203,8 @@ def select_branch_models(hmap: HysteresisMap, statics: Any, sweeps: Sweeps,
         The paper's per-level map of the same sweeps (``bendmap.statics.map.map_from_sweeps``);
         branches it lacks (no release curves) keep the surface.
     sweeps : Sweeps
+    points : BranchPoints, optional
+        The branch samples of ``sweeps`` the surfaces were fitted to (cut once for both).
 
     Returns
     -------
@@ -208,6 +214,7 @@ def select_branch_models(hmap: HysteresisMap, statics: Any, sweeps: Sweeps,
         (``surface_lolo_rms_g``, ``levels_lolo_rms_g``), and ``chosen``.
     """
     settings = settings or hmap.settings
+    pts = points_for(points, sweeps, settings)
     units = {}
     report: dict[str, dict[str, Any]] = {}
     for (n, unit), br in hmap.units.items():
@@ -217,7 +224,7 @@ def select_branch_models(hmap: HysteresisMap, statics: Any, sweeps: Sweeps,
             entry: dict[str, Any] = {"surface_lolo_rms_g": float("nan"),
                                      "levels_lolo_rms_g": float("nan"), "chosen": "surface"}
             if isinstance(fit, SurfaceFit) and direction in statics.directions(n):
-                th, tl, ts = branch_points(sweeps, n, unit, direction, settings)
+                th, tl, ts = pts(n, unit, direction)
                 entry.update(_scores(statics, fit, n, unit, direction, th, tl, ts))
                 if not entry["surface_lolo_rms_deg"] < (1.0 - SURFACE_MARGIN) * \
                         entry["levels_lolo_rms_deg"]:
