@@ -98,12 +98,16 @@ def own_environ():
 
 @pytest.mark.usefixtures("own_environ")
 def test_local_cluster_workers_are_spawned_with_the_mmap_threshold():
+    import os
+
     import dask
 
     names = ["MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "OPENBLAS_NUM_THREADS"]
     got = []
+    before = dict(os.environ)
     with client_for(None, workers=1, processes=True) as client:
         map_rows(client, _environ, [0], names, on_row=got.append)
+    assert dict(os.environ) == before  # the Nanny's settings do not leak into the caller
     dask_own = dask.config.get("distributed.nanny.pre-spawn-environ")
     assert got == [[str(WORKER_MMAP_THRESHOLD_B), str(dask_own["MALLOC_TRIM_THRESHOLD_"]), "1"]]
     assert "MALLOC_MMAP_THRESHOLD_" not in dask_own  # the setting is scoped to the cluster

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import logging
 import math
+import os
 import sys
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -46,6 +47,14 @@ def worker_environ(pre_spawn: Mapping[str, Any]) -> dict[str, Any]:
     return {"MALLOC_MMAP_THRESHOLD_": WORKER_MMAP_THRESHOLD_B, **pre_spawn}
 
 
+def _restore_environ(saved: Mapping[str, str]) -> None:
+    """Put back the caller's environment: a Nanny copies its pre-spawn settings
+    (``OPENBLAS_NUM_THREADS=1``, ...) into the process that starts it, and a BLAS loaded
+    later in that process would start single-threaded and change a fit's last bits."""
+    os.environ.clear()
+    os.environ.update(saved)
+
+
 @contextmanager
 def client_for(scheduler: str | None = None, *, workers: int | None = None,
                processes: bool = True, timeout_s: float = CONNECT_TIMEOUT_S
@@ -57,16 +66,20 @@ def client_for(scheduler: str | None = None, *, workers: int | None = None,
         if workers is not None and not (isinstance(workers, int) and 1 <= workers <= 256):
             raise DataError(f"--workers must be an integer in 1..256, got {workers!r}")
         config, key = require("dask.config", "dask"), "distributed.nanny.pre-spawn-environ"
-        with config.set({key: worker_environ(config.get(key, {}))}):
-            cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
-                                               processes=processes, dashboard_address=None,
-                                               silence_logs=logging.ERROR)
-        client = distributed.Client(cluster)
+        caller_env = dict(os.environ)
         try:
-            yield client
+            with config.set({key: worker_environ(config.get(key, {}))}):
+                cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
+                                                   processes=processes, dashboard_address=None,
+                                                   silence_logs=logging.ERROR)
+            client = distributed.Client(cluster)
+            try:
+                yield client
+            finally:
+                client.close()
+                cluster.close()
         finally:
-            client.close()
-            cluster.close()
+            _restore_environ(caller_env)
         return
     if "://" not in scheduler:
         raise DataError(f"--scheduler must be an address like tcp://HOST:8786, got {scheduler!r}")
