@@ -72,6 +72,7 @@ def client_for(scheduler: str | None = None, *, workers: int | None = None,
                 cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
                                                    processes=processes, dashboard_address=None,
                                                    silence_logs=logging.ERROR)
+            _restore_environ(caller_env)
             client = distributed.Client(cluster)
             try:
                 yield client
