@@ -20,7 +20,12 @@
    section's entry, inside the section in the calibration's pattern). Per section bend: (a) the map's
    angles at its own predicted loads minus the map's angles at the twin's loads (the
    propagation / tendon-direction model's error), (b) the map's angles at the twin's loads
-   minus the twin's angles (the joint maps' error); (a) + (b) is the total.
+   minus the twin's angles (the joint maps' error); (a) + (b) is the total;
+7. the staircase (``--only staircase``, targets 0 and 1, the validation's noisy twins): (b)
+   split in two with each section alone on the twin, along its calibration path (T_l held at
+   the equivalent T_l the coupled twin's joints carry, T_s ramped), read at their equivalent
+   T_s and averaged over trial seeds: (c) the map's curve minus that staircase, (d) the
+   section alone minus the coupled twin (the coupled load path). (a) + (c) + (d) is the total.
 """
 
 from __future__ import annotations
@@ -226,16 +231,81 @@ def decomposition(desc, smap):  # type: ignore[no-untyped-def]
         print(f"| mean abs. {name} | {v.mean():.2f}: {' / '.join(f'{x:.2f}' for x in v)} |")
 
 
+def _alone_theta(desc, lo, hi, seeds):  # type: ignore[no-untyped-def]
+    """(J,) mean over trial ``seeds`` of every joint's angle with its section alone on the
+    twin, T_l held at the section's ``lo`` (S,) [gf], read where T_s reaches the joint's
+    ``hi`` (J,) [gf] on the bending ramp (the calibration's path)."""
+    import dataclasses
+
+    from bendmap.naming import unit_names
+    from bendmap.robot import RobotDescription
+    from bendmap.sweeps.sections import section_sweeps
+    from bendmap.twin.section_sweeps import section_sweeps_from_twin
+
+    lv = np.round(lo)
+    one = RobotDescription(tuple(dataclasses.replace(s, tl_levels_g=(v, v + 50.0))
+                                 for s, v in zip(desc.sections, lv, strict=True)))
+    out = np.zeros((len(seeds), len(hi)))
+    for n, seed in enumerate(seeds):
+        sw = section_sweeps_from_twin(one, seed=seed, experiments=("section",))
+        m = 0
+        for j, k in enumerate(desc.units_per_section):
+            s = section_sweeps(sw, j)
+            for u in unit_names(k):
+                b = (s.direction == "bend") & (s.unit == u) & (s.tl_g == lv[j])
+                out[n, m] = np.interp(hi[m], s.ts_g[b], s.theta_deg[b])
+                m += 1
+    return out.mean(0)
+
+
+def staircase(desc, smap, seeds, targets=(0, 1)):  # type: ignore[no-untyped-def]
+    ch, starts = smap.chain, np.asarray(smap.chain.starts)
+    arm = np.asarray(ch.arm_mm)[list(ch.section_of_joint)]
+    print("\n| target | total / (a) loads / (c) map curve / (d) coupled path, per section "
+          "(distal first), map - twin [deg] |\n| ---: | --- |")
+    for i in targets:
+        t = targets_for(desc.n_sections)[i]
+        tl, ts = np.array(t.tl_g), ts_for_target(smap, "composed", t)
+        th_map = smap.forward(tl, ts).theta_deg
+        th_tw, at_tw, eq = [], [], []
+        for seed in seeds:
+            tw = MultiSectionTwin(desc, noise=DEFAULT_NOISE, seed=_target_seed(seed, i))
+            tw.apply(t.tl_g, t.tl_g)
+            tw.relax()
+            tw.apply(t.tl_g, ts.tolist())
+            th, loads = tw._state.theta_deg[0], _twin_loads(ch, tw._state.tension_g[0],
+                                                            tw._state.theta_deg[0])
+            th_tw.append(th)
+            at_tw.append(_map_theta(ch, loads))
+            eq.append(np.stack([(loads[:, 1] - loads[:, 0] / arm) / 2,
+                                (loads[:, 1] + loads[:, 0] / arm) / 2]))
+        lo_j, hi = np.mean(eq, 0)
+        lo = np.add.reduceat(lo_j, starts) / np.diff(np.append(starts, ch.n_joints))
+        lo_m = lo[list(ch.section_of_joint)]
+        at_eq = _map_theta(ch, np.stack([arm * (hi - lo_m), hi + lo_m], 1))
+        alone = _alone_theta(desc, lo, hi, [100 + s for s in seeds])
+        tw_m, at_m = np.mean(th_tw, 0), np.mean(at_tw, 0)
+        parts = [th_map - tw_m, th_map - at_m, at_eq - alone, alone - tw_m + at_m - at_eq]
+        cells = [" / ".join(f"{v:+.2f}" for v in np.add.reduceat(x, starts)) for x in parts]
+        print(f"| {i} | {' ; '.join(cells)} |")
+        print(f"| {i}, per joint | twin {np.round(tw_m, 2).tolist()}; alone "
+              f"{np.round(alone, 2).tolist()}; map at the twin's loads "
+              f"{np.round(at_m, 2).tolist()}; equivalent T_l {np.round(lo).tolist()} |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--sections", type=int, default=4)
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    ap.add_argument("--only", choices=["decomposition", "maps"], default=None)
+    ap.add_argument("--only", choices=["decomposition", "maps", "staircase"], default=None)
+    ap.add_argument("--calibration-seed", type=int, default=None,
+                    help="seed of the calibration sweeps (default: the reference dataset's)")
     args = ap.parse_args()
     desc = default_robot(args.sections)
-    smap = calibrated_sections_map(desc)
+    smap = calibrated_sections_map(desc, args.calibration_seed)
     if args.only:
-        decomposition(desc, smap) if args.only == "decomposition" else section_maps(desc)
+        {"decomposition": lambda: decomposition(desc, smap), "maps": lambda: section_maps(desc),
+         "staircase": lambda: staircase(desc, smap, args.seeds)}[args.only]()
         return
     print(f"S = {args.sections}, mu fitted {smap.mu:.3f}\n\n| twin | mean abs. error [deg] | "
           "per section [deg] |\n| --- | ---: | --- |")
