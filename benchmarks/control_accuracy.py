@@ -9,8 +9,10 @@ the R = 40 mm arc (Algorithm 1) planned, open-loop reached and closed-loop reach
 ``--jobs N`` runs the (seed, size, approach) cases in N processes (the same numbers: every case
 builds its own seeded twins). ``--control NAME=VALUE ...`` overrides the closed loop's
 :class:`~bendmap.control.settings.ControlSettings` (``sure_loose=0.8 dip_units=2``: the loop of
-before the budget-dependent rule, for side-by-side runs). Each line ends with the closed loop's
-share of the mean % error by why a target ended (``reached``, ``step_floor``, ``budget``, ...).
+before the budget-dependent rule, for side-by-side runs; ``ess_floor=0.25 sure_loose=0.5
+tempered_units=3``: tempered weights and the loose rule for three units). Each line ends with
+the closed loop's share of the mean % error by why a target ended (``reached``, ``step_floor``,
+``budget``, ...).
 """
 
 from __future__ import annotations
@@ -56,7 +58,7 @@ def _recorded() -> Iterator[list[Any]]:
 
 
 @contextmanager
-def _control(overrides: dict[str, float]) -> Iterator[None]:
+def _control(overrides: dict[str, float | bool]) -> Iterator[None]:
     """The closed-loop method of the block built with these ControlSettings overrides."""
     built = _runs.closed_loop_method
     settings = ControlSettings(**overrides)  # type: ignore[arg-type]
@@ -67,12 +69,15 @@ def _control(overrides: dict[str, float]) -> Iterator[None]:
         _runs.closed_loop_method = built
 
 
-def _overrides(items: list[str]) -> dict[str, float]:
-    """``NAME=VALUE`` pairs (integers stay integers)."""
-    out: dict[str, float] = {}
+def _overrides(items: list[str]) -> dict[str, float | bool]:
+    """``NAME=VALUE`` pairs (integers stay integers; true / false are booleans)."""
+    out: dict[str, float | bool] = {}
     for item in items:
         name, _, value = item.partition("=")
-        out[name] = int(value) if value.lstrip("-").isdigit() else float(value)
+        if value.lower() in ("true", "false"):
+            out[name] = value.lower() == "true"
+        else:
+            out[name] = int(value) if value.lstrip("-").isdigit() else float(value)
     return out
 
 

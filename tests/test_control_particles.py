@@ -3,7 +3,7 @@ import copy
 import numpy as np
 import pytest
 
-from bendmap.control.particles import ParticleChain
+from bendmap.control.particles import ParticleChain, effective_fraction, tempered
 from bendmap.twin.noise import DEFAULT_NOISE
 from bendmap.twin.robot import TwinRobot
 
@@ -73,3 +73,42 @@ def test_a_sample_carries_all_the_weight_and_predictions_have_its_shape():
     idx, w = pc.sample(8)
     assert w.sum() == pytest.approx(1.0) and len(idx) == len(w) <= 8
     assert pc.predict([((150.0, 400.0),)], idx).shape == (1, len(idx), 2)
+
+
+def test_tempered_weights_keep_the_floor_and_the_order():
+    logw = np.array([0.0, -3.0, -40.0, -200.0, -900.0] + [-5000.0] * 15)
+    plain = np.exp(logw - logw.max())
+    plain /= plain.sum()
+    assert effective_fraction(plain) < 0.1
+    w = tempered(logw, 0.25)
+    assert w.sum() == pytest.approx(1.0)
+    assert effective_fraction(w) == pytest.approx(0.25, abs=1e-3)
+    assert np.all(np.diff(w) <= 0)  # the same order as the plain weights
+    # already spread: the plain weights, untouched
+    flat = np.log(np.linspace(1.0, 2.0, 20))
+    assert np.array_equal(tempered(flat, 0.25), np.exp(flat - flat.max()) / np.exp(flat - flat.max()).sum())
+
+
+def _weighed(ess_floor):
+    robot = TwinRobot(3, noise=DEFAULT_NOISE, seed=0)
+    pc = ParticleChain(3, n_particles=96, seed=0, ess_floor=ess_floor)
+    robot.apply(400.0, 400.0)
+    pc.reset(400.0)
+    fractions = []
+    for ts in (1300.0, 1500.0):
+        robot.apply(400.0, ts)
+        pc.advance(400.0, ts)
+        reading = robot.measure_theta_deg(20)
+        pc.weigh(np.array([reading[u] for u in robot.unit_names]), 0.1 / np.sqrt(20))
+        fractions.append(effective_fraction(pc.weights))
+    return pc, fractions
+
+
+def test_a_three_unit_cloud_collapses_unless_tempered():
+    # three angles read to 0.02 deg against a cloud ~1 deg wide: one or two particles carry
+    # the weight; with ess_floor the weights the loop uses keep a quarter of them effective
+    _, plain = _weighed(0.0)
+    pc, kept = _weighed(0.25)
+    assert max(plain) < 0.1
+    assert min(kept) >= 0.25 - 1e-3
+    assert pc.weights.sum() == pytest.approx(1.0)

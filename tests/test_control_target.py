@@ -135,6 +135,10 @@ def test_settings_and_results_are_validated():
         ControlSettings(sure_loose=1.5)
     with pytest.raises(DataError, match=r"sure_reserve must be an integer in 0..100, got -1"):
         ControlSettings(sure_reserve=-1)
+    with pytest.raises(DataError, match=r"ess_floor must be in 0..1, got 2"):
+        ControlSettings(ess_floor=2.0)
+    with pytest.raises(DataError, match=r"tempered_units must be an integer in 1..3, got 0"):
+        ControlSettings(tempered_units=0)
     with pytest.raises(DataError, match=r"TargetResult.reason 'lost'"):
         TargetResult(unit="unit", theta_target_deg=1.0, tl_g=1.0, ts_g=1.0, theta_deg={},
                      commands=0, reason="lost")
@@ -220,7 +224,24 @@ def test_a_t_l_dip_lands_a_chain_unit_between_the_steps_where_offsets_do_not(ben
 
 def test_chains_get_particles_per_unit(bendmap_method):
     for n in (1, 3):
-        ctl = _controller(bendmap_method, n, lattice_particles=10)
+        ctl = _controller(bendmap_method, n, lattice_particles=10, ess_floor=0.25,
+                          tempered_units=3)
         assert ctl.particles is not None and ctl.particles.n_particles == 10 * n
+        assert ctl.particles.ess_floor == (0.25 if n == 3 else 0.0)
     with pytest.raises(DataError, match=r"dip_units must be an integer in 0..3, got 4"):
         ControlSettings(dip_units=4)
+
+
+def test_a_tempered_cloud_reaches_where_the_collapsed_one_stops_at_step_floor(bendmap_method):
+    # 3 units, distal at 16 deg, T_l = 800 g: the collapsed cloud is sure that nothing lands
+    # closer 0.1 deg high; tempered (a quarter of the particles effective) with the loose
+    # rule it takes a correction that reaches the tolerance
+    out = {}
+    for floor in (0.0, 0.25):
+        robot = TwinRobot(3, noise=DEFAULT_NOISE, seed=1)
+        ctl = _controller(bendmap_method, 3, ess_floor=floor, sure_loose=0.5 if floor else 0.8,
+                          tempered_units=3)
+        _start(robot, ctl, 800.0)
+        out[floor] = ctl.reach(robot, "distal", 16.0, 800.0)
+    assert out[0.0].reason == "step_floor" and abs(out[0.0].error_deg) > 0.1
+    assert out[0.25].reached and out[0.25].commands <= 4

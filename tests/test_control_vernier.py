@@ -76,3 +76,12 @@ def test_with_budget_left_a_likely_correction_is_taken_near_the_end_only_a_sure_
     assert rule(1) == rule(2) == s.sure_loose < s.sure_strict
     assert s.sure_rule(6)(1) == s.sure_rule(5)(2) == s.sure_strict
     assert ControlSettings(sure_loose=0.8).sure_rule(0)(1) == 0.8  # one fixed rule
+
+
+def test_the_loose_rule_and_the_tempering_apply_from_tempered_units_on():
+    s = ControlSettings(sure_loose=0.5, ess_floor=0.25, tempered_units=3)
+    assert s.sure_rule(0, 3)(1) == 0.5
+    assert s.sure_rule(0, 2)(1) == s.sure_rule(0, 1)(1) == s.sure_strict
+    assert s.sure_rule(7, 3)(1) == s.sure_strict  # the end of the budget stays strict
+    assert [s.ess_floor_for(n) for n in (1, 2, 3)] == [0.0, 0.0, 0.25]
+    assert ControlSettings().ess_floor_for(3) == 0.0  # off by default

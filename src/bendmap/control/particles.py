@@ -14,6 +14,12 @@ scatter draws of the chain (the prior: the robot's :class:`~bendmap.twin.noise.N
 replays every applied command on all of them at once (:func:`bendmap.twin.batch.theta_from_ramps`),
 weights them by the measured angles, and predicts where a candidate tension path would land
 each particle. The controller picks the path most likely to land within the tolerance.
+
+The readings are precise (0.02 deg averaged) against the particles' spread (about 1 deg), so
+the weights collapse onto one or two of the particles, and the loop is confident of
+predictions that miss. ``ess_floor`` keeps the cloud from collapsing (off by default; measured
+in docs/control.md): the weights the loop uses are tempered, a power ``beta <= 1`` on the
+readings' likelihood, the largest that leaves ``ess_floor`` of the particles effective.
 """
 
 from __future__ import annotations
@@ -28,9 +34,34 @@ from bendmap.twin.model import JointSet, joint_set_from_params
 from bendmap.twin.noise import DEFAULT_NOISE, NoiseModel, scatter_from_noise
 from bendmap.twin.params import TwinParams, shipped_twin_params
 
-__all__ = ["ParticleChain"]
+__all__ = ["ParticleChain", "tempered", "effective_fraction"]
 
 Path = Sequence[tuple[float, float]]
+
+
+def effective_fraction(weights: np.ndarray) -> float:
+    """The effective sample size of normalised ``weights``, as a fraction of their number."""
+    w = np.asarray(weights, float)
+    return float(1.0 / np.sum(w * w) / len(w))
+
+
+def tempered(logw: np.ndarray, ess_floor: float, iterations: int = 40) -> np.ndarray:
+    """Normalised weights ``exp(beta logw)`` with the largest ``beta`` in (0, 1] whose
+    effective sample size is at least ``ess_floor`` of the particles (bisection; ``beta = 1``,
+    the plain weights, where they already have it)."""
+    x = np.asarray(logw, float) - np.max(logw)
+
+    def norm(beta: float) -> np.ndarray:
+        w = np.exp(beta * x)
+        return np.asarray(w / w.sum())
+
+    if effective_fraction(w := norm(1.0)) >= ess_floor:
+        return w
+    lo, hi = 0.0, 1.0
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if effective_fraction(norm(mid)) >= ess_floor else (lo, mid)
+    return norm(lo)
 
 
 @dataclass
@@ -49,6 +80,11 @@ class ParticleChain:
         Model error added to the reading's noise in the weights [deg].
     seed : int
         Seed of the particles' own generator.
+    ess_floor : float
+        Fraction of the particles that must stay effective (0..1; 0: the untempered weights):
+        where the readings leave fewer, their likelihood is raised to the largest power
+        ``beta <= 1`` that leaves this many (:func:`tempered`; resampling still follows the
+        untempered effective size, and resamples by the tempered weights).
     """
 
     n_units: int
@@ -57,6 +93,7 @@ class ParticleChain:
     n_particles: int = 160
     model_sd_deg: float = 0.03
     seed: int = 0
+    ess_floor: float = 0.0
 
     def __post_init__(self) -> None:
         self._rng = np.random.default_rng(self.seed)
@@ -71,6 +108,8 @@ class ParticleChain:
         self.theta_deg = np.zeros(m * n)
         self.tensions_g = (float(tl_g), float(tl_g))
         self.weights = np.full(m, 1.0 / m)
+        self._raw = self.weights
+        self._logw = np.zeros(m)
         self._history: list[tuple[float, float]] = [self.tensions_g]
         self._readings: list[tuple[int, np.ndarray, float]] = []
 
@@ -95,13 +134,20 @@ class ParticleChain:
         sd = float(np.hypot(reading_sd_deg, self.model_sd_deg))
         meas = np.asarray(measured_deg, float)
         self._readings.append((len(self._history), meas, sd))
-        logw = np.log(np.maximum(self.weights, 1e-300)) + self._loglik(self.theta_deg, meas, sd)
-        w = np.exp(logw - logw.max())
-        self.weights = w / w.sum()
-        ess = float(1.0 / np.sum(self.weights ** 2))
+        loglik = self._loglik(self.theta_deg, meas, sd)
+        self._set_weights(np.log(np.maximum(self._raw, 1e-300)) + loglik, self._logw + loglik)
+        ess = float(1.0 / np.sum(self._raw ** 2))
         if ess < 0.5 * self.n_particles:
             self._resample()
         return ess
+
+    def _set_weights(self, logw: np.ndarray, loglik: np.ndarray) -> None:
+        """The untempered weights from their logarithms (``logw``), and the ones the loop uses:
+        the same, or tempered from the trial's summed log-likelihood ``loglik`` (not floored)."""
+        w = np.exp(logw - logw.max())
+        self._raw = w / w.sum()
+        self._logw = loglik - loglik.max()
+        self.weights = tempered(self._logw, self.ess_floor) if self.ess_floor > 0 else self._raw
 
     def _loglik(self, theta: np.ndarray, meas: np.ndarray, sd: float) -> np.ndarray:
         z = (theta.reshape(-1, self.n_units) - meas[None, :]) / sd
@@ -130,8 +176,7 @@ class ParticleChain:
                 logw += self._loglik(theta, nxt[1], nxt[2])
                 nxt = next(reads, None)
         self.theta_deg = theta
-        w = np.exp(logw - logw.max())
-        self.weights = w / w.sum()
+        self._set_weights(logw, logw)
 
     def sample(self, n_sample: int) -> tuple[np.ndarray, np.ndarray]:
         """``n_sample`` particles drawn by weight (systematic): their distinct indices and the

@@ -85,10 +85,18 @@ class ControlSettings:
     sure_strict, sure_loose : float
         The particles' weight a correction must be predicted to land closer for: ``sure_loose``
         while at least ``sure_reserve`` commands remain after it (a bad one can be undone),
-        else ``sure_strict`` (:meth:`sure_rule`). ``sure_loose = sure_strict`` (the default) is
-        one fixed rule.
+        else ``sure_strict`` (:meth:`sure_rule`; ``sure_loose`` only for chains of at least
+        ``tempered_units``). ``sure_loose = sure_strict`` (the default) is one fixed rule.
     sure_reserve : int
         Commands that must remain after a correction for ``sure_loose`` to apply.
+    ess_floor : float
+        Chains of at least ``tempered_units`` units temper the particles' weights so that at
+        least this fraction of them stays effective (0: off; 0..1;
+        :func:`bendmap.control.particles.tempered`).
+    tempered_units : int
+        The smallest chain that tempers its weights (``ess_floor``) and takes the loose rule
+        (``sure_loose``); smaller chains keep the untempered weights and ``sure_strict`` for
+        every correction (1..3; 1: every chain).
     """
 
     tolerance_deg: float = 0.1
@@ -107,12 +115,14 @@ class ControlSettings:
     sure_strict: float = 0.8
     sure_loose: float = 0.8
     sure_reserve: int = 2
+    ess_floor: float = 0.0
+    tempered_units: int = 1
 
     def __post_init__(self) -> None:
         for name, lo, hi in (("max_commands", 1, 100), ("settle_samples", 0, 1000),
                              ("window_samples", 1, 10000), ("frozen_repeats", 0, 1000),
                              ("lattice_particles", 0, 4096), ("dip_units", 0, 3),
-                             ("sure_reserve", 0, 100)):
+                             ("sure_reserve", 0, 100), ("tempered_units", 1, 3)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
                 raise DataError(f"ControlSettings.{name} must be an integer in {lo}..{hi}, "
@@ -128,18 +138,27 @@ class ControlSettings:
         _check("min_step_g", self.min_step_g, 0.1, 500.0)
         _check("sure_strict", self.sure_strict, 0.0, 1.0)
         _check("sure_loose", self.sure_loose, 0.0, 1.0)
+        _check("ess_floor", self.ess_floor, 0.0, 1.0)
 
-    def sure_from_left(self, left: int) -> float:
+    def ess_floor_for(self, n_units: int) -> float:
+        """``ess_floor`` of the particles of an ``n_units`` chain (0, off, below
+        ``tempered_units``)."""
+        return self.ess_floor if n_units >= self.tempered_units else 0.0
+
+    def sure_from_left(self, left: int, n_units: int = 1) -> float:
         """The weight a correction must be predicted to land closer for, when ``left``
         commands remain after it: ``sure_loose`` while ``sure_reserve`` remain to undo a bad
-        one, ``sure_strict`` near the end of the budget."""
-        return self.sure_loose if left >= self.sure_reserve else self.sure_strict
+        one (chains of at least ``tempered_units``), ``sure_strict`` near the end of the budget
+        and for smaller chains."""
+        loose = left >= self.sure_reserve and n_units >= self.tempered_units
+        return self.sure_loose if loose else self.sure_strict
 
-    def sure_rule(self, commands_sent: int) -> Callable[[int], float]:
+    def sure_rule(self, commands_sent: int, n_units: int = 1) -> Callable[[int], float]:
         """``sure`` of :func:`bendmap.control.vernier.best_path` after ``commands_sent``
-        commands: the threshold for a path of that many set-points (:meth:`sure_from_left`)."""
+        commands of an ``n_units`` chain: the threshold for a path of that many set-points
+        (:meth:`sure_from_left`)."""
         left = self.max_commands - commands_sent
-        return lambda points: self.sure_from_left(left - points)
+        return lambda points: self.sure_from_left(left - points, n_units)
 
     @property
     def dead_band_deg(self) -> float:

@@ -88,7 +88,8 @@ class ClosedLoopController:
         self._offset_g: dict[str, float] = {}
         if self.particles is None and self.settings.lattice_particles:
             self.particles = ParticleChain(
-                self.n_units, n_particles=self.settings.lattice_particles * self.n_units)
+                self.n_units, n_particles=self.settings.lattice_particles * self.n_units,
+                ess_floor=self.settings.ess_floor_for(self.n_units))
 
     def reset(self, tl_g: float) -> None:
         """Declare the relaxed start state at ``tl_g`` [gf]; forget this trial's offsets."""
@@ -213,7 +214,7 @@ class ClosedLoopController:
         assert self.particles is not None
         s = self.settings
         detours = t.n + 2 <= s.max_commands
-        sure = s.sure_rule(t.n)
+        sure = s.sure_rule(t.n, self.n_units)
         args = (self.particles, self.units.index(t.unit), t.theta, s.tolerance_deg,
                 t.theta - t.meas[t.unit])
         path = best_path(args[0], candidate_paths(t.tl, t.ts_now, t.cap, detours=detours),
