@@ -56,7 +56,7 @@ def test_best_path_takes_no_path_that_may_land_farther_away():
 def test_with_budget_left_a_likely_correction_is_taken_near_the_end_only_a_sure_one():
     # broad prior (nothing measured yet): a 0.3 deg bend is likely, not nearly certain, to
     # land closer; the strict rule (0.8 of the weight) refuses it, the loose one (0.5) takes it
-    s = ControlSettings(max_commands=8, sure_loose=0.5)
+    s = ControlSettings(max_commands=8, sure_loose=0.5, tempered_units=1)
     results = {}
     for sent in (0, 7):  # 8 commands left, or the last one
         pc = ParticleChain(1, n_particles=40, seed=0)
@@ -84,4 +84,8 @@ def test_the_loose_rule_and_the_tempering_apply_from_tempered_units_on():
     assert s.sure_rule(0, 2)(1) == s.sure_rule(0, 1)(1) == s.sure_strict
     assert s.sure_rule(7, 3)(1) == s.sure_strict  # the end of the budget stays strict
     assert [s.ess_floor_for(n) for n in (1, 2, 3)] == [0.0, 0.0, 0.25]
-    assert ControlSettings().ess_floor_for(3) == 0.0  # off by default
+    # the defaults: tempered, with the loose rule, for three units only; one and two units
+    # keep the untempered weights and the fixed rule of before
+    d = ControlSettings()
+    assert [d.ess_floor_for(n) for n in (1, 2, 3)] == [0.0, 0.0, 0.25]
+    assert [d.sure_rule(0, n)(1) for n in (1, 2, 3)] == [0.8, 0.8, 0.5]

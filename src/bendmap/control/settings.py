@@ -86,7 +86,7 @@ class ControlSettings:
         The particles' weight a correction must be predicted to land closer for: ``sure_loose``
         while at least ``sure_reserve`` commands remain after it (a bad one can be undone),
         else ``sure_strict`` (:meth:`sure_rule`; ``sure_loose`` only for chains of at least
-        ``tempered_units``). ``sure_loose = sure_strict`` (the default) is one fixed rule.
+        ``tempered_units``). ``sure_loose = sure_strict`` is one fixed rule.
     sure_reserve : int
         Commands that must remain after a correction for ``sure_loose`` to apply.
     ess_floor : float
@@ -113,10 +113,10 @@ class ControlSettings:
     lattice_particles: int = 48
     dip_units: int = 2
     sure_strict: float = 0.8
-    sure_loose: float = 0.8
+    sure_loose: float = 0.5
     sure_reserve: int = 2
-    ess_floor: float = 0.0
-    tempered_units: int = 1
+    ess_floor: float = 0.25
+    tempered_units: int = 3
 
     def __post_init__(self) -> None:
         for name, lo, hi in (("max_commands", 1, 100), ("settle_samples", 0, 1000),
