@@ -84,8 +84,8 @@ def test_the_loose_rule_and_the_tempering_apply_from_tempered_units_on():
     assert s.sure_rule(0, 2)(1) == s.sure_rule(0, 1)(1) == s.sure_strict
     assert s.sure_rule(7, 3)(1) == s.sure_strict  # the end of the budget stays strict
     assert [s.ess_floor_for(n) for n in (1, 2, 3)] == [0.0, 0.0, 0.25]
-    # the defaults: tempered, with the loose rule, for three units only; one and two units
-    # keep the untempered weights and the fixed rule of before
+    # the defaults: every chain tempered, with the loose rule while commands remain
     d = ControlSettings()
-    assert [d.ess_floor_for(n) for n in (1, 2, 3)] == [0.0, 0.0, 0.25]
-    assert [d.sure_rule(0, n)(1) for n in (1, 2, 3)] == [0.8, 0.8, 0.5]
+    assert [d.ess_floor_for(n) for n in (1, 2, 3)] == [0.25] * 3
+    assert [d.sure_rule(0, n)(1) for n in (1, 2, 3)] == [0.5] * 3
+    assert d.sure_rule(7, 1)(1) == d.sure_strict == 0.8

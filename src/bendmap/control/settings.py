@@ -116,7 +116,7 @@ class ControlSettings:
     sure_loose: float = 0.5
     sure_reserve: int = 2
     ess_floor: float = 0.25
-    tempered_units: int = 3
+    tempered_units: int = 1
 
     def __post_init__(self) -> None:
         for name, lo, hi in (("max_commands", 1, 100), ("settle_samples", 0, 1000),
