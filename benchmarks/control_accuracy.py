@@ -1,16 +1,17 @@
 """Closed loop vs open loop on the twin: validation errors, commands, path execution.
 
     python3 benchmarks/control_accuracy.py --seeds 0 1 2 [--sizes 1 2 3] [--approaches bend mixed]
-        [--jobs 2] [--control sure_loose=0.8 dip_units=2]
+        [--jobs 2] [--control ess_floor=0 sure_loose=0.8] [--diagnose]
 
 Prints Markdown tables (docs/control.md): mean % error and mean / max commands per target of
 the paper's method, bendmap's open-loop method and closed-loop, on the same seeded twins; then
 the R = 40 mm arc (Algorithm 1) planned, open-loop reached and closed-loop reached rss.
 ``--jobs N`` runs the (seed, size, approach) cases in N processes (the same numbers: every case
 builds its own seeded twins). ``--control NAME=VALUE ...`` overrides the closed loop's
-:class:`~bendmap.control.settings.ControlSettings` (``sure_loose=0.8 dip_units=2``: the loop of
-before the budget-dependent rule, for side-by-side runs; ``ess_floor=0.25 sure_loose=0.5
-tempered_units=3``: tempered weights and the loose rule for three units). Each line ends with
+:class:`~bendmap.control.settings.ControlSettings` (``ess_floor=0 sure_loose=0.8``: the
+untempered loop with the fixed rule, before the tempered weights, for side-by-side runs).
+``--diagnose`` adds, per case, the particles' median effective sample size and the stuck
+targets a candidate path would land closer on the true twin. Each line ends with
 the closed loop's share of the mean % error by why a target ended (``reached``, ``step_floor``,
 ``budget``, ...).
 """
@@ -18,6 +19,9 @@ the closed loop's share of the mean % error by why a target ended (``reached``, 
 from __future__ import annotations
 
 import argparse
+import copy
+import dataclasses
+import math
 import sys
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
@@ -28,8 +32,10 @@ import _bench  # noqa: F401  (puts this tree's src on sys.path)
 import numpy as np
 
 from bendmap.control import target as _target
+from bendmap.control.particles import ParticleChain
 from bendmap.control.path import execute_plan_closed_loop
 from bendmap.control.settings import ControlSettings
+from bendmap.control.vernier import candidate_paths
 from bendmap.planning.standard import standard_plans
 from bendmap.reference import reference_map
 from bendmap.twin.noise import DEFAULT_NOISE
@@ -40,21 +46,67 @@ from bendmap.validation.runs import demo_validation, methods_for_sweeps
 METHODS = ("paper", "bendmap", "closed-loop")
 
 
+def _oracle_deg(ctl: Any, robot: Any, res: Any) -> float:
+    """The smallest |error| [deg] any of the loop's candidate paths (T_s, offsets, dips) from
+    the end state gives on a copy of the true twin (``--diagnose``)."""
+    br = ctl.hmap.branches(ctl.n_units, res.unit)
+    cap = ctl.ts_cap_g(br, res.tl_g)
+    paths = candidate_paths(res.tl_g, res.ts_g, cap) + [
+        p for p in candidate_paths(res.tl_g, res.ts_g, cap, dips=True) if len(p) > 1]
+    best = math.inf
+    for path in paths:
+        twin = copy.deepcopy(robot)
+        for point in path:
+            twin.apply(*point)
+        best = min(best, abs(twin.true_theta_deg()[res.unit] - res.theta_target_deg))
+    return best
+
+
 @contextmanager
-def _recorded() -> Iterator[list[Any]]:
-    """Every closed-loop TargetResult of the block (why each target ended)."""
+def _recorded(diagnose: bool = False) -> Iterator[list[Any]]:
+    """Every closed-loop TargetResult of the block (why each target ended); ``diagnose``: each
+    stuck target's (true |error|, oracle |error|) in ``meta``, and the untempered effective
+    sample fraction of every reading (``_ESS``)."""
     out: list[Any] = []
     reach = _target.ClosedLoopController.reach
+    weigh = ParticleChain.weigh
 
-    def recording(self: Any, *args: Any, **kw: Any) -> Any:
-        out.append(reach(self, *args, **kw))
+    def recording(self: Any, robot: Any, *args: Any, **kw: Any) -> Any:
+        res = reach(self, robot, *args, **kw)
+        if diagnose and res.reason in ("step_floor", "budget") and res.commands:
+            true = abs(robot.true_theta_deg()[res.unit] - res.theta_target_deg)
+            res = dataclasses.replace(res, meta={"true": true,
+                                                 "oracle": _oracle_deg(self, robot, res)})
+        out.append(res)
         return out[-1]
 
+    def weighing(self: Any, *args: Any, **kw: Any) -> float:
+        ess = weigh(self, *args, **kw)
+        _ESS.append(ess / self.n_particles)
+        return ess
+
     _target.ClosedLoopController.reach = recording  # type: ignore[method-assign]
+    if diagnose:
+        ParticleChain.weigh = weighing  # type: ignore[method-assign]
     try:
         yield out
     finally:
         _target.ClosedLoopController.reach = reach  # type: ignore[method-assign]
+        ParticleChain.weigh = weigh  # type: ignore[method-assign]
+
+
+_ESS: list[float] = []
+
+
+def _diagnosis(targets: list[Any]) -> str:
+    """``--diagnose``: median effective fraction; stuck targets, and how many the oracle
+    lands closer (by 0.02 deg) / within 0.15 deg."""
+    stuck = [t.meta for t in targets if "oracle" in t.meta]
+    closer = sum(m["oracle"] < m["true"] - 0.02 for m in stuck)
+    near = sum(m["oracle"] <= 0.15 for m in stuck)
+    ess = float(np.median(_ESS)) if _ESS else math.nan
+    return (f"median ESS {100 * ess:.0f} % of the particles; {len(stuck)} stuck, the true twin "
+            f"lands closer on {closer}, within 0.15 deg on {near}")
 
 
 @contextmanager
@@ -85,8 +137,14 @@ def _case(case: tuple[int, int, str, tuple[str, ...]]) -> dict[tuple[str, str], 
     """One (seed, size, approach, control overrides): each method's (mean %, mean commands,
     max commands) and the closed loop's % error summed by reason, over the number of targets."""
     seed, n, approach, control = case
-    with _recorded() as targets, _control(_overrides(list(control))):
+    diagnose = "diagnose" in control
+    _ESS.clear()
+    with _recorded(diagnose) as targets, _control(
+            _overrides([c for c in control if c != "diagnose"])):
         runs = demo_validation(seed=seed, sizes=[n], approaches=[approach], methods=METHODS)
+    if diagnose:
+        print(f"# seed {seed} n {n} {approach}: {_diagnosis(targets)}", file=sys.stderr,
+              flush=True)
     out: dict[tuple[str, str], Any] = {}
     for r in runs:
         s = r.summary()
@@ -157,9 +215,13 @@ def main() -> None:
     p.add_argument("--jobs", type=int, default=1, help="processes for the validation cases")
     p.add_argument("--control", nargs="*", default=[], metavar="NAME=VALUE",
                    help="ControlSettings overrides of the closed loop (validation table)")
+    p.add_argument("--diagnose", action="store_true",
+                   help="per case: the particles' median effective sample size, and how many "
+                        "stuck targets a candidate path lands closer on the true twin")
     a = p.parse_args()
+    control = tuple(a.control) + (("diagnose",) if a.diagnose else ())
     if not a.no_validation:
-        print(validation_table(a.seeds, a.sizes, a.approaches, a.jobs, tuple(a.control)),
+        print(validation_table(a.seeds, a.sizes, a.approaches, a.jobs, control),
               flush=True)
     if not a.no_path:
         print()
