@@ -10,6 +10,7 @@ robot). The reached angles are scored like the plan's.
 from __future__ import annotations
 
 import dataclasses
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,7 +22,10 @@ from bendmap.planning.sections_insertion import REST_TL_G, sections_insertion_st
 from bendmap.planning.sections_result import SectionsPlan
 from bendmap.robot import RobotDescription
 
-__all__ = ["verify_sections_plan", "APPROACHES", "planned_approach"]
+if TYPE_CHECKING:
+    from bendmap.twin.multisection import SectionJoints
+
+__all__ = ["verify_sections_plan", "APPROACHES", "planned_approach", "twin_joints"]
 
 #: How each step's tensions are approached on the twin (see :func:`verify_sections_plan`).
 APPROACHES = ("direct", "auto", "relax", "relax-insert")
@@ -33,6 +37,25 @@ def planned_approach(max_dt_g: float | None) -> str:
     (``relax-insert``); a plan with ``|dT| <= max_dt_g`` per step moves from step to step
     (``auto``)."""
     return "relax-insert" if max_dt_g is None else "auto"
+
+
+def twin_joints(desc: RobotDescription, *, seed: int = 0, propagation: object | None = None,
+                batch: int = 1) -> SectionJoints:
+    """The joints of the verification twin (noise-free joints, the tendon friction drawn from
+    ``seed``) and, for ``batch > 1``, ``batch`` identical copies of them (the same draw)."""
+    from bendmap.twin.multisection import joints_from_description
+    from bendmap.twin.noise import NOISE_FREE
+
+    def draw(b: int) -> SectionJoints:
+        return joints_from_description(desc, propagation=propagation,  # type: ignore[arg-type]
+                                       noise=NOISE_FREE, rng=np.random.default_rng(seed),
+                                       batch=b)
+
+    one = draw(1)
+    if batch == 1:
+        return one
+    many = draw(batch)
+    return dataclasses.replace(many, mu=np.repeat(one.mu, batch, axis=0))
 
 
 def verify_sections_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescription, *,
@@ -53,8 +76,7 @@ def verify_sections_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDes
     ``propagation`` is a :class:`bendmap.twin.propagation.PropagationParams` (default: the
     twin's); ``step_g`` the largest tension increment of a move [gf].
     """
-    from bendmap.twin.multisection import joints_from_description, move_sections, relaxed_state
-    from bendmap.twin.noise import NOISE_FREE
+    from bendmap.twin.multisection import move_sections, relaxed_state
 
     if approach not in APPROACHES:
         raise DataError(f"unknown approach {approach!r}; valid: {', '.join(APPROACHES)}")
@@ -64,8 +86,7 @@ def verify_sections_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDes
                         f"{plan.n_sections} sections; the path and robot give {len(steps)} steps "
                         f"of {desc.n_sections}")
     unit = unit_of(desc)
-    joints = joints_from_description(desc, propagation=propagation,  # type: ignore[arg-type]
-                                     noise=NOISE_FREE, rng=np.random.default_rng(seed))
+    joints = twin_joints(desc, seed=seed, propagation=propagation)
     act = np.full((1, desc.n_sections, 2), REST_TL_G)
     state = relaxed_state(joints, act, ~steps[0].outside[None])
     out = []

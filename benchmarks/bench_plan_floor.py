@@ -1,0 +1,83 @@
+"""How close can ANY open-loop tension schedule come on the twin (issue 13)? The twin-in-the-loop
+floor (:mod:`bendmap.planning.sections_oracle`, a diagnostic) per path, beside the free-joint
+bound and ``sections-history``'s planned and reached figures.
+
+    OMP_NUM_THREADS=1 python benchmarks/bench_plan_floor.py [--paths transoral,arc60,arc100,s100]
+        [--variants history,rest] [--start sections-history]
+
+Mean ``rss_mm`` over the steps with a unit outside [mm]. ``floor history``: per step the best
+command the search finds on copies of the verification twin, from the state the chosen schedule
+left, executed ``relax-insert`` (it equals :func:`verify_sections_plan` of that schedule);
+``floor rest``: each step's best from the relaxed robot (no history); ``start from rest``: the
+start plan's own commands from rest. The maps are fitted from twin sweeps once and cached.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+import _bench  # noqa: E402,F401  (puts this tree's src first)
+from bench_plan_sections import PATHS  # noqa: E402
+
+from bendmap.planning.sections_bound import sections_free_joint_bound  # noqa: E402
+from bendmap.planning.sections_oracle import ORACLE_VARIANTS, floor_from_plan  # noqa: E402
+from bendmap.planning.sections_registry import (  # noqa: E402
+    cached_sections_release,
+    get_sections_planner,
+    needs_release,
+)
+from bendmap.planning.sections_verify import verify_sections_plan  # noqa: E402
+from bendmap.robot import default_robot  # noqa: E402
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--paths", default=",".join(PATHS))
+    ap.add_argument("--variants", default=",".join(ORACLE_VARIANTS))
+    ap.add_argument("--start", default="sections-history")
+    ap.add_argument("--sections", type=int, default=4)
+    args = ap.parse_args()
+    cache = Path(os.environ.get("BENDMAP_CACHE", Path.home() / ".cache")) / "bendmap"
+    desc = default_robot(args.sections)
+    rel = cached_sections_release(desc, cache)
+    variants = args.variants.split(",")
+    print(f"{args.sections} sections, {len(desc.unit_names)} units; start plan {args.start}; "
+          f"load average {os.getloadavg()[0]:.1f}")
+    head = ["bound", "planned", "reached (relax-insert)"]
+    for v in variants:
+        head += [f"floor {v}", f"start {v}"] if v == "rest" else [f"floor {v}"]
+    head += ["floor / bound", "CPU [s]"]
+    print("| path | " + " | ".join(head) + " |")
+    print("| --- " * (len(head) + 1) + "|")
+    for pname in args.paths.split(","):
+        path = PATHS[pname]()
+        plan = get_sections_planner(args.start)(path, rel if needs_release(args.start)
+                                                else rel.smap, desc)
+        plan = plan.with_bound(list(sections_free_joint_bound(path, desc)))
+        sm = plan.summary()
+        reached = verify_sections_plan(plan, path, desc, approach="relax-insert").summary()
+        cells = [sm["bound_mean_rss_mm"], sm["mean_rss_mm"], reached["reached_mean_rss_mm"]]
+        c0 = time.process_time()
+        floors = {}
+        for v in variants:
+            floors[v], _ = floor_from_plan(plan, path, desc, variant=v)
+            cells.append(floors[v].mean_rss_mm)
+            if v == "rest":
+                cells.append(floors[v].start_mean_rss_mm)
+        best = min(f.mean_rss_mm for f in floors.values())
+        cells += [best / sm["bound_mean_rss_mm"], time.process_time() - c0]
+        fell = [v for v, f in floors.items() if f.fell_back]
+        print(f"| {pname} | " + " | ".join(f"{c:.2f}" for c in cells) + " |"
+              + (f" (fell back: {', '.join(fell)})" if fell else ""), flush=True)
+    print(f"load average at the end {os.getloadavg()[0]:.1f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,249 @@
+"""A twin-in-the-loop floor for multi-section plans: a diagnostic, not a planner.
+
+It answers "how close can ANY open-loop tension schedule come on this twin?", which the map-only
+and history-aware planners cannot: it scores its candidates on copies of the verification twin
+itself (:func:`bendmap.planning.sections_verify.twin_joints`, the same joints and tendon
+friction draw, with its state). No lab robot can be searched like this; the figure bounds what a
+better map or planner could gain.
+
+Per step, from the state the chosen schedule left (``variant="history"``; executed
+``relax-insert``: every section relaxed at the previous depth, the robot advanced, a straight ramp
+to the command), or from the relaxed straight robot at the step's depth (``variant="rest"``, no
+history: each step's own best shape), a pattern search over the active sections' tensions: the
+start plan's command, the previous chosen command and points between them, then rounds of axis
+and random moves (``SCALES_G``) around the best, every round one batched twin ramp over all its
+candidates. A batched ramp takes the largest candidate's increments for all, so the best few are
+re-run alone with the verifier's increments before one is chosen; the chosen state is carried on,
+so ``history``'s figures are exactly :func:`verify_sections_plan` of its schedule with
+``relax-insert`` (tested). The start plan's command is always among the re-run ones, so every
+``rest`` step is at most the start plan's from rest; a ``history`` schedule whose mean is above
+the start plan's reached is replaced by the start plan (``fell_back``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from bendmap.errors import DataError
+from bendmap.planning.paths import ReferencePath
+from bendmap.planning.scoring import rss_from_outside_theta
+from bendmap.planning.sections_ftl import bounds_of_steps
+from bendmap.planning.sections_insertion import (
+    REST_TL_G,
+    TENSION_LIMIT_G,
+    SectionsStep,
+    sections_insertion_steps,
+    unit_of,
+)
+from bendmap.planning.sections_result import SectionsPlan
+from bendmap.planning.sections_verify import twin_joints, verify_sections_plan
+from bendmap.robot import RobotDescription
+from bendmap.twin.multisection import SectionJoints, SectionState, move_sections, relaxed_state
+
+__all__ = ["OracleFloor", "floor_from_plan", "ORACLE_VARIANTS", "SCALES_G"]
+
+#: ``history``: each step from the state the chosen schedule left; ``rest``: from rest.
+ORACLE_VARIANTS = ("history", "rest")
+#: Move sizes of the pattern search's rounds [gf].
+SCALES_G = (400.0, 200.0, 100.0, 50.0, 25.0)
+_BLEND = (0.25, 0.5, 0.75)
+_N_RANDOM = 24
+_N_RECHECK = 3
+
+
+@dataclass(frozen=True)
+class OracleFloor:
+    """The floor of one plan on one path.
+
+    ``tensions_g`` (K, 2 S) the chosen schedule (``T_l`` then ``T_s``, distal first), ``rss_mm``
+    (K,) the twin's score per step, ``mean_rss_mm`` over the steps with a unit outside, and the
+    start plan's ``start_rss_mm`` (K,) and ``start_mean_rss_mm`` (reached with
+    ``relax-insert`` for ``history``, each step from rest for ``rest``); NaN with no unit out.
+    """
+
+    variant: str
+    tensions_g: np.ndarray
+    rss_mm: np.ndarray
+    mean_rss_mm: float
+    start_rss_mm: np.ndarray
+    start_mean_rss_mm: float
+    fell_back: bool
+    n_ramps: int
+
+
+def _tile(state: SectionState, q: int) -> SectionState:
+    return SectionState(*(np.repeat(a[:1], q, axis=0) for a in dataclasses.astuple(state)))
+
+
+def _row(state: SectionState, i: int) -> SectionState:
+    return SectionState(*(a[i:i + 1].copy() for a in dataclasses.astuple(state)))
+
+
+def _acts(x: np.ndarray) -> np.ndarray:
+    """Tensions (Q, 2 S) -> the twin's (Q, S, 2)."""
+    s = x.shape[1] // 2
+    return np.stack([x[:, :s], x[:, s:]], axis=2)
+
+
+class _Twin:
+    """The verification twin, one copy and batches of copies of the same joints."""
+
+    def __init__(self, desc: RobotDescription, seed: int, step_g: float) -> None:
+        self.desc, self.seed, self.step_g = desc, seed, step_g
+        self.one = twin_joints(desc, seed=seed)
+        self._many: dict[int, SectionJoints] = {}
+        self.n_ramps = 0
+
+    def batch(self, q: int) -> SectionJoints:
+        if q not in self._many:
+            self._many[q] = twin_joints(self.desc, seed=self.seed, batch=q)
+        return self._many[q]
+
+    def ramp(self, start: SectionState, x: np.ndarray, clamp: np.ndarray) -> SectionState:
+        """Every candidate (Q, 2 S) ramped from ``start`` (one robot)."""
+        q = len(x)
+        joints = self.one if q == 1 else self.batch(q)
+        self.n_ramps += 1
+        return move_sections(joints, _tile(start, q) if q > 1 else start, _acts(x),
+                             step_g=self.step_g, clamp=np.broadcast_to(clamp, (q, len(clamp))))
+
+
+def _search(cost: Callable[[np.ndarray], np.ndarray], starts: np.ndarray, lo: np.ndarray,
+            hi: np.ndarray, rng: np.random.Generator, scales_g: tuple[float, ...]) -> np.ndarray:
+    """Candidates (<= ``_N_RECHECK``, 2 S) with the lowest batched cost, best first."""
+    free = np.flatnonzero(hi - lo > 1e-9)
+    seen = np.clip(starts, lo, hi)
+    costs = cost(seen)
+    if len(free):
+        for scale in scales_g:
+            best = seen[int(np.argmin(costs))]
+            axis = np.zeros((2 * len(free), len(lo)))
+            axis[np.arange(len(free)), free] = scale
+            axis[len(free) + np.arange(len(free)), free] = -scale
+            noise = np.zeros((_N_RANDOM, len(lo)))
+            noise[:, free] = rng.normal(0.0, scale, (_N_RANDOM, len(free)))
+            cands = np.clip(best + np.vstack([axis, noise]), lo, hi)
+            seen, costs = np.vstack([seen, cands]), np.concatenate([costs, cost(cands)])
+    _, first = np.unique(np.round(seen, 6), axis=0, return_index=True)
+    order = first[np.argsort(costs[first], kind="stable")]
+    return seen[order[:_N_RECHECK]]
+
+
+def _scores(st: SectionsStep, state: SectionState, unit: object) -> np.ndarray:
+    return rss_from_outside_theta(state.theta_deg[:, :st.n_outside], st.insertion,
+                                  unit=unit)  # type: ignore[arg-type]
+
+
+def _step(twin: _Twin, st: SectionsStep, start: SectionState, x_start: np.ndarray,
+          x_prev: np.ndarray, lo: np.ndarray, hi: np.ndarray, rng: np.random.Generator,
+          scales_g: tuple[float, ...]) -> tuple[np.ndarray, SectionState, float]:
+    """The chosen command (2 S,), its state (one robot) and score from ``start``."""
+    clamp = ~st.outside
+    unit = unit_of(twin.desc)
+
+    def cost(x: np.ndarray) -> np.ndarray:
+        return _scores(st, twin.ramp(start, x, clamp), unit)
+
+    base = np.vstack([x_start, x_prev] + [x_prev + a * (x_start - x_prev) for a in _BLEND])
+    top = _search(cost, base, lo, hi, rng, scales_g)
+    best: tuple[np.ndarray, SectionState, float] | None = None
+    for x in np.vstack([np.clip(x_start, lo, hi)[None], top]):
+        state = twin.ramp(start, x[None], clamp)
+        c = float(_scores(st, state, unit)[0])
+        if best is None or c < best[2] - 1e-12:
+            best = (x, state, c)
+    assert best is not None
+    return best
+
+
+def _floor_steps(twin: _Twin, steps: tuple[SectionsStep, ...], x0: np.ndarray,
+                 variant: str, seed: int, scales_g: tuple[float, ...]
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """The chosen schedule (K, 2 S) and its twin scores (K,) (NaN with no unit outside)."""
+    s = twin.desc.n_sections
+    lo, hi = bounds_of_steps(twin.desc, steps, TENSION_LIMIT_G)
+    rng = np.random.default_rng(seed)
+    rest = np.full((1, s, 2), REST_TL_G)
+    state = relaxed_state(twin.one, rest, ~steps[0].outside[None])
+    before = ~steps[0].outside
+    xs, rss = x0.copy(), np.full(len(steps), np.nan)
+    x_prev = np.full(2 * s, REST_TL_G)
+    for k, st in enumerate(steps):
+        if variant == "rest":
+            start = relaxed_state(twin.one, rest, ~st.outside[None])
+        else:
+            start = move_sections(twin.one, state, rest, step_g=twin.step_g, clamp=before[None])
+        if st.n_outside:
+            xs[k], state, rss[k] = _step(twin, st, start, x0[k], x_prev, lo[k], hi[k], rng,
+                                         scales_g)
+        else:
+            state = twin.ramp(start, x0[k][None], ~st.outside)
+        x_prev, before = xs[k], ~st.outside
+    return xs, rss
+
+
+def _from_rest(twin: _Twin, steps: tuple[SectionsStep, ...], x: np.ndarray) -> np.ndarray:
+    """Each step's command ramped from the relaxed robot at its depth, alone (K,)."""
+    rest = np.full((1, twin.desc.n_sections, 2), REST_TL_G)
+    unit = unit_of(twin.desc)
+    out = np.full(len(steps), np.nan)
+    for k, st in enumerate(steps):
+        if st.n_outside:
+            start = relaxed_state(twin.one, rest, ~st.outside[None])
+            out[k] = _scores(st, twin.ramp(start, x[k][None], ~st.outside), unit)[0]
+    return out
+
+
+def floor_from_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescription, *,
+                    variant: str = "history", step_mm: float | None = None, seed: int = 0,
+                    step_g: float = 10.0, scales_g: tuple[float, ...] = SCALES_G
+                    ) -> tuple[OracleFloor, SectionsPlan]:
+    """The twin-in-the-loop floor started from ``plan`` (module docstring) and its schedule as
+    a plan (for ``history`` verified ``relax-insert``: ``reached`` filled in); ``scales_g``
+    the search's move sizes, one batched round each [gf]."""
+    if variant not in ORACLE_VARIANTS:
+        raise DataError(f"unknown oracle variant {variant!r}; valid: {', '.join(ORACLE_VARIANTS)}")
+    steps = sections_insertion_steps(path, desc, step_mm=step_mm)
+    if len(steps) != len(plan.steps) or plan.n_sections != desc.n_sections:
+        raise DataError(f"plan {plan.planner!r} has {len(plan.steps)} steps of "
+                        f"{plan.n_sections} sections; the path and robot give {len(steps)} steps "
+                        f"of {desc.n_sections}")
+    twin = _Twin(desc, seed, step_g)
+    x0 = np.array([p.tl_g + p.ts_g for p in plan.steps], float)
+    xs, rss = _floor_steps(twin, steps, x0, variant, seed, tuple(scales_g))
+    out = np.array([st.n_outside > 0 for st in steps])
+    if variant == "history":
+        ref = verify_sections_plan(plan, path, desc, step_mm=step_mm, seed=seed, step_g=step_g,
+                                   approach="relax-insert")
+        start_rss = np.array([p.reached.rss_mm if p.reached and o else np.nan
+                              for p, o in zip(ref.steps, out, strict=True)])
+    else:
+        start_rss = _from_rest(twin, steps, x0)
+    start_mean = float(np.mean(start_rss[out]))
+    fell_back = variant == "history" and float(np.mean(rss[out])) > start_mean
+    if fell_back:
+        xs, rss = x0, start_rss
+    floor = OracleFloor(variant, xs, rss, float(np.mean(rss[out])), start_rss, start_mean,
+                        fell_back, twin.n_ramps)
+    return floor, _as_plan(plan, steps, xs, rss, variant, path, desc, step_mm, seed, step_g)
+
+
+def _as_plan(plan: SectionsPlan, steps: tuple[SectionsStep, ...], xs: np.ndarray,
+             rss: np.ndarray, variant: str, path: ReferencePath, desc: RobotDescription,
+             step_mm: float | None, seed: int, step_g: float) -> SectionsPlan:
+    """The schedule as a plan; its planned angles are the start plan's (the oracle has no map)."""
+    s = desc.n_sections
+    rows = tuple(dataclasses.replace(p, tl_g=tuple(x[:s].tolist()), ts_g=tuple(x[s:].tolist()),
+                                     reached=None) for p, x in zip(plan.steps, xs, strict=True))
+    info: dict[str, float | str] = {"oracle": variant, "start": plan.planner,
+                                    "approach": "relax-insert"}
+    out = dataclasses.replace(plan, planner=f"oracle-{variant}", steps=rows, info=info)
+    if variant == "history":
+        return verify_sections_plan(out, path, desc, step_mm=step_mm, seed=seed, step_g=step_g,
+                                    approach="relax-insert")
+    return out
+

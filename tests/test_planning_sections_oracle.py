@@ -1,0 +1,69 @@
+import numpy as np
+import pytest
+
+from bendmap.errors import DataError
+from bendmap.planning.paths import arc_path
+from bendmap.planning.sections_history import sections_history_planner
+from bendmap.planning.sections_insertion import REST_TL_G
+from bendmap.planning.sections_oracle import floor_from_plan
+from bendmap.planning.sections_verify import verify_sections_plan
+
+STEP_MM = 17.5
+ARC = arc_path(70, 90)
+SCALES_G = (200.0,)
+
+
+@pytest.fixture(scope="module")
+def start(sections2_release):
+    desc, rel = sections2_release
+    return sections_history_planner(ARC, rel, desc, step_mm=STEP_MM)
+
+
+@pytest.fixture(scope="module")
+def floors(start, sections2_release):
+    desc, _ = sections2_release
+    return {v: floor_from_plan(start, ARC, desc, variant=v, step_mm=STEP_MM, scales_g=SCALES_G)
+            for v in ("history", "rest")}
+
+
+def test_history_floor_is_never_worse_than_the_plan_it_starts_from(start, floors,
+                                                                   sections2_release):
+    """With history (relax-insert), the floor's mean is at most what the start plan reaches,
+    and its figures are the verifier's on its own schedule, step by step."""
+    desc, _ = sections2_release
+    floor, plan = floors["history"]
+    reached = verify_sections_plan(start, ARC, desc, step_mm=STEP_MM, approach="relax-insert")
+    assert floor.start_mean_rss_mm == pytest.approx(reached.summary()["reached_mean_rss_mm"])
+    assert floor.mean_rss_mm <= floor.start_mean_rss_mm + 1e-12
+    again = verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, approach="relax-insert")
+    got = np.array([s.reached.rss_mm for s in again.steps])
+    out = np.isfinite(floor.rss_mm)
+    assert got[out] == pytest.approx(floor.rss_mm[out], abs=1e-9)
+    assert plan.summary()["reached_mean_rss_mm"] == pytest.approx(floor.mean_rss_mm, abs=1e-9)
+    assert plan.planner == "oracle-history" and plan.info["start"] == "sections-history"
+
+
+def test_rest_floor_is_at_most_the_start_plan_from_rest_at_every_step(floors):
+    floor, _ = floors["rest"]
+    out = np.isfinite(floor.rss_mm)
+    assert out.sum() >= 4
+    assert np.all(floor.rss_mm[out] <= floor.start_rss_mm[out] + 1e-12)
+    assert floor.mean_rss_mm < floor.start_mean_rss_mm  # the search finds something better
+
+
+def test_floor_schedule_keeps_the_limits_and_the_inactive_sections_at_rest(floors, start):
+    for floor, plan in floors.values():
+        assert floor.tensions_g.shape == (len(start.steps), 4)
+        assert floor.tensions_g.min() >= 100.0 and floor.tensions_g.max() <= 6000.0
+        for s, x in zip(plan.steps, floor.tensions_g, strict=True):
+            assert s.tl_g + s.ts_g == tuple(x.tolist())
+            for j in range(s.n_active, 2):
+                assert s.tl_g[j] == s.ts_g[j] == REST_TL_G
+
+
+def test_floor_refuses_an_unknown_variant_and_a_plan_of_another_path(start, sections2_release):
+    desc, _ = sections2_release
+    with pytest.raises(DataError, match="unknown oracle variant 'best'"):
+        floor_from_plan(start, ARC, desc, variant="best", step_mm=STEP_MM)
+    with pytest.raises(DataError, match="steps"):
+        floor_from_plan(start, ARC, desc, step_mm=STEP_MM / 2)
