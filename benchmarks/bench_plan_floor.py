@@ -8,13 +8,16 @@ bound and ``sections-history``'s planned and reached figures.
 Mean ``rss_mm`` over the steps with a unit outside [mm]. ``floor history``: per step the best
 command the search finds on copies of the verification twin, from the state the chosen schedule
 left, executed ``relax-insert`` (it equals :func:`verify_sections_plan` of that schedule);
-``floor rest``: each step's best from the relaxed robot (no history); ``start from rest``: the
-start plan's own commands from rest. The maps are fitted from twin sweeps once and cached.
+``floor rest``: each step's best from the relaxed robot (no history); ``floor static``: the same
+search also started from 64 points spread over the tension box; ``start from rest``: the start
+plan's own commands from rest; ``uniform-section bound``: the free-joint bound with one angle per
+section (:func:`sections_uniform_bound`). The maps are fitted from twin sweeps once and cached.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 import time
@@ -25,7 +28,10 @@ sys.path.insert(0, str(HERE))
 import _bench  # noqa: E402,F401  (puts this tree's src first)
 from bench_plan_sections import PATHS  # noqa: E402
 
-from bendmap.planning.sections_bound import sections_free_joint_bound  # noqa: E402
+from bendmap.planning.sections_bound import (  # noqa: E402
+    sections_free_joint_bound,
+    sections_uniform_bound,
+)
 from bendmap.planning.sections_oracle import ORACLE_VARIANTS, floor_from_plan  # noqa: E402
 from bendmap.planning.sections_registry import (  # noqa: E402
     cached_sections_release,
@@ -42,16 +48,18 @@ def main() -> int:
     ap.add_argument("--variants", default=",".join(ORACLE_VARIANTS))
     ap.add_argument("--start", default="sections-history")
     ap.add_argument("--sections", type=int, default=4)
+    ap.add_argument("--json", type=Path, help="also write every step's figures here")
     args = ap.parse_args()
+    dump: dict[str, dict[str, list[float]]] = {}
     cache = Path(os.environ.get("BENDMAP_CACHE", Path.home() / ".cache")) / "bendmap"
     desc = default_robot(args.sections)
     rel = cached_sections_release(desc, cache)
     variants = args.variants.split(",")
     print(f"{args.sections} sections, {len(desc.unit_names)} units; start plan {args.start}; "
           f"load average {os.getloadavg()[0]:.1f}")
-    head = ["bound", "planned", "reached (relax-insert)"]
+    head = ["bound", "uniform-section bound", "planned", "reached (relax-insert)"]
     for v in variants:
-        head += [f"floor {v}", f"start {v}"] if v == "rest" else [f"floor {v}"]
+        head += [f"floor {v}", "start from rest"] if v == "rest" else [f"floor {v}"]
     head += ["floor / bound", "CPU [s]"]
     print("| path | " + " | ".join(head) + " |")
     print("| --- " * (len(head) + 1) + "|")
@@ -61,20 +69,32 @@ def main() -> int:
                                                 else rel.smap, desc)
         plan = plan.with_bound(list(sections_free_joint_bound(path, desc)))
         sm = plan.summary()
-        reached = verify_sections_plan(plan, path, desc, approach="relax-insert").summary()
-        cells = [sm["bound_mean_rss_mm"], sm["mean_rss_mm"], reached["reached_mean_rss_mm"]]
+        ver = verify_sections_plan(plan, path, desc, approach="relax-insert")
+        reached = ver.summary()
+        out = [s.n_outside > 0 for s in plan.steps]
+        uniform = [u for u, o in zip(sections_uniform_bound(path, desc), out, strict=True) if o]
+        cells = [sm["bound_mean_rss_mm"], sum(uniform) / len(uniform), sm["mean_rss_mm"],
+                 reached["reached_mean_rss_mm"]]
+        dump[pname] = {"bound": [s.bound_rss_mm for s in plan.steps], "uniform": uniform,
+                       "planned": [s.rss_mm for s in plan.steps],
+                       "reached": [s.reached.rss_mm for s in ver.steps if s.reached]}
         c0 = time.process_time()
         floors = {}
         for v in variants:
             floors[v], _ = floor_from_plan(plan, path, desc, variant=v)
             cells.append(floors[v].mean_rss_mm)
+            dump[pname][v] = floors[v].rss_mm.tolist()
+            dump[pname][f"{v} tensions"] = floors[v].tensions_g.tolist()
             if v == "rest":
                 cells.append(floors[v].start_mean_rss_mm)
+                dump[pname]["start from rest"] = floors[v].start_rss_mm.tolist()
         best = min(f.mean_rss_mm for f in floors.values())
         cells += [best / sm["bound_mean_rss_mm"], time.process_time() - c0]
         fell = [v for v, f in floors.items() if f.fell_back]
         print(f"| {pname} | " + " | ".join(f"{c:.2f}" for c in cells) + " |"
               + (f" (fell back: {', '.join(fell)})" if fell else ""), flush=True)
+        if args.json:
+            args.json.write_text(json.dumps(dump))
     print(f"load average at the end {os.getloadavg()[0]:.1f}")
     return 0
 

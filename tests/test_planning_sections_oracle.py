@@ -5,12 +5,13 @@ from bendmap.errors import DataError
 from bendmap.planning.paths import arc_path
 from bendmap.planning.sections_history import sections_history_planner
 from bendmap.planning.sections_insertion import REST_TL_G
-from bendmap.planning.sections_oracle import floor_from_plan
+from bendmap.planning.sections_oracle import ORACLE_VARIANTS, floor_from_plan
 from bendmap.planning.sections_verify import verify_sections_plan
 
 STEP_MM = 17.5
 ARC = arc_path(70, 90)
 SCALES_G = (200.0,)
+STEP_G = 25.0  # coarser tension increments than the verifier's default: a fast test
 
 
 @pytest.fixture(scope="module")
@@ -22,8 +23,9 @@ def start(sections2_release):
 @pytest.fixture(scope="module")
 def floors(start, sections2_release):
     desc, _ = sections2_release
-    return {v: floor_from_plan(start, ARC, desc, variant=v, step_mm=STEP_MM, scales_g=SCALES_G)
-            for v in ("history", "rest")}
+    return {v: floor_from_plan(start, ARC, desc, variant=v, step_mm=STEP_MM, step_g=STEP_G,
+                               scales_g=() if v == "static" else SCALES_G, n_spread=8)
+            for v in ORACLE_VARIANTS}
 
 
 def test_history_floor_is_never_worse_than_the_plan_it_starts_from(start, floors,
@@ -32,10 +34,12 @@ def test_history_floor_is_never_worse_than_the_plan_it_starts_from(start, floors
     and its figures are the verifier's on its own schedule, step by step."""
     desc, _ = sections2_release
     floor, plan = floors["history"]
-    reached = verify_sections_plan(start, ARC, desc, step_mm=STEP_MM, approach="relax-insert")
+    reached = verify_sections_plan(start, ARC, desc, step_mm=STEP_MM, step_g=STEP_G,
+                                   approach="relax-insert")
     assert floor.start_mean_rss_mm == pytest.approx(reached.summary()["reached_mean_rss_mm"])
     assert floor.mean_rss_mm <= floor.start_mean_rss_mm + 1e-12
-    again = verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, approach="relax-insert")
+    again = verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, step_g=STEP_G,
+                                 approach="relax-insert")
     got = np.array([s.reached.rss_mm for s in again.steps])
     out = np.isfinite(floor.rss_mm)
     assert got[out] == pytest.approx(floor.rss_mm[out], abs=1e-9)
@@ -43,8 +47,12 @@ def test_history_floor_is_never_worse_than_the_plan_it_starts_from(start, floors
     assert plan.planner == "oracle-history" and plan.info["start"] == "sections-history"
 
 
-def test_rest_floor_is_at_most_the_start_plan_from_rest_at_every_step(floors):
-    floor, _ = floors["rest"]
+@pytest.mark.parametrize("variant", ["rest", "static"])
+def test_rest_floor_is_at_most_the_start_plan_from_rest_at_every_step(floors, variant):
+    """From rest, the start plan's command is among the re-run ones, so no step is worse;
+    ``static`` (here its spread starts alone, no pattern rounds) finds better too."""
+    floor, plan = floors[variant]
+    assert plan.planner == f"oracle-{variant}" and floor.variant == variant
     out = np.isfinite(floor.rss_mm)
     assert out.sum() >= 4
     assert np.all(floor.rss_mm[out] <= floor.start_rss_mm[out] + 1e-12)

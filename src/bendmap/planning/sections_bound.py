@@ -16,7 +16,7 @@ from bendmap.planning.scoring import rss_from_outside_theta
 from bendmap.planning.sections_insertion import SectionsStep, sections_insertion_steps, unit_of
 from bendmap.robot import RobotDescription
 
-__all__ = ["sections_free_joint_bound", "chord_turns_deg"]
+__all__ = ["sections_free_joint_bound", "sections_uniform_bound", "chord_turns_deg"]
 
 _FD_DEG = 1e-4
 _STOP_SLACK = 1.05
@@ -37,26 +37,46 @@ def chord_turns_deg(path: ReferencePath, st: SectionsStep, height_mm: float) -> 
 def sections_free_joint_bound(path: ReferencePath, desc: RobotDescription, *,
                               step_mm: float | None = None) -> tuple[float, ...]:
     """The bound's ``rss_mm`` at every step [mm] (0 .. for steps with no unit outside)."""
+    return _bound(path, desc, step_mm, uniform=False)
+
+
+def sections_uniform_bound(path: ReferencePath, desc: RobotDescription, *,
+                           step_mm: float | None = None) -> tuple[float, ...]:
+    """The same bound with one angle per section: every outside joint of a section bends the
+    same (constant curvature per section, what one tendon pair per section gives without
+    friction); a reference for how much of the free-joint bound one pair per section can
+    follow at all (a diagnostic; the twin's joints of a section do not bend alike)."""
+    return _bound(path, desc, step_mm, uniform=True)
+
+
+def _bound(path: ReferencePath, desc: RobotDescription, step_mm: float | None,
+           uniform: bool) -> tuple[float, ...]:
     from scipy.optimize import minimize
 
     unit = unit_of(desc)
     lim = _STOP_SLACK * unit.max_bend_deg
+    section_of = np.repeat(np.arange(desc.n_sections), desc.units_per_section)
     out, warm = [], np.zeros(0)
     for st in sections_insertion_steps(path, desc, step_mm=step_mm):
         n = st.n_outside
         if n == 0:
             out.append(float(rss_from_outside_theta(np.zeros(0), st.insertion, unit=unit)))
             continue
+        # joint angles = x @ spread: the identity, or one column per active section
+        spread = (np.eye(st.n_active)[section_of[:n]].T if uniform else np.eye(n))
 
-        def fun(x: np.ndarray, _st: SectionsStep = st) -> tuple[float, np.ndarray]:
-            pts = np.vstack([x, x + _FD_DEG * np.eye(len(x))])
+        def fun(x: np.ndarray, _st: SectionsStep = st, _m: np.ndarray = spread
+                ) -> tuple[float, np.ndarray]:
+            pts = np.vstack([x, x + _FD_DEG * np.eye(len(x))]) @ _m
             r = rss_from_outside_theta(pts, _st.insertion, unit=unit)
             return float(r[0]), (r[1:] - r[0]) / _FD_DEG
 
-        starts = [np.concatenate([warm, np.zeros(n - len(warm))]),
-                  chord_turns_deg(path, st, unit.height_mm)]
+        full = [np.concatenate([warm, np.zeros(n - len(warm))]),
+                chord_turns_deg(path, st, unit.height_mm)]
+        starts = [f @ spread.T / spread.sum(axis=1) for f in full]
         best = min((minimize(fun, np.clip(x0, -lim, lim), jac=True, method="L-BFGS-B",
-                             bounds=[(-lim, lim)] * n) for x0 in starts), key=lambda r: r.fun)
-        warm = best.x
+                             bounds=[(-lim, lim)] * len(x0)) for x0 in starts),
+                   key=lambda r: r.fun)
+        warm = best.x @ spread
         out.append(float(best.fun))
     return tuple(out)

@@ -16,7 +16,7 @@ candidates. A batched ramp takes the largest candidate's increments for all, so 
 re-run alone with the verifier's increments before one is chosen; the chosen state is carried on,
 so ``history``'s figures are exactly :func:`verify_sections_plan` of its schedule with
 ``relax-insert`` (tested). The start plan's command is always among the re-run ones, so every
-``rest`` step is at most the start plan's from rest; a ``history`` schedule whose mean is above
+``rest`` or ``static`` step is at most the start plan's from rest; a ``history`` schedule whose mean is above
 the start plan's reached is replaced by the start plan (``fell_back``).
 """
 
@@ -46,8 +46,11 @@ from bendmap.twin.multisection import SectionJoints, SectionState, move_sections
 
 __all__ = ["OracleFloor", "floor_from_plan", "ORACLE_VARIANTS", "SCALES_G"]
 
-#: ``history``: each step from the state the chosen schedule left; ``rest``: from rest.
-ORACLE_VARIANTS = ("history", "rest")
+#: ``history``: each step from the state the chosen schedule left; ``rest``: from rest;
+#: ``static``: from rest, the search also started from ``N_SOBOL`` points spread over the box.
+ORACLE_VARIANTS = ("history", "rest", "static")
+#: Scrambled Sobol starts of the ``static`` variant, per step.
+N_SOBOL = 64
 #: Move sizes of the pattern search's rounds [gf].
 SCALES_G = (400.0, 200.0, 100.0, 50.0, 25.0)
 _BLEND = (0.25, 0.5, 0.75)
@@ -138,9 +141,18 @@ def _scores(st: SectionsStep, state: SectionState, unit: object) -> np.ndarray:
                                   unit=unit)  # type: ignore[arg-type]
 
 
+def _spread(lo: np.ndarray, hi: np.ndarray, rng: np.random.Generator, n: int) -> np.ndarray:
+    """``n`` scrambled Sobol points (n, 2 S) in the box ``[lo, hi]``."""
+    from scipy.stats import qmc
+
+    box = qmc.Sobol(len(lo), scramble=True, seed=rng).random(n)
+    return lo + box * (hi - lo)
+
+
 def _step(twin: _Twin, st: SectionsStep, start: SectionState, x_start: np.ndarray,
           x_prev: np.ndarray, lo: np.ndarray, hi: np.ndarray, rng: np.random.Generator,
-          scales_g: tuple[float, ...]) -> tuple[np.ndarray, SectionState, float]:
+          scales_g: tuple[float, ...], n_spread: int = 0
+          ) -> tuple[np.ndarray, SectionState, float]:
     """The chosen command (2 S,), its state (one robot) and score from ``start``."""
     clamp = ~st.outside
     unit = unit_of(twin.desc)
@@ -148,7 +160,8 @@ def _step(twin: _Twin, st: SectionsStep, start: SectionState, x_start: np.ndarra
     def cost(x: np.ndarray) -> np.ndarray:
         return _scores(st, twin.ramp(start, x, clamp), unit)
 
-    base = np.vstack([x_start, x_prev] + [x_prev + a * (x_start - x_prev) for a in _BLEND])
+    base = np.vstack([x_start, x_prev] + [x_prev + a * (x_start - x_prev) for a in _BLEND]
+                     + ([_spread(lo, hi, rng, n_spread)] if n_spread else []))
     top = _search(cost, base, lo, hi, rng, scales_g)
     best: tuple[np.ndarray, SectionState, float] | None = None
     for x in np.vstack([np.clip(x_start, lo, hi)[None], top]):
@@ -161,7 +174,7 @@ def _step(twin: _Twin, st: SectionsStep, start: SectionState, x_start: np.ndarra
 
 
 def _floor_steps(twin: _Twin, steps: tuple[SectionsStep, ...], x0: np.ndarray,
-                 variant: str, seed: int, scales_g: tuple[float, ...]
+                 variant: str, seed: int, scales_g: tuple[float, ...], n_spread: int
                  ) -> tuple[np.ndarray, np.ndarray]:
     """The chosen schedule (K, 2 S) and its twin scores (K,) (NaN with no unit outside)."""
     s = twin.desc.n_sections
@@ -173,13 +186,13 @@ def _floor_steps(twin: _Twin, steps: tuple[SectionsStep, ...], x0: np.ndarray,
     xs, rss = x0.copy(), np.full(len(steps), np.nan)
     x_prev = np.full(2 * s, REST_TL_G)
     for k, st in enumerate(steps):
-        if variant == "rest":
+        if variant != "history":
             start = relaxed_state(twin.one, rest, ~st.outside[None])
         else:
             start = move_sections(twin.one, state, rest, step_g=twin.step_g, clamp=before[None])
         if st.n_outside:
             xs[k], state, rss[k] = _step(twin, st, start, x0[k], x_prev, lo[k], hi[k], rng,
-                                         scales_g)
+                                         scales_g, n_spread if variant == "static" else 0)
         else:
             state = twin.ramp(start, x0[k][None], ~st.outside)
         x_prev, before = xs[k], ~st.outside
@@ -200,11 +213,12 @@ def _from_rest(twin: _Twin, steps: tuple[SectionsStep, ...], x: np.ndarray) -> n
 
 def floor_from_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescription, *,
                     variant: str = "history", step_mm: float | None = None, seed: int = 0,
-                    step_g: float = 10.0, scales_g: tuple[float, ...] = SCALES_G
-                    ) -> tuple[OracleFloor, SectionsPlan]:
+                    step_g: float = 10.0, scales_g: tuple[float, ...] = SCALES_G,
+                    n_spread: int = N_SOBOL) -> tuple[OracleFloor, SectionsPlan]:
     """The twin-in-the-loop floor started from ``plan`` (module docstring) and its schedule as
     a plan (for ``history`` verified ``relax-insert``: ``reached`` filled in); ``scales_g``
-    the search's move sizes, one batched round each [gf]."""
+    the search's move sizes, one batched round each [gf]; ``n_spread`` the ``static``
+    variant's spread starts per step."""
     if variant not in ORACLE_VARIANTS:
         raise DataError(f"unknown oracle variant {variant!r}; valid: {', '.join(ORACLE_VARIANTS)}")
     steps = sections_insertion_steps(path, desc, step_mm=step_mm)
@@ -214,7 +228,8 @@ def floor_from_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescript
                         f"of {desc.n_sections}")
     twin = _Twin(desc, seed, step_g)
     x0 = np.array([p.tl_g + p.ts_g for p in plan.steps], float)
-    xs, rss = _floor_steps(twin, steps, x0, variant, seed, tuple(scales_g))
+    xs, rss = _floor_steps(twin, steps, x0, variant, seed, tuple(scales_g),
+                           int(n_spread))
     out = np.array([st.n_outside > 0 for st in steps])
     if variant == "history":
         ref = verify_sections_plan(plan, path, desc, step_mm=step_mm, seed=seed, step_g=step_g,
