@@ -3,7 +3,7 @@ floor (:mod:`bendmap.planning.sections_oracle`, a diagnostic) per path, beside t
 bound and ``sections-history``'s planned and reached figures.
 
     OMP_NUM_THREADS=1 python benchmarks/bench_plan_floor.py [--paths transoral,arc60,arc100,s100]
-        [--variants history,rest] [--start sections-history]
+        [--variants history,rest,static] [--start sections-history] [--scales 400,200,...]
 
 Mean ``rss_mm`` over the steps with a unit outside [mm]. ``floor history``: per step the best
 command the search finds on copies of the verification twin, from the state the chosen schedule
@@ -32,7 +32,7 @@ from bendmap.planning.sections_bound import (  # noqa: E402
     sections_free_joint_bound,
     sections_uniform_bound,
 )
-from bendmap.planning.sections_oracle import ORACLE_VARIANTS, floor_from_plan  # noqa: E402
+from bendmap.planning.sections_oracle import ORACLE_VARIANTS, SCALES_G, floor_from_plan  # noqa: E402
 from bendmap.planning.sections_registry import (  # noqa: E402
     cached_sections_release,
     get_sections_planner,
@@ -45,17 +45,22 @@ from bendmap.robot import default_robot  # noqa: E402
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--paths", default=",".join(PATHS))
-    ap.add_argument("--variants", default=",".join(ORACLE_VARIANTS))
+    ap.add_argument("--variants", default="history,rest",
+                    help=f"of {','.join(ORACLE_VARIANTS)} (static: about 1.5x the CPU)")
     ap.add_argument("--start", default="sections-history")
     ap.add_argument("--sections", type=int, default=4)
     ap.add_argument("--json", type=Path, help="also write every step's figures here")
+    ap.add_argument("--scales", default="", help="the search's move sizes [g], comma-separated "
+                    "(default: sections_oracle.SCALES_G)")
     args = ap.parse_args()
     dump: dict[str, dict[str, list[float]]] = {}
     cache = Path(os.environ.get("BENDMAP_CACHE", Path.home() / ".cache")) / "bendmap"
     desc = default_robot(args.sections)
     rel = cached_sections_release(desc, cache)
     variants = args.variants.split(",")
+    scales = (tuple(float(v) for v in args.scales.split(",")) if args.scales else SCALES_G)
     print(f"{args.sections} sections, {len(desc.unit_names)} units; start plan {args.start}; "
+          f"search scales {', '.join(f'{v:g}' for v in scales)} g; "
           f"load average {os.getloadavg()[0]:.1f}")
     head = ["bound", "uniform-section bound", "planned", "reached (relax-insert)"]
     for v in variants:
@@ -81,7 +86,7 @@ def main() -> int:
         c0 = time.process_time()
         floors = {}
         for v in variants:
-            floors[v], _ = floor_from_plan(plan, path, desc, variant=v)
+            floors[v], _ = floor_from_plan(plan, path, desc, variant=v, scales_g=scales)
             cells.append(floors[v].mean_rss_mm)
             dump[pname][v] = floors[v].rss_mm.tolist()
             dump[pname][f"{v} tensions"] = floors[v].tensions_g.tolist()
