@@ -2,7 +2,7 @@
 floor (:mod:`bendmap.planning.sections_oracle`, a diagnostic) per path, beside the free-joint
 bound and ``sections-history``'s planned and reached figures.
 
-    OMP_NUM_THREADS=1 python benchmarks/bench_plan_floor.py [--paths transoral,arc60,arc100,s100]
+    OMP_NUM_THREADS=1 python benchmarks/section_plan_floor.py [--paths transoral,arc60,arc100,s100]
         [--variants history,rest,static] [--start sections-history] [--scales 400,200,...]
 
 Mean ``rss_mm`` over the steps with a unit outside [mm]. ``floor history``: per step the best
