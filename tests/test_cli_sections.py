@@ -43,6 +43,28 @@ def test_simulate_and_fit_the_5x2_robot(fitted):
     assert rel.n_joints == 10 and json.loads(mp.read_text())["schema_version"] == 2
 
 
+def test_bend_only_sweeps_fit_a_map_without_releasing_branches(capsys, fitted, tmp_path):
+    """Sweeps without release rows still fit (the composed map needs only the bending
+    branches); the file says it holds no releasing branches, and the commander says so."""
+    sw, _ = fitted
+    lines = sw.read_text().splitlines()
+    head = [ln for ln in lines if ln.startswith("#") or ln.startswith("n_units")]
+    col = head[-1].split(",").index("direction")
+    body = [ln for ln in lines[len(head):] if ln.split(",")[col] != "release"]
+    assert 0 < len(body) < len(lines) - len(head)
+    bend, mp = tmp_path / "bend.csv", tmp_path / "bend_map.json"
+    bend.write_text("\n".join(head + body) + "\n")
+    code, out, err = _run(capsys, "fit", bend, "--robot-file", ROBOT, "-o", mp, "--json")
+    assert code == 0, err
+    assert json.loads(out)["release_branches"] is False
+    doc = json.loads(mp.read_text())
+    assert doc["schema_version"] == 2 and doc["release_joints"] is None
+    assert load_sections_map(mp).units_per_section == (2,) * 5
+    code, _, err = _run(capsys, "inverse", mp, "--section-bend", "6,8.6,12,19,23.5", "--tl",
+                        "300", "--from-rest")
+    assert code == 2 and "holds no releasing branches" in err and err.count("\n") == 1
+
+
 def test_forward_then_inverse_on_the_5x2_robot(capsys, fitted):
     _, mp = fitted
     code, out, _ = _run(capsys, "forward", mp, "--tl", "300", "--ts", "700,650,600,550,500",

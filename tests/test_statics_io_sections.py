@@ -82,6 +82,11 @@ def test_version_2_checks_its_releasing_branches(sections2_release):
     bad["release_joints"][2]["slope_deg_per_g"][0] = -1.0
     with pytest.raises(DataError, match=r"field 'release_joints\[2\]': ReleaseBranch: slope"):
         sections_release_from_dict(bad, source="x.json")
+    typo = json.loads(json.dumps(doc))
+    typo["release_joints"][1]["slope_deg_per_gf"] = typo["release_joints"][1]["slope_deg_per_g"]
+    with pytest.raises(DataError, match=r"field 'release_joints\[1\]\.slope_deg_per_gf': "
+                                        "unknown field; known: levels_g"):
+        sections_release_from_dict(typo, source="x.json")
     bad["release_joints"] = []
     with pytest.raises(DataError, match="field 'release_joints': expected a non-empty list"):
         sections_release_from_dict(bad, source="x.json")

@@ -82,30 +82,18 @@ def _environ(_i, names):
     return [os.environ.get(n) for n in names]
 
 
-@pytest.fixture
-def own_environ():
-    """This process's environment restored afterwards: a Nanny copies its pre-spawn settings
-    (OPENBLAS_NUM_THREADS=1, ...) into it, and a BLAS loaded later (SciPy's, lazily) would
-    start single-threaded and change the shipped map's last bits (docs/studies.md)."""
-    import os
-
-    saved = dict(os.environ)
-    os.environ.pop("MALLOC_MMAP_THRESHOLD_", None)
-    yield
-    os.environ.clear()
-    os.environ.update(saved)
-
-
-@pytest.mark.usefixtures("own_environ")
-def test_local_cluster_workers_are_spawned_with_the_mmap_threshold():
+def test_local_cluster_workers_are_spawned_with_the_mmap_threshold(monkeypatch):
     import os
 
     import dask
 
+    monkeypatch.delenv("MALLOC_MMAP_THRESHOLD_", raising=False)
+    monkeypatch.setenv("BENDMAP_TEST_CALLER_SET", "1")  # a variable the Nanny does not own
     names = ["MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "OPENBLAS_NUM_THREADS"]
     got = []
     before = dict(os.environ)
     with client_for(None, workers=1, processes=True) as client:
+        assert dict(os.environ) == before  # put back as soon as the cluster is up
         map_rows(client, _environ, [0], names, on_row=got.append)
     assert dict(os.environ) == before  # the Nanny's settings do not leak into the caller
     dask_own = dask.config.get("distributed.nanny.pre-spawn-environ")

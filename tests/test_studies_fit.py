@@ -1,6 +1,7 @@
 """The studies' fast fit (bendmap.studies.fit): the exact fit is bendmap fit's, bit for bit;
 the fast one drifts from it within the bounds docs/studies.md gives."""
 
+import inspect
 import math
 
 import numpy as np
@@ -26,7 +27,13 @@ VALIDATION_PTS = 0.1
 def test_exact_is_the_default_fit_and_fast_only_changes_the_breakpoint_refinement():
     assert FITS["exact"] == FitSettings()
     assert fit_settings("fast") == FitSettings(refine_breakpoint="parabola", two_piece_screen=0.5)
-    assert RECENTRE_HALVINGS == {"exact": 48, "fast": 36}  # exact: the default bisections
+    from bendmap.hysteresis._halving import HALVINGS
+    from bendmap.hysteresis.recentre import recentre_gains_from_sweeps
+
+    # the exact study fit bisects as far as `bendmap fit` (the function's default) does
+    default = inspect.signature(recentre_gains_from_sweeps).parameters["halvings"].default
+    assert RECENTRE_HALVINGS["exact"] == HALVINGS == default
+    assert RECENTRE_HALVINGS["fast"] < HALVINGS
     assert "two_piece_screen" not in FitSettings().to_dict()
     with pytest.raises(DataError, match="two_piece_screen must be in \\[0, 1\\)"):
         FitSettings(two_piece_screen=1.0)

@@ -80,15 +80,21 @@ def fit_sections(args: argparse.Namespace, sweeps: Any) -> int:
     else:
         arms = tuple(default_hole_radius_mm(j) for j in range(len(k)))
     smap = sections_map_from_sweeps(sweeps, arms)
-    save_sections_map(smap, args.out, sections_release_from_sweeps(sweeps, smap))
-    out = {"map": str(args.out), "n_sections": smap.n_sections,
+    # bend-only sweeps give a map without releasing branches (release_joints null): the
+    # composed forward and inverse work, the commander (--from-state) says what is missing
+    has_release = bool(sweeps.mask(direction="release").any())
+    release = sections_release_from_sweeps(sweeps, smap) if has_release else None
+    save_sections_map(smap, args.out, release)
+    out = {"map": str(args.out), "n_sections": smap.n_sections, "release_branches": has_release,
            "units_per_section": list(smap.units_per_section), "arm_mm": list(arms),
            "mu": smap.mu, "fit_rms_deg": smap.fit_rms_deg}
     if args.json:
         print_json(out)
     else:
         print(f"sections map: {smap.n_sections} sections, mu = {smap.mu:.4f} (coupling fit "
-              f"RMS {smap.fit_rms_deg:.3f} deg)\nwrote {args.out}")
+              f"RMS {smap.fit_rms_deg:.3f} deg)"
+              + ("" if has_release else "; no release sweeps, so no releasing branches "
+                 "(inverse --from-state needs them)") + f"\nwrote {args.out}")
     return 0
 
 

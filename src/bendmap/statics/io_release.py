@@ -46,6 +46,9 @@ def joints_from_list(f: Any, joints: list[Any], name: str = "joints"
     out = []
     for i, j in enumerate(joints):
         where = f"{name}[{i}]"
+        extra = sorted(set(f.check(j, where, "dict")) - set(_FIELDS))
+        if extra:
+            raise f.fail(f"{where}.{extra[0]}", f"unknown field; known: {', '.join(_FIELDS)}")
         vals = [[f.check(v, f"{where}.{k}[{n}]", "float")
                  for n, v in enumerate(f.get(j, k, where, "list"))] for k in _FIELDS]
         try:

@@ -36,8 +36,9 @@ SECTIONS_SCHEMA = "bendmap.sections_map"
 #: The version written; every version in :data:`_READ_VERSIONS` is read.
 SECTIONS_SCHEMA_VERSION = 2
 _READ_VERSIONS = (1, 2)
-_KNOWN = ("schema", "schema_version", "n_sections", "arm_mm", "mu", "fit_rms_deg",
-          "section_maps", "release_joints")
+_KNOWN_V1 = ("schema", "schema_version", "n_sections", "arm_mm", "mu", "fit_rms_deg",
+             "section_maps")
+_KNOWN_V2 = (*_KNOWN_V1, "release_joints")
 
 
 def sections_map_to_dict(smap: SectionsMap, release: SectionsRelease | None = None
@@ -71,7 +72,7 @@ def sections_release_from_dict(d: Any, *, source: str = "<memory>") -> SectionsR
 def _read(d: Any, source: str) -> tuple[SectionsMap, SectionsRelease | None]:
     f = check_schema(d, source, SECTIONS_SCHEMA, "a sections map", versions=_READ_VERSIONS)
     version = f.get(d, "schema_version", "", "int")
-    known = _KNOWN if version >= 2 else _KNOWN[:-1]
+    known = _KNOWN_V2 if version >= 2 else _KNOWN_V1
     extra = sorted(set(d) - set(known))
     if extra:
         raise f.fail(extra[0], f"unknown field; known: {', '.join(known)}")

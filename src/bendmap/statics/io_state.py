@@ -6,8 +6,9 @@ tensions applied per section and every joint's angle, predicted or measured; the
      "tl_g": [T_l per section], "ts_g": [T_s per section],      # distal first [gf]
      "theta_deg": {"s1.distal": ..., ...}}                      # every joint [deg]
 
-``theta_deg`` is keyed by the map's unit names, as ``bendmap forward --json`` prints them, so a
-forward's output or a tracker's reading gives it. Errors name the file and the field.
+``theta_deg`` is keyed by the map's unit names, as ``bendmap forward --json`` prints its
+``theta_deg`` (that object can be pasted in; the forward's other keys are not state fields),
+or from a tracker's reading. Errors name the file and the field.
 """
 
 from __future__ import annotations
@@ -20,13 +21,16 @@ from typing import Any
 
 from bendmap.errors import DataError
 from bendmap.fileio import atomic_write_text, json_from_file
-from bendmap.statics.io import SCHEMA_VERSION, check_schema
+from bendmap.statics.io import check_schema
 from bendmap.statics.section_commander import SectionsState
 
-__all__ = ["STATE_SCHEMA", "state_to_dict", "state_from_dict", "save_state", "load_state"]
+__all__ = ["STATE_SCHEMA", "STATE_SCHEMA_VERSION", "state_to_dict", "state_from_dict",
+           "save_state", "load_state"]
 
 #: Schema of a multi-section robot's state, version 1.
 STATE_SCHEMA = "bendmap.sections_state"
+#: Version of :data:`STATE_SCHEMA` (its own: a new statics-map version leaves state files be).
+STATE_SCHEMA_VERSION = 1
 _KNOWN = ("schema", "schema_version", "tl_g", "ts_g", "theta_deg")
 
 
@@ -35,7 +39,7 @@ def state_to_dict(state: SectionsState, unit_names: Sequence[str]) -> dict[str, 
     if len(unit_names) != len(state.theta_deg):
         raise DataError(f"state_to_dict: {len(unit_names)} unit names for "
                         f"{len(state.theta_deg)} angles")
-    return {"schema": STATE_SCHEMA, "schema_version": SCHEMA_VERSION,
+    return {"schema": STATE_SCHEMA, "schema_version": STATE_SCHEMA_VERSION,
             "tl_g": list(state.tl_g), "ts_g": list(state.ts_g),
             "theta_deg": dict(zip(unit_names, state.theta_deg, strict=True))}
 
@@ -44,7 +48,7 @@ def state_from_dict(d: Any, unit_names: Sequence[str], n_sections: int, *,
                     source: str = "<memory>") -> SectionsState:
     """The state of a map of ``n_sections`` sections and joints ``unit_names``; DataError
     names the source and the field."""
-    f = check_schema(d, source, STATE_SCHEMA, "a sections state")
+    f = check_schema(d, source, STATE_SCHEMA, "a sections state", (STATE_SCHEMA_VERSION,))
     extra = sorted(set(d) - set(_KNOWN))
     if extra:
         raise f.fail(extra[0], f"unknown field; known: {', '.join(_KNOWN)}")

@@ -47,12 +47,16 @@ def worker_environ(pre_spawn: Mapping[str, Any]) -> dict[str, Any]:
     return {"MALLOC_MMAP_THRESHOLD_": WORKER_MMAP_THRESHOLD_B, **pre_spawn}
 
 
-def _restore_environ(saved: Mapping[str, str]) -> None:
-    """Put back the caller's environment: a Nanny copies its pre-spawn settings
-    (``OPENBLAS_NUM_THREADS=1``, ...) into the process that starts it, and a BLAS loaded
-    later in that process would start single-threaded and change a fit's last bits."""
-    os.environ.clear()
-    os.environ.update(saved)
+def _restore_environ(saved: Mapping[str, str | None]) -> None:
+    """Put back the caller's values of the variables a Nanny sets: it copies its pre-spawn
+    settings (``OPENBLAS_NUM_THREADS=1``, ...) into the process that starts it, and a BLAS
+    loaded later in that process would start single-threaded and change a fit's last bits.
+    Only those keys are touched (``saved``: name -> the caller's value, None if unset)."""
+    for name, value in saved.items():
+        if value is None:
+            os.environ.pop(name, None)
+        else:
+            os.environ[name] = value
 
 
 @contextmanager
@@ -66,12 +70,17 @@ def client_for(scheduler: str | None = None, *, workers: int | None = None,
         if workers is not None and not (isinstance(workers, int) and 1 <= workers <= 256):
             raise DataError(f"--workers must be an integer in 1..256, got {workers!r}")
         config, key = require("dask.config", "dask"), "distributed.nanny.pre-spawn-environ"
-        caller_env = dict(os.environ)
+        spawn_env = worker_environ(config.get(key, {}))
+        before = dict(os.environ)
+        caller_env = {name: before.get(name) for name in spawn_env}
         try:
-            with config.set({key: worker_environ(config.get(key, {}))}):
+            with config.set({key: spawn_env}):
                 cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
                                                    processes=processes, dashboard_address=None,
                                                    silence_logs=logging.ERROR)
+            # what the start changed (its pre-spawn settings, PYTHONHASHSEED, ...) goes back
+            changed = {k for k in set(os.environ) | set(before) if os.environ.get(k) != before.get(k)}
+            caller_env.update({name: before.get(name) for name in changed})
             _restore_environ(caller_env)
             client = distributed.Client(cluster)
             try:

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from bendmap.errors import DataError
+from bendmap.hysteresis._halving import HALVINGS
 from bendmap.statics.curve import ts_from_curve
 from bendmap.statics.fitting import FitSettings
 
@@ -38,7 +39,7 @@ FITS: dict[str, FitSettings] = {
 #: about 1e-13 deg) or 36 (``fast``, about 3e-10 deg on a 20 deg range): past about 36 the
 #: compiled bisection cannot decide a halving from its Horner bound and takes the exact
 #: numpy design, so the last 12 cost about as much as the first 36.
-RECENTRE_HALVINGS: dict[str, int] = {"exact": 48, "fast": 36}
+RECENTRE_HALVINGS: dict[str, int] = {"exact": HALVINGS, "fast": 36}
 
 
 def fit_settings(fit: str) -> FitSettings:
