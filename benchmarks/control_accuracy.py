@@ -1,15 +1,16 @@
 """Closed loop vs open loop on the twin: validation errors, commands, path execution.
 
     python3 benchmarks/control_accuracy.py --seeds 0 1 2 [--sizes 1 2 3] [--approaches bend mixed]
-        [--jobs 2] [--control ess_floor=0 sure_loose=0.8] [--diagnose]
+        [--jobs 2] [--control dip_units=2 sure_loose_by_units=] [--diagnose]
 
 Prints Markdown tables (docs/control.md): mean % error and mean / max commands per target of
 the paper's method, bendmap's open-loop method and closed-loop, on the same seeded twins; then
 the R = 40 mm arc (Algorithm 1) planned, open-loop reached and closed-loop reached rss.
 ``--jobs N`` runs the (seed, size, approach) cases in N processes (the same numbers: every case
 builds its own seeded twins). ``--control NAME=VALUE ...`` overrides the closed loop's
-:class:`~bendmap.control.settings.ControlSettings` (``ess_floor=0 sure_loose=0.8``: the
-untempered loop with the fixed rule, before the tempered weights, for side-by-side runs).
+:class:`~bendmap.control.settings.ControlSettings` (``dip_units=2 sure_loose_by_units=``:
+the loop before three units dipped at 0.6; ``ess_floor=0 sure_loose=0.8
+sure_loose_by_units=``: the untempered loop with the fixed rule; for side-by-side runs).
 ``--diagnose`` adds, per case, the particles' median effective sample size and the stuck
 targets a candidate path would land closer on the true twin. Each line ends with
 the closed loop's share of the mean % error by why a target ended (``reached``, ``step_floor``,
@@ -110,10 +111,10 @@ def _diagnosis(targets: list[Any]) -> str:
 
 
 @contextmanager
-def _control(overrides: dict[str, float | bool]) -> Iterator[None]:
+def _control(overrides: dict[str, Any]) -> Iterator[None]:
     """The closed-loop method of the block built with these ControlSettings overrides."""
     built = _runs.closed_loop_method
-    settings = ControlSettings(**overrides)  # type: ignore[arg-type]
+    settings = ControlSettings(**overrides)
     _runs.closed_loop_method = lambda bendmap, control=None: built(bendmap, settings)
     try:
         yield
@@ -121,12 +122,16 @@ def _control(overrides: dict[str, float | bool]) -> Iterator[None]:
         _runs.closed_loop_method = built
 
 
-def _overrides(items: list[str]) -> dict[str, float | bool]:
-    """``NAME=VALUE`` pairs (integers stay integers; true / false are booleans)."""
-    out: dict[str, float | bool] = {}
+def _overrides(items: list[str]) -> dict[str, Any]:
+    """``NAME=VALUE`` pairs (integers stay integers; true / false are booleans; ``N:V,N:V``
+    or nothing is a tuple of (size, value) pairs, as ``sure_loose_by_units=3:0.6``)."""
+    out: dict[str, Any] = {}
     for item in items:
         name, _, value = item.partition("=")
-        if value.lower() in ("true", "false"):
+        if ":" in value or (name.endswith("_by_units") and not value):
+            out[name] = tuple((int(n), float(v)) for n, v in
+                              (pair.split(":") for pair in value.split(",") if pair))
+        elif value.lower() in ("true", "false"):
             out[name] = value.lower() == "true"
         else:
             out[name] = int(value) if value.lstrip("-").isdigit() else float(value)

@@ -1,8 +1,10 @@
 import numpy as np
+import pytest
 
 from bendmap.control.particles import ParticleChain
 from bendmap.control.settings import ControlSettings
 from bendmap.control.vernier import best_path, candidate_paths
+from bendmap.errors import DataError
 from bendmap.sweeps.table import TENSION_RANGE_G
 
 
@@ -79,7 +81,8 @@ def test_with_budget_left_a_likely_correction_is_taken_near_the_end_only_a_sure_
 
 
 def test_the_loose_rule_and_the_tempering_apply_from_tempered_units_on():
-    s = ControlSettings(sure_loose=0.5, ess_floor=0.25, tempered_units=3)
+    s = ControlSettings(sure_loose=0.5, ess_floor=0.25, tempered_units=3,
+                        sure_loose_by_units=())
     assert s.sure_rule(0, 3)(1) == 0.5
     assert s.sure_rule(0, 2)(1) == s.sure_rule(0, 1)(1) == s.sure_strict
     assert s.sure_rule(7, 3)(1) == s.sure_strict  # the end of the budget stays strict
@@ -87,5 +90,31 @@ def test_the_loose_rule_and_the_tempering_apply_from_tempered_units_on():
     # the defaults: every chain tempered, with the loose rule while commands remain
     d = ControlSettings()
     assert [d.ess_floor_for(n) for n in (1, 2, 3)] == [0.25] * 3
-    assert [d.sure_rule(0, n)(1) for n in (1, 2, 3)] == [0.5] * 3
-    assert d.sure_rule(7, 1)(1) == d.sure_strict == 0.8
+    assert [d.sure_rule(0, n)(1) for n in (1, 2, 3)] == [0.5, 0.5, 0.6]
+    assert d.sure_rule(7, 1)(1) == d.sure_rule(7, 3)(1) == d.sure_strict == 0.8
+
+
+def test_the_loose_threshold_is_per_chain_size():
+    # three units take 0.6 by default (docs/control.md, seeds 0-4), the others sure_loose;
+    # a per-size value replaces sure_loose for that size only, the end of the budget and
+    # chains below tempered_units stay strict
+    d = ControlSettings()
+    assert d.dip_units == 3 and d.sure_loose_by_units == ((3, 0.6),)
+    assert [d.sure_loose_for(n) for n in (1, 2, 3)] == [0.5, 0.5, 0.6]
+    s = ControlSettings(sure_loose=0.4, sure_loose_by_units=((1, 0.7), (3, 0.55)))
+    assert [s.sure_rule(0, n)(1) for n in (1, 2, 3)] == [0.7, 0.4, 0.55]
+    assert s.sure_rule(7, 1)(1) == 0.8
+    assert ControlSettings(sure_loose_by_units=((2, 0.3),), tempered_units=3).sure_rule(
+        0, 2)(1) == 0.8
+    assert ControlSettings(sure_loose_by_units=()).sure_loose_for(3) == 0.5
+
+
+@pytest.mark.parametrize("pairs, match", [
+    (((4, 0.5),), r"sure_loose_by_units: n_units must be an integer in 1..3, got 4"),
+    (((3, 0.5), (3, 0.6)), r"sure_loose_by_units: n_units 3 given twice"),
+    (((2, 1.5),), r"sure_loose_by_units\[2\] must be in 0..1, got 1.5"),
+    ([(3, 0.6)], r"must be a tuple of \(n_units, sure_loose\) pairs, got \[\(3, 0.6\)\]"),
+])
+def test_bad_per_size_thresholds_are_refused_in_one_line(pairs, match):
+    with pytest.raises(DataError, match=match):
+        ControlSettings(sure_loose_by_units=pairs)

@@ -80,13 +80,17 @@ class ControlSettings:
         Chains of at most this many units may, as the last resort before ``step_floor``,
         correct with a T_l dip (release toward a low T_l, re-bend at the target's T_l;
         :func:`bendmap.control.vernier.candidate_paths`); 0 never dips. Three units'
-        particles predict so deep a detour poorly; with commands left a bad one can be
-        undone (``sure_loose``; docs/control.md measures both).
+        particles predict so deep a detour less well; with commands left a bad one can be
+        undone (``sure_loose_by_units``; docs/control.md measures 2 against 3).
     sure_strict, sure_loose : float
         The particles' weight a correction must be predicted to land closer for: ``sure_loose``
         while at least ``sure_reserve`` commands remain after it (a bad one can be undone),
         else ``sure_strict`` (:meth:`sure_rule`; ``sure_loose`` only for chains of at least
         ``tempered_units``). ``sure_loose = sure_strict`` is one fixed rule.
+    sure_loose_by_units : tuple of (int, float)
+        ``(n_units, sure_loose)`` pairs: the loose threshold of chains of that size, in place
+        of ``sure_loose`` (:meth:`sure_loose_for`; default three units 0.6, measured with
+        ``dip_units = 3`` in docs/control.md; ``()``: ``sure_loose`` for every size).
     sure_reserve : int
         Commands that must remain after a correction for ``sure_loose`` to apply.
     ess_floor : float
@@ -111,9 +115,10 @@ class ControlSettings:
     min_step_g: float = 4.0
     frozen_repeats: int = 4
     lattice_particles: int = 48
-    dip_units: int = 2
+    dip_units: int = 3
     sure_strict: float = 0.8
     sure_loose: float = 0.5
+    sure_loose_by_units: tuple[tuple[int, float], ...] = ((3, 0.6),)
     sure_reserve: int = 2
     ess_floor: float = 0.25
     tempered_units: int = 1
@@ -139,6 +144,27 @@ class ControlSettings:
         _check("sure_strict", self.sure_strict, 0.0, 1.0)
         _check("sure_loose", self.sure_loose, 0.0, 1.0)
         _check("ess_floor", self.ess_floor, 0.0, 1.0)
+        self._check_by_units()
+
+    def _check_by_units(self) -> None:
+        pairs = self.sure_loose_by_units
+        if not isinstance(pairs, tuple) or not all(
+                isinstance(p, tuple) and len(p) == 2 for p in pairs):
+            raise DataError("ControlSettings.sure_loose_by_units must be a tuple of "
+                            f"(n_units, sure_loose) pairs, got {pairs!r}")
+        sizes = [p[0] for p in pairs]
+        for n, value in pairs:
+            if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 3:
+                raise DataError("ControlSettings.sure_loose_by_units: n_units must be an "
+                                f"integer in 1..3, got {n!r}")
+            if sizes.count(n) > 1:
+                raise DataError(f"ControlSettings.sure_loose_by_units: n_units {n} given twice")
+            _check(f"sure_loose_by_units[{n}]", value, 0.0, 1.0)
+
+    def sure_loose_for(self, n_units: int) -> float:
+        """The loose threshold of an ``n_units`` chain: its ``sure_loose_by_units`` value, else
+        ``sure_loose``."""
+        return dict(self.sure_loose_by_units).get(n_units, self.sure_loose)
 
     def ess_floor_for(self, n_units: int) -> float:
         """``ess_floor`` of the particles of an ``n_units`` chain (0, off, below
@@ -147,11 +173,11 @@ class ControlSettings:
 
     def sure_from_left(self, left: int, n_units: int = 1) -> float:
         """The weight a correction must be predicted to land closer for, when ``left``
-        commands remain after it: ``sure_loose`` while ``sure_reserve`` remain to undo a bad
-        one (chains of at least ``tempered_units``), ``sure_strict`` near the end of the budget
-        and for smaller chains."""
+        commands remain after it: ``sure_loose`` (:meth:`sure_loose_for`) while
+        ``sure_reserve`` remain to undo a bad one (chains of at least ``tempered_units``),
+        ``sure_strict`` near the end of the budget and for smaller chains."""
         loose = left >= self.sure_reserve and n_units >= self.tempered_units
-        return self.sure_loose if loose else self.sure_strict
+        return self.sure_loose_for(n_units) if loose else self.sure_strict
 
     def sure_rule(self, commands_sent: int, n_units: int = 1) -> Callable[[int], float]:
         """``sure`` of :func:`bendmap.control.vernier.best_path` after ``commands_sent``
