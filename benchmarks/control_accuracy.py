@@ -9,7 +9,7 @@ the R = 40 mm arc (Algorithm 1) planned, open-loop reached and closed-loop reach
 ``--jobs N`` runs the (seed, size, approach) cases in N processes (the same numbers: every case
 builds its own seeded twins). ``--control NAME=VALUE ...`` overrides the closed loop's
 :class:`~bendmap.control.settings.ControlSettings` (``dip_units=2 sure_loose_by_units=``:
-the loop before three units dipped at 0.6; ``ess_floor=0 sure_loose=0.8
+the loop before the per-size thresholds and three-unit dips; ``ess_floor=0 sure_loose=0.8
 sure_loose_by_units=``: the untempered loop with the fixed rule; for side-by-side runs).
 ``--diagnose`` adds, per case, the particles' median effective sample size and the stuck
 targets a candidate path would land closer on the true twin. Each line ends with

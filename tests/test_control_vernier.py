@@ -58,7 +58,8 @@ def test_best_path_takes_no_path_that_may_land_farther_away():
 def test_with_budget_left_a_likely_correction_is_taken_near_the_end_only_a_sure_one():
     # broad prior (nothing measured yet): a 0.3 deg bend is likely, not nearly certain, to
     # land closer; the strict rule (0.8 of the weight) refuses it, the loose one (0.5) takes it
-    s = ControlSettings(max_commands=8, sure_loose=0.5, tempered_units=1)
+    s = ControlSettings(max_commands=8, sure_loose=0.5, tempered_units=1,
+                        sure_loose_by_units=())
     results = {}
     for sent in (0, 7):  # 8 commands left, or the last one
         pc = ParticleChain(1, n_particles=40, seed=0)
@@ -77,7 +78,7 @@ def test_with_budget_left_a_likely_correction_is_taken_near_the_end_only_a_sure_
     rule = s.sure_rule(4)
     assert rule(1) == rule(2) == s.sure_loose < s.sure_strict
     assert s.sure_rule(6)(1) == s.sure_rule(5)(2) == s.sure_strict
-    assert ControlSettings(sure_loose=0.8).sure_rule(0)(1) == 0.8  # one fixed rule
+    assert ControlSettings(sure_loose=0.8, sure_loose_by_units=()).sure_rule(0)(1) == 0.8  # fixed
 
 
 def test_the_loose_rule_and_the_tempering_apply_from_tempered_units_on():
@@ -90,17 +91,18 @@ def test_the_loose_rule_and_the_tempering_apply_from_tempered_units_on():
     # the defaults: every chain tempered, with the loose rule while commands remain
     d = ControlSettings()
     assert [d.ess_floor_for(n) for n in (1, 2, 3)] == [0.25] * 3
-    assert [d.sure_rule(0, n)(1) for n in (1, 2, 3)] == [0.5, 0.5, 0.6]
+    assert [d.sure_rule(0, n)(1) for n in (1, 2, 3)] == [0.25, 0.5, 0.6]
     assert d.sure_rule(7, 1)(1) == d.sure_rule(7, 3)(1) == d.sure_strict == 0.8
 
 
 def test_the_loose_threshold_is_per_chain_size():
-    # three units take 0.6 by default (docs/control.md, seeds 0-4), the others sure_loose;
+    # one unit takes 0.25, three units 0.6 by default (docs/control.md, seeds 0-4), two
+    # units sure_loose;
     # a per-size value replaces sure_loose for that size only, the end of the budget and
     # chains below tempered_units stay strict
     d = ControlSettings()
-    assert d.dip_units == 3 and d.sure_loose_by_units == ((3, 0.6),)
-    assert [d.sure_loose_for(n) for n in (1, 2, 3)] == [0.5, 0.5, 0.6]
+    assert d.dip_units == 3 and d.sure_loose_by_units == ((1, 0.25), (3, 0.6))
+    assert [d.sure_loose_for(n) for n in (1, 2, 3)] == [0.25, 0.5, 0.6]
     s = ControlSettings(sure_loose=0.4, sure_loose_by_units=((1, 0.7), (3, 0.55)))
     assert [s.sure_rule(0, n)(1) for n in (1, 2, 3)] == [0.7, 0.4, 0.55]
     assert s.sure_rule(7, 1)(1) == 0.8

@@ -89,8 +89,9 @@ class ControlSettings:
         ``tempered_units``). ``sure_loose = sure_strict`` is one fixed rule.
     sure_loose_by_units : tuple of (int, float)
         ``(n_units, sure_loose)`` pairs: the loose threshold of chains of that size, in place
-        of ``sure_loose`` (:meth:`sure_loose_for`; default three units 0.6, measured with
-        ``dip_units = 3`` in docs/control.md; ``()``: ``sure_loose`` for every size).
+        of ``sure_loose`` (:meth:`sure_loose_for`; default one unit 0.25, three units 0.6
+        with ``dip_units = 3``, measured in docs/control.md; ``()``: ``sure_loose`` for every
+        size).
     sure_reserve : int
         Commands that must remain after a correction for ``sure_loose`` to apply.
     ess_floor : float
@@ -118,7 +119,7 @@ class ControlSettings:
     dip_units: int = 3
     sure_strict: float = 0.8
     sure_loose: float = 0.5
-    sure_loose_by_units: tuple[tuple[int, float], ...] = ((3, 0.6),)
+    sure_loose_by_units: tuple[tuple[int, float], ...] = ((1, 0.25), (3, 0.6))
     sure_reserve: int = 2
     ess_floor: float = 0.25
     tempered_units: int = 1
