@@ -67,8 +67,10 @@ def execute_plan_closed_loop(plan: Plan, path: ReferencePath, robot_for: Callabl
                 robot.relax()
                 robot.apply(ps.tl_g, ps.tl_g)
                 # one particle set per chain, not per unit: the path figures (docs/control.md)
-                # were measured so; per unit (the validation loop's) is not measured on paths
-                pc = (ParticleChain(n_out, n_particles=s.lattice_particles)
+                # were measured so; per unit (the validation loop's) is not measured on paths;
+                # untempered (ess_floor 0), as they were measured: tempering is not measured
+                # on paths either
+                pc = (ParticleChain(n_out, n_particles=s.lattice_particles, ess_floor=0.0)
                       if s.lattice_particles else None)
                 ctl = ClosedLoopController(hmap, n_out, s, recentre, pc)
                 ctl.reset(ps.tl_g)
