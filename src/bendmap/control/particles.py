@@ -18,8 +18,9 @@ each particle. The controller picks the path most likely to land within the tole
 The readings are precise (0.02 deg averaged) against the particles' spread (about 1 deg), so
 the weights collapse onto one or two of the particles, and the loop is confident of
 predictions that miss. ``ess_floor`` keeps the cloud from collapsing (0, off, in a bare
-:class:`ParticleChain`; the validation loop's :class:`~bendmap.control.settings.ControlSettings`
-turns it on, 0.25; measured in docs/control.md): the weights the loop uses are tempered, a power ``beta <= 1`` on the
+:class:`ParticleChain`; the validation loop's
+:class:`~bendmap.control.settings.ControlSettings` turns it on, 0.25; measured in
+docs/control.md): the weights the loop uses are tempered, a power ``beta <= 1`` on the
 readings' likelihood, the largest that leaves ``ess_floor`` of the particles effective.
 """
 
