@@ -92,6 +92,19 @@ def _cost(st: SectionsStep, theta: np.ndarray, desc: RobotDescription) -> np.nda
     return np.where(bad, np.inf, rss)
 
 
+def pattern_moves(x: np.ndarray, free: np.ndarray, scale: float, n_random: int,
+                  rng: np.random.Generator) -> np.ndarray:
+    """Moves around ``x`` (2 S,): +-``scale`` along each ``free`` coordinate, then
+    ``n_random`` normal moves of standard deviation ``scale`` in the free coordinates
+    (2 len(free) + n_random, 2 S) [gf], unclipped."""
+    axis = np.zeros((2 * len(free), len(x)))
+    axis[np.arange(len(free)), free] = scale
+    axis[len(free) + np.arange(len(free)), free] = -scale
+    noise = np.zeros((n_random, len(x)))
+    noise[:, free] = rng.normal(0.0, scale, (n_random, len(free)))
+    return x + np.vstack([axis, noise])
+
+
 def _step(rel: SectionsRelease, st: SectionsStep, desc: RobotDescription, prev_x: np.ndarray,
           theta: np.ndarray, seed_x: np.ndarray, lo: np.ndarray, hi: np.ndarray,
           rng: np.random.Generator, n_sub: int) -> tuple[np.ndarray, np.ndarray]:
@@ -102,12 +115,7 @@ def _step(rel: SectionsRelease, st: SectionsStep, desc: RobotDescription, prev_x
     best_x, best_th, best_c = prev_x, theta, np.inf
     for scale in (None,) + _SCALES_G:
         if scale is not None:
-            axis = np.zeros((2 * len(free), len(lo)))
-            axis[np.arange(len(free)), free] = scale
-            axis[len(free) + np.arange(len(free)), free] = -scale
-            noise = np.zeros((_N_RANDOM, len(lo)))
-            noise[:, free] = rng.normal(0.0, scale, (_N_RANDOM, len(free)))
-            cands = np.clip(best_x + np.vstack([axis, noise]), lo, hi)
+            cands = np.clip(pattern_moves(best_x, free, scale, _N_RANDOM, rng), lo, hi)
         th = _predict(rel, st.n_outside, prev_x, theta, cands, n_sub)
         c = _cost(st, th, desc)
         i = int(np.argmin(c))

@@ -32,15 +32,15 @@ from bendmap.errors import DataError
 from bendmap.planning.paths import ReferencePath
 from bendmap.planning.scoring import rss_from_outside_theta
 from bendmap.planning.sections_ftl import bounds_of_steps
+from bendmap.planning.sections_history import pattern_moves
 from bendmap.planning.sections_insertion import (
     REST_TL_G,
     TENSION_LIMIT_G,
     SectionsStep,
-    sections_insertion_steps,
     unit_of,
 )
 from bendmap.planning.sections_result import SectionsPlan
-from bendmap.planning.sections_verify import twin_joints, verify_sections_plan
+from bendmap.planning.sections_verify import steps_of_plan, twin_joints, verify_sections_plan
 from bendmap.robot import RobotDescription
 from bendmap.twin.multisection import SectionJoints, SectionState, move_sections, relaxed_state
 
@@ -124,12 +124,7 @@ def _search(cost: Callable[[np.ndarray], np.ndarray], starts: np.ndarray, lo: np
     if len(free):
         for scale in scales_g:
             best = seen[int(np.argmin(costs))]
-            axis = np.zeros((2 * len(free), len(lo)))
-            axis[np.arange(len(free)), free] = scale
-            axis[len(free) + np.arange(len(free)), free] = -scale
-            noise = np.zeros((_N_RANDOM, len(lo)))
-            noise[:, free] = rng.normal(0.0, scale, (_N_RANDOM, len(free)))
-            cands = np.clip(best + np.vstack([axis, noise]), lo, hi)
+            cands = np.clip(pattern_moves(best, free, scale, _N_RANDOM, rng), lo, hi)
             seen, costs = np.vstack([seen, cands]), np.concatenate([costs, cost(cands)])
     _, first = np.unique(np.round(seen, 6), axis=0, return_index=True)
     order = first[np.argsort(costs[first], kind="stable")]
@@ -221,11 +216,7 @@ def floor_from_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescript
     variant's spread starts per step."""
     if variant not in ORACLE_VARIANTS:
         raise DataError(f"unknown oracle variant {variant!r}; valid: {', '.join(ORACLE_VARIANTS)}")
-    steps = sections_insertion_steps(path, desc, step_mm=step_mm)
-    if len(steps) != len(plan.steps) or plan.n_sections != desc.n_sections:
-        raise DataError(f"plan {plan.planner!r} has {len(plan.steps)} steps of "
-                        f"{plan.n_sections} sections; the path and robot give {len(steps)} steps "
-                        f"of {desc.n_sections}")
+    steps = steps_of_plan(plan, path, desc, step_mm)
     twin = _Twin(desc, seed, step_g)
     x0 = np.array([p.tl_g + p.ts_g for p in plan.steps], float)
     xs, rss = _floor_steps(twin, steps, x0, variant, seed, tuple(scales_g),

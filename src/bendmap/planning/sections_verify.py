@@ -18,14 +18,19 @@ from bendmap.errors import DataError
 from bendmap.planning.paths import ReferencePath
 from bendmap.planning.result import Reached
 from bendmap.planning.scoring import scores_from_theta
-from bendmap.planning.sections_insertion import REST_TL_G, sections_insertion_steps, unit_of
+from bendmap.planning.sections_insertion import (
+    REST_TL_G,
+    SectionsStep,
+    sections_insertion_steps,
+    unit_of,
+)
 from bendmap.planning.sections_result import SectionsPlan
 from bendmap.robot import RobotDescription
 
 if TYPE_CHECKING:
     from bendmap.twin.multisection import SectionJoints
 
-__all__ = ["verify_sections_plan", "APPROACHES", "planned_approach", "twin_joints"]
+__all__ = ["verify_sections_plan", "APPROACHES", "planned_approach", "twin_joints", "steps_of_plan"]
 
 #: How each step's tensions are approached on the twin (see :func:`verify_sections_plan`).
 APPROACHES = ("direct", "auto", "relax", "relax-insert")
@@ -58,6 +63,18 @@ def twin_joints(desc: RobotDescription, *, seed: int = 0, propagation: object | 
     return dataclasses.replace(many, mu=np.repeat(one.mu, batch, axis=0))
 
 
+def steps_of_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescription,
+                  step_mm: float | None = None) -> tuple[SectionsStep, ...]:
+    """The insertion steps of ``desc`` along ``path`` that ``plan`` was made for (DataError
+    when the plan's steps or sections do not match them)."""
+    steps = sections_insertion_steps(path, desc, step_mm=step_mm)
+    if len(steps) != len(plan.steps) or plan.n_sections != desc.n_sections:
+        raise DataError(f"plan {plan.planner!r} has {len(plan.steps)} steps of "
+                        f"{plan.n_sections} sections; the path and robot give {len(steps)} steps "
+                        f"of {desc.n_sections}")
+    return steps
+
+
 def verify_sections_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescription, *,
                          step_mm: float | None = None, seed: int = 0, step_g: float = 10.0,
                          propagation: object | None = None, approach: str = "auto"
@@ -80,11 +97,7 @@ def verify_sections_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDes
 
     if approach not in APPROACHES:
         raise DataError(f"unknown approach {approach!r}; valid: {', '.join(APPROACHES)}")
-    steps = sections_insertion_steps(path, desc, step_mm=step_mm)
-    if len(steps) != len(plan.steps) or plan.n_sections != desc.n_sections:
-        raise DataError(f"plan {plan.planner!r} has {len(plan.steps)} steps of "
-                        f"{plan.n_sections} sections; the path and robot give {len(steps)} steps "
-                        f"of {desc.n_sections}")
+    steps = steps_of_plan(plan, path, desc, step_mm)
     unit = unit_of(desc)
     joints = twin_joints(desc, seed=seed, propagation=propagation)
     act = np.full((1, desc.n_sections, 2), REST_TL_G)
