@@ -128,6 +128,9 @@ def test_one_query_on_the_levels_kernel_equals_the_generic_bisection(data):
                 fast = br.theta_from_ts(float(tl), np.float64(ts), lo, hi)
                 slow = theta_by_bisection(br.ts_g, float(tl), float(ts), lo, hi)
                 assert fast == slow and np.ndim(fast) == 0
+                # the study's fast fit bisects fewer halvings, on the same kernel path
+                assert br.theta_from_ts(float(tl), np.float64(ts), lo, hi, halvings=36) == \
+                    theta_by_bisection(br.ts_g, float(tl), float(ts), lo, hi, halvings=36)
     arrays = br.theta_from_ts(np.array([400.0, 800.0]), np.array([900.0, 1500.0]), 0.5, 19.0)
     assert arrays.shape == (2,) and np.all((arrays > 0.5) & (arrays < 19.0))
     with pytest.raises(InfeasibleError, match="must be finite"):  # the generic path's error

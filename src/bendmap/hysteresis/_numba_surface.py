@@ -122,11 +122,11 @@ def _level_ts(coef: Any, cen: Any, scl: Any, brk: Any, j: int, theta: float) -> 
 
 @numba.njit(cache=True, nogil=True)
 def bisect_levels(coef: Any, cen: Any, scl: Any, brk: Any, j: int, w: float, ts: float,
-                  lo: float, hi: float) -> float:
-    """``bendmap.hysteresis.selection._bisect_kernel`` compiled: 48 halvings on
+                  lo: float, hi: float, halvings: int = HALVINGS) -> float:
+    """``bendmap.hysteresis.selection._bisect_kernel`` compiled: ``halvings`` halvings on
     ``LevelKernel.blend_ts_scalar`` at the interval ``(j, w)``, the same operations (and so
     the same bits); ``coef``, ``cen``, ``scl``, ``brk`` are the kernel's arrays."""
-    for _ in range(48):
+    for _ in range(halvings):
         m = 0.5 * (lo + hi)
         a = _level_ts(coef, cen, scl, brk, j, m)
         b = _level_ts(coef, cen, scl, brk, j + 1, m)

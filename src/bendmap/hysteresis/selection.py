@@ -74,14 +74,13 @@ class LevelsBranch:
 
         One query on a :class:`~bendmap.statics.map.StaticsMap` bisects the unit's level
         kernel directly (its interval over T_l found once, not at every halving): the same
-        numbers as :func:`theta_by_bisection` over :meth:`ts_g`, which other ``halvings``
-        than the default take."""
-        if halvings == HALVINGS and isinstance(self.statics, StaticsMap) and all(
+        numbers as :func:`theta_by_bisection` over :meth:`ts_g`, for any ``halvings``."""
+        if isinstance(self.statics, StaticsMap) and all(
                 np.ndim(a) == 0 for a in (tl_g, ts_g, lo_deg, hi_deg)):
             t, s, a, b = (float(v) for v in (tl_g, ts_g, lo_deg, hi_deg))
             if math.isfinite(t) and math.isfinite(a) and math.isfinite(b):
                 kernel = self.statics.unit_map(self.n_units, self.unit, self.direction).kernel
-                return _bisect_kernel(kernel, t, s, a, b)
+                return _bisect_kernel(kernel, t, s, a, b, halvings)
         return theta_by_bisection(self.ts_g, tl_g, ts_g, lo_deg, hi_deg, halvings=halvings)
 
     def to_dict(self) -> dict[str, Any]:
@@ -91,9 +90,9 @@ class LevelsBranch:
                         "(bendmap fit), not in a hysteresis map")
 
 
-def _bisect_kernel(kernel: LevelKernel, tl: float, ts: float, lo: float, hi: float
-                   ) -> np.ndarray:
-    """:func:`theta_by_bisection`'s scalar halvings on ``kernel.blend_ts_scalar`` at ``tl``:
+def _bisect_kernel(kernel: LevelKernel, tl: float, ts: float, lo: float, hi: float,
+                   halvings: int = HALVINGS) -> np.ndarray:
+    """:func:`theta_by_bisection`'s ``halvings`` scalar halvings on ``kernel.blend_ts_scalar`` at ``tl``:
     the bits of ``StaticsMap.ts_from_theta(..., extrapolate=True)`` at every halving (compiled
     with numba when ``bendmap._compiled.backend`` says so: the same operations)."""
     j, w = kernel.interval_scalar(tl)
@@ -101,9 +100,9 @@ def _bisect_kernel(kernel: LevelKernel, tl: float, ts: float, lo: float, hi: flo
         from bendmap.hysteresis._numba_surface import bisect_levels
 
         return np.float64(bisect_levels(kernel.coef, kernel.cen, kernel.scl, kernel.brk, j, w,
-                                        ts, lo, hi))  # type: ignore[return-value]
+                                        ts, lo, hi, halvings))  # type: ignore[return-value]
     blend = kernel.blend_ts_scalar
-    for _ in range(HALVINGS):
+    for _ in range(halvings):
         m = 0.5 * (lo + hi)
         if blend(j, w, m) < ts:
             lo = m
