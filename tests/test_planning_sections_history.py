@@ -77,9 +77,9 @@ def test_history_planner_needs_release_branches_and_a_known_approach(sections2_r
         sections_history_planner(ARC, rel, desc, step_mm=STEP_MM, approach="auto")
 
 
-def test_release_cache_fits_once_and_shares_the_map_file(sections2_release, tmp_path,
-                                                         monkeypatch):
+def test_release_cache_fits_once_into_one_map_file(sections2_release, tmp_path, monkeypatch):
     from bendmap.planning import sections_registry as reg
+    from bendmap.statics.io_sections import load_sections_release, save_sections_map
 
     desc, rel = sections2_release
     calls = []
@@ -89,14 +89,16 @@ def test_release_cache_fits_once_and_shares_the_map_file(sections2_release, tmp_
         return rel
 
     monkeypatch.setattr(reg, "_fit_from_twin", fake_fit)
+    assert reg.cached_sections_map(desc, tmp_path).mu == rel.smap.mu  # first call: fits both
     first = reg.cached_sections_release(desc, tmp_path)
     second = reg.cached_sections_release(desc, tmp_path)
     assert len(calls) == 1 and calls[0] is None
-    assert sorted(p.name.split("-")[1] for p in tmp_path.iterdir()) == ["map", "release"]
+    (cache,) = tmp_path.iterdir()  # one file: the v2 map with its releasing branches
+    assert cache.name.startswith("sections-map-")
+    assert len(load_sections_release(cache).branches) == len(rel.branches)
     assert [b.rest_deg.tolist() for b in second.branches] == [b.rest_deg.tolist()
                                                                for b in first.branches]
-    assert reg.cached_sections_map(desc, tmp_path).mu == rel.smap.mu  # read, not refitted
-    assert len(calls) == 1
-    (next(tmp_path.glob("sections-release-*.json"))).unlink()
+    save_sections_map(rel.smap, cache)  # a cached map without branches (an older bendmap)
     reg.cached_sections_release(desc, tmp_path)  # the map is read, only the branches refitted
     assert len(calls) == 2 and calls[1] is not None
+    assert len(load_sections_release(cache).branches) == len(rel.branches)

@@ -4,7 +4,7 @@ A planner is ``planner(path, smap, desc, *, step_mm) -> SectionsPlan``. Without 
 map is fitted from twin sweeps of the robot (:func:`sections_map_from_twin`) and cached on disk,
 keyed by the robot description and the bendmap version (:func:`cached_sections_map`); the
 history-aware planner also needs the releasing branches of the same sweeps
-(:func:`cached_sections_release`, a second file beside the map).
+(:func:`cached_sections_release`), kept in the same file.
 """
 
 from __future__ import annotations
@@ -103,41 +103,46 @@ def _cache_key(desc: RobotDescription) -> str:
     return hashlib.sha256(f"{__version__}|{desc!r}".encode()).hexdigest()[:16]
 
 
+def _cache_path(desc: RobotDescription, folder: str | os.PathLike[str]) -> Path:
+    return Path(folder) / f"sections-map-{_cache_key(desc)}.json"
+
+
 def cached_sections_map(desc: RobotDescription, folder: str | os.PathLike[str]) -> SectionsMap:
     """:func:`sections_map_from_twin`, cached in ``folder`` as a sections-map JSON file (never a
     pickle) keyed by the description and the bendmap version; a second call with the same robot
-    reads the file instead of refitting."""
-    from bendmap.fileio import folder_for_output
-    from bendmap.statics.io_sections import load_sections_map, save_sections_map
+    reads the file instead of refitting. A first call writes the file of
+    :func:`cached_sections_release` (the map with its releasing branches)."""
+    from bendmap.statics.io_sections import load_sections_map
 
-    path = Path(folder) / f"sections-map-{_cache_key(desc)}.json"
+    path = _cache_path(desc, folder)
     if path.is_file():
         return load_sections_map(path)
-    smap = sections_map_from_twin(desc)
-    folder_for_output(path.parent, "map cache folder")
-    save_sections_map(smap, path)
-    return smap
+    return cached_sections_release(desc, folder).smap
 
 
 def cached_sections_release(desc: RobotDescription, folder: str | os.PathLike[str]
                             ) -> SectionsRelease:
-    """:func:`cached_sections_map` with the releasing branches of the same sweeps, cached beside
-    it (``sections-release-<key>.json``); a second call reads both files."""
-    from bendmap.fileio import folder_for_output
-    from bendmap.statics.io_release import load_release, save_release
-    from bendmap.statics.io_sections import load_sections_map, save_sections_map
+    """The map of :func:`cached_sections_map` with the releasing branches of the same sweeps,
+    both in the one cached file (sections-map schema 2, ``release_joints``). A cached map
+    without branches (written by an older bendmap) is read and only its branches are fitted."""
+    from bendmap.fileio import folder_for_output, json_from_file
+    from bendmap.statics.io_sections import (
+        save_sections_map,
+        sections_map_from_dict,
+        sections_release_from_dict,
+    )
 
-    key = _cache_key(desc)
-    map_path = Path(folder) / f"sections-map-{key}.json"
-    rel_path = Path(folder) / f"sections-release-{key}.json"
-    smap = load_sections_map(map_path) if map_path.is_file() else None
-    if smap is not None and rel_path.is_file():
-        return load_release(rel_path, smap)
+    path = _cache_path(desc, folder)
+    smap = None
+    if path.is_file():
+        d = json_from_file(path, "map cache file")
+        rel = sections_release_from_dict(d, source=str(path))
+        if rel is not None:
+            return rel
+        smap = sections_map_from_dict(d, source=str(path))
     rel = _fit_from_twin(desc, smap)
-    folder_for_output(rel_path.parent, "map cache folder")
-    if smap is None:
-        save_sections_map(rel.smap, map_path)
-    save_release(rel, rel_path)
+    folder_for_output(path.parent, "map cache folder")
+    save_sections_map(rel.smap, path, rel)
     return rel
 
 
