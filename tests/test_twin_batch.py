@@ -26,7 +26,10 @@ CASES = {"shipped": P,
          "equal friction": P.with_values(kinetic_ratio=1.0, preload_nmm=3.0),
          "rod seating": P.with_values(seat_ratio=0.8, seat_g=150.0,
                                       seat_scale=(1.0, 0.5, -0.9, -0.5, 1.5, 2.0)),
-         "no seating": P.with_values(seat_ratio=0.0)}
+         "no seating": P.with_values(seat_ratio=0.0),
+         "break-loose": P.with_values(breakaway_ratio=1.6, kinetic_ratio=0.85),
+         "break-loose, seated": P.with_values(breakaway_ratio=1.3, seat_ratio=0.8, seat_g=150.0,
+                                              tension_loss_per_unit=0.02)}
 
 
 def _joints(p, chains, seed):

@@ -57,12 +57,14 @@ def test_targets_cover_tables_1_to_7():
     assert np.isfinite(r).all()
 
 
-def test_event_branch_matches_the_stepped_simulation():
-    js = joint_set_from_params(P, [1, 1, 1])
+@pytest.mark.parametrize("p", [P, P.with_values(breakaway_ratio=1.6, kinetic_ratio=0.85)],
+                         ids=["shipped", "break-loose"])
+def test_event_branch_matches_the_stepped_simulation(p):
+    js = joint_set_from_params(p, [1, 1, 1])
     tl = np.array([150.0, 400.0, 800.0])
     ev = bend_events(js, tl)
     for j in range(3):
-        one = joint_set_from_params(P, [1])
+        one = joint_set_from_params(p, [1])
         hist = np.array([[tl[j], tl[j]], [tl[j], ev.onset_ts_g[j] - 1.0]])
         assert theta_from_history(one, hist).theta_deg[0] == 0.0
         hist = np.array([[tl[j], tl[j]], [tl[j], ev.onset_ts_g[j] + 1.0]])
@@ -71,7 +73,7 @@ def test_event_branch_matches_the_stepped_simulation():
     # T_s at 12 deg from the events vs the first T_s where a 1 g ramp passes 12 deg
     ts12 = ts_at_theta_from_events(ev, np.full(3, 12.0))
     for j in range(3):
-        robot = TwinRobot(1, P)
+        robot = TwinRobot(1, p)
         robot.apply(tl[j], tl[j])
         robot.relax()
         ts, th = tl[j], 0.0

@@ -180,3 +180,65 @@ def test_params_reject_a_seating_that_removes_the_rod_stiffness():
         P.with_values(seat_ratio=1.2, seat_scale=(1.0, -1.0, 1.0, 1.0, 1.0, 1.0))
     with pytest.raises(ValueError, match="seat_scale=.* must be 6 factors in -10..10"):
         P.with_values(seat_scale=(1.0, -11.0, 1.0, 1.0, 1.0, 1.0))
+
+
+#: Break-loose friction on: a joint at rest sticks up to 1.6 M_f,max before its first slip.
+LOOSE = P.with_values(breakaway_ratio=1.6, kinetic_ratio=0.85)
+
+
+def test_a_joint_at_rest_holds_up_to_the_break_loose_limit_then_slides_kinetically():
+    js = joint_set_from_params(LOOSE, [1] * 3)
+    plain = joint_set_from_params(LOOSE.with_values(breakaway_ratio=1.0), [1] * 3)
+    normal = np.full(3, 1200.0 * 9.80665e-3)
+    mfs, mfk = friction_limits_nmm(js, normal)
+    m_t = mfs * np.array([1.2, 1.55, 1.65])  # out of balance at theta = 0 (no rod moment)
+    th, slipped = settle(js, np.zeros(3), m_t, normal)
+    np.testing.assert_array_equal(slipped, [False, False, True])  # b M_f,max = 1.6 M_f,max
+    assert th[0] == th[1] == 0.0
+    # it lands on the kinetic balance M_d(theta) = M_t - k M_f,max, as any slip does
+    np.testing.assert_allclose(rod_moment_nmm(js, th[2:]), m_t[2] - mfk[2], rtol=1e-12)
+    # without break-loose (b = 1) the first two slip as well
+    assert settle(plain, np.zeros(3), m_t, normal)[1].all()
+
+
+def test_after_its_first_slip_a_joint_sticks_only_up_to_the_plain_limit():
+    js = joint_set_from_params(LOOSE, [1])
+    normal = np.array([1200.0 * 9.80665e-3])
+    mfs, _ = friction_limits_nmm(js, normal)
+    th0 = np.array([js.clear_deg[0] + 0.5])  # a joint that has slipped: |theta| > theta_c
+    m_t = rod_moment_nmm(js, th0) + 1.2 * mfs
+    assert settle(js, th0, m_t, normal)[1][0]
+    assert static_limit_nmm(js, th0, mfs, np.ones(1))[0] == mfs[0]
+    assert static_limit_nmm(js, np.zeros(1), mfs, np.ones(1))[0] == 1.6 * mfs[0]
+
+
+def test_first_breakaway_is_larger_than_the_later_slips_on_a_slow_ramp():
+    # on a 1 g ramp: the out-of-balance moment at each slip, before it, is b M_f,max for the
+    # first slip and M_f,max (plus the wedging) for every later one; the first jump is larger
+    tl = 400.0
+    for p, first_ratio in ((LOOSE, 1.6), (LOOSE.with_values(breakaway_ratio=1.0), 1.0)):
+        js = joint_set_from_params(p, [1])
+        theta, ratios, jumps = np.zeros(1), [], []
+        for ts in np.arange(tl, tl + 1400.0, 1.0):
+            m_t, normal = joint_loads(js, np.full(1, tl), np.full(1, ts))
+            new, slipped = settle(js, theta, m_t, normal)
+            if slipped[0]:
+                mfs, _ = friction_limits_nmm(js, normal)
+                d = m_t - rod_moment_nmm(js, theta) - wedge_moment_nmm(js, theta)
+                ratios.append(float(d[0] / mfs[0]))
+                jumps.append(float(new[0] - theta[0]))
+            theta = new
+        assert len(ratios) > 5
+        assert ratios[0] == pytest.approx(first_ratio, abs=0.01)
+        np.testing.assert_allclose(ratios[1:], 1.0, atol=0.01)
+        if first_ratio > 1:
+            assert jumps[0] > 1.5 * max(jumps[1:])
+
+
+def test_params_refuse_a_break_loose_ratio_out_of_range_in_one_line():
+    for kw, msg in (({"breakaway_ratio": 0.9}, r"breakaway_ratio=0.9 is outside 1..4"),
+                    ({"breakaway_ratio": 3.9, "friction_radius_mm": 8.0},
+                     r"break-loose friction arm .* = 8.74 mm must be below the tendon arm 8.5")):
+        with pytest.raises(ValueError, match=msg) as err:
+            TwinParams(**kw)
+        assert "\n" not in str(err.value)

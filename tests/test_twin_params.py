@@ -50,3 +50,14 @@ def test_errors(tmp_path):
     bad.write_text(json.dumps({"schema": "other"}))
     with pytest.raises(DataError, match="not a twin parameter file"):
         load_twin_params(bad)
+
+
+def test_a_switched_off_break_loose_is_not_written_and_a_switched_on_one_round_trips(tmp_path):
+    p = shipped_twin_params()
+    save_twin_params(tmp_path / "off.json", p)
+    assert "breakaway_ratio" not in json.loads((tmp_path / "off.json").read_text())["params"]
+    assert load_twin_params(tmp_path / "off.json") == p
+    on = p.with_values(breakaway_ratio=1.4)
+    save_twin_params(tmp_path / "on.json", on)
+    assert json.loads((tmp_path / "on.json").read_text())["params"]["breakaway_ratio"] == 1.4
+    assert load_twin_params(tmp_path / "on.json") == on

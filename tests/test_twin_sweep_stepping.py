@@ -106,7 +106,8 @@ CASES = {
 PARAMS = {"shipped": P, "tension loss": P.with_values(tension_loss_per_unit=0.04),
           "overshoot": P.with_values(overshoot=0.7),
           "rod seating": P.with_values(seat_ratio=0.8, seat_g=150.0,
-                                       seat_scale=(1.0, 0.5, -0.9, -0.5, 1.5, 2.0))}
+                                       seat_scale=(1.0, 0.5, -0.9, -0.5, 1.5, 2.0)),
+          "break-loose": P.with_values(breakaway_ratio=1.6, kinetic_ratio=0.85)}
 
 
 _REFERENCE: dict = {}

@@ -51,7 +51,7 @@ def _theta_from_moment(p: Any, j: int, m_nmm: float, th: float, wedge: bool,
 
 @_jit
 def _settle_joint(p: Any, j: int, th: float, m_t: float, normal: float, max_deg: float,
-                  fac: float) -> tuple[float, bool]:  # model.settle and model._land
+                  fac: float, brk: float) -> tuple[float, bool]:  # model.settle and model._land
     mfs = p[0, j] * normal + p[1, j]
     mfk = p[2, j] * mfs
     slipped = False
@@ -61,7 +61,8 @@ def _settle_joint(p: Any, j: int, th: float, m_t: float, normal: float, max_deg:
         outward = s * th > 0
         at_stop = abs(th) >= max_deg - _TOL and outward
         wedge = fac * (p[7, j] * max(max(abs(th) - p[3, j], 0.0) - p[6, j], 0.0))
-        limit = mfs + (wedge if outward else 0.0)
+        base = brk * mfs if (brk != 1.0 and th == 0) else mfs  # model.breakaway_limit_nmm
+        limit = base + (wedge if outward else 0.0)
         if not (abs(d) > limit * _GROW + _TOL) or at_stop:
             break
         out = s * th >= 0
@@ -91,7 +92,8 @@ def _loads(p: Any, j: int, tl: float, ts: float, rising: bool, arm: float, loss:
 
 @_jit
 def ramps(p: Any, arm: float, max_deg: float, loss: float, seat_n: float, seating: bool,
-          sizes: Any, start: Any, end: Any, k: Any, theta: Any, slipped: Any) -> None:
+          brk: float, sizes: Any, start: Any, end: Any, k: Any, theta: Any,
+          slipped: Any) -> None:
     """Every chain's ramp (batch.theta_from_ramps), joint by joint: ``theta`` and
     ``slipped`` (J,) are written in place."""
     j0 = 0
@@ -105,7 +107,7 @@ def ramps(p: Any, arm: float, max_deg: float, loss: float, seat_n: float, seatin
                 f = i / kc
                 m_t, normal, fac = _loads(p, j, tl0 + f * (tl1 - tl0), ts0 + f * (ts1 - ts0),
                                           rising, arm, loss, seat_n, seating)
-                th, sl = _settle_joint(p, j, th, m_t, normal, max_deg, fac)
+                th, sl = _settle_joint(p, j, th, m_t, normal, max_deg, fac, brk)
             theta[j], slipped[j] = th, sl
         j0 += sizes[c]
 
@@ -117,10 +119,11 @@ def sweeps(p: Any, scalars: Any, seating: bool, sizes: Any, tl_g: Any, theta: An
     ran it: ``theta`` (J,) is written in place; sample ``r`` goes to ``out_i[r]`` (step,
     falling, sweep), ``out_f[r]`` (T_s, travel) and ``out_th[r]``; returns the number of
     samples (-1 when they outgrow the buffers). ``scalars``: arm, stop angle, loss, seat_n,
-    step_g, overtravel_g, max_ts_g."""
+    step_g, overtravel_g, max_ts_g, break-loose ratio."""
     arm, max_deg, loss, seat_n, step_g, over_g, max_ts = (scalars[0], scalars[1], scalars[2],
                                                           scalars[3], scalars[4], scalars[5],
                                                           scalars[6])
+    brk = scalars[7]
     cap, n_rec, j0 = out_i.shape[0], 0, 0
     for c in range(len(sizes)):
         n, tl, ts, travel, past, phase, k = sizes[c], tl_g[c], tl_g[c], 0.0, -1.0, 0, 0
@@ -143,7 +146,7 @@ def sweeps(p: Any, scalars: Any, seating: bool, sizes: Any, tl_g: Any, theta: An
             low = np.inf
             for j in range(j0, j0 + n):
                 m_t, normal, fac = _loads(p, j, tl, ts, up, arm, loss, seat_n, seating)
-                theta[j] = _settle_joint(p, j, theta[j], m_t, normal, max_deg, fac)[0]
+                theta[j] = _settle_joint(p, j, theta[j], m_t, normal, max_deg, fac, brk)[0]
                 low = min(low, abs(theta[j]))
             if up and low >= max_deg - 1e-9:
                 past = max(past, 0.0) + step_g

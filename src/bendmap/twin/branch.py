@@ -60,12 +60,17 @@ class BendEvents:
 
 
 def _breakaway_ts(js: JointSet, theta: np.ndarray, tl: np.ndarray) -> np.ndarray:
-    """T_s [gf] at which a joint stuck at ``theta`` reaches its static limit (ramp up)."""
+    """T_s [gf] at which a joint stuck at ``theta`` reaches its static limit (ramp up;
+    ``b M_f,max`` before its first slip, :func:`~bendmap.twin.model.breakaway_limit_nmm`)."""
     f = (1.0 - js.loss) ** js.depth
     seat = seat_factor_from_antagonist(js, N_PER_G * tl / f)  # T_a = T_l at the joint
     md = rod_moment_nmm(js, theta, seat) + wedge_moment_nmm(js, theta, seat)
-    num = md + js.preload_nmm + N_PER_G * tl / f * (js.arm_mm + js.fric_mm)
-    return num / (N_PER_G * f * (js.arm_mm - js.fric_mm))
+    fric, pre = js.fric_mm, js.preload_nmm
+    if js.breaks_loose:
+        b = np.where(theta == 0, js.breakaway, 1.0)
+        fric, pre = b * fric, b * pre
+    num = md + pre + N_PER_G * tl / f * (js.arm_mm + fric)
+    return num / (N_PER_G * f * (js.arm_mm - fric))
 
 
 def bend_events(js: JointSet, tl_g: np.ndarray, *, theta_max_deg: float | None = None,

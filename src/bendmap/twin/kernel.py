@@ -63,7 +63,7 @@ def theta_from_ramps_compiled(js: JointSet, sizes: np.ndarray, theta_deg: np.nda
     theta = np.array(theta_deg, dtype=np.float64)
     slipped = np.zeros(len(theta), dtype=np.bool_)
     compiled_ramps()(_joint_table(js), float(js.arm_mm), float(js.max_deg), float(js.loss),
-                     float(js.seat_n), bool(js.seating),
+                     float(js.seat_n), bool(js.seating), float(js.breakaway),
                      np.ascontiguousarray(sizes, dtype=np.int64),
                      np.ascontiguousarray(start_g, dtype=np.float64),
                      np.ascontiguousarray(end_g, dtype=np.float64),
@@ -84,7 +84,7 @@ def sweep_samples_compiled(js: JointSet, chains: np.ndarray, tl_g: np.ndarray,
     sizes = np.ascontiguousarray(chains, dtype=np.int64)
     tl = np.ascontiguousarray(tl_g, dtype=np.float64)
     scalars = np.array([js.arm_mm, js.max_deg, js.loss, js.seat_n, step_g, overtravel_g,
-                        max_ts_g], dtype=np.float64)
+                        max_ts_g, js.breakaway], dtype=np.float64)
     span = np.ceil(np.maximum(max_ts_g - tl, 0.0) / step_g) + np.ceil(overtravel_g / step_g)
     cap = int((2 * span + 8).sum() // every + 4 * sizes.size + 16)
     while True:

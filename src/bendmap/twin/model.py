@@ -10,7 +10,9 @@ and lands where the kinetic equilibrium (plus an optional dynamic overshoot) put
 wedge in their holes: a rod-hole friction moment ``M_w(theta)`` adds to the limit against
 bending further (outward), not against turning back. With rod seating, the whole rod moment
 (rods and wedging) is ``(1 + s exp(-T_a / T_seat))`` times its seated value, where ``T_a`` is
-the antagonist (lower) tendon tension at the joint (:func:`seat_factor`).
+the antagonist (lower) tendon tension at the joint (:func:`seat_factor`). With break-loose
+friction, a joint still at rest where the trial put it (``theta = 0`` exactly: every slip
+lands it at ``|theta| >= theta_c > 0``) sticks up to ``b M_f,max`` (:func:`breakaway_limit_nmm`).
 
 Every function works on arrays of joints (shape ``(J,)``) held in a :class:`JointSet`, so
 many joints of many simultaneous simulations are advanced together. Moments [N mm], forces
@@ -28,7 +30,7 @@ from bendmap.twin.params import POSITIONS, TwinParams
 
 __all__ = ["JointSet", "REGIMES", "joint_set_from_params", "rod_moment_nmm", "rod_energy_nmm",
            "wedge_moment_nmm", "theta_from_rod_moment", "joint_loads", "friction_limits_nmm",
-           "static_limit_nmm", "seat_factor", "seat_factor_from_antagonist", "settle",
+           "breakaway_limit_nmm", "static_limit_nmm", "seat_factor", "seat_factor_from_antagonist", "settle",
            "regimes_from_state"]
 
 #: Friction regime names (Eq. 1), plus the mechanical stop.
@@ -48,7 +50,8 @@ class JointSet:
     ``depth`` the number of units between the joint and the proximal end (0 = proximal),
     ``seat_ratio`` the extra rod stiffness of an unseated joint [-] (0: no seating).
     Scalars: ``arm_mm``, ``max_deg``, ``loss`` (per unit), ``overshoot``, ``seat_n`` the
-    antagonist tension over which the joint seats [N].
+    antagonist tension over which the joint seats [N], ``breakaway`` the break-loose ratio
+    ``b >= 1`` of a joint before its first slip [-] (1: off).
     """
 
     fric_mm: np.ndarray
@@ -66,6 +69,7 @@ class JointSet:
     overshoot: float
     seat_ratio: np.ndarray | float = 0.0
     seat_n: float = 1.0
+    breakaway: float = 1.0
 
     def __post_init__(self) -> None:
         n = len(self.fric_mm)
@@ -82,6 +86,11 @@ class JointSet:
     def seating(self) -> bool:
         """Whether any joint has rod seating (``seat_ratio != 0``)."""
         return bool(np.any(self.seat_ratio != 0))
+
+    @property
+    def breaks_loose(self) -> bool:
+        """Whether a joint at rest breaks loose above ``M_f,max`` (``breakaway != 1``)."""
+        return self.breakaway != 1.0
 
 
 def positions_of_chain(n_units: int) -> list[str]:
@@ -133,6 +142,7 @@ def joint_set_from_params(p: TwinParams, chains: list[int], *,
         depth=np.asarray(depth, float),
         arm_mm=p.arm_mm, max_deg=p.max_bend_deg, loss=p.tension_loss_per_unit,
         overshoot=p.overshoot, seat_ratio=seat, seat_n=p.seat_g * N_PER_G,
+        breakaway=p.breakaway_ratio,
     )
 
 
@@ -258,13 +268,27 @@ def _land(js: JointSet, theta: np.ndarray, m_t: np.ndarray, mfk: np.ndarray,
     return np.clip(eq, -js.max_deg, js.max_deg)
 
 
+def breakaway_limit_nmm(js: JointSet, theta_deg: np.ndarray, mfs: np.ndarray) -> np.ndarray:
+    """The static friction limit [N mm]: ``b M_f,max`` for a joint still at rest where the
+    trial started it, ``M_f,max`` (``mfs``, returned as it is when ``b = 1``) once it slipped.
+
+    A trial starts every joint straight (``theta = 0``) and every slip lands a joint at
+    ``|theta| >= theta_c > 0``, so ``theta == 0`` marks the joints that have not slipped yet.
+    """
+    if not js.breaks_loose:
+        return mfs
+    return np.where(np.asarray(theta_deg) == 0, js.breakaway * mfs, mfs)
+
+
 def static_limit_nmm(js: JointSet, theta_deg: np.ndarray, mfs: np.ndarray,
                      direction: np.ndarray, factor: np.ndarray | None = None) -> np.ndarray:
-    """The static limit against motion in ``direction`` (+1/-1): ``M_f,max``, plus the
+    """The static limit against motion in ``direction`` (+1/-1): ``M_f,max`` (times the
+    break-loose ratio before a joint's first slip, :func:`breakaway_limit_nmm`), plus the
     wedging moment (times the seating ``factor``) when that motion bends the joint further
     [N mm]."""
     outward = np.asarray(direction) * np.asarray(theta_deg) > 0
-    return mfs + np.where(outward, wedge_moment_nmm(js, theta_deg, factor), 0.0)
+    base = breakaway_limit_nmm(js, theta_deg, mfs)
+    return base + np.where(outward, wedge_moment_nmm(js, theta_deg, factor), 0.0)
 
 
 def settle(js: JointSet, theta_deg: np.ndarray, m_t: np.ndarray, normal_n: np.ndarray,

@@ -16,8 +16,8 @@ from typing import Any
 from bendmap.errors import DataError
 from bendmap.fileio import atomic_write_text
 
-__all__ = ["POSITIONS", "TwinParams", "check_twin_params", "load_twin_params",
-           "save_twin_params", "shipped_twin_params", "twin_params_from_dict"]
+__all__ = ["POSITIONS", "TwinParams", "check_twin_params", "dict_from_params",
+           "load_twin_params", "save_twin_params", "shipped_twin_params", "twin_params_from_dict"]
 
 #: Joints that carry their own as-built factors: the lone unit, the two joints of the
 #: 2-unit robot and the three of the 3-unit robot (the paper's three assemblies). Longer
@@ -79,6 +79,11 @@ class TwinParams:
         antagonist tendon tension at the joint. 0 disables it.
     seat_g : float
         Antagonist tension over which the joint seats (the decay scale ``T_seat``) [gf].
+    breakaway_ratio : float
+        Break-loose friction: a joint still at rest where a trial started it (straight,
+        before its first slip) sticks up to ``breakaway_ratio * M_f,max`` (static friction
+        aged at rest); after its first slip the limit is ``M_f,max`` [-], >= 1. 1 disables
+        it (the shipped value).
     friction_scale, rod_scale, wedge_scale, seat_scale : tuple of 6 floats
         As-built multipliers of the joint friction, of the rod stiffness, of the rod-hole
         wedging and of the rod seating per joint, in the order of :data:`POSITIONS` [-]
@@ -102,6 +107,7 @@ class TwinParams:
     overshoot: float = 0.0
     seat_ratio: float = 0.0
     seat_g: float = 100.0
+    breakaway_ratio: float = 1.0
     friction_scale: tuple[float, ...] = (1.0,) * 6
     rod_scale: tuple[float, ...] = (1.0,) * 6
     wedge_scale: tuple[float, ...] = (1.0,) * 6
@@ -134,7 +140,12 @@ _RANGES: dict[str, tuple[float, float]] = {
     "overshoot": (0.0, 1.0),
     "seat_ratio": (0.0, 5.0),
     "seat_g": (1.0, 5000.0),
+    "breakaway_ratio": (1.0, 4.0),
 }
+
+#: Fields written to files only when their mechanism is on (not at this value), so that files
+#: written before the mechanism existed are written again byte for byte.
+_WRITTEN_WHEN_NOT: dict[str, float] = {"breakaway_ratio": 1.0}
 
 
 def check_twin_params(p: TwinParams) -> TwinParams:
@@ -157,7 +168,19 @@ def check_twin_params(p: TwinParams) -> TwinParams:
         raise DataError("twin parameters: friction moment arm mu_static*friction_radius_mm "
                         f"= {p.mu_static * p.friction_radius_mm:.3g} mm must be below the "
                         f"tendon arm {p.arm_mm:g} mm, or the joint could never bend")
+    arm_b = p.breakaway_ratio * p.mu_static * p.friction_radius_mm * max(p.friction_scale)
+    if arm_b >= p.arm_mm:
+        raise DataError(f"twin parameters: break-loose friction arm breakaway_ratio*mu_static*"
+                        f"friction_radius_mm*friction_scale = {arm_b:.3g} mm must be below the "
+                        f"tendon arm {p.arm_mm:g} mm, or a joint at rest could never break loose")
     return p
+
+
+def dict_from_params(p: TwinParams) -> dict[str, Any]:
+    """The fields of ``p`` as written to files: every field, except a switched-off mechanism
+    added after the file format (:data:`_WRITTEN_WHEN_NOT`)."""
+    return {k: v for k, v in asdict(p).items()
+            if k not in _WRITTEN_WHEN_NOT or v != _WRITTEN_WHEN_NOT[k]}
 
 
 def twin_params_from_dict(d: dict[str, Any], *, source: str = "<dict>") -> TwinParams:
@@ -191,7 +214,7 @@ def _params_from_doc(doc: Any, source: str) -> TwinParams:
 def save_twin_params(path: str | os.PathLike[str], p: TwinParams, *,
                      extra: dict[str, Any] | None = None) -> None:
     """Write parameters (and optional extra fields, e.g. the error table) as JSON, atomically."""
-    doc: dict[str, Any] = {"schema": _SCHEMA, "params": asdict(p)}
+    doc: dict[str, Any] = {"schema": _SCHEMA, "params": dict_from_params(p)}
     if extra:
         doc.update(extra)
     atomic_write_text(path, json.dumps(doc, indent=2) + "\n")

@@ -17,7 +17,7 @@ from bendmap.twin.calibrate import (
     fit_variant,
     select_model,
 )
-from bendmap.twin.params import TwinParams, save_twin_params
+from bendmap.twin.params import TwinParams, dict_from_params, save_twin_params
 
 __all__ = ["CALIBRATION_STARTS", "run_calibration", "refit_calibration", "results_from_doc",
            "report_markdown", "write_calibration"]
@@ -137,7 +137,7 @@ def report_markdown(results: list[FitResult], chosen: FitResult,
     lines += ["", f"## Errors of the selected variant ({chosen.variant.name})", ""]
     lines += _table_md(error_table(chosen.params))
     lines += ["", "## Parameters", ""]
-    lines += [f"- `{k}` = {v}" for k, v in asdict(chosen.params).items()]
+    lines += [f"- `{k}` = {v}" for k, v in dict_from_params(chosen.params).items()]
     return "\n".join(lines) + "\n"
 
 

@@ -1,0 +1,134 @@
+"""A twin calibration measured against every number the paper gives for it (issue 14 item 4):
+the shipped parameters beside candidate parameter files (``benchmarks/data/twin_params_*.json``).
+
+For each parameter set (Markdown tables to stdout):
+
+- Tables 1-7 on the twin: T_s relative RMS [%] (and theta after bending RMS for 1-3), as the
+  calibration scores them (:func:`bendmap.twin.calibrate.error_table`);
+- the stick-slip treads at the paper's 9 one-unit validation points (T_l 150 / 400 / 800 g x
+  theta 8 / 12 / 16 deg): the height [deg] of the tread of the bending staircase (1 g ramp,
+  noise free, event by event) that holds the angle;
+- the map of the paper's method fitted to the set's own reference sweeps (the reference
+  dataset regenerated from these parameters, seed 20250630): its Tables 4-6 T_s relative RMS
+  [%] and the 1-unit error by T_l;
+- the paper's method validated on the set's twin (bend protocol, default scatter and noise):
+  mean % error over ``--seeds`` per size, beside the published 2.7 / 6.6 / 5.3 %.
+
+    python3 benchmarks/twin_candidate.py [--params FILE ...] [--seeds 0 1 2 3 4] [--sizes 1 2 3]
+                                         [--no-validation]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
+
+from bendmap import published  # noqa: E402
+from bendmap.published import PUBLISHED_VALIDATION  # noqa: E402
+from bendmap.twin.branch import bend_events  # noqa: E402
+from bendmap.twin.calibrate import error_table  # noqa: E402
+from bendmap.twin.model import joint_set_from_params  # noqa: E402
+from bendmap.twin.params import TwinParams, load_twin_params, shipped_twin_params  # noqa: E402
+
+TL_G = (150.0, 400.0, 800.0)
+THETA_DEG = (8.0, 12.0, 16.0)
+
+
+def treads_deg(p: TwinParams) -> np.ndarray:
+    """Tread heights [deg] (rows T_l 150 / 400 / 800 g, columns theta 8 / 12 / 16 deg): the
+    jump of the slip that first lands the 1-unit staircase at or past theta."""
+    js = joint_set_from_params(p, [1] * len(TL_G))
+    ev = bend_events(js, np.asarray(TL_G), min_step_g=1.0)
+    out = np.empty((len(TL_G), len(THETA_DEG)))
+    for i in range(len(TL_G)):
+        th = np.concatenate(([0.0], ev.theta_deg[i][np.isfinite(ev.theta_deg[i])]))
+        for j, target in enumerate(THETA_DEG):
+            k = int(np.argmax(th >= target))  # the first landing at or past the target
+            out[i, j] = th[k] - th[k - 1]
+    return out
+
+
+def map_errors(p: TwinParams) -> tuple[dict[int, float], list[float], object]:
+    """The paper's map fitted to ``p``'s reference sweeps: Tables 4-6 T_s rel. RMS [%], the
+    1-unit mean rel. error [%] per T_l of :data:`TL_G`, and the map."""
+    from bendmap.statics.map import map_from_sweeps
+    from bendmap.twin.generate import sweeps_from_twin
+    from bendmap.viz.data import inverse_at_paper_points
+
+    smap = map_from_sweeps(sweeps_from_twin(p))
+    rms, by_tl = {}, []
+    for n, ts in inverse_at_paper_points(smap).items():
+        pub = published.inverse_statics_table(n)
+        rel = (ts - pub["ts_g"]) / pub["ts_g"]
+        rms[n] = float(100 * np.sqrt(np.mean(np.where(np.isfinite(rel), rel, 1.0) ** 2)))
+        if n == 1:
+            by_tl = [float(100 * np.mean(rel[pub["tl_g"] == tl])) for tl in TL_G]
+    return rms, by_tl, smap
+
+
+def validation_pct(p: TwinParams, smap: object, sizes: list[int], seeds: list[int]
+                   ) -> dict[int, float]:
+    """The paper's method (map ``smap``) on ``p``'s twin: mean % error over the seeds."""
+    from bendmap.hysteresis.methods import PaperMethod
+    from bendmap.twin.noise import DEFAULT_NOISE
+    from bendmap.twin.robot import TwinRobot
+    from bendmap.validation.protocol import ValidationSettings, run_validation
+
+    method = PaperMethod(smap)
+    return {n: float(np.mean([run_validation(TwinRobot(n, p, noise=DEFAULT_NOISE, seed=s), method,
+                                             ValidationSettings(approach="bend"))
+                              .summary()["mean_pct_error"] for s in seeds])) for n in sizes}
+
+
+def _report(label: str, p: TwinParams, args: argparse.Namespace) -> None:
+    t0 = time.perf_counter()
+    print(f"\n## {label} (variant {p.variant}, kinetic_ratio {p.kinetic_ratio:.3f}, "
+          f"breakaway_ratio {p.breakaway_ratio:.3f}, seat_ratio {p.seat_ratio:.3f})\n")
+    rows = error_table(p)
+    print("| table | " + " | ".join(str(r["table"]) for r in rows) + " |")
+    print("| --- |" + " ---: |" * len(rows))
+    print("| T_s rel. RMS [%] | " + " | ".join(f"{r['ts_rel_rms_pct']:.2f}" for r in rows) + " |")
+    print("| theta after RMS [deg] | " + " | ".join(
+        f"{r['theta_after_rms_deg']:.3f}" if "theta_after_rms_deg" in r else "" for r in rows)
+        + " |")
+    tr = treads_deg(p)
+    print("\nTreads [deg] at the 9 points (rows T_l 150 / 400 / 800 g; theta 8 / 12 / 16 deg): "
+          + "; ".join(", ".join(f"{v:.2f}" for v in r) for r in tr) + f"; mean {tr.mean():.2f}")
+    rms, by_tl, smap = map_errors(p)
+    print("\nMap from its own reference sweeps, Tables 4 / 5 / 6 T_s rel. RMS: "
+          + " / ".join(f"{rms[n]:.2f}" for n in sorted(rms)) + " %; 1 unit by T_l "
+          + " / ".join(f"{t:g}" for t in TL_G) + " g: "
+          + " / ".join(f"{v:+.1f}" for v in by_tl) + " %")
+    if not args.no_validation:
+        v = validation_pct(p, smap, args.sizes, args.seeds)
+        print(f"\nPaper's method on this twin (bend, seeds {args.seeds}): "
+              + " / ".join(f"{v[n]:.2f}" for n in args.sizes) + " % for "
+              + " / ".join(str(n) for n in args.sizes) + " units (published "
+              + " / ".join(str(PUBLISHED_VALIDATION[n]["mean_pct_error"]) for n in args.sizes)
+              + " %)")
+    print(f"\n({time.perf_counter() - t0:.0f} s)")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--params", nargs="*", default=[], metavar="FILE",
+                    help="candidate parameter files (the shipped set is always measured first)")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    ap.add_argument("--sizes", type=int, nargs="+", default=[1, 2, 3])
+    ap.add_argument("--no-shipped", action="store_true", help="skip the shipped set")
+    ap.add_argument("--no-validation", action="store_true")
+    args = ap.parse_args()
+    sets = [] if args.no_shipped else [("shipped", shipped_twin_params())]
+    sets += [(Path(f).name, load_twin_params(f)) for f in args.params]
+    for label, p in sets:
+        _report(label, p, args)
+
+
+if __name__ == "__main__":
+    main()
