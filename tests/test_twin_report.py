@@ -19,13 +19,14 @@ def _shipped(name):
     return resources.files("bendmap").joinpath("data", name).read_text("utf-8")
 
 
-#: The rod-seating candidate calibration (not shipped; docs/twin.md says why), kept beside the
-#: benchmarks with its report.
+#: The candidate calibrations (not shipped; docs/twin.md says why), kept beside the
+#: benchmarks with their reports: rod seating, break-loose friction alone and with seating.
 _CANDIDATE = Path(__file__).resolve().parents[1] / "benchmarks" / "data"
+_CANDIDATES = ("seating", "breakaway", "breakaway_seating")
 
 
-def _candidate(name):
-    return (_CANDIDATE / name.replace(".", "_seating.", 1)).read_text("utf-8")
+def _candidate(tag):
+    return lambda name: (_CANDIDATE / name.replace(".", f"_{tag}.", 1)).read_text("utf-8")
 
 
 def _shipped_results(read=_shipped, params=P):
@@ -41,18 +42,20 @@ def _shipped_results(read=_shipped, params=P):
     return results, chosen
 
 
-@pytest.mark.parametrize("which", ["shipped", "seating candidate"])
+@pytest.mark.parametrize("which", ["shipped", *_CANDIDATES])
 def test_report_file_is_what_the_writer_writes(tmp_path, which):
-    read = _shipped if which == "shipped" else _candidate
-    params = P if which == "shipped" else load_twin_params(_CANDIDATE / "twin_params_seating.json")
+    read = _shipped if which == "shipped" else _candidate(which)
+    params = P if which == "shipped" else load_twin_params(
+        _CANDIDATE / f"twin_params_{which}.json")
     results, chosen = _shipped_results(read, params)
     assert [tuple(r.variant.free) for r in results] == \
         [tuple(s["free"]) for s in json.loads(read("twin_params.json"))["selection"]]
     refit = tuple(json.loads(read("twin_params.json")).get("refit", ()))
-    pj, md = write_calibration(results, chosen, tmp_path, refit)
+    note = json.loads(read("twin_params.json")).get("refit_note")
+    pj, md = write_calibration(results, chosen, tmp_path, refit, note)
     assert (pj.name, md.name) == ("twin_params.json", "twin_calibration.md")
     assert md.read_text("utf-8") == read("twin_calibration.md")
-    assert report_markdown(results, chosen, refit) == read("twin_calibration.md")
+    assert report_markdown(results, chosen, refit, note) == read("twin_calibration.md")
     doc = json.loads(pj.read_text("utf-8"))
     assert doc == json.loads(read("twin_params.json"))
     assert load_twin_params(pj) == params

@@ -41,7 +41,7 @@ from bendmap.twin.targets import TABLES, Targets, paper_targets, prediction_from
 
 __all__ = ["THETA_SCALE_DEG", "IC_TOLERANCE", "TS_RMS_TARGET_PCT", "THETA_RMS_TARGET_DEG",
            "MIN_STEP_G", "VARIANTS", "Variant", "FitResult", "residuals_from_params",
-           "fit_variant", "select_model", "error_table", "is_adequate"]
+           "fit_variant", "result_from_fit", "select_model", "error_table", "is_adequate"]
 
 THETA_SCALE_DEG = 10.0
 IC_TOLERANCE = 2.0
@@ -69,6 +69,7 @@ _BOUNDS: dict[str, tuple[float, float]] = {
     "seat_ratio": (0.0, 3.0),
     "seat_g": (20.0, 1000.0),
     **{f"st_{k}": (-2.0, 4.0) for k in POSITIONS[1:]},
+    "breakaway_ratio": (1.0, 2.5),
 }
 
 
@@ -91,6 +92,7 @@ _WEDGE = ("wedge_deg", "wedge_k_nmm_per_deg")
 _AS_BUILT = tuple(f"{a}_{k}" for a in ("fs", "rs") for k in POSITIONS[1:])
 _AB_WEDGING = (*_GRADUAL, *_WEDGE, *_AS_BUILT, *(f"ws_{k}" for k in POSITIONS[1:]))
 _SEATING = ("seat_ratio", "seat_g")
+_SEATING_PER_JOINT = (*_SEATING, *(f"st_{k}" for k in POSITIONS[1:]))
 #: Prefix of a per-joint free factor -> the TwinParams tuple it sets.
 _FACTOR_FIELDS = {"fs": "friction_scale", "rs": "rod_scale", "ws": "wedge_scale",
                   "st": "seat_scale"}
@@ -116,7 +118,12 @@ VARIANTS: tuple[Variant, ...] = (
     Variant("as_built_wedging_seating", "as_built_wedging + rod seating: rods stiffer until "
             "the antagonist tension presses the joint home", (*_AB_WEDGING, *_SEATING)),
     Variant("as_built_wedging_seating_per_joint", "as_built_wedging_seating, its strength "
-            "per joint", (*_AB_WEDGING, *_SEATING, *(f"st_{k}" for k in POSITIONS[1:]))),
+            "per joint", (*_AB_WEDGING, *_SEATING_PER_JOINT)),
+    Variant("as_built_wedging_breakaway", "as_built_wedging + break-loose friction: a joint "
+            "at rest breaks away above the static friction of its later slips",
+            (*_AB_WEDGING, "breakaway_ratio")),
+    Variant("as_built_wedging_seating_per_joint_breakaway", "as_built_wedging_seating_per_joint"
+            " + break-loose friction", (*_AB_WEDGING, *_SEATING_PER_JOINT, "breakaway_ratio")),
     Variant("as_built_wedging_no_slip", "as_built_wedging with kinetic = static friction",
             tuple(k for k in (*_GRADUAL, *_WEDGE, *_AS_BUILT,
                               *(f"ws_{k}" for k in POSITIONS[1:])) if k != "kinetic_ratio"),
@@ -209,12 +216,20 @@ def fit_variant(variant: Variant, *, targets: Targets | None = None, n_starts: i
         if best is None or rss < best[0]:
             best = (rss, res.x)
     assert best is not None
+    p = params_from_vector(variant, best[1], base)
+    return result_from_fit(variant, p, best[0], targets, len(starts))
+
+
+def result_from_fit(variant: Variant, p: TwinParams, rss: float, targets: Targets | None = None,
+                    n_starts: int = 1) -> FitResult:
+    """The :class:`FitResult` of parameters ``p`` of ``variant`` with residual sum of squares
+    ``rss`` (AICc and BIC with every free parameter of the variant counted)."""
+    targets = paper_targets() if targets is None else targets
     m = len(targets) + int(targets.is_onset.sum())
     k = len(variant.free)
-    fit = m * np.log(best[0] / m)
-    p = params_from_vector(variant, best[1], base)
-    return FitResult(variant, p, best[0], m, float(fit + 2 * k + 2 * k * (k + 1) / (m - k - 1)),
-                     float(fit + k * np.log(m)), is_adequate(p, targets), len(starts))
+    fit = m * np.log(rss / m)
+    return FitResult(variant, p, rss, m, float(fit + 2 * k + 2 * k * (k + 1) / (m - k - 1)),
+                     float(fit + k * np.log(m)), is_adequate(p, targets), n_starts)
 
 
 def is_adequate(p: TwinParams, targets: Targets | None = None) -> bool:

@@ -107,9 +107,10 @@ def _table_md(rows: list[dict]) -> list[str]:
 
 
 def report_markdown(results: list[FitResult], chosen: FitResult,
-                    refit: tuple[str, ...] = ()) -> str:
+                    refit: tuple[str, ...] = (), refit_note: str | None = None) -> str:
     """The calibration report (Markdown); ``refit``: the variants refitted alone
-    (:func:`refit_calibration`)."""
+    (:func:`refit_calibration`); ``refit_note``: how they were refitted, when not as
+    :func:`refit_calibration` does it (one run each from the shipped parameters)."""
     starts = max(r.n_starts for r in results if r.variant.name not in refit)
     lines = ["# Twin calibration report", "",
              "Regenerate with `python3 scripts/calibrate_twin.py` (deterministic).", "",
@@ -121,8 +122,9 @@ def report_markdown(results: list[FitResult], chosen: FitResult,
              "selection: among the variants meeting the targets in every table (adequate), the "
              f"simplest within {IC_TOLERANCE:g} of the lowest AICc is kept.", ""]
     if refit:
-        lines += [f"Refitted alone in this run: {', '.join(refit)} (one least-squares run each, "
-                  "started from the previously shipped parameters; the full run of every "
+        how = refit_note or ("one least-squares run each, started from the previously shipped "
+                             "parameters")
+        lines += [f"Refitted alone in this run: {', '.join(refit)} ({how}; the full run of every "
                   "variant from Halton starts was too slow for the shared machine). The other "
                   "rows are those of the previous full run; regenerate them all with "
                   "`python3 scripts/calibrate_twin.py` (no `--refit`).", ""]
@@ -142,17 +144,19 @@ def report_markdown(results: list[FitResult], chosen: FitResult,
 
 
 def write_calibration(results: list[FitResult], chosen: FitResult,
-                      out_dir: str | os.PathLike[str], refit: tuple[str, ...] = ()
-                      ) -> tuple[Path, Path]:
-    """Write ``twin_params.json`` (parameters + error table) and ``twin_calibration.md``."""
+                      out_dir: str | os.PathLike[str], refit: tuple[str, ...] = (),
+                      refit_note: str | None = None) -> tuple[Path, Path]:
+    """Write ``twin_params.json`` (parameters + error table) and ``twin_calibration.md``
+    (``refit``, ``refit_note``: :func:`report_markdown`; both are kept in the JSON)."""
     out = Path(out_dir)
     pj, md = out / "twin_params.json", out / "twin_calibration.md"
     save_twin_params(pj, chosen.params, extra={**({"refit": list(refit)} if refit else {}),
+        **({"refit_note": refit_note} if refit_note else {}),
         "error_table": error_table(chosen.params),
         "selection": [{"variant": r.variant.name, "free": list(r.variant.free),
                        "rss": round(r.rss, 6), "aicc": round(r.aicc, 3), "bic": round(r.bic, 3),
                        "adequate": r.adequate} for r in results]})
-    atomic_write_text(md, report_markdown(results, chosen, refit))
+    atomic_write_text(md, report_markdown(results, chosen, refit, refit_note))
     return pj, md
 
 
