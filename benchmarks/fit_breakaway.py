@@ -1,21 +1,25 @@
-"""Fit break-loose friction into a twin calibration: the few parameters it touches, alone.
+"""Fit break-loose friction into a twin calibration, from a parameter file, without the full run.
 
 The full calibration (``scripts/calibrate_twin.py``) is too slow for a shared 2-core machine.
 Break-loose friction (``breakaway_ratio``, docs/twin.md) touches the first slip of a trial
 (onset and theta after bending, Tables 1-3) and, through the friction left for the later
-slips, the stick-slip treads: this refits ``breakaway_ratio``, ``kinetic_ratio`` and
-``friction_radius_mm`` (or ``--free``) from a parameter file, every other value kept. The start
-is ``--start-breakaway b0``, ``--start-kinetic k0`` and the file's friction radius over b0 (the
-same onset). The result is written as a candidate beside the benchmarks, with its report,
-under the name of a variant of :data:`bendmap.twin.calibrate.VARIANTS` (its AICc counts every
-free parameter of that variant); the file's other selection rows are kept.
+slips, the stick-slip treads. By default this refits ``breakaway_ratio``, ``kinetic_ratio``
+and ``friction_radius_mm`` (or ``--free NAME ...``) from a parameter file, every other value
+kept. The start is ``--start-breakaway b0``, ``--start-kinetic k0`` and the file's friction
+radius times its break-loose ratio over b0 (the same onset). The result is written as a
+candidate beside the benchmarks, with its report, under the name of a variant of
+:data:`bendmap.twin.calibrate.VARIANTS` (its AICc counts every free parameter of that
+variant); the file's other selection rows are kept.
 
     python3 benchmarks/fit_breakaway.py --from benchmarks/data/twin_params_seating.json \\
-        --variant as_built_wedging_seating_per_joint_breakaway --tag breakaway_seating
+        --variant as_built_wedging_seating_per_joint_breakaway --tag breakaway_seating \\
+        --hold-breakaway --start-breakaway 1.3 --start-kinetic 0.85
     python3 benchmarks/fit_breakaway.py --variant as_built_wedging_breakaway --tag breakaway
 
-``--scan b1 b2 ...`` writes nothing: at each fixed ``breakaway_ratio`` it refits the other
-``--free`` parameters (started at kinetic ratio ``min(k_file * b, 0.98)``, the same first jump)
+``--hold-breakaway`` refits every other free parameter of the variant instead, with
+``breakaway_ratio`` held at ``--start-breakaway``. ``--scan b1 b2 ...`` writes nothing: at each
+fixed ``breakaway_ratio`` it refits the other ``--free`` (or, with ``--hold-breakaway``, every
+other) parameters (started at kinetic ratio ``min(k_file * b, 0.98)``, the same first jump)
 and prints the objective, Tables 1 and 4, the treads and the paper's method's validation
 error (``benchmarks/twin_candidate.py``) per b: how well the tables and the validation error
 identify b.
@@ -56,6 +60,9 @@ def main() -> int:
                     choices=[v.name for v in VARIANTS if "breakaway_ratio" in v.free])
     ap.add_argument("--free", nargs="+",
                     default=["breakaway_ratio", "kinetic_ratio", "friction_radius_mm"])
+    ap.add_argument("--hold-breakaway", action="store_true",
+                    help="refit every free parameter of the variant but breakaway_ratio, which "
+                    "is held at --start-breakaway (instead of --free)")
     ap.add_argument("--start-breakaway", type=float, default=1.4)
     ap.add_argument("--start-kinetic", type=float, default=0.75)
     ap.add_argument("--tag", help="writes data/twin_params_TAG.json and "
@@ -70,6 +77,8 @@ def main() -> int:
     path = SHIPPED if args.source is None else Path(args.source)
     base = shipped_twin_params() if args.source is None else load_twin_params(path)
     variant = next(v for v in VARIANTS if v.name == args.variant)
+    if args.hold_breakaway:
+        args.free = [f for f in variant.free if f != "breakaway_ratio"]
     bad = sorted(set(args.free) - set(variant.free))
     if bad:
         ap.error(f"--free {' '.join(bad)}: not free in {variant.name}")
@@ -78,7 +87,8 @@ def main() -> int:
         return 0
     b0 = args.start_breakaway
     start = base.with_values(breakaway_ratio=b0, kinetic_ratio=args.start_kinetic,
-                             friction_radius_mm=base.friction_radius_mm / b0)
+                             friction_radius_mm=base.friction_radius_mm
+                             * base.breakaway_ratio / b0)
     t0 = time.perf_counter()
     sub = fit_variant(Variant("subset", "", tuple(args.free)), n_starts=0, base=start,
                       warm=start)
@@ -92,11 +102,18 @@ def main() -> int:
     refit = (*before, variant.name)
     cmd = " ".join(["python3 benchmarks/fit_breakaway.py",
                     *([] if args.source is None else ["--from", f"benchmarks/data/{path.name}"]),
-                    "--variant", variant.name, "--tag", args.tag])
+                    "--variant", variant.name, "--tag", args.tag,
+                    f"--start-breakaway {b0:g} --start-kinetic {args.start_kinetic:g}",
+                    *(["--hold-breakaway"] if args.hold_breakaway else ["--free", *args.free])])
     note = ((f"{', '.join(before)} as in {path.name}; " if before else "")
-            + f"{variant.name}: only {', '.join(args.free)} refitted (one least-squares run "
-            f"started at breakaway_ratio {b0:g}, kinetic_ratio {args.start_kinetic:g}), every "
-            f"other value from {path.name} ({base.variant}), `{cmd}`, docs/twin.md")
+            + f"{variant.name}: "
+            + ("every free parameter but breakaway_ratio" if args.hold_breakaway
+               else f"only {', '.join(args.free)}")
+            + " refitted (one least-squares run "
+            f"started at breakaway_ratio {b0:g}, kinetic_ratio {args.start_kinetic:g}"
+            + ("" if "breakaway_ratio" in args.free else
+               f"; breakaway_ratio held at {b0:g}, chosen by the validation error: docs/twin.md")
+            + f"), every other value from {path.name} ({base.variant}), `{cmd}`")
     print(f"AICc {result.aicc:.1f}; the selection rule would keep "
           f"{select_model(results).variant.name}")
     for row in error_table(result.params):
@@ -120,7 +137,9 @@ def _scan(base: TwinParams, args: argparse.Namespace) -> None:
           "| mean tread [deg] | map Table 4 [%] | paper's method 1 / 2 / 3 units [%] |")
     print("| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
     for b in args.scan:
-        start = base.with_values(breakaway_ratio=b, friction_radius_mm=base.friction_radius_mm / b,
+        start = base.with_values(breakaway_ratio=b,
+                                 friction_radius_mm=base.friction_radius_mm
+                                 * base.breakaway_ratio / b,
                                  kinetic_ratio=min(base.kinetic_ratio * b, 0.98))
         fit = fit_variant(Variant("scan", "", free), n_starts=0, base=start, warm=start)
         p = fit.params
