@@ -15,7 +15,13 @@ For each parameter set (Markdown tables to stdout):
   mean % error over ``--seeds`` per size, beside the published 2.7 / 6.6 / 5.3 %.
 
     python3 benchmarks/twin_candidate.py [--params FILE ...] [--seeds 0 1 2 3 4] [--sizes 1 2 3]
-                                         [--no-validation]
+                                         [--no-shipped] [--no-validation] [--bendmap]
+                                         [--noise-scales F ...]
+
+``--bendmap`` adds bendmap's method (the CLI default: hysteresis map, re-centring) on the
+bend, mixed and sequence protocols, built from the same regenerated sweeps: what shipping the
+set would move elsewhere. ``--noise-scales`` validates the same map on twins whose trial
+scatter and sensor noise are scaled (``NoiseModel.scaled``), the map kept.
 """
 
 from __future__ import annotations
@@ -72,18 +78,36 @@ def map_errors(p: TwinParams) -> tuple[dict[int, float], list[float], object]:
     return rms, by_tl, smap
 
 
-def validation_pct(p: TwinParams, smap: object, sizes: list[int], seeds: list[int]
-                   ) -> dict[int, float]:
-    """The paper's method (map ``smap``) on ``p``'s twin: mean % error over the seeds."""
+def validation_pct(p: TwinParams, smap: object, sizes: list[int], seeds: list[int],
+                   noise_scale: float = 1.0) -> dict[int, float]:
+    """The paper's method (map ``smap``) on ``p``'s twin (its default scatter and sensor noise
+    times ``noise_scale``): mean % error over the seeds."""
     from bendmap.hysteresis.methods import PaperMethod
     from bendmap.twin.noise import DEFAULT_NOISE
     from bendmap.twin.robot import TwinRobot
     from bendmap.validation.protocol import ValidationSettings, run_validation
 
     method = PaperMethod(smap)
-    return {n: float(np.mean([run_validation(TwinRobot(n, p, noise=DEFAULT_NOISE, seed=s), method,
+    noise = DEFAULT_NOISE.scaled(noise_scale)
+    return {n: float(np.mean([run_validation(TwinRobot(n, p, noise=noise, seed=s), method,
                                              ValidationSettings(approach="bend"))
                               .summary()["mean_pct_error"] for s in seeds])) for n in sizes}
+
+
+def bendmap_pct(p: TwinParams, sizes: list[int], seeds: list[int]) -> dict[tuple[int, str], float]:
+    """bendmap's method (hysteresis map and re-centring gains from ``p``'s reference sweeps) on
+    ``p``'s twin: mean % error over the seeds per (size, approach)."""
+    from bendmap.twin.generate import sweeps_from_twin
+    from bendmap.twin.noise import DEFAULT_NOISE
+    from bendmap.twin.robot import TwinRobot
+    from bendmap.validation.protocol import ValidationSettings, run_validation
+    from bendmap.validation.runs import methods_for_sweeps
+
+    method = methods_for_sweeps(sweeps_from_twin(p))[1]
+    return {(n, ap): float(np.mean([run_validation(TwinRobot(n, p, noise=DEFAULT_NOISE, seed=s),
+                                                   method, ValidationSettings(approach=ap))
+                                    .summary()["mean_pct_error"] for s in seeds]))
+            for n in sizes for ap in ("bend", "mixed", "sequence")}
 
 
 def _report(label: str, p: TwinParams, args: argparse.Namespace) -> None:
@@ -112,6 +136,16 @@ def _report(label: str, p: TwinParams, args: argparse.Namespace) -> None:
               + " / ".join(str(n) for n in args.sizes) + " units (published "
               + " / ".join(str(PUBLISHED_VALIDATION[n]["mean_pct_error"]) for n in args.sizes)
               + " %)")
+        for f in args.noise_scales:
+            v = validation_pct(p, smap, args.sizes, args.seeds, f)
+            print(f"- validation twin's scatter and noise x {f:g} (same map): "
+                  + " / ".join(f"{v[n]:.2f}" for n in args.sizes) + " %")
+    if args.bendmap:
+        b = bendmap_pct(p, args.sizes, args.seeds)
+        print(f"\nbendmap's method on this twin (seeds {args.seeds}; bend / mixed / sequence): "
+              + "; ".join(f"{n} units " + " / ".join(f"{b[n, ap]:.2f}" for ap in
+                                                      ("bend", "mixed", "sequence"))
+                          for n in args.sizes) + " %")
     print(f"\n({time.perf_counter() - t0:.0f} s)")
 
 
@@ -123,6 +157,10 @@ def main() -> None:
     ap.add_argument("--sizes", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--no-shipped", action="store_true", help="skip the shipped set")
     ap.add_argument("--no-validation", action="store_true")
+    ap.add_argument("--noise-scales", type=float, nargs="*", default=[], metavar="F",
+                    help="also validate on twins with the scatter and noise scaled by F")
+    ap.add_argument("--bendmap", action="store_true",
+                    help="also bendmap's method on the three protocols (slower)")
     args = ap.parse_args()
     sets = [] if args.no_shipped else [("shipped", shipped_twin_params())]
     sets += [(Path(f).name, load_twin_params(f)) for f in args.params]

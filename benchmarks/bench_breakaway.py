@@ -1,0 +1,67 @@
+"""The cost of the break-loose candidate in the twin: its smaller treads mean more slip events.
+
+The candidate (``benchmarks/data/twin_params_breakaway_seating.json``, docs/twin.md) against the
+same parameters with break-loose friction switched off (``breakaway_ratio = 1``: the same
+joints, the treads of ``kinetic_ratio`` alone) and against the shipped parameters, side by side
+(interleaved rounds, median of the same-round ratios), on the numpy path of the batched twin
+and on the compiled one (numba), plus a validation run.
+
+    python3 benchmarks/bench_breakaway.py [--repeat 7]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+import numpy as np
+from _bench import emit, old_vs_new, row
+
+from bendmap.twin.batch import theta_from_ramps
+from bendmap.twin.model import joint_set_from_params
+from bendmap.twin.params import load_twin_params, shipped_twin_params
+from bendmap.twin.robot import TwinRobot
+from bendmap.validation.protocol import ValidationSettings, run_validation
+from bendmap.validation.runs import methods_for_sweeps
+
+
+def _ramps(p, chains):
+    js = joint_set_from_params(p, chains)
+    tl = np.linspace(150.0, 800.0, len(chains))
+    start = np.column_stack([tl, tl])
+    end = np.column_stack([tl, 2.2 * tl + 1500.0])
+    return lambda: theta_from_ramps(js, chains, np.zeros(len(js)), start, end)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=7)
+    args = ap.parse_args()
+    cand = load_twin_params(Path(__file__).parent / "data" / "twin_params_breakaway_seating.json")
+    sets = {"shipped": shipped_twin_params(), "break-loose off": cand.with_values(breakaway_ratio=1.0)}
+    chains = [3] * 64
+    paper = methods_for_sweeps(None)[0]
+    rows = []
+    for kernel in ("numpy", "numba"):
+        os.environ["BENDMAP_KERNEL"] = kernel
+        for name, ref in sets.items():
+            t_ref, t_c, r = old_vs_new(_ramps(ref, chains), _ramps(cand, chains), args.repeat)
+            rows += [row("break-loose", f"64 3-unit bending ramps, {kernel}: {name}", t_ref, "s"),
+                     row("break-loose", f"64 3-unit bending ramps, {kernel}: candidate", t_c, "s",
+                         ratio=1.0 / r, ratio_to=name)]
+
+        def run(p):
+            return lambda: run_validation(TwinRobot(3, p, seed=0), paper, ValidationSettings())
+
+        ref = sets["shipped"]
+        t_ref, t_c, r = old_vs_new(run(ref), run(cand), max(3, args.repeat // 2))
+        rows += [row("break-loose", f"validation, 3 units, bend, paper method, {kernel}: shipped",
+                     t_ref, "s"),
+                 row("break-loose", f"validation, 3 units, bend, paper method, {kernel}: "
+                     "candidate", t_c, "s", ratio=1.0 / r, ratio_to="shipped")]
+    emit(rows)
+
+
+if __name__ == "__main__":
+    main()
