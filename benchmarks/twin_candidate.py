@@ -16,12 +16,13 @@ For each parameter set (Markdown tables to stdout):
 
     python3 benchmarks/twin_candidate.py [--params FILE ...] [--seeds 0 1 2 3 4] [--sizes 1 2 3]
                                          [--no-shipped] [--no-validation] [--bendmap]
-                                         [--noise-scales F ...]
+                                         [--noise-scales F ...] [--sweep-seeds S ...]
 
 ``--bendmap`` adds bendmap's method (the CLI default: hysteresis map, re-centring) on the
 bend, mixed and sequence protocols, built from the same regenerated sweeps: what shipping the
 set would move elsewhere. ``--noise-scales`` validates the same map on twins whose trial
-scatter and sensor noise are scaled (``NoiseModel.scaled``), the map kept.
+scatter and sensor noise are scaled (``NoiseModel.scaled``), the map kept;
+``--sweep-seeds`` fits the map to other draws of the reference sweeps' scatter and noise.
 """
 
 from __future__ import annotations
@@ -60,14 +61,21 @@ def treads_deg(p: TwinParams) -> np.ndarray:
     return out
 
 
-def map_errors(p: TwinParams) -> tuple[dict[int, float], list[float], object]:
-    """The paper's map fitted to ``p``'s reference sweeps: Tables 4-6 T_s rel. RMS [%], the
-    1-unit mean rel. error [%] per T_l of :data:`TL_G`, and the map."""
+def map_errors(p: TwinParams, seed: int | None = None
+               ) -> tuple[dict[int, float], list[float], object]:
+    """The paper's map fitted to ``p``'s reference sweeps (another draw of their scatter and
+    noise with ``seed``; -1: noise free): Tables 4-6 T_s rel. RMS [%], the 1-unit mean rel.
+    error [%] per T_l of :data:`TL_G`, and the map."""
     from bendmap.statics.map import map_from_sweeps
-    from bendmap.twin.generate import sweeps_from_twin
+    from bendmap.twin.generate import REFERENCE_SEED, sweeps_from_twin
+    from bendmap.twin.noise import NOISE_FREE
     from bendmap.viz.data import inverse_at_paper_points
 
-    smap = map_from_sweeps(sweeps_from_twin(p))
+    if seed == -1:
+        sweeps = sweeps_from_twin(p, noise=NOISE_FREE)
+    else:
+        sweeps = sweeps_from_twin(p, seed=REFERENCE_SEED if seed is None else seed)
+    smap = map_from_sweeps(sweeps)
     rms, by_tl = {}, []
     for n, ts in inverse_at_paper_points(smap).items():
         pub = published.inverse_statics_table(n)
@@ -129,6 +137,13 @@ def _report(label: str, p: TwinParams, args: argparse.Namespace) -> None:
           + " / ".join(f"{rms[n]:.2f}" for n in sorted(rms)) + " %; 1 unit by T_l "
           + " / ".join(f"{t:g}" for t in TL_G) + " g: "
           + " / ".join(f"{v:+.1f}" for v in by_tl) + " %")
+    if args.sweep_seeds:
+        got = {sd: map_errors(p, sd)[0] for sd in args.sweep_seeds}
+        print("\nThe same map from other draws of the sweeps' scatter and noise (seed: Tables "
+              "4 / 5 / 6 %; -1 noise free): " + "; ".join(
+                  f"{sd}: " + " / ".join(f"{r[n]:.2f}" for n in sorted(r)) for sd, r in got.items())
+              + "; mean of the noisy draws, Table 4: "
+              + f"{np.mean([r[1] for sd, r in got.items() if sd != -1]):.2f}")
     if not args.no_validation:
         v = validation_pct(p, smap, args.sizes, args.seeds)
         print(f"\nPaper's method on this twin (bend, seeds {args.seeds}): "
@@ -159,6 +174,9 @@ def main() -> None:
     ap.add_argument("--no-validation", action="store_true")
     ap.add_argument("--noise-scales", type=float, nargs="*", default=[], metavar="F",
                     help="also validate on twins with the scatter and noise scaled by F")
+    ap.add_argument("--sweep-seeds", type=int, nargs="*", default=[], metavar="S",
+                    help="also fit the map to other draws of the reference sweeps (-1: noise "
+                    "free)")
     ap.add_argument("--bendmap", action="store_true",
                     help="also bendmap's method on the three protocols (slower)")
     args = ap.parse_args()
