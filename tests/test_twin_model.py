@@ -5,6 +5,7 @@ import pytest
 
 from bendmap.twin.chain import step_joints, step_load_theta_deg, theta_from_history
 from bendmap.twin.model import (
+    breakaway_limit_nmm,
     friction_limits_nmm,
     joint_loads,
     joint_set_from_params,
@@ -242,3 +243,15 @@ def test_params_refuse_a_break_loose_ratio_out_of_range_in_one_line():
         with pytest.raises(ValueError, match=msg) as err:
             TwinParams(**kw)
         assert "\n" not in str(err.value)
+
+
+def test_break_loose_off_is_no_operation_at_all():
+    # b = 1 (the shipped value): the limit is the very array passed in, for straight joints too,
+    # so every path computes what it computed before the rule existed
+    js = joint_set_from_params(P, [1, 2])
+    assert P.breakaway_ratio == 1.0 and not js.breaks_loose
+    mfs = np.array([1.0, 2.0, 3.0])
+    assert breakaway_limit_nmm(js, np.zeros(3), mfs) is mfs
+    on = joint_set_from_params(LOOSE, [1, 2])
+    np.testing.assert_array_equal(breakaway_limit_nmm(on, np.array([0.0, 2.0, -0.0]), mfs),
+                                  [1.6 * 1.0, 2.0, 1.6 * 3.0])
