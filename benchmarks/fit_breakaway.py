@@ -52,7 +52,7 @@ DATA = Path(__file__).resolve().parent / "data"
 SHIPPED = Path(__file__).resolve().parents[1] / "src" / "bendmap" / "data" / "twin_params.json"
 
 
-def main() -> int:
+def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--from", dest="source", default=None, metavar="FILE",
                     help="parameter file to start from (default: the shipped parameters)")
@@ -71,6 +71,11 @@ def main() -> int:
                     help="fixed break-loose ratios to scan (nothing is written)")
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4],
                     help="validation seeds of --scan")
+    return ap
+
+
+def main() -> int:
+    ap = _parser()
     args = ap.parse_args()
     if (args.tag is None) == (args.scan is None):
         ap.error("give exactly one of --tag and --scan")
@@ -99,14 +104,25 @@ def main() -> int:
     rows[variant.name] = result
     results = [rows[v.name] for v in VARIANTS if v.name in rows]
     before = tuple(doc.get("refit", ()))
-    refit = (*before, variant.name)
+    print(f"AICc {result.aicc:.1f}; the selection rule would keep "
+          f"{select_model(results).variant.name}")
+    for row in error_table(result.params):
+        print(row["table"], row["ts_rel_rms_pct"], row.get("theta_after_rms_deg", ""))
+    _write(results, result, (*before, variant.name), _note(args, path, base, before), args.tag)
+    return 0
+
+
+def _note(args: argparse.Namespace, path: Path, base: TwinParams, before: tuple[str, ...]
+          ) -> str:
+    """How the candidate was fitted, with the exact command (the report's refit note)."""
+    b0 = args.start_breakaway
     cmd = " ".join(["python3 benchmarks/fit_breakaway.py",
                     *([] if args.source is None else ["--from", f"benchmarks/data/{path.name}"]),
-                    "--variant", variant.name, "--tag", args.tag,
+                    "--variant", args.variant, "--tag", args.tag,
                     f"--start-breakaway {b0:g} --start-kinetic {args.start_kinetic:g}",
                     *(["--hold-breakaway"] if args.hold_breakaway else ["--free", *args.free])])
-    note = ((f"{', '.join(before)} as in {path.name}; " if before else "")
-            + f"{variant.name}: "
+    return ((f"{', '.join(before)} as in {path.name}; " if before else "")
+            + f"{args.variant}: "
             + ("every free parameter but breakaway_ratio" if args.hold_breakaway
                else f"only {', '.join(args.free)}")
             + " refitted (one least-squares run "
@@ -114,17 +130,17 @@ def main() -> int:
             + ("" if "breakaway_ratio" in args.free else
                f"; breakaway_ratio held at {b0:g}, chosen by the validation error: docs/twin.md")
             + f"), every other value from {path.name} ({base.variant}), `{cmd}`")
-    print(f"AICc {result.aicc:.1f}; the selection rule would keep "
-          f"{select_model(results).variant.name}")
-    for row in error_table(result.params):
-        print(row["table"], row["ts_rel_rms_pct"], row.get("theta_after_rms_deg", ""))
+
+
+def _write(results: list, result: object, refit: tuple[str, ...], note: str, tag: str) -> None:
+    """The candidate's parameter file and report, as data/twin_params_TAG.json and
+    data/twin_calibration_TAG.md."""
     with tempfile.TemporaryDirectory() as tmp:
         pj, md = write_calibration(results, result, tmp, refit, note)
         for src, name in ((pj, "twin_params"), (md, "twin_calibration")):
-            dst = DATA / f"{name}_{args.tag}{src.suffix}"
+            dst = DATA / f"{name}_{tag}{src.suffix}"
             dst.write_text(src.read_text("utf-8"), "utf-8")
             print(f"wrote {dst.relative_to(DATA.parents[1])}")
-    return 0
 
 
 def _scan(base: TwinParams, args: argparse.Namespace) -> None:
