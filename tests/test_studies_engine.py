@@ -99,3 +99,26 @@ def test_local_cluster_workers_are_spawned_with_the_mmap_threshold(monkeypatch):
     dask_own = dask.config.get("distributed.nanny.pre-spawn-environ")
     assert got == [[str(WORKER_MMAP_THRESHOLD_B), str(dask_own["MALLOC_TRIM_THRESHOLD_"]), "1"]]
     assert "MALLOC_MMAP_THRESHOLD_" not in dask_own  # the setting is scoped to the cluster
+
+
+def _config(_i, names):
+    import dask
+
+    return [dask.config.get(n) for n in names]
+
+
+def test_local_cluster_runs_without_the_profiler_and_with_slow_monitors():
+    import dask
+
+    from bendmap.studies.engine import LOCAL_CLUSTER_CONFIG
+
+    names = list(LOCAL_CLUSTER_CONFIG)
+    got = []
+    with client_for(None, workers=1, processes=True) as client:
+        map_rows(client, _config, [0], names, on_row=got.append)
+        scheduler = client.cluster.scheduler
+        assert scheduler._tick_interval == 1.0  # the scheduler in this process ticks slowly too
+        assert scheduler.periodic_callbacks["monitor"].callback_time == 5000
+    assert got == [[LOCAL_CLUSTER_CONFIG[n] for n in names]]  # the worker process's config
+    assert dask.config.get("distributed.worker.profile.enabled") is True  # scoped to the cluster
+    assert [dask.config.get(n) for n in names] != got[0]

@@ -6,7 +6,8 @@ address is a one-line :class:`~bendmap.errors.DataError` after a few seconds, ne
 The LocalCluster's workers are spawned with :func:`worker_environ`: Dask's own settings plus
 glibc's ``MALLOC_MMAP_THRESHOLD_`` (docs/studies.md, "sixth pass": Dask's
 ``MALLOC_TRIM_THRESHOLD_`` freezes the mmap threshold at 128 KiB, and every larger numpy
-temporary then costs an mmap, fresh zeroed pages and an munmap: 9 % of a study's CPU).
+temporary then costs an mmap, fresh zeroed pages and an munmap: 9 % of a study's CPU), and
+with Dask's monitors and profiler slowed or off (:data:`LOCAL_CLUSTER_CONFIG`).
 :func:`map_rows` submits one task per index (or per chunk of indices) and hands every row to
 ``on_row`` as it completes.
 Every task computes its row from the study seed and its index only
@@ -27,8 +28,8 @@ from typing import Any, TextIO
 
 from bendmap.errors import DataError, require
 
-__all__ = ["CONNECT_TIMEOUT_S", "MAX_CHUNK", "WORKER_MMAP_THRESHOLD_B", "client_for",
-           "map_rows", "chunks_of", "worker_environ", "ProgressBar"]
+__all__ = ["CONNECT_TIMEOUT_S", "LOCAL_CLUSTER_CONFIG", "MAX_CHUNK", "WORKER_MMAP_THRESHOLD_B",
+           "client_for", "map_rows", "chunks_of", "worker_environ", "ProgressBar"]
 
 #: How long to wait for a scheduler before giving up [s].
 CONNECT_TIMEOUT_S = 5.0
@@ -38,6 +39,21 @@ CONNECT_TIMEOUT_S = 5.0
 #: glibc raises its threshold itself as large blocks are freed (up to 32 MiB); setting any
 #: of glibc's malloc variables stops that, so the threshold is set here as well.
 WORKER_MMAP_THRESHOLD_B = 4 * 2**20
+
+
+#: Dask settings of the LocalCluster a study starts (it starts no dashboard, so nothing reads
+#: the samples these take): no statistical profiler in the workers (Dask's samples the task
+#: thread's stack every 10 ms), the memory monitors every second instead of every 100 ms, the
+#: system monitor every 5 s instead of 0.5 s and the event-loop tick every second instead of
+#: 20 ms. Together about a fifth of a study's CPU per robot in all its processes
+#: (docs/studies.md, "seventh pass"); the rows do not depend on them. A remote cluster
+#: (``--scheduler``) keeps its own configuration.
+LOCAL_CLUSTER_CONFIG: dict[str, Any] = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.admin.tick.interval": "1s",
+}
 
 
 def worker_environ(pre_spawn: Mapping[str, Any]) -> dict[str, Any]:
@@ -74,7 +90,7 @@ def client_for(scheduler: str | None = None, *, workers: int | None = None,
         before = dict(os.environ)
         caller_env = {name: before.get(name) for name in spawn_env}
         try:
-            with config.set({key: spawn_env}):
+            with config.set({key: spawn_env, **LOCAL_CLUSTER_CONFIG}):
                 cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
                                                    processes=processes, dashboard_address=None,
                                                    silence_logs=logging.ERROR)
