@@ -61,3 +61,32 @@ def test_rss_many_falls_back_to_one_by_one_on_a_singular_design():
     assert got[0] == lsq.lstsq(x[0], ts)[1]
     assert got[1] == pytest.approx(lsq.lstsq(x[1], ts)[1], rel=1e-9)
     assert np.isfinite(got).all() and got[1] >= got[0] * (1 - 1e-9)
+
+
+def _non_monotone_problem(p):
+    theta = np.linspace(3.0, 19.0, 120)
+    y = 800.0 + 30.0 * (theta - 11.0) ** 2 + np.sin(3 * theta) * 5.0  # falls, then rises
+    return lsq.design_single(theta, 3.0, 19.0, p), y
+
+
+@pytest.mark.parametrize("p", [3, 4, 5])
+def test_monotone_lstsq_nnls_is_feasible_and_no_worse_than_slsqp(p):
+    x, y = _non_monotone_problem(p)
+    min_slope = 0.5
+    beta, rss = lsq.monotone_lstsq(x, y, p, min_slope=min_slope, solver="nnls")
+    _, rss_slsqp = lsq.monotone_lstsq(x, y, p, min_slope=min_slope)
+    u = np.linspace(-1.0, 1.0, 129)
+    slope = np.polynomial.polynomial.polyval(u, np.polynomial.polynomial.polyder(beta))
+    assert slope.min() >= min_slope - 1e-7 * np.abs(slope).max()  # feasible, to rounding
+    assert rss == pytest.approx(float(np.sum((y - x @ beta) ** 2)))
+    assert rss <= rss_slsqp * (1 + 1e-7)  # SLSQP never finds less (to its feasibility tolerance)
+
+
+def test_monotone_lstsq_nnls_keeps_an_already_monotone_fit():
+    theta = np.linspace(3.0, 19.0, 60)
+    y = 300.0 + 40.0 * theta + 0.5 * theta**2
+    x = lsq.design_single(theta, 3.0, 19.0, 3)
+    beta, rss = lsq.monotone_lstsq(x, y, 3, min_slope=1.0, solver="nnls")
+    free, rss_free = lsq.lstsq(x, y)
+    np.testing.assert_allclose(beta, free, rtol=1e-9, atol=1e-9)
+    assert rss == pytest.approx(rss_free, abs=1e-6)

@@ -18,15 +18,25 @@ from bendmap.studies.scatter import params_from_scatter, robot_seeds
 from bendmap.twin.params import shipped_twin_params
 
 # bounds (docs/studies.md, "The fast fit"): measured maxima on the reference sweeps and on
-# robots 0-7 of seed 1, with some headroom
+# robots 0-7 of seed 1, with some headroom; against the exact fit with the fast fit's
+# monotone fallback (NNLS), so they catch drift from anything but that solver
 REF_TS_G, REF_R2, REF_RMSE_PCT = 30.0, 1e-5, 0.1
 ROBOT_TS_G, ROBOT_R2, ROBOT_RMSE_PCT, ROBOT_ORDER_CHANGES = 75.0, 5e-4, 2.0, 2
+# against `bendmap fit` itself (SLSQP's fallback, which stops short of the optimum: the
+# curves it fits move further, and only towards a lower residual; docs/studies.md, seventh
+# pass): measured 115 g on the reference sweeps, 77 g on robot 3
+REF_TS_VS_SLSQP_G, ROBOT_TS_VS_SLSQP_G = 120.0, 85.0
 VALIDATION_PTS = 0.1
+SAME_FALLBACK = FitSettings(monotone_solver="nnls")  # the exact fit, NNLS fallback
 
 
 def test_exact_is_the_default_fit_and_fast_only_changes_the_breakpoint_refinement():
     assert FITS["exact"] == FitSettings()
-    assert fit_settings("fast") == FitSettings(refine_breakpoint="parabola", two_piece_screen=0.5)
+    assert fit_settings("fast") == FitSettings(refine_breakpoint="parabola", two_piece_screen=0.5,
+                                               monotone_solver="nnls")
+    assert "monotone_solver" not in FitSettings().to_dict()  # saved maps unchanged
+    with pytest.raises(DataError, match="monotone_solver 'cvx'; valid: slsqp, nnls"):
+        FitSettings(monotone_solver="cvx")
     from bendmap.hysteresis._halving import HALVINGS
     from bendmap.hysteresis.recentre import recentre_gains_from_sweeps
 
@@ -49,11 +59,21 @@ def test_exact_is_the_default_fit_and_fast_only_changes_the_breakpoint_refinemen
 
 def test_fast_fit_on_the_reference_sweeps_stays_within_its_bounds():
     sw = reference_sweeps()
-    exact = map_from_sweeps(sw)
-    d = drift_from_maps(map_from_sweeps(sw, fit_settings("fast")), exact)
+    exact, fast = map_from_sweeps(sw, SAME_FALLBACK), map_from_sweeps(sw, fit_settings("fast"))
+    d = drift_from_maps(fast, exact)
     assert d.curves == len([c for um in exact.unit_maps for c in um.curves]) > 0
     assert 0 < d.ts_g <= REF_TS_G  # it does move (else the option would be pointless)
     assert d.r2 <= REF_R2 and d.rmse_pct <= REF_RMSE_PCT and d.order_changes == 0
+    _no_worse_than_bendmap_fit(fast, map_from_sweeps(sw), REF_TS_VS_SLSQP_G, REF_RMSE_PCT)
+
+
+def _no_worse_than_bendmap_fit(fast, default, ts_g, rmse_pct):
+    """Against `bendmap fit`'s map: T_s within ``ts_g``, and no curve's RMSE more than
+    ``rmse_pct`` % higher (NNLS's fallback may only lower it)."""
+    assert drift_from_maps(fast, default).ts_g <= ts_g
+    for a, b in zip(fast.unit_maps, default.unit_maps, strict=True):
+        for ca, cb in zip(a.curves, b.curves, strict=True):
+            assert ca.rmse_g <= cb.rmse_g * (1 + rmse_pct / 100), (ca.rmse_g, cb.rmse_g)
 
 
 @pytest.mark.parametrize("index", [0, 3])
@@ -62,9 +82,11 @@ def test_fast_fit_on_as_built_robots_stays_within_its_bounds(index):
     params = params_from_scatter(shipped_twin_params(), MonteCarloConfig().scatter,
                                  np.random.default_rng(s_params))
     sw = calibrate(params, 3, PAPER_PROTOCOL, s_sweeps)
-    d = drift_from_maps(map_from_sweeps(sw, fit_settings("fast")), map_from_sweeps(sw))
+    fast = map_from_sweeps(sw, fit_settings("fast"))
+    d = drift_from_maps(fast, map_from_sweeps(sw, SAME_FALLBACK))
     assert d.ts_g <= ROBOT_TS_G and d.r2 <= ROBOT_R2 and d.rmse_pct <= ROBOT_RMSE_PCT
     assert d.order_changes <= ROBOT_ORDER_CHANGES
+    _no_worse_than_bendmap_fit(fast, map_from_sweeps(sw), ROBOT_TS_VS_SLSQP_G, ROBOT_RMSE_PCT)
 
 
 SMALL = StudyProtocol(tl_levels_g=(100.0, 500.0, 1000.0), theta_deg=(8.0, 14.0),

@@ -74,6 +74,11 @@ class FitSettings:
         (largest orders) cannot give a gain of ``s * piecewise_min_gain`` over the best single
         polynomial (the studies' fast fit; ``f_test_p`` is then None). Written by
         :meth:`to_dict` only when not 0.
+    monotone_solver : str
+        How a curve with no monotone unconstrained polynomial is refitted under the slope
+        constraint (:func:`bendmap.statics.lsq.monotone_lstsq`): ``slsqp`` (default) or
+        ``nnls``, the exact optimum (the studies' fast fit). Written by :meth:`to_dict` only
+        when not ``slsqp``.
     min_piece_fraction : float
         Smallest share of the samples on each side of a breakpoint.
     stop_tol_deg : float
@@ -90,6 +95,7 @@ class FitSettings:
     n_breakpoints: int = 16
     refine_breakpoint: str = "brent"
     two_piece_screen: float = 0.0
+    monotone_solver: str = "slsqp"
     min_piece_fraction: float = 0.15
     stop_tol_deg: float = 0.25
 
@@ -113,6 +119,9 @@ class FitSettings:
                             f"valid: {', '.join(REFINEMENTS)}")
         if not 0 <= self.two_piece_screen < 1:
             raise DataError(f"two_piece_screen must be in [0, 1), got {self.two_piece_screen!r}")
+        if self.monotone_solver not in lsq.MONOTONE_SOLVERS:
+            raise DataError(f"unknown monotone_solver {self.monotone_solver!r}; "
+                            f"valid: {', '.join(lsq.MONOTONE_SOLVERS)}")
         if not 0 < self.min_piece_fraction < 0.5:
             raise DataError(f"min_piece_fraction must be in (0, 0.5), got {self.min_piece_fraction!r}")
         if not (math.isfinite(self.stop_tol_deg) and self.stop_tol_deg >= 0):
@@ -124,8 +133,9 @@ class FitSettings:
         d["orders"] = list(self.orders)
         if self.refine_breakpoint == "brent":
             del d["refine_breakpoint"]
-        if self.two_piece_screen == 0.0:
-            del d["two_piece_screen"]
+        for name, default in (("two_piece_screen", 0.0), ("monotone_solver", "slsqp")):
+            if d[name] == default:
+                del d[name]
         return d
 
 
@@ -277,7 +287,7 @@ def _monotone_singles(th: Floats, ts: Floats, lo: float, hi: float, st: FitSetti
     out = []
     for p in st.orders:
         x = lsq.design_single(th, lo, hi, p)
-        fit = lsq.monotone_lstsq(x, ts, p, min_slope=min_slope)
+        fit = lsq.monotone_lstsq(x, ts, p, min_slope=min_slope, solver=st.monotone_solver)
         if fit is None:
             continue
         beta, rss = fit

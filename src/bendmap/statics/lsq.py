@@ -16,7 +16,10 @@ from numpy.typing import NDArray
 Floats = NDArray[np.float64]
 
 __all__ = ["vander", "u_from_range", "design_single", "design_two", "design_two_many",
-           "score_ic", "lstsq", "rss_many", "cv_error"]
+           "score_ic", "lstsq", "rss_many", "cv_error", "monotone_lstsq", "MONOTONE_SOLVERS"]
+
+#: Solvers of :func:`monotone_lstsq`: ``slsqp`` (``bendmap fit``'s) or ``nnls`` (exact).
+MONOTONE_SOLVERS = ("slsqp", "nnls")
 
 
 def vander(u: Floats, p: int) -> Floats:
@@ -125,29 +128,61 @@ def cv_error(x: Floats, y: Floats, folds: int) -> float:
 
 
 def monotone_lstsq(x: Floats, y: Floats, p: int, *, min_slope: float,
-                   n_grid: int = 129) -> tuple[Floats, float] | None:
+                   n_grid: int = 129, solver: str = "slsqp") -> tuple[Floats, float] | None:
     """Least squares of a power-basis polynomial in ``u`` (design ``x``, order ``p``) under
-    ``dy/du >= min_slope`` at ``n_grid`` points of [-1, 1] (SLSQP, from the unconstrained fit).
+    ``dy/du >= min_slope`` at ``n_grid`` points of [-1, 1].
 
-    Returns ``(beta, rss)``, or None when the constrained problem does not converge.
+    ``solver``: ``slsqp`` (default, what ``bendmap fit`` and the shipped maps use: SciPy's
+    SLSQP from the unconstrained fit, which can stop short of the optimum) or ``nnls`` (the
+    exact optimum as least-distance programming, :func:`_ldp_lstsq`; about 10x faster, and
+    the same bits whatever the BLAS thread count). Returns ``(beta, rss)``, or None when the
+    constrained problem does not converge.
     """
-    from scipy.optimize import minimize  # only for the rare non-monotone fallback
-
     u = np.linspace(-1.0, 1.0, n_grid)
     k = np.arange(1, p + 1)
     d = np.zeros((n_grid, p + 1))
     d[:, 1:] = k * u[:, None] ** (k - 1)
+    beta = _ldp_lstsq(x, y, d, min_slope) if solver == "nnls" else \
+        _slsqp_lstsq(x, y, d, min_slope)
+    if beta is None or float((d @ beta).min()) < 0.5 * min_slope:
+        return None
+    r = y - x @ beta
+    return beta, float(r @ r)
+
+
+def _slsqp_lstsq(x: Floats, y: Floats, d: Floats, min_slope: float) -> Floats | None:
+    """SLSQP on ``min |x b - y|^2`` s.t. ``d b >= min_slope`` from the unconstrained fit."""
+    from scipy.optimize import minimize  # only for the rare non-monotone fallback
+
     xtx, xty = x.T @ x, x.T @ y
     beta0, _ = lstsq(x, y)
     scale = float(y @ y) or 1.0
-
     res = minimize(lambda b: (b @ xtx @ b - 2.0 * b @ xty) / scale, beta0,
                    jac=lambda b: 2.0 * (xtx @ b - xty) / scale, method="SLSQP",
                    constraints=[{"type": "ineq", "fun": lambda b: d @ b - min_slope,
                                  "jac": lambda b: d}],
                    options={"maxiter": 500, "ftol": 1e-12})
-    beta = res.x
-    if not res.success or float((d @ beta).min()) < 0.5 * min_slope:
+    return np.asarray(res.x) if res.success else None
+
+
+def _ldp_lstsq(x: Floats, y: Floats, d: Floats, min_slope: float) -> Floats | None:
+    """The exact ``min |x b - y|^2`` s.t. ``d b >= min_slope``: with ``x = QR`` and
+    ``z = R b - Q^T y`` it is the least-distance problem ``min |z|`` s.t. ``G z >= f``
+    (``G = d R^-1``), solved by one non-negative least squares (Lawson and Hanson,
+    "Solving Least Squares Problems", ch. 23). None if the constraints are incompatible."""
+    from scipy.linalg import solve_triangular
+    from scipy.optimize import nnls
+
+    q, r = np.linalg.qr(x)
+    c = q.T @ y
+    g = solve_triangular(r, d.T, trans="T").T  # d @ inv(r)
+    f = min_slope - g @ c
+    e = np.vstack([g.T, f[None, :]])
+    target = np.zeros(e.shape[0])
+    target[-1] = 1.0
+    w, _ = nnls(e, target, maxiter=50 * e.shape[1])
+    res = e @ w - target
+    if abs(res[-1]) < 1e-12:
         return None
-    r = y - x @ beta
-    return beta, float(r @ r)
+    z = -res[:-1] / res[-1]
+    return np.asarray(solve_triangular(r, z + c))
