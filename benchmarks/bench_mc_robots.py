@@ -61,8 +61,9 @@ dt, dc = time.perf_counter() - t0, time.process_time() - c0
 print(json.dumps({"per_robot_s": dt / len(idx), "cpu_per_robot_s": dc / len(idx),
                   "stages": {s: sum(r.values.get(f"time_{s}_s", 0.0) for r in rows) / len(idx)
                              for s in mc.STAGES},
-                  "rows": [[r.status, {k: v for k, v in r.values.items()
-                                       if not k.startswith("time_")}] for r in rows]}))
+                  "rows": [[r.status, {k: v for k, v in r.values.items()  # no count before it
+                                       if not k.startswith("time_") and k != "warnings"}]
+                           for r in rows]}))
 """
 
 

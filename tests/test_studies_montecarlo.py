@@ -58,3 +58,18 @@ def test_lockstep_validation_equals_the_runs_one_after_the_other():
             sequential[f"validation_{m}_{a}_pct"] = float(res.summary()["mean_pct_error"])
     assert validation_errors(params, 2, methods, SMALL, s_val) == sequential
     assert len(sequential) == 4 and all(math.isfinite(v) for v in sequential.values())
+
+
+def test_a_robot_s_fit_warnings_go_into_its_row_not_to_the_terminal(monkeypatch):
+    """Robot 29 of seed 2: a releasing level with 3 samples, fitted with a line (a warning)."""
+    import io
+    import logging
+
+    printed = io.StringIO()  # a worker: no handlers, warnings went to the last resort
+    monkeypatch.setattr(logging.getLogger("bendmap"), "propagate", False)  # no handler above
+    monkeypatch.setattr(logging.getLogger("bendmap"), "handlers", [])
+    monkeypatch.setattr(logging, "lastResort", logging.StreamHandler(printed))
+    row = robot_rows([29], MonteCarloConfig(n_units=3, robots=150, seed=2))[0]
+    assert row.status == "ok" and row.values["warnings"] == len(row.warnings) >= 1
+    assert "n_units=2, unit=proximal, release, T_l=1000 g: 3 samples" in row.warnings[0]
+    assert printed.getvalue() == ""

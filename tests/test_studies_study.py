@@ -62,3 +62,20 @@ def test_design_study_onset_rises_with_friction(tmp_path):
     assert hi["hysteresis_width_g"] > lo["hysteresis_width_g"]
     assert doc["summary"]["designs"] == 2
     assert (tmp_path / "response_onset_ts_g.png").stat().st_size > 0
+
+
+def _rows_that_warn(indices, config):
+    return [RobotRow(i, "ok", {"warnings": 1.0}, (f"warning of robot {i}",)) for i in indices]
+
+
+def test_the_robots_warnings_are_logged_by_the_study_at_the_caller_s_level(monkeypatch, caplog):
+    import logging
+
+    from bendmap.studies import study
+
+    monkeypatch.setattr(study, "robot_rows", _rows_that_warn)
+    with caplog.at_level(logging.WARNING, logger="bendmap.studies.study"):
+        study.montecarlo_study(MonteCarloConfig(n_units=1, robots=2, seed=1, protocol=TINY),
+                               workers=1, processes=False, progress=False)
+    assert [r.getMessage() for r in caplog.records] == ["robot 0: warning of robot 0",
+                                                         "robot 1: warning of robot 1"]

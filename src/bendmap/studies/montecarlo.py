@@ -71,11 +71,14 @@ class MonteCarloConfig:
 
 @dataclass(frozen=True)
 class RobotRow:
-    """The results of one robot: ``values`` by column name (NaN where a stage failed)."""
+    """The results of one robot: ``values`` by column name (NaN where a stage failed) and
+    the warnings its computation logged (:mod:`bendmap.studies.capture`; their number is
+    the ``warnings`` column; not kept in ``rows.csv``)."""
 
     index: int
     status: str
     values: Mapping[str, float] = field(default_factory=dict)
+    warnings: tuple[str, ...] = ()
 
 
 def calibrate(params: TwinParams, n_units: int, protocol: StudyProtocol, seed: int) -> Any:
@@ -192,7 +195,8 @@ def montecarlo_columns(protocol: StudyProtocol) -> list[str]:
     """Every value column of a robot row under ``protocol``, in CSV order."""
     val = [f"validation_{m}_{a}_pct" for m in protocol.methods for a in protocol.approaches]
     return ["friction_scale_mean", "rod_scale_mean", "clearance_deg", *HEADLINE, *val,
-            "plan_rss_mean_mm", "plan_reached_max_rss_mm", *(f"time_{s}_s" for s in STAGES)]
+            "plan_rss_mean_mm", "plan_reached_max_rss_mm", "warnings",
+            *(f"time_{s}_s" for s in STAGES)]
 
 
 def robot_row(index: int, config: MonteCarloConfig) -> RobotRow:
@@ -246,14 +250,18 @@ def robot_rows(indices: Sequence[int], config: MonteCarloConfig) -> list[RobotRo
     Every robot is swept and fitted on its own; then the validation runs of all of them go in
     lock step (:func:`bendmap.twin.lockstep.run_in_lockstep`: the twins' moves of every run
     of every robot stepped together); then each plan. ``time_validation_s`` is the lock-step
-    time shared out evenly over the robots."""
+    time shared out evenly over the robots. The warnings logged while a robot is swept,
+    fitted and planned go into its row (``warnings``), not to the terminal."""
+    from bendmap.studies.capture import collected
     from bendmap.twin.lockstep import run_in_lockstep
 
     n, proto = config.n_units, config.protocol
     done: dict[int, RobotRow] = {}
     live: list[_Fitted] = []
+    said: dict[int, list[str]] = {}
     for index in indices:
-        got = _fitted(index, config)
+        with collected() as said[index]:
+            got = _fitted(index, config)
         if isinstance(got, RobotRow):
             done[index] = got
         else:
@@ -272,10 +280,12 @@ def robot_rows(indices: Sequence[int], config: MonteCarloConfig) -> list[RobotRo
             robot.values.update(_errors_of(proto, mine))
             _headline(robot.values, proto)
             stage = "plan"
-            robot.values.update(_timed(robot.values, stage, plan_error_mm, robot.params,
-                                       robot.statics, n, proto.planner, robot.seeds[2]))
+            with collected(said[robot.index]):
+                robot.values.update(_timed(robot.values, stage, plan_error_mm, robot.params,
+                                           robot.statics, n, proto.planner, robot.seeds[2]))
         except BendmapError as exc:
             done[robot.index] = _failed(robot, stage, exc)
             continue
         done[robot.index] = RobotRow(robot.index, "ok", robot.values)
-    return [done[i] for i in indices]
+    return [RobotRow(i, done[i].status, {**done[i].values, "warnings": float(len(said[i]))},
+                     tuple(said[i])) for i in indices]

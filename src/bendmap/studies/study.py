@@ -7,6 +7,7 @@
 
 from __future__ import annotations
 
+import logging
 import os
 from pathlib import Path
 from typing import Any
@@ -20,6 +21,7 @@ from bendmap.studies.run import run_study
 __all__ = ["montecarlo_study", "design_study"]
 
 Folder = str | os.PathLike[str] | None
+log = logging.getLogger(__name__)
 
 
 def montecarlo_study(config: MonteCarloConfig, folder: Folder = None, *,
@@ -33,13 +35,17 @@ def montecarlo_study(config: MonteCarloConfig, folder: Folder = None, *,
     run = run_study(robot_rows, (config,), config.robots, config.to_dict(), cols, folder=folder,
                     scheduler=scheduler, workers=workers, processes=processes, fresh=fresh,
                     progress=progress, what="robots", batched=True)
+    for row in run.rows:  # collected in the workers (studies.capture), logged here at the caller's level
+        for message in row.warnings:
+            log.warning("robot %d: %s", row.index, message)
     doc = summary_from_rows(run.rows, HEADLINE)
     doc.update(config=config.to_dict(), resumed=run.resumed)
     if folder is not None:
         out = Path(folder)
         write_summary(out, doc)
         if figures:
-            write_histograms(out, run.rows, [c for c in cols if not c.startswith("time_")])
+            write_histograms(out, run.rows, [c for c in cols
+                                             if not c.startswith("time_") and c != "warnings"])
     return doc
 
 
