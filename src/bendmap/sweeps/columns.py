@@ -3,6 +3,8 @@
 :func:`sweeps_from_columns` checks every row (numbers, ranges, unit names, directions), then the
 rows together (repeats, T_l fixed within a sweep, bending only with T_s above T_l) and the
 multi-section columns, and names the source, line, column, value and valid range on failure.
+:func:`sweeps_from_generated_columns` builds the same table from columns bendmap itself wrote
+(the twin's sweeps), without the checks of how they were written.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ from bendmap.sweeps.table import (
     Sweeps,
 )
 
-__all__ = ["sweeps_from_columns"]
+__all__ = ["sweeps_from_columns", "sweeps_from_generated_columns"]
 
 _OPTIONAL = OPTIONAL_COLUMNS + SECTION_COLUMNS
 
@@ -83,6 +85,11 @@ def _check_consistency(out: Mapping[str, np.ndarray], where: Callable[[int, str]
             i = int(np.flatnonzero(bad)[0])
             raise DataError(f"{where(i, col)}: value {out[col][i]:g} differs from {ref[i]:g} earlier "
                             f"in sweep {int(sid[i])}; {col} is fixed within a sweep")
+    _check_bend_above_tl(out, where)
+
+
+def _check_bend_above_tl(out: Mapping[str, np.ndarray], where: Callable[[int, str], str]) -> None:
+    """No bend-sweep sample bent by more than noise with T_s below T_l."""
     bad = ((out["direction"] == "bend") & (out["ts_g"] < out["tl_g"])
            & (out["theta_deg"] > BEND_BELOW_TL_MAX_DEG))
     if bad.any():
@@ -233,6 +240,22 @@ def sweeps_from_columns(columns: Mapping[str, Any], *, source: str = "<memory>",
     _check_consistency(out, where)
     _check_section_columns(out, where, source)
     sweeps = Sweeps(**out, source=source)
+    _check_samples_per_level(sweeps, where, min_samples)
+    return sweeps
+
+
+def _check_samples_per_level(sweeps: Sweeps, where: Callable[[int, str], str],
+                             min_samples: int) -> None:
+    """Every (n_units, unit, direction, tl_g) group has ``min_samples`` rows or more (else the
+    first short group in :meth:`~Sweeps.keys` order, with its first row, is named)."""
+    parts: list[tuple[Any, np.ndarray]] = [
+        np.unique(sweeps.n_units, return_inverse=True), sweeps._code_parts("unit"),
+        sweeps._code_parts("direction"), np.unique(sweeps.tl_g, return_inverse=True)]
+    code = np.zeros(len(sweeps), dtype=np.int64)
+    for values, inverse in parts:
+        code = code * len(values) + inverse.ravel()
+    if not len(sweeps) or int(np.unique(code, return_counts=True)[1].min()) >= min_samples:
+        return
     for key in sweeps.keys():
         m = sweeps.mask(n_units=key.n_units, unit=key.unit, direction=key.direction) & (
             sweeps.tl_g == key.tl_g)
@@ -243,4 +266,31 @@ def sweeps_from_columns(columns: Mapping[str, Any], *, source: str = "<memory>",
                 f"{where(i, 'tl_g')}: T_l level {key.tl_g:g} g of n_units={key.n_units}, "
                 f"unit={key.unit}, direction={key.direction} has {count} samples; at least "
                 f"{min_samples} are needed to fit a curve")
+
+
+def sweeps_from_generated_columns(columns: Mapping[str, np.ndarray], *, source: str,
+                                  min_samples: int = MIN_SAMPLES_PER_LEVEL) -> Sweeps:
+    """The :class:`Sweeps` that :func:`sweeps_from_columns` gives for columns bendmap wrote
+    itself (the twin's sweeps, :func:`bendmap.twin.generate.sweeps_from_twin`): the same
+    arrays and dtypes (tested), without the checks such columns pass by construction (names,
+    numbers, ranges, unit names, repeats, T_l within a sweep). What the robot decides is
+    still checked, with the same messages: no bend sample bent with T_s below T_l, and
+    ``min_samples`` per level (an as-built joint that releases in large steps leaves fewer).
+    Anything read from a file or handed in by a user goes through :func:`sweeps_from_columns`.
+    """
+    out: dict[str, np.ndarray] = {}
+    for col, raw in columns.items():
+        if col in STR_COLUMNS:
+            out[col] = _stripped(raw)
+        elif col in INT_COLUMNS:
+            out[col] = np.asarray(raw).astype(np.int64)
+        else:
+            out[col] = np.asarray(raw).astype(float)
+
+    def where(i: int, col: str) -> str:
+        return f"{source}, row {i}, column {col!r}"
+
+    _check_bend_above_tl(out, where)
+    sweeps = Sweeps(**out, source=source)
+    _check_samples_per_level(sweeps, where, min_samples)
     return sweeps

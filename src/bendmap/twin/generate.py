@@ -15,7 +15,7 @@ import numpy as np
 
 from bendmap.errors import DataError
 from bendmap.naming import check_n_units, unit_names
-from bendmap.sweeps.columns import sweeps_from_columns
+from bendmap.sweeps.columns import sweeps_from_generated_columns
 from bendmap.sweeps.io import sweeps_to_csv_text
 from bendmap.sweeps.table import Sweeps
 from bendmap.twin.chain import step_joints
@@ -113,7 +113,7 @@ def sweeps_from_twin(params: TwinParams | None = None, *, sizes: tuple[int, ...]
             "sweep_id": sim_j, "sample": np.repeat(samp, rep),
             "host_time_s": np.repeat(t_col / ramp_rate_g_per_s, rep)}
     cols["device_frame"] = np.floor(cols["host_time_s"] * frame_rate_hz).astype(np.int64) + 1000
-    return sweeps_from_columns({k: v[order] for k, v in cols.items()}, source="twin")
+    return sweeps_from_generated_columns({k: v[order] for k, v in cols.items()}, source="twin")
 
 
 def _joint_index(sim: np.ndarray, chains: np.ndarray) -> np.ndarray:
