@@ -47,3 +47,21 @@ def test_keys_are_every_group_sorted():
 def test_keys_of_an_empty_table():
     s = sweeps_from_columns(_columns(True))
     assert s.take(np.zeros(len(s), dtype=bool)).keys() == []
+
+
+def test_a_taken_table_with_its_parent_s_codes_masks_and_groups_as_a_fresh_one():
+    from bendmap.sweeps.table import Sweeps
+
+    parent = sweeps_from_columns(_columns(True))
+    parent.mask(unit="distal", direction="bend")  # the string codes computed on the parent
+    pick = (parent.n_units == 2) & (parent.direction == "release")
+    for sel in (pick, np.flatnonzero(pick)[::-1]):
+        taken = parent.take(sel)
+        assert "_code_cache" in taken.__dict__  # carried over, not recomputed
+        fresh = Sweeps(**{k: v[sel] for k, v in parent.columns().items()})
+        assert taken.keys() == fresh.keys() and len(taken.keys()) == 6
+        for where in ({"unit": "distal"}, {"unit": "unit"}, {"direction": "bend"},
+                      {"unit": "proximal", "direction": "release"}, {"unit": "nowhere"}):
+            assert np.array_equal(taken.mask(**where), fresh.mask(**where)), where
+        assert np.array_equal(taken.levels(2, "release"), [100.0, 300.0, 1000.0])
+        assert taken.levels(2, "bend").size == 0 and taken.levels(1, "release").size == 0

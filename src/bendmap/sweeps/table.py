@@ -174,9 +174,16 @@ class Sweeps:
         return sorted(code_of, key=code_of.__getitem__), codes
 
     def take(self, mask_or_index: np.ndarray) -> Sweeps:
-        """A new table of the selected rows (boolean mask or integer index)."""
+        """A new table of the selected rows (boolean mask or integer index). The string
+        columns' codes computed so far go along (the selected rows' codes, the same value ->
+        code table), so the new table does not sort its strings again."""
         cols = {k: v[mask_or_index] for k, v in self.columns().items()}
-        return Sweeps(**cols, source=self.source)
+        out = Sweeps(**cols, source=self.source)
+        cache = self.__dict__.get("_code_cache")
+        if cache:
+            out.__dict__["_code_cache"] = {name: (codes[mask_or_index], code_of)
+                                           for name, (codes, code_of) in cache.items()}
+        return out
 
     def sizes(self) -> tuple[int, ...]:
         """The robot sizes present, ascending."""
@@ -184,8 +191,7 @@ class Sweeps:
 
     def levels(self, n_units: int, direction: str = "bend") -> np.ndarray:
         """The T_l levels [gf] present for a robot size and direction, ascending."""
-        m = (self.n_units == n_units) & (self.direction == direction)
-        return np.unique(self.tl_g[m])
+        return np.unique(self.tl_g[self.mask(n_units=n_units, direction=direction)])
 
     def keys(self) -> list[SweepKey]:
         """Every (n_units, unit, direction, tl_g) group present, sorted."""
