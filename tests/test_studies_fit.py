@@ -94,6 +94,8 @@ SMALL = StudyProtocol(tl_levels_g=(100.0, 500.0, 1000.0), theta_deg=(8.0, 14.0),
 
 
 def test_fast_fit_moves_the_validation_errors_by_at_most_a_tenth_of_a_point():
+    # on these robots; the NNLS fallback moves single robots of the paper protocol by more
+    # (up to about 1.5 points in a 100-robot run, docs/studies.md, seventh pass)
     for index in (0, 1):
         rows = {fit: robot_row(index, MonteCarloConfig(n_units=2, robots=2, seed=5,
                                                        protocol=SMALL, fit=fit))
