@@ -56,3 +56,30 @@ def test_only_the_calling_thread_is_collected_and_into_extends_a_list(monkeypatc
             log.warning("nested")
     assert inner == ["nested"] and said == ["earlier", "nested"]
     assert "from another thread" in last_resort.getvalue()  # printed as without the block
+
+
+def test_a_caller_s_handlers_see_nothing_from_the_block_and_keep_their_level():
+    seen = []
+
+    class Keep(logging.Handler):
+        def emit(self, record):
+            seen.append(record.getMessage())
+
+    logger = logging.getLogger("bendmap")
+    mine = Keep(logging.WARNING)
+    logger.addHandler(mine)
+    logger.setLevel(logging.ERROR)  # the caller wants errors only
+    try:
+        other = threading.Thread(target=lambda: (log.warning("other thread, below ERROR"),
+                                                 log.error("other thread, an error")))
+        with collected() as got:
+            log.warning("in the block")
+            other.start()
+            other.join()
+        log.warning("after the block, below ERROR")
+        assert got == ["in the block"]
+        assert seen == ["other thread, an error"]  # the caller's level and handler, as before
+        assert logger.handlers == [mine] and logger.level == logging.ERROR and logger.propagate
+    finally:
+        logger.removeHandler(mine)
+        logger.setLevel(logging.NOTSET)

@@ -61,15 +61,25 @@ def test_lockstep_validation_equals_the_runs_one_after_the_other():
 
 
 def test_a_robot_s_fit_warnings_go_into_its_row_not_to_the_terminal(monkeypatch):
-    """Robot 29 of seed 2: a releasing level with 3 samples, fitted with a line (a warning)."""
+    """A warning logged while a robot's map is fitted (as ``bendmap.statics.map`` logs a
+    releasing level fitted with fewer orders) is counted in its row, not printed."""
     import io
     import logging
+
+    import bendmap.studies.montecarlo as mc
 
     printed = io.StringIO()  # a worker: no handlers, warnings went to the last resort
     monkeypatch.setattr(logging.getLogger("bendmap"), "propagate", False)  # no handler above
     monkeypatch.setattr(logging.getLogger("bendmap"), "handlers", [])
     monkeypatch.setattr(logging, "lastResort", logging.StreamHandler(printed))
-    row = robot_rows([29], MonteCarloConfig(n_units=3, robots=150, seed=2))[0]
+    fit = mc.methods_from_sweeps
+
+    def warn_then_fit(*args, **kwargs):
+        logging.getLogger("bendmap.statics.map").warning("T_l=%d g: 3 samples", 1000)
+        return fit(*args, **kwargs)
+
+    monkeypatch.setattr(mc, "methods_from_sweeps", warn_then_fit)
+    row = robot_rows([0], MonteCarloConfig(n_units=1, robots=1, seed=2, protocol=SMALL))[0]
     assert row.status == "ok" and row.values["warnings"] == len(row.warnings) >= 1
-    assert "n_units=2, unit=proximal, release, T_l=1000 g: 3 samples" in row.warnings[0]
+    assert "T_l=1000 g: 3 samples" in row.warnings
     assert printed.getvalue() == ""

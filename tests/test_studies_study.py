@@ -79,3 +79,14 @@ def test_the_robots_warnings_are_logged_by_the_study_at_the_caller_s_level(monke
                                workers=1, processes=False, progress=False)
     assert [r.getMessage() for r in caplog.records] == ["robot 0: warning of robot 0",
                                                          "robot 1: warning of robot 1"]
+
+
+def test_a_folder_begun_under_another_fast_fit_is_refused(tmp_path):
+    config = MonteCarloConfig(n_units=1, robots=2, protocol=TINY)
+    spec = config.to_dict()
+    assert spec["fit_settings"]["monotone_solver"] == "nnls"  # the fast fit's solver is recorded
+    assert spec["fit_settings"]["recentre_halvings"] == 36
+    spec["fit_settings"]["monotone_solver"] = "slsqp"  # a folder begun before the solver changed
+    (tmp_path / "study.json").write_text(json.dumps(spec))
+    with pytest.raises(DataError, match=r"holds a different study \(study.json differs\)"):
+        montecarlo_study(config, tmp_path, progress=False)

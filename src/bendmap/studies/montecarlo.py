@@ -63,10 +63,18 @@ class MonteCarloConfig:
         robot_seeds(self.seed, 0)  # validates the seed
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready description (the resume check compares it)."""
+        """JSON-ready description (the resume check compares it): with every setting of the
+        fit, so a folder begun under another fit (e.g. before the fast fit's solver changed) is
+        refused instead of mixing rows of two fits."""
+        from dataclasses import asdict
+
+        from bendmap.studies.fit import RECENTRE_HALVINGS, fit_settings
+
+        fit = {**asdict(fit_settings(self.fit)), "recentre_halvings": RECENTRE_HALVINGS[self.fit]}
         return {"n_units": self.n_units, "robots": self.robots, "seed": self.seed,
                 "scatter": dict(self.scatter.__dict__), "protocol": self.protocol.to_dict(),
-                "base": None if self.base is None else "custom", "fit": self.fit}
+                "base": None if self.base is None else "custom", "fit": self.fit,
+                "fit_settings": fit}
 
 
 @dataclass(frozen=True)
