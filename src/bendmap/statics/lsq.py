@@ -169,18 +169,23 @@ def _ldp_lstsq(x: Floats, y: Floats, d: Floats, min_slope: float) -> Floats | No
     """The exact ``min |x b - y|^2`` s.t. ``d b >= min_slope``: with ``x = QR`` and
     ``z = R b - Q^T y`` it is the least-distance problem ``min |z|`` s.t. ``G z >= f``
     (``G = d R^-1``), solved by one non-negative least squares (Lawson and Hanson,
-    "Solving Least Squares Problems", ch. 23). None if the constraints are incompatible."""
-    from scipy.linalg import solve_triangular
+    "Solving Least Squares Problems", ch. 23). None if the constraints are incompatible or
+    the solve fails (a rank-deficient design, non-finite data, NNLS out of iterations), as
+    for the SLSQP solve."""
+    from scipy.linalg import LinAlgError, solve_triangular
     from scipy.optimize import nnls
 
-    q, r = np.linalg.qr(x)
-    c = q.T @ y
-    g = solve_triangular(r, d.T, trans="T").T  # d @ inv(r)
-    f = min_slope - g @ c
-    e = np.vstack([g.T, f[None, :]])
-    target = np.zeros(e.shape[0])
-    target[-1] = 1.0
-    w, _ = nnls(e, target, maxiter=50 * e.shape[1])
+    try:
+        q, r = np.linalg.qr(x)
+        c = q.T @ y
+        g = solve_triangular(r, d.T, trans="T").T  # d @ inv(r)
+        f = min_slope - g @ c
+        e = np.vstack([g.T, f[None, :]])
+        target = np.zeros(e.shape[0])
+        target[-1] = 1.0
+        w, _ = nnls(e, target, maxiter=50 * e.shape[1])
+    except (RuntimeError, ValueError, LinAlgError):
+        return None
     res = e @ w - target
     if abs(res[-1]) < 1e-12:
         return None
