@@ -64,3 +64,20 @@ def test_a_bend_sample_bent_below_t_l_is_still_refused(twin_columns):
     with pytest.raises(DataError, match="bending needs T_s > T_l") as generated:
         sweeps_from_generated_columns(bad, source="twin")
     assert str(generated.value) == str(checked.value)
+
+
+@pytest.mark.parametrize(("col", "value", "match"), [
+    ("tl_g", -50.0, r"row 5, column 'tl_g': value -50.0 is negative; tensions must be in 0..20000 g"),
+    ("theta_deg", 40.3, r"row 5, column 'theta_deg': value 40.3 is outside -5..25 deg"),
+])
+def test_values_out_of_range_are_refused_as_on_the_validating_path(twin_columns, col, value,
+                                                                    match):
+    # a user's --tl level or a twin's max_bend_deg can put such values in the twin's columns
+    cols, _ = twin_columns
+    bad = {k: v.copy() for k, v in cols.items()}
+    bad[col][5] = value
+    with pytest.raises(DataError, match=match) as generated:
+        sweeps_from_generated_columns(bad, source="twin")
+    with pytest.raises(DataError) as checked:
+        sweeps_from_columns(bad, source="twin")
+    assert str(generated.value) == str(checked.value)

@@ -208,21 +208,7 @@ def sweeps_from_columns(columns: Mapping[str, Any], *, source: str = "<memory>",
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise DataError(f"{where(i, 'n_units')}: value {int(n_units[i])} is out of range 1..{MAX_UNITS}")
-    for col in ("tl_g", "ts_g"):
-        lo, hi = TENSION_RANGE_G
-        bad = (out[col] < lo) | (out[col] > hi)
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            what = "negative" if out[col][i] < lo else "too large"
-            raise DataError(f"{where(i, col)}: value {float(out[col][i])!r} is {what}; tensions must "
-                            f"be in {lo:g}..{hi:g} g")
-    lo, hi = SECTION_THETA_RANGE_DEG if "section" in out else THETA_RANGE_DEG
-    th = out["theta_deg"]
-    bad = (th < lo) | (th > hi)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise DataError(f"{where(i, 'theta_deg')}: value {float(th[i])!r} is outside "
-                        f"{lo:g}..{hi:g} deg")
+    _check_ranges(out, where)
     d = out["direction"]
     bad = ~np.isin(d, DIRECTIONS)
     if bad.any():
@@ -244,16 +230,31 @@ def sweeps_from_columns(columns: Mapping[str, Any], *, source: str = "<memory>",
     return sweeps
 
 
+def _check_ranges(out: dict[str, np.ndarray], where: Callable[[int, str], str]) -> None:
+    """Tensions in :data:`TENSION_RANGE_G` and angles in the theta range (a section sweep's
+    wider range when it has a ``section`` column); else the first row outside is named."""
+    for col in ("tl_g", "ts_g"):
+        lo, hi = TENSION_RANGE_G
+        bad = (out[col] < lo) | (out[col] > hi)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            what = "negative" if out[col][i] < lo else "too large"
+            raise DataError(f"{where(i, col)}: value {float(out[col][i])!r} is {what}; tensions must "
+                            f"be in {lo:g}..{hi:g} g")
+    lo, hi = SECTION_THETA_RANGE_DEG if "section" in out else THETA_RANGE_DEG
+    th = out["theta_deg"]
+    bad = (th < lo) | (th > hi)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise DataError(f"{where(i, 'theta_deg')}: value {float(th[i])!r} is outside "
+                        f"{lo:g}..{hi:g} deg")
+
+
 def _check_samples_per_level(sweeps: Sweeps, where: Callable[[int, str], str],
                              min_samples: int) -> None:
     """Every (n_units, unit, direction, tl_g) group has ``min_samples`` rows or more (else the
     first short group in :meth:`~Sweeps.keys` order, with its first row, is named)."""
-    parts: list[tuple[Any, np.ndarray]] = [
-        np.unique(sweeps.n_units, return_inverse=True), sweeps._code_parts("unit"),
-        sweeps._code_parts("direction"), np.unique(sweeps.tl_g, return_inverse=True)]
-    code = np.zeros(len(sweeps), dtype=np.int64)
-    for values, inverse in parts:
-        code = code * len(values) + inverse.ravel()
+    _, code = sweeps.group_codes()
     if not len(sweeps) or int(np.unique(code, return_counts=True)[1].min()) >= min_samples:
         return
     for key in sweeps.keys():
@@ -273,8 +274,9 @@ def sweeps_from_generated_columns(columns: Mapping[str, np.ndarray], *, source: 
     """The :class:`Sweeps` that :func:`sweeps_from_columns` gives for columns bendmap wrote
     itself (the twin's sweeps, :func:`bendmap.twin.generate.sweeps_from_twin`): the same
     arrays and dtypes (tested), without the checks such columns pass by construction (names,
-    numbers, ranges, unit names, repeats, T_l within a sweep). What the robot decides is
-    still checked, with the same messages: no bend sample bent with T_s below T_l, and
+    numbers, unit names, repeats, T_l within a sweep). What the robot and the caller decide is
+    still checked, with the same messages: the tension and angle ranges (a ``--tl`` level or
+    a twin's ``max_bend_deg`` can reach past them), no bend sample bent with T_s below T_l, and
     ``min_samples`` per level (an as-built joint that releases in large steps leaves fewer).
     Anything read from a file or handed in by a user goes through :func:`sweeps_from_columns`.
     """
@@ -290,6 +292,7 @@ def sweeps_from_generated_columns(columns: Mapping[str, np.ndarray], *, source: 
     def where(i: int, col: str) -> str:
         return f"{source}, row {i}, column {col!r}"
 
+    _check_ranges(out, where)  # a user's --tl or twin parameters may reach past them
     _check_bend_above_tl(out, where)
     sweeps = Sweeps(**out, source=source)
     _check_samples_per_level(sweeps, where, min_samples)

@@ -193,17 +193,23 @@ class Sweeps:
         """The T_l levels [gf] present for a robot size and direction, ascending."""
         return np.unique(self.tl_g[self.mask(n_units=n_units, direction=direction)])
 
-    def keys(self) -> list[SweepKey]:
-        """Every (n_units, unit, direction, tl_g) group present, sorted."""
-        if len(self) == 0:
-            return []
-        # the groups present, from one integer code per row (no Python loop over the rows)
+    def group_codes(self) -> tuple[list[tuple[Any, np.ndarray]], np.ndarray]:
+        """One integer per row naming its (n_units, unit, direction, tl_g) group (no Python
+        loop over the rows), and the (values, inverse) parts it was mixed from, in that order:
+        ``code = ((n * U + u) * D + d) * L + l``."""
         parts: list[tuple[Any, np.ndarray]] = [
             np.unique(self.n_units, return_inverse=True), self._code_parts("unit"),
             self._code_parts("direction"), np.unique(self.tl_g, return_inverse=True)]
         code = np.zeros(len(self), dtype=np.int64)
         for values, inverse in parts:
             code = code * len(values) + inverse.ravel()
+        return parts, code
+
+    def keys(self) -> list[SweepKey]:
+        """Every (n_units, unit, direction, tl_g) group present, sorted."""
+        if len(self) == 0:
+            return []
+        parts, code = self.group_codes()
         seen = set()
         for c in np.unique(code).tolist():
             idx = []
