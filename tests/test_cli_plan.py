@@ -264,12 +264,29 @@ def test_plan_sections_bad_figure_type_fails_before_planning(sections2_map_file,
     assert not fig.exists() and not csv.exists()  # nothing written
 
 
-def test_plan_sections_history_planner_refuses_a_map_file(sections2_map_file, capsys):
+def test_plan_sections_history_planner_refuses_a_map_file_without_branches(sections2_map_file,
+                                                                          capsys):
     assert main(["plan", "--sections", "2", str(sections2_map_file), "--arc-radius", "70",
                  "--arc-angle", "90", "--planner", "sections-history", "--no-twin"]) == 2
     err = capsys.readouterr().err
-    assert ("--planner sections-history needs the releasing branches of the robot's sweeps; a "
-            "sections-map file has bending branches only") in err and err.count("\n") == 1
+    assert ("map2.json: field 'release_joints': the map holds no releasing branches (schema "
+            "version 1, or saved without them)") in err and err.count("\n") == 1
+
+
+def test_plan_sections_history_planner_reads_the_branches_of_a_v2_map_file(sections2_release,
+                                                                          tmp_path, capsys):
+    import json
+
+    from bendmap.statics.io_sections import save_sections_map
+
+    _, rel = sections2_release
+    path = tmp_path / "map2r.json"
+    save_sections_map(rel.smap, path, rel)  # what `bendmap fit` writes for section sweeps
+    assert main(["plan", "--sections", "2", str(path), "--arc-radius", "70", "--arc-angle", "90",
+                 "--planner", "sections-history", "--no-twin", "--step-mm", "17.5",
+                 "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["planner"] == "sections-history" and len(doc["steps"]) >= 1
 
 
 def test_plan_sections_default_planner_with_a_map_file_is_ftl(sections2_map_file, capsys):

@@ -69,22 +69,24 @@ def run_sections(args: argparse.Namespace, ops: list[str], path: Any) -> int:
                         "robot yet; use --execute open-loop (with --approach direct|auto|relax)")
     name = args.planner or (DEFAULT_SECTIONS_PLANNER_WITH_MAP if ops else DEFAULT_SECTIONS_PLANNER)
     get_sections_planner(name)
-    if ops and needs_release(name):
-        raise DataError(f"--planner {name} needs the releasing branches of the robot's sweeps; "
-                        "a sections-map file has bending branches only (leave out MAP.json, "
-                        f"or use --planner {DEFAULT_SECTIONS_PLANNER_WITH_MAP})")
     if args.figure:
         _figure_format(args.figure)  # a bad file type fails before the fit
     desc = default_robot(s)
     sections_insertion_steps(path, desc, step_mm=args.step_mm)  # bad paths fail before the fit
     smap: object
     if ops:
-        from bendmap.statics.io_sections import load_sections_map
+        from bendmap.statics.io_sections import load_sections_map, load_sections_release
 
-        smap = load_sections_map(ops[0])  # a `bendmap fit` map of a multi-section robot
-        if len(smap.section_maps) != s:
-            raise DataError(f"{ops[0]}: a map of {len(smap.section_maps)} sections; --sections "
-                            f"is {s}")
+        # a `bendmap fit` map of a multi-section robot; with its releasing branches (schema 2)
+        # for a planner that needs them (a map without them: one line naming the field)
+        if needs_release(name):
+            rel = load_sections_release(ops[0])
+            smap, n = rel, len(rel.smap.section_maps)
+        else:
+            smap = one = load_sections_map(ops[0])
+            n = len(one.section_maps)
+        if n != s:
+            raise DataError(f"{ops[0]}: a map of {n} sections; --sections is {s}")
     elif needs_release(name):
         smap = cached_sections_release(desc, _cache_folder())
     else:

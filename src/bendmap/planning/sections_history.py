@@ -54,9 +54,9 @@ _N_RANDOM = 24
 
 def _check_release(smap: object) -> SectionsRelease:
     if not isinstance(smap, SectionsRelease):
-        raise DataError("the history-aware planner needs releasing branches (a map fitted "
-                        "from the robot's section sweeps, bendmap plan --sections without "
-                        "MAP.json); a sections-map file holds bending branches only")
+        raise DataError("the history-aware planner needs releasing branches (a SectionsRelease: "
+                        "load_sections_release of a schema-2 map file, or bendmap plan "
+                        "--sections without MAP.json)")
     return smap
 
 

@@ -54,7 +54,8 @@ SECTIONS_PLANNERS: dict[str, tuple[str, Callable[..., SectionsPlan]]] = {
     "sections-history": ("sections-ftl, then every step re-planned on the history-aware "
                          "forward (bending and releasing branches, the ramp from the step "
                          "before), executed relaxing before each advance (relax-insert); "
-                         "needs the releasing branches (no MAP.json)", sections_history_planner),
+                         "needs the releasing branches (a schema-2 MAP.json, or none)",
+                         sections_history_planner),
     "straight": ("every section relaxed (T_s = T_l): the trivial schedule", sections_straight),
 }
 
