@@ -15,23 +15,13 @@ import argparse
 import os
 from pathlib import Path
 
-import numpy as np
 from _bench import emit, old_vs_new, row
+from bench_seating import ramps_call
 
-from bendmap.twin.batch import theta_from_ramps
-from bendmap.twin.model import joint_set_from_params
 from bendmap.twin.params import load_twin_params, shipped_twin_params
 from bendmap.twin.robot import TwinRobot
 from bendmap.validation.protocol import ValidationSettings, run_validation
 from bendmap.validation.runs import methods_for_sweeps
-
-
-def _ramps(p, chains):
-    js = joint_set_from_params(p, chains)
-    tl = np.linspace(150.0, 800.0, len(chains))
-    start = np.column_stack([tl, tl])
-    end = np.column_stack([tl, 2.2 * tl + 1500.0])
-    return lambda: theta_from_ramps(js, chains, np.zeros(len(js)), start, end)
 
 
 def main() -> None:
@@ -46,7 +36,7 @@ def main() -> None:
     for kernel in ("numpy", "numba"):
         os.environ["BENDMAP_KERNEL"] = kernel
         for name, ref in sets.items():
-            t_ref, t_c, r = old_vs_new(_ramps(ref, chains), _ramps(cand, chains), args.repeat)
+            t_ref, t_c, r = old_vs_new(ramps_call(ref, chains), ramps_call(cand, chains), args.repeat)
             rows += [row("break-loose", f"64 3-unit bending ramps, {kernel}: {name}", t_ref, "s"),
                      row("break-loose", f"64 3-unit bending ramps, {kernel}: candidate", t_c, "s",
                          ratio=1.0 / r, ratio_to=name)]

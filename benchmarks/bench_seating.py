@@ -24,7 +24,8 @@ from bendmap.validation.protocol import ValidationSettings, run_validation
 from bendmap.validation.runs import methods_for_sweeps
 
 
-def _ramps(p, chains):
+def ramps_call(p, chains):
+    """A call that runs one bending ramp per chain (T_l 150 .. 800 g) on the batched twin."""
     js = joint_set_from_params(p, chains)
     tl = np.linspace(150.0, 800.0, len(chains))
     start = np.column_stack([tl, tl])
@@ -39,7 +40,7 @@ def main() -> None:
     seated = load_twin_params(Path(__file__).parent / "data" / "twin_params_seating.json")
     plain = seated.with_values(seat_ratio=0.0)
     chains = [3] * 64
-    t_off, t_on, r = old_vs_new(_ramps(plain, chains), _ramps(seated, chains), args.repeat)
+    t_off, t_on, r = old_vs_new(ramps_call(plain, chains), ramps_call(seated, chains), args.repeat)
     rows = [row("rod seating", "64 3-unit chains, one bending ramp each (no seating)", t_off, "s"),
             row("rod seating", "64 3-unit chains, one bending ramp each (seated)", t_on, "s",
                 ratio=1.0 / r, ratio_to="no seating")]

@@ -169,7 +169,7 @@ def check_twin_params(p: TwinParams) -> TwinParams:
                         f"= {p.mu_static * p.friction_radius_mm:.3g} mm must be below the "
                         f"tendon arm {p.arm_mm:g} mm, or the joint could never bend")
     arm_b = p.breakaway_ratio * p.mu_static * p.friction_radius_mm * max(p.friction_scale)
-    if arm_b >= p.arm_mm:
+    if p.breakaway_ratio != 1.0 and arm_b >= p.arm_mm:  # at 1: the check above
         raise DataError(f"twin parameters: break-loose friction arm breakaway_ratio*mu_static*"
                         f"friction_radius_mm*friction_scale = {arm_b:.3g} mm must be below the "
                         f"tendon arm {p.arm_mm:g} mm, or a joint at rest could never break loose")
