@@ -128,14 +128,15 @@ def test_section_options_are_refused_by_other_kinds(tmp_path, capsys):
 
 
 def test_without_a_map_the_twin_map_is_fitted_once_then_read_from_the_cache(
-        sections2, tmp_path, monkeypatch):
+        sections2_release, tmp_path, monkeypatch):
     import bendmap.planning.sections_registry as registry
 
-    _, smap = sections2
+    _, rel = sections2_release
+    smap = rel.smap
     fitted = []
     monkeypatch.setenv("BENDMAP_CACHE", str(tmp_path))
-    monkeypatch.setattr(registry, "sections_map_from_twin",
-                        lambda desc: fitted.append(desc.n_sections) or smap)
+    monkeypatch.setattr(registry, "_fit_from_twin",  # the map and its branches, one file
+                        lambda desc, smap=None: fitted.append(desc.n_sections) or rel)
     drawn = []
     for _ in range(2):
         ax = plot_sections(_args(sections=2, tl="400", ts="1500,900"))
