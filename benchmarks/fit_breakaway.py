@@ -35,6 +35,8 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 from bendmap.twin.calibrate import (  # noqa: E402
@@ -166,7 +168,7 @@ def _scan(base: TwinParams, args: argparse.Namespace) -> None:
               f" {rows[4]['ts_rel_rms_pct']:.2f} | "
               + " / ".join(f"{rows[t]['theta_after_rms_deg']:.2f}" for t in (1, 2, 3))
               + f" | {treads_deg(p).mean():.2f} | {rms[1]:.2f} | "
-              + " / ".join(f"{v[n]:.2f}" for n in (1, 2, 3)) + " |", flush=True)
+              + " / ".join(f"{np.mean(v[n]):.2f}" for n in (1, 2, 3)) + " |", flush=True)
 
 
 if __name__ == "__main__":

@@ -17,12 +17,16 @@ For each parameter set (Markdown tables to stdout):
     python3 benchmarks/twin_candidate.py [--params FILE ...] [--seeds 0 1 2 3 4] [--sizes 1 2 3]
                                          [--no-shipped] [--no-validation] [--bendmap]
                                          [--noise-scales F ...] [--sweep-seeds S ...]
+                                         [--noise FILE] [--per-seed]
 
 ``--bendmap`` adds bendmap's method (the CLI default: hysteresis map, re-centring) on the
 bend, mixed and sequence protocols, built from the same regenerated sweeps: what shipping the
 set would move elsewhere. ``--noise-scales`` validates the same map on twins whose trial
 scatter and sensor noise are scaled (``NoiseModel.scaled``), the map kept;
 ``--sweep-seeds`` fits the map to other draws of the reference sweeps' scatter and noise.
+``--noise FILE`` (a noise-model file, :func:`bendmap.twin.noise.load_noise`; default: the
+twin's default noise) is the scatter and noise of the reference sweeps, of their other draws
+and of every validation twin; ``--per-seed`` prints each seed's error beside the means.
 """
 
 from __future__ import annotations
@@ -41,6 +45,7 @@ from bendmap.published import PUBLISHED_VALIDATION  # noqa: E402
 from bendmap.twin.branch import bend_events  # noqa: E402
 from bendmap.twin.calibrate import error_table  # noqa: E402
 from bendmap.twin.model import joint_set_from_params  # noqa: E402
+from bendmap.twin.noise import DEFAULT_NOISE, NoiseModel, load_noise  # noqa: E402
 from bendmap.twin.params import TwinParams, load_twin_params, shipped_twin_params  # noqa: E402
 
 TL_G = (150.0, 400.0, 800.0)
@@ -61,11 +66,11 @@ def treads_deg(p: TwinParams) -> np.ndarray:
     return out
 
 
-def map_errors(p: TwinParams, seed: int | None = None
+def map_errors(p: TwinParams, seed: int | None = None, noise: NoiseModel = DEFAULT_NOISE
                ) -> tuple[dict[int, float], list[float], object]:
-    """The paper's map fitted to ``p``'s reference sweeps (another draw of their scatter and
-    noise with ``seed``; -1: noise free): Tables 4-6 T_s rel. RMS [%], the 1-unit mean rel.
-    error [%] per T_l of :data:`TL_G`, and the map."""
+    """The paper's map fitted to ``p``'s reference sweeps drawn with ``noise`` (another draw
+    of their scatter and noise with ``seed``; -1: noise free): Tables 4-6 T_s rel. RMS [%],
+    the 1-unit mean rel. error [%] per T_l of :data:`TL_G`, and the map."""
     from bendmap.statics.map import map_from_sweeps
     from bendmap.twin.generate import REFERENCE_SEED, sweeps_from_twin
     from bendmap.twin.noise import NOISE_FREE
@@ -74,7 +79,7 @@ def map_errors(p: TwinParams, seed: int | None = None
     if seed == -1:
         sweeps = sweeps_from_twin(p, noise=NOISE_FREE)
     else:
-        sweeps = sweeps_from_twin(p, seed=REFERENCE_SEED if seed is None else seed)
+        sweeps = sweeps_from_twin(p, seed=REFERENCE_SEED if seed is None else seed, noise=noise)
     smap = map_from_sweeps(sweeps)
     rms, by_tl = {}, []
     for n, ts in inverse_at_paper_points(smap).items():
@@ -87,32 +92,38 @@ def map_errors(p: TwinParams, seed: int | None = None
 
 
 def validation_pct(p: TwinParams, smap: object, sizes: list[int], seeds: list[int],
-                   noise_scale: float = 1.0) -> dict[int, float]:
-    """The paper's method (map ``smap``) on ``p``'s twin (its default scatter and sensor noise
-    times ``noise_scale``): mean % error over the seeds."""
+                   noise_scale: float = 1.0, noise: NoiseModel = DEFAULT_NOISE
+                   ) -> dict[int, list[float]]:
+    """The paper's method (map ``smap``) on ``p``'s twin (scatter and sensor noise ``noise``
+    times ``noise_scale``; every seed a new assembly): % error of each seed, per size."""
     from bendmap.hysteresis.methods import PaperMethod
-    from bendmap.twin.noise import DEFAULT_NOISE
     from bendmap.twin.robot import TwinRobot
     from bendmap.validation.protocol import ValidationSettings, run_validation
 
     method = PaperMethod(smap)
-    noise = DEFAULT_NOISE.scaled(noise_scale)
-    return {n: float(np.mean([run_validation(TwinRobot(n, p, noise=noise, seed=s), method,
-                                             ValidationSettings(approach="bend"))
-                              .summary()["mean_pct_error"] for s in seeds])) for n in sizes}
+    noise = noise.scaled(noise_scale)
+    return {n: [float(run_validation(TwinRobot(n, p, noise=noise, seed=s), method,
+                                     ValidationSettings(approach="bend"))
+                      .summary()["mean_pct_error"]) for s in seeds] for n in sizes}
 
 
-def bendmap_pct(p: TwinParams, sizes: list[int], seeds: list[int]) -> dict[tuple[int, str], float]:
-    """bendmap's method (hysteresis map and re-centring gains from ``p``'s reference sweeps) on
-    ``p``'s twin: mean % error over the seeds per (size, approach)."""
+def _pct_text(v: list[float], per_seed: bool) -> str:
+    return f"{np.mean(v):.2f}" + (" (" + ", ".join(f"{x:.2f}" for x in v) + ")"
+                                   if per_seed else "")
+
+
+def bendmap_pct(p: TwinParams, sizes: list[int], seeds: list[int],
+                noise: NoiseModel = DEFAULT_NOISE) -> dict[tuple[int, str], float]:
+    """bendmap's method (hysteresis map and re-centring gains from ``p``'s reference sweeps,
+    drawn with ``noise``) on ``p``'s twin (the same noise): mean % error over the seeds per
+    (size, approach)."""
     from bendmap.twin.generate import sweeps_from_twin
-    from bendmap.twin.noise import DEFAULT_NOISE
     from bendmap.twin.robot import TwinRobot
     from bendmap.validation.protocol import ValidationSettings, run_validation
     from bendmap.validation.runs import methods_for_sweeps
 
-    method = methods_for_sweeps(sweeps_from_twin(p))[1]
-    return {(n, ap): float(np.mean([run_validation(TwinRobot(n, p, noise=DEFAULT_NOISE, seed=s),
+    method = methods_for_sweeps(sweeps_from_twin(p, noise=noise))[1]
+    return {(n, ap): float(np.mean([run_validation(TwinRobot(n, p, noise=noise, seed=s),
                                                    method, ValidationSettings(approach=ap))
                                     .summary()["mean_pct_error"] for s in seeds]))
             for n in sizes for ap in ("bend", "mixed", "sequence")}
@@ -132,31 +143,34 @@ def _report(label: str, p: TwinParams, args: argparse.Namespace) -> None:
     tr = treads_deg(p)
     print("\nTreads [deg] at the 9 points (rows T_l 150 / 400 / 800 g; theta 8 / 12 / 16 deg): "
           + "; ".join(", ".join(f"{v:.2f}" for v in r) for r in tr) + f"; mean {tr.mean():.2f}")
-    rms, by_tl, smap = map_errors(p)
+    noise = load_noise(args.noise) if args.noise else DEFAULT_NOISE
+    if args.noise:
+        print(f"\nNoise model ({Path(args.noise).name}): {noise}")
+    rms, by_tl, smap = map_errors(p, noise=noise)
     print("\nMap from its own reference sweeps, Tables 4 / 5 / 6 T_s rel. RMS: "
           + " / ".join(f"{rms[n]:.2f}" for n in sorted(rms)) + " %; 1 unit by T_l "
           + " / ".join(f"{t:g}" for t in TL_G) + " g: "
           + " / ".join(f"{v:+.1f}" for v in by_tl) + " %")
     if args.sweep_seeds:
-        got = {sd: map_errors(p, sd)[0] for sd in args.sweep_seeds}
+        got = {sd: map_errors(p, sd, noise)[0] for sd in args.sweep_seeds}
         print("\nThe same map from other draws of the sweeps' scatter and noise (seed: Tables "
               "4 / 5 / 6 %; -1 noise free): " + "; ".join(
                   f"{sd}: " + " / ".join(f"{r[n]:.2f}" for n in sorted(r)) for sd, r in got.items())
               + "; mean of the noisy draws, Table 4: "
               + f"{np.mean([r[1] for sd, r in got.items() if sd != -1]):.2f}")
     if not args.no_validation:
-        v = validation_pct(p, smap, args.sizes, args.seeds)
+        v = validation_pct(p, smap, args.sizes, args.seeds, noise=noise)
         print(f"\nPaper's method on this twin (bend, seeds {args.seeds}): "
-              + " / ".join(f"{v[n]:.2f}" for n in args.sizes) + " % for "
+              + " / ".join(_pct_text(v[n], args.per_seed) for n in args.sizes) + " % for "
               + " / ".join(str(n) for n in args.sizes) + " units (published "
               + " / ".join(str(PUBLISHED_VALIDATION[n]["mean_pct_error"]) for n in args.sizes)
               + " %)")
         for f in args.noise_scales:
-            v = validation_pct(p, smap, args.sizes, args.seeds, f)
+            v = validation_pct(p, smap, args.sizes, args.seeds, f, noise)
             print(f"- validation twin's scatter and noise x {f:g} (same map): "
-                  + " / ".join(f"{v[n]:.2f}" for n in args.sizes) + " %")
+                  + " / ".join(_pct_text(v[n], args.per_seed) for n in args.sizes) + " %")
     if args.bendmap:
-        b = bendmap_pct(p, args.sizes, args.seeds)
+        b = bendmap_pct(p, args.sizes, args.seeds, noise)
         print(f"\nbendmap's method on this twin (seeds {args.seeds}; bend / mixed / sequence): "
               + "; ".join(f"{n} units " + " / ".join(f"{b[n, ap]:.2f}" for ap in
                                                       ("bend", "mixed", "sequence"))
@@ -177,6 +191,9 @@ def main() -> None:
     ap.add_argument("--sweep-seeds", type=int, nargs="*", default=[], metavar="S",
                     help="also fit the map to other draws of the reference sweeps (-1: noise "
                     "free)")
+    ap.add_argument("--noise", metavar="FILE", help="noise-model file of the reference sweeps "
+                    "and the validation twins (default: the twin's default noise)")
+    ap.add_argument("--per-seed", action="store_true", help="print every seed's error too")
     ap.add_argument("--bendmap", action="store_true",
                     help="also bendmap's method on the three protocols (slower)")
     args = ap.parse_args()

@@ -74,3 +74,31 @@ def test_overtravel_records_several_samples_at_the_stop():
         assert _bend_tail_at_stop(turned, 1, "unit", tl) == 1
     with pytest.raises(DataError, match="overtravel_g must be >= 0 g, got -1.0"):
         sweeps_from_twin(sizes=(1,), overtravel_g=-1.0)
+
+
+def test_assembly_scatter_is_one_draw_per_size_and_leaves_other_draws_alone(monkeypatch):
+    from dataclasses import replace
+
+    import bendmap.twin.generate as gen
+    from bendmap.twin.noise import DEFAULT_NOISE
+
+    seen = []
+    real = gen.joint_set_from_params
+    monkeypatch.setattr(gen, "joint_set_from_params",
+                        lambda p, chains, **kw: seen.append(kw["clearance_mult"]) or
+                        real(p, chains, **kw))
+    on = replace(NOISE_FREE, assembly_clearance_sd_deg=1.0)
+    sweeps_from_twin(sizes=(1, 2), tl_levels_g=(300.0, 700.0), noise=on, seed=5)
+    cm = seen[0]  # joints: 1-unit x 2 levels, then (distal, proximal) x 2 levels
+    np.testing.assert_array_equal(cm[[0, 1, 3, 5]], np.ones(4))
+    assert cm[2] == cm[4] != 1.0  # both 2-unit sweeps are the same assembled chain
+    # the trial scatter is drawn as before (the sensor noise is one stream over every sweep,
+    # in the increment order, so it moves once a 2-unit sweep changes length: switched off)
+    trials = replace(DEFAULT_NOISE, theta_sd_deg=0.0, force_sd_g=0.0)
+    a = sweeps_from_twin(sizes=(1, 2), tl_levels_g=(300.0,),
+                         noise=replace(trials, assembly_clearance_sd_deg=1.0), seed=5)
+    b = sweeps_from_twin(sizes=(1, 2), tl_levels_g=(300.0,), noise=trials, seed=5)
+    one_a, one_b = a.n_units == 1, b.n_units == 1
+    np.testing.assert_array_equal(a.theta_deg[one_a], b.theta_deg[one_b])
+    np.testing.assert_array_equal(a.ts_g[one_a], b.ts_g[one_b])
+    assert not np.array_equal(a.theta_deg[~one_a], b.theta_deg[~one_b])

@@ -8,6 +8,8 @@ from bendmap.twin.noise import (
     DEFAULT_NOISE,
     NOISE_FREE,
     NoiseModel,
+    assembly_clearance_mult,
+    noise_from_dict,
     noise_from_name,
     scatter_from_noise,
 )
@@ -45,3 +47,63 @@ def test_scatter_is_lognormal_with_mean_one():
     free = scatter_from_noise(NOISE_FREE, np.random.default_rng(3), 6)
     for mult in (free.friction, free.rod, free.clearance):
         np.testing.assert_array_equal(mult, np.ones(6))
+
+
+def test_assembly_scatter_is_off_by_default_and_scales():
+    assert DEFAULT_NOISE.assembly_clearance_sd_deg == 0.0
+    assert NOISE_FREE.assembly_clearance_sd_deg == 0.0
+    on = NoiseModel(assembly_clearance_sd_deg=1.2)
+    assert on.scaled(0.5).assembly_clearance_sd_deg == pytest.approx(0.6)
+    assert noise_from_dict({"assembly_clearance_sd_deg": 1.2}) == on
+    assert noise_from_dict({}) == DEFAULT_NOISE
+
+
+@pytest.mark.parametrize("bad, shown", [(-0.1, "-0.1"), (3.5, "3.5"), (float("nan"), "nan"),
+                                        ("1", "'1'"), (True, "True")])
+def test_bad_assembly_scatter_is_refused_in_one_line(bad, shown):
+    with pytest.raises(DataError, match=rf"^noise parameter assembly_clearance_sd_deg={shown} "
+                                        r"is outside 0..3$"):
+        NoiseModel(assembly_clearance_sd_deg=bad)
+
+
+def test_noise_file_errors_name_the_source_and_field():
+    with pytest.raises(DataError, match=r"^n.json: unknown noise field 'assembly_sd'; valid: "
+                                        r"friction_sd, .*assembly_clearance_sd_deg$"):
+        noise_from_dict({"assembly_sd": 1.0}, "n.json")
+    with pytest.raises(DataError, match=r"^n.json: noise parameter rod_sd=0.9 is outside "):
+        noise_from_dict({"rod_sd": 0.9}, "n.json")
+    with pytest.raises(DataError, match="n.json: expected a JSON object of noise fields, got list"):
+        noise_from_dict([1.0], "n.json")
+
+
+def test_assembly_shift_spares_the_proximal_joint_and_the_parent_stream():
+    noise = NoiseModel(assembly_clearance_sd_deg=1.0)
+    rng, ref = np.random.default_rng(5), np.random.default_rng(5)
+    m = assembly_clearance_mult(noise, rng, 3, 1.4)
+    assert m.shape == (3,) and m[2] == 1.0 and np.all(m[:2] != 1.0) and np.all(m >= 0)
+    # the shift is additive in degrees: (1.4 m - 1.4) / sd is the child's normal draw
+    z = np.random.default_rng(5).spawn(1)[0].standard_normal(2)
+    np.testing.assert_allclose(1.4 * m[:2] - 1.4, np.maximum(1.0 * z, -1.4), atol=1e-12)
+    assert rng.standard_normal() == ref.standard_normal()  # the parent's stream is untouched
+    np.testing.assert_array_equal(assembly_clearance_mult(noise, rng, 1, 1.4), [1.0])
+    np.testing.assert_array_equal(assembly_clearance_mult(DEFAULT_NOISE, rng, 3, 1.4), np.ones(3))
+    many = assembly_clearance_mult(NoiseModel(assembly_clearance_sd_deg=3.0),
+                                   np.random.default_rng(0), 2000, 1.4)
+    assert many.min() == 0.0  # shifts past the whole clearance leave none, never a negative one
+
+
+def test_noise_files_load_and_the_candidate_file_only_adds_assembly_scatter(tmp_path):
+    from dataclasses import replace
+    from pathlib import Path
+
+    from bendmap.twin.noise import NOISE_SCHEMA, load_noise
+
+    cand = load_noise(Path(__file__).resolve().parents[1] / "benchmarks" / "data"
+                      / "twin_noise_breakaway_seating.json")
+    assert cand.assembly_clearance_sd_deg > 0
+    assert replace(cand, assembly_clearance_sd_deg=0.0) == DEFAULT_NOISE
+    bad = tmp_path / "n.json"
+    bad.write_text('{"schema": "other", "noise": {}}')
+    with pytest.raises(DataError, match=rf"n.json: not a noise-model file \(expected schema "
+                                        rf"'{NOISE_SCHEMA}'\)"):
+        load_noise(bad)

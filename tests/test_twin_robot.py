@@ -90,3 +90,38 @@ def test_bad_inputs():
         TwinRobot(0)
     with pytest.raises(DataError, match="noise parameter theta_sd_deg=-1"):
         NoiseModel(theta_sd_deg=-1)
+
+
+def test_assembly_scatter_is_drawn_once_per_assembled_chain():
+    from dataclasses import replace
+
+    base = TwinRobot(2).params.clearance_deg
+    only = NoiseModel(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, assembly_clearance_sd_deg=1.0)
+    r = TwinRobot(2, noise=only, seed=3)
+    first = r.joint_set.clear_deg.copy()
+    assert first[1] == base and abs(first[0] - base) > 0.05  # the stacked (distal) joint moved
+    r.relax()
+    r.relax()
+    np.testing.assert_array_equal(r.joint_set.clear_deg, first)  # kept for every trial
+    assert TwinRobot(2, noise=only, seed=4).joint_set.clear_deg[0] != first[0]  # per assembly
+    # with the trial scatter on, the trial draws are the same bits as without the assembly's
+    on = replace(DEFAULT_NOISE, assembly_clearance_sd_deg=1.0)
+    a, b = TwinRobot(2, noise=on, seed=7), TwinRobot(2, noise=DEFAULT_NOISE, seed=7)
+    for _ in range(3):
+        a.relax()
+        b.relax()
+        ja, jb = a.joint_set, b.joint_set
+        np.testing.assert_array_equal(ja.fric_mm, jb.fric_mm)
+        np.testing.assert_array_equal(ja.clear_deg[1:], jb.clear_deg[1:])
+        assert ja.clear_deg[0] != jb.clear_deg[0]
+        assert a.measure_theta_deg() == b.measure_theta_deg()
+
+
+def test_assembly_scatter_off_gives_the_same_bits():
+    from dataclasses import replace
+
+    off = replace(DEFAULT_NOISE, assembly_clearance_sd_deg=0.0)
+    a, b = TwinRobot(3, noise=off, seed=2), TwinRobot(3, noise=DEFAULT_NOISE, seed=2)
+    for r in (a, b):
+        r.apply(400.0, 1100.0)
+    assert a.measure_theta_deg(5) == b.measure_theta_deg(5)

@@ -23,6 +23,7 @@ from bendmap.twin.model import joint_set_from_params
 from bendmap.twin.noise import (
     DEFAULT_NOISE,
     NoiseModel,
+    assembly_clearance_mult,
     force_readings_g,
     scatter_from_noise,
     theta_readings_deg,
@@ -57,7 +58,8 @@ def sweeps_from_twin(params: TwinParams | None = None, *, sizes: tuple[int, ...]
     tl_levels_g : tuple of float
         T_l levels [gf].
     noise : NoiseModel
-        Trial scatter (drawn once per sweep and joint) and sensor noise.
+        Trial scatter (drawn once per sweep and joint), assembly scatter (once per size: all
+        of a size's sweeps are one assembled chain) and sensor noise.
     seed : int
         Seed of ``numpy.random.default_rng``; the same seed gives the same table.
     record_every_g : float
@@ -89,8 +91,10 @@ def sweeps_from_twin(params: TwinParams | None = None, *, sizes: tuple[int, ...]
     n_joint = int(chains.sum())
     owner = np.repeat(np.arange(len(sims)), chains)
     sc = scatter_from_noise(noise, rng, n_joint)
+    built = {n: assembly_clearance_mult(noise, rng, n, p.clearance_deg) for n in sizes}
+    asm = np.concatenate([built[n] for n, _ in sims])  # one assembled chain per size
     js = joint_set_from_params(p, list(chains), friction_mult=sc.friction, rod_mult=sc.rod,
-                               clearance_mult=sc.clearance)
+                               clearance_mult=sc.clearance * asm)
     tl_sim = np.array([tl for _, tl in sims])
     theta = step_joints(js, np.zeros(n_joint), tl_sim[owner], tl_sim[owner]).theta_deg
     log.info("simulating %d sweeps on the twin (sizes %s)", len(sims), ",".join(map(str, sizes)))

@@ -13,10 +13,19 @@ item 4, once the validation protocol exists):
 - rod stiffness 3 % and clearance 8 %: machining tolerance of 1.2 mm holes and rod seating;
 - EM tracker 0.1 deg per reading: the NDI Aurora's specified orientation RMS (6-DOF);
 - force sensor 1.0 g sd and 0.5 g resolution: a small F/T sensor at ~1/300 N counts.
+
+Assembly scatter (``assembly_clearance_sd_deg``, off by default) is drawn once per assembled
+chain, not per trial: the bench's lower unit is bolted into the apparatus and the upper units
+are only placed on each other, rods threaded through, so where the rods engage in a joint
+between two upper units depends on how the stack was put together. Every joint but the
+proximal one (which sits on the bolted unit, as the one-unit bench's only joint does) gets a
+shift of its clearance, :func:`assembly_clearance_mult`.
 """
 
 from __future__ import annotations
 
+import numbers
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,7 +33,11 @@ import numpy as np
 from bendmap.errors import DataError
 
 __all__ = ["NoiseModel", "NOISE_FREE", "DEFAULT_NOISE", "Scatter", "scatter_from_noise",
-           "theta_readings_deg", "force_readings_g", "noise_from_name"]
+           "theta_readings_deg", "force_readings_g", "noise_from_name",
+           "assembly_clearance_mult", "noise_from_dict", "load_noise", "NOISE_SCHEMA"]
+
+#: Schema of a noise-model file (:func:`load_noise`).
+NOISE_SCHEMA = "bendmap.twin_noise/1"
 
 
 @dataclass(frozen=True)
@@ -42,6 +55,11 @@ class NoiseModel:
         Force sensor noise per reading [gf] (Gaussian).
     force_resolution_g : float
         Force sensor resolution [gf]; readings are rounded to it (0: not rounded).
+    assembly_clearance_sd_deg : float
+        Sd of the per-assembly shift of the clearance of every stacked joint (each joint of
+        a chain but the proximal one) [deg] (Gaussian; 0: off). Drawn once per assembled
+        chain (a :class:`~bendmap.twin.robot.TwinRobot`, one size of generated sweeps), kept
+        for all its trials (:func:`assembly_clearance_mult`).
     """
 
     friction_sd: float = 0.05
@@ -50,13 +68,15 @@ class NoiseModel:
     theta_sd_deg: float = 0.1
     force_sd_g: float = 1.0
     force_resolution_g: float = 0.5
+    assembly_clearance_sd_deg: float = 0.0
 
     def __post_init__(self) -> None:
         for name, hi in (("friction_sd", 0.5), ("rod_sd", 0.5), ("clearance_sd", 0.5),
                          ("theta_sd_deg", 2.0), ("force_sd_g", 50.0),
-                         ("force_resolution_g", 50.0)):
+                         ("force_resolution_g", 50.0), ("assembly_clearance_sd_deg", 3.0)):
             v = getattr(self, name)
-            if not 0.0 <= float(v) <= hi:
+            ok = isinstance(v, numbers.Real) and not isinstance(v, bool)
+            if not (ok and 0.0 <= float(v) <= hi):
                 raise DataError(f"noise parameter {name}={v!r} is outside 0..{hi:g}")
 
     def scaled(self, factor: float) -> NoiseModel:
@@ -65,7 +85,8 @@ class NoiseModel:
             raise DataError(f"noise scale {factor!r} is outside 0..10")
         return NoiseModel(self.friction_sd * factor, self.rod_sd * factor,
                           self.clearance_sd * factor, self.theta_sd_deg * factor,
-                          self.force_sd_g * factor, self.force_resolution_g)
+                          self.force_sd_g * factor, self.force_resolution_g,
+                          self.assembly_clearance_sd_deg * factor)
 
 
 NOISE_FREE = NoiseModel(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -78,6 +99,32 @@ def noise_from_name(name: str, scale: float = 1.0) -> NoiseModel:
     if name not in _NAMED:
         raise DataError(f"unknown noise model {name!r}; valid: {', '.join(_NAMED)}")
     return _NAMED[name].scaled(scale) if scale != 1.0 else _NAMED[name]
+
+
+def noise_from_dict(d: object, source: str = "noise") -> NoiseModel:
+    """A noise model from a JSON object of :class:`NoiseModel` fields (missing fields keep
+    their defaults); ``source`` names it in the errors."""
+    if not isinstance(d, dict):
+        raise DataError(f"{source}: expected a JSON object of noise fields, got {type(d).__name__}")
+    known = tuple(NoiseModel.__dataclass_fields__)
+    for k in d:
+        if k not in known:
+            raise DataError(f"{source}: unknown noise field {k!r}; valid: {', '.join(known)}")
+    try:
+        return NoiseModel(**d)
+    except DataError as exc:
+        raise DataError(f"{source}: {exc}") from None
+
+
+def load_noise(path: str | os.PathLike[str]) -> NoiseModel:
+    """A noise model from a JSON file ``{"schema": NOISE_SCHEMA, "noise": {field: value}}``
+    (other top-level keys, e.g. a ``note``, are ignored)."""
+    from bendmap.fileio import json_from_file
+
+    doc, source = json_from_file(path, "noise model"), str(path)
+    if not isinstance(doc, dict) or doc.get("schema") != NOISE_SCHEMA:
+        raise DataError(f"{source}: not a noise-model file (expected schema {NOISE_SCHEMA!r})")
+    return noise_from_dict(doc.get("noise"), source)
 
 
 @dataclass(frozen=True)
@@ -96,6 +143,28 @@ def scatter_from_noise(noise: NoiseModel, rng: np.random.Generator, n_joints: in
         return np.exp(sd * z - 0.5 * sd**2) if sd > 0 else np.ones(n_joints)
 
     return Scatter(draw(noise.friction_sd), draw(noise.rod_sd), draw(noise.clearance_sd))
+
+
+def assembly_clearance_mult(noise: NoiseModel, rng: np.random.Generator, n_units: int,
+                            clearance_deg: float) -> np.ndarray:
+    """Clearance multipliers of one assembled chain of ``n_units`` joints, distal first [-].
+
+    Each stacked joint (all but the proximal, last one) gets its clearance shifted by
+    ``assembly_clearance_sd_deg * z`` (``z`` standard normal), floored at no clearance; the
+    multiplier is the shifted clearance over ``clearance_deg``. The shifts come from a
+    generator spawned from ``rng`` (``Generator.spawn``), which leaves ``rng``'s own stream
+    where it was: the trial scatter and sensor noise drawn from it are the same bits with the
+    assembly scatter on or off. Off (sd 0): all ones, nothing spawned.
+    """
+    out = np.ones(int(n_units))
+    sd = noise.assembly_clearance_sd_deg
+    if sd == 0 or n_units < 2:
+        return out
+    if not clearance_deg > 0:
+        raise DataError(f"assembly scatter needs clearance_deg > 0, got {clearance_deg!r}")
+    shift = sd * rng.spawn(1)[0].standard_normal(int(n_units) - 1)
+    out[:-1] = np.maximum(clearance_deg + shift, 0.0) / clearance_deg
+    return out
 
 
 def theta_readings_deg(noise: NoiseModel, rng: np.random.Generator, theta_deg: np.ndarray,

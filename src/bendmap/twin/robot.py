@@ -10,7 +10,13 @@ from bendmap.sweeps.table import TENSION_RANGE_G
 from bendmap.twin.batch import theta_from_ramps
 from bendmap.twin.chain import StepResult, step_joints
 from bendmap.twin.model import JointSet, joint_set_from_params, regimes_from_state
-from bendmap.twin.noise import NOISE_FREE, NoiseModel, scatter_from_noise, theta_readings_deg
+from bendmap.twin.noise import (
+    NOISE_FREE,
+    NoiseModel,
+    assembly_clearance_mult,
+    scatter_from_noise,
+    theta_readings_deg,
+)
 from bendmap.twin.params import TwinParams, shipped_twin_params
 
 __all__ = ["TwinRobot"]
@@ -27,7 +33,9 @@ class TwinRobot:
         Physical parameters (default: the shipped calibration).
     noise : NoiseModel
         Trial scatter and sensor noise (default: none). Each :meth:`relax` starts a new
-        trial with freshly drawn scatter; angles are read through the tracker noise.
+        trial with freshly drawn scatter; angles are read through the tracker noise. The
+        robot is one assembled chain: its assembly scatter
+        (``noise.assembly_clearance_sd_deg``) is drawn once, here, and kept for every trial.
     seed : int, optional
         Seed of the robot's random generator (``numpy.random.default_rng``).
     step_g : float
@@ -44,6 +52,8 @@ class TwinRobot:
         if not 0 < step_g <= 50:
             raise DataError(f"step_g must be in (0, 50] g, got {step_g!r}")
         self._step_g = float(step_g)
+        self._assembly = assembly_clearance_mult(noise, self._rng, self._n,
+                                                 self._params.clearance_deg)
         self._tl = 0.0
         self._ts = 0.0
         self._js: JointSet = joint_set_from_params(self._params, [self._n])
@@ -80,7 +90,8 @@ class TwinRobot:
         """Straighten every unit at ``T_s = T_l`` (present T_l) and start a new trial."""
         sc = scatter_from_noise(self._noise, self._rng, self._n)
         self._js = joint_set_from_params(self._params, [self._n], friction_mult=sc.friction,
-                                         rod_mult=sc.rod, clearance_mult=sc.clearance)
+                                         rod_mult=sc.rod,
+                                         clearance_mult=sc.clearance * self._assembly)
         self._ts = self._tl
         self._state = step_joints(self._js, np.zeros(self._n), np.full(self._n, self._tl),
                                   np.full(self._n, self._tl))
