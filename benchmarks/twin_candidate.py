@@ -17,7 +17,7 @@ For each parameter set (Markdown tables to stdout):
     python3 benchmarks/twin_candidate.py [--params FILE ...] [--seeds 0 1 2 3 4] [--sizes 1 2 3]
                                          [--no-shipped] [--no-validation] [--bendmap]
                                          [--noise-scales F ...] [--sweep-seeds S ...]
-                                         [--noise FILE] [--per-seed]
+                                         [--noise FILE] [--per-seed] [--assembly-scan SD ...]
 
 ``--bendmap`` adds bendmap's method (the CLI default: hysteresis map, re-centring) on the
 bend, mixed and sequence protocols, built from the same regenerated sweeps: what shipping the
@@ -26,7 +26,9 @@ scatter and sensor noise are scaled (``NoiseModel.scaled``), the map kept;
 ``--sweep-seeds`` fits the map to other draws of the reference sweeps' scatter and noise.
 ``--noise FILE`` (a noise-model file, :func:`bendmap.twin.noise.load_noise`; default: the
 twin's default noise) is the scatter and noise of the reference sweeps, of their other draws
-and of every validation twin; ``--per-seed`` prints each seed's error beside the means.
+and of every validation twin; ``--per-seed`` prints each seed's error beside the means;
+``--assembly-scan`` repeats the map and the paper's method with the assembly scatter
+(``NoiseModel.assembly_clearance_sd_deg``) set to each value given.
 """
 
 from __future__ import annotations
@@ -129,6 +131,25 @@ def bendmap_pct(p: TwinParams, sizes: list[int], seeds: list[int],
             for n in sizes for ap in ("bend", "mixed", "sequence")}
 
 
+def _assembly_scan(p: TwinParams, noise: NoiseModel, args: argparse.Namespace) -> None:
+    """The paper's method with the assembly scatter set to each ``--assembly-scan`` sd (the
+    reference sweeps redrawn with it, the map refitted): one row per sd."""
+    from dataclasses import replace
+
+    print(f"\nAssembly scatter scan (paper's method, bend, seeds {args.seeds}; map from the "
+          "reference sweeps drawn with the same noise)\n")
+    print("| assembly sd [deg] | map Tables 4 / 5 / 6 [%] | "
+          + " | ".join(f"{n} unit{'s' * (n > 1)} [%]" for n in args.sizes) + " |")
+    print("| ---: | ---: |" + " ---: |" * len(args.sizes))
+    for sd in args.assembly_scan:
+        nz = replace(noise, assembly_clearance_sd_deg=sd)
+        rms, _, smap = map_errors(p, noise=nz)
+        v = validation_pct(p, smap, args.sizes, args.seeds, noise=nz)
+        print(f"| {sd:g} | " + " / ".join(f"{rms[n]:.2f}" for n in sorted(rms)) + " | "
+              + " | ".join(_pct_text(v[n], args.per_seed) for n in args.sizes) + " |",
+              flush=True)
+
+
 def _report(label: str, p: TwinParams, args: argparse.Namespace) -> None:
     t0 = time.perf_counter()
     print(f"\n## {label} (variant {p.variant}, kinetic_ratio {p.kinetic_ratio:.3f}, "
@@ -169,6 +190,8 @@ def _report(label: str, p: TwinParams, args: argparse.Namespace) -> None:
             v = validation_pct(p, smap, args.sizes, args.seeds, f, noise)
             print(f"- validation twin's scatter and noise x {f:g} (same map): "
                   + " / ".join(_pct_text(v[n], args.per_seed) for n in args.sizes) + " %")
+    if args.assembly_scan:
+        _assembly_scan(p, noise, args)
     if args.bendmap:
         b = bendmap_pct(p, args.sizes, args.seeds, noise)
         print(f"\nbendmap's method on this twin (seeds {args.seeds}; bend / mixed / sequence): "
@@ -194,6 +217,8 @@ def main() -> None:
     ap.add_argument("--noise", metavar="FILE", help="noise-model file of the reference sweeps "
                     "and the validation twins (default: the twin's default noise)")
     ap.add_argument("--per-seed", action="store_true", help="print every seed's error too")
+    ap.add_argument("--assembly-scan", type=float, nargs="*", default=[], metavar="SD",
+                    help="also the paper's method with the assembly scatter at each SD [deg]")
     ap.add_argument("--bendmap", action="store_true",
                     help="also bendmap's method on the three protocols (slower)")
     args = ap.parse_args()
