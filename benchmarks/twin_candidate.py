@@ -17,7 +17,8 @@ For each parameter set (Markdown tables to stdout):
     python3 benchmarks/twin_candidate.py [--params FILE ...] [--seeds 0 1 2 3 4] [--sizes 1 2 3]
                                          [--no-shipped] [--no-validation] [--bendmap]
                                          [--noise-scales F ...] [--sweep-seeds S ...]
-                                         [--noise FILE] [--per-seed] [--assembly-scan SD ...]
+                                         [--noise FILE] [--reference-noise FILE] [--per-seed]
+                                         [--assembly-scan SD ...]
 
 ``--bendmap`` adds bendmap's method (the CLI default: hysteresis map, re-centring) on the
 bend, mixed and sequence protocols, built from the same regenerated sweeps: what shipping the
@@ -26,9 +27,11 @@ scatter and sensor noise are scaled (``NoiseModel.scaled``), the map kept;
 ``--sweep-seeds`` fits the map to other draws of the reference sweeps' scatter and noise.
 ``--noise FILE`` (a noise-model file, :func:`bendmap.twin.noise.load_noise`; default: the
 twin's default noise) is the scatter and noise of the reference sweeps, of their other draws
-and of every validation twin; ``--per-seed`` prints each seed's error beside the means;
-``--assembly-scan`` repeats the map and the paper's method with the assembly scatter
-(``NoiseModel.assembly_clearance_sd_deg``) set to each value given.
+and of every validation twin; ``--reference-noise FILE`` sets the reference sweeps' apart
+(e.g. the default noise: the calibrated twin as the paper's own assembly); ``--per-seed``
+prints each seed's error beside the means; ``--assembly-scan`` repeats the map and the
+paper's method with the assembly scatter (``NoiseModel.assembly_clearance_sd_deg``) set to
+each value given.
 """
 
 from __future__ import annotations
@@ -131,19 +134,21 @@ def bendmap_pct(p: TwinParams, sizes: list[int], seeds: list[int],
             for n in sizes for ap in ("bend", "mixed", "sequence")}
 
 
-def _assembly_scan(p: TwinParams, noise: NoiseModel, args: argparse.Namespace) -> None:
+def _assembly_scan(p: TwinParams, noise: NoiseModel, ref: NoiseModel,
+                   args: argparse.Namespace) -> None:
     """The paper's method with the assembly scatter set to each ``--assembly-scan`` sd (the
-    reference sweeps redrawn with it, the map refitted): one row per sd."""
+    reference sweeps redrawn with it and the map refitted, unless ``--reference-noise``
+    fixes their noise): one row per sd."""
     from dataclasses import replace
 
     print(f"\nAssembly scatter scan (paper's method, bend, seeds {args.seeds}; map from the "
-          "reference sweeps drawn with the same noise)\n")
+          "reference sweeps drawn with the same noise, or with --reference-noise)\n")
     print("| assembly sd [deg] | map Tables 4 / 5 / 6 [%] | "
           + " | ".join(f"{n} unit{'s' * (n > 1)} [%]" for n in args.sizes) + " |")
     print("| ---: | ---: |" + " ---: |" * len(args.sizes))
     for sd in args.assembly_scan:
         nz = replace(noise, assembly_clearance_sd_deg=sd)
-        rms, _, smap = map_errors(p, noise=nz)
+        rms, _, smap = map_errors(p, noise=ref if args.reference_noise else nz)
         v = validation_pct(p, smap, args.sizes, args.seeds, noise=nz)
         print(f"| {sd:g} | " + " / ".join(f"{rms[n]:.2f}" for n in sorted(rms)) + " | "
               + " | ".join(_pct_text(v[n], args.per_seed) for n in args.sizes) + " |",
@@ -165,15 +170,16 @@ def _report(label: str, p: TwinParams, args: argparse.Namespace) -> None:
     print("\nTreads [deg] at the 9 points (rows T_l 150 / 400 / 800 g; theta 8 / 12 / 16 deg): "
           + "; ".join(", ".join(f"{v:.2f}" for v in r) for r in tr) + f"; mean {tr.mean():.2f}")
     noise = load_noise(args.noise) if args.noise else DEFAULT_NOISE
-    if args.noise:
-        print(f"\nNoise model ({Path(args.noise).name}): {noise}")
-    rms, by_tl, smap = map_errors(p, noise=noise)
+    ref = load_noise(args.reference_noise) if args.reference_noise else noise
+    if args.noise or args.reference_noise:
+        print(f"\nNoise model of the validation twins: {noise}; of the reference sweeps: {ref}")
+    rms, by_tl, smap = map_errors(p, noise=ref)
     print("\nMap from its own reference sweeps, Tables 4 / 5 / 6 T_s rel. RMS: "
           + " / ".join(f"{rms[n]:.2f}" for n in sorted(rms)) + " %; 1 unit by T_l "
           + " / ".join(f"{t:g}" for t in TL_G) + " g: "
           + " / ".join(f"{v:+.1f}" for v in by_tl) + " %")
     if args.sweep_seeds:
-        got = {sd: map_errors(p, sd, noise)[0] for sd in args.sweep_seeds}
+        got = {sd: map_errors(p, sd, ref)[0] for sd in args.sweep_seeds}
         print("\nThe same map from other draws of the sweeps' scatter and noise (seed: Tables "
               "4 / 5 / 6 %; -1 noise free): " + "; ".join(
                   f"{sd}: " + " / ".join(f"{r[n]:.2f}" for n in sorted(r)) for sd, r in got.items())
@@ -191,7 +197,7 @@ def _report(label: str, p: TwinParams, args: argparse.Namespace) -> None:
             print(f"- validation twin's scatter and noise x {f:g} (same map): "
                   + " / ".join(_pct_text(v[n], args.per_seed) for n in args.sizes) + " %")
     if args.assembly_scan:
-        _assembly_scan(p, noise, args)
+        _assembly_scan(p, noise, ref, args)
     if args.bendmap:
         b = bendmap_pct(p, args.sizes, args.seeds, noise)
         print(f"\nbendmap's method on this twin (seeds {args.seeds}; bend / mixed / sequence): "
@@ -216,6 +222,8 @@ def main() -> None:
                     "free)")
     ap.add_argument("--noise", metavar="FILE", help="noise-model file of the reference sweeps "
                     "and the validation twins (default: the twin's default noise)")
+    ap.add_argument("--reference-noise", metavar="FILE", help="noise-model file of the "
+                    "reference sweeps alone (default: --noise)")
     ap.add_argument("--per-seed", action="store_true", help="print every seed's error too")
     ap.add_argument("--assembly-scan", type=float, nargs="*", default=[], metavar="SD",
                     help="also the paper's method with the assembly scatter at each SD [deg]")
