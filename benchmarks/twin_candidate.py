@@ -118,16 +118,17 @@ def _pct_text(v: list[float], per_seed: bool) -> str:
 
 
 def bendmap_pct(p: TwinParams, sizes: list[int], seeds: list[int],
-                noise: NoiseModel = DEFAULT_NOISE) -> dict[tuple[int, str], float]:
+                noise: NoiseModel = DEFAULT_NOISE, ref: NoiseModel | None = None
+                ) -> dict[tuple[int, str], float]:
     """bendmap's method (hysteresis map and re-centring gains from ``p``'s reference sweeps,
-    drawn with ``noise``) on ``p``'s twin (the same noise): mean % error over the seeds per
-    (size, approach)."""
+    drawn with ``ref``, default ``noise``) on ``p``'s twin (scatter and noise ``noise``): mean
+    % error over the seeds per (size, approach)."""
     from bendmap.twin.generate import sweeps_from_twin
     from bendmap.twin.robot import TwinRobot
     from bendmap.validation.protocol import ValidationSettings, run_validation
     from bendmap.validation.runs import methods_for_sweeps
 
-    method = methods_for_sweeps(sweeps_from_twin(p, noise=noise))[1]
+    method = methods_for_sweeps(sweeps_from_twin(p, noise=noise if ref is None else ref))[1]
     return {(n, ap): float(np.mean([run_validation(TwinRobot(n, p, noise=noise, seed=s),
                                                    method, ValidationSettings(approach=ap))
                                     .summary()["mean_pct_error"] for s in seeds]))
@@ -199,7 +200,7 @@ def _report(label: str, p: TwinParams, args: argparse.Namespace) -> None:
     if args.assembly_scan:
         _assembly_scan(p, noise, ref, args)
     if args.bendmap:
-        b = bendmap_pct(p, args.sizes, args.seeds, noise)
+        b = bendmap_pct(p, args.sizes, args.seeds, noise, ref)
         print(f"\nbendmap's method on this twin (seeds {args.seeds}; bend / mixed / sequence): "
               + "; ".join(f"{n} units " + " / ".join(f"{b[n, ap]:.2f}" for ap in
                                                       ("bend", "mixed", "sequence"))
