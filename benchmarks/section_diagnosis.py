@@ -191,13 +191,13 @@ def _twin_loads(ch, tension, th):  # type: ignore[no-untyped-def]
 
 def _map_theta(ch, loads):  # type: ignore[no-untyped-def]
     """Every joint's map angle at its loads (with the composed map's onset rule)."""
-    from bendmap.statics.section_pass import _unit_theta
+    from bendmap.statics.section_pass import unit_theta
 
     arm, th = np.asarray(ch.arm_mm), np.zeros(ch.n_joints)
     for m, um in enumerate(ch.joint_maps()):
         a = arm[ch.section_of_joint[m]]
         s, lt = (loads[m, 1] + loads[m, 0] / a) / 2, (loads[m, 1] - loads[m, 0] / a) / 2
-        th[m] = np.sign(s - lt) * float(_unit_theta(um, np.array([min(s, lt)]),
+        th[m] = np.sign(s - lt) * float(unit_theta(um, np.array([min(s, lt)]),
                                                     np.array([max(s, lt)]))[0])
     return th
 

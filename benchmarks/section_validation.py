@@ -8,12 +8,15 @@ over the seeds' commanded rows) and the issue-12 ratios: composed(S=4) / compose
 <= 1.5) and isolated / composed at S = 4 (target >= 2), then the composed mean per target
 and the composed error of every section bend (signed: measured - target, mean over the seeds).
 With ``--ramp`` also ``composed, ramp``: the composed map's T_s from the ramp-aware commander
-from rest (``run_section_validation(..., release=calibrated_sections_release(desc))``).
+from rest (``run_section_validation(..., release=calibrated_sections_release(desc))``); with
+``--stuck-tendons`` also ``composed, ramp, stuck``: the same commander predicting with the
+tendons' stuck tensions along the ramp (``stuck_tendons=True``).
 
     python3 benchmarks/section_validation.py                  # S = 1..4, seeds 0 1 2
     python3 benchmarks/section_validation.py --sections 2 4 --seeds 0 --ramp
     python3 benchmarks/section_validation.py --sections 1 4 --calibration-seed 20250631
     python3 benchmarks/section_validation.py --sections 1 4 --sweeps-per-level 3
+    python3 benchmarks/section_validation.py --sections 1 4 --ramp --stuck-tendons
 """
 
 from __future__ import annotations
@@ -40,6 +43,8 @@ def main() -> None:
     ap.add_argument("--sections", type=int, nargs="+", default=[1, 2, 3, 4])
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     ap.add_argument("--ramp", action="store_true", help="also the ramp-aware commander")
+    ap.add_argument("--stuck-tendons", action="store_true",
+                    help="also the ramp-aware commander with the tendons' stuck tensions")
     ap.add_argument("--calibration-seed", type=int, default=None,
                     help="seed of the calibration sweeps (default: the reference dataset's)")
     ap.add_argument("--sweeps-per-level", type=int, default=1,
@@ -54,13 +59,16 @@ def main() -> None:
         desc = default_robot(s)
         t0 = time.perf_counter()
         smap = calibrated_sections_map(desc, args.calibration_seed, args.sweeps_per_level)
-        runs = [("composed", "composed", None), ("isolated", "isolated", None)]
+        runs = [("composed", "composed", None, False), ("isolated", "isolated", None, False)]
+        rel = calibrated_sections_release(desc, args.calibration_seed, args.sweeps_per_level)
         if args.ramp:
-            runs.append(("composed, ramp", "composed", calibrated_sections_release(
-                desc, args.calibration_seed, args.sweeps_per_level)))
-        for name, method, rel in runs:
+            runs.append(("composed, ramp", "composed", rel, False))
+        if args.stuck_tendons:
+            runs.append(("composed, ramp, stuck", "composed", rel, True))
+        for name, method, release, stuck in runs:
             rows = [r for seed in args.seeds for r in run_section_validation(
-                smap, method, description=desc, seed=seed, release=rel).rows]
+                smap, method, description=desc, seed=seed, release=release,
+                stuck_tendons=stuck).rows]
             ok = [r for r in rows if r.status == "ok"]
             a = np.array([r.abs_error_deg for r in ok])
             p = np.array([r.pct_error for r in ok])

@@ -102,6 +102,24 @@ def test_composed_can_command_from_rest_along_the_ramp(sections2, sections2_rele
         ts_for_target(other, "composed", t, rel)
 
 
+def test_composed_along_the_ramp_with_stuck_tendons(sections2, sections2_release):
+    """``stuck_tendons=True``: the commander's prediction with the tendons' stuck tensions
+    (``statics.section_tendons``) gives the T_s, and ``meta`` says so."""
+    from bendmap.statics.section_commander import SectionsState, command_from_state
+
+    robot, smap = sections2
+    rel = sections2_release[1]
+    res = run_section_validation(smap, "composed", description=robot, targets=TARGETS[1:2],
+                                 seed=3, release=rel, stuck_tendons=True)
+    assert res.meta["composed_command"] == "ramp, stuck tendons"
+    t = TARGETS[1]
+    cmd = command_from_state(rel, SectionsState(t.tl_g, t.tl_g, (0.0,) * 6), t.section_bend_deg,
+                             t.tl_g, n_sub=8, stuck_tendons=True)
+    assert [r.ts_g for r in res.rows] == list(cmd.ts_g)
+    np.testing.assert_allclose(cmd.section_bend_deg, t.section_bend_deg, atol=0.1)
+    assert res.summary()["mean_abs_error_deg"] < 2.5
+
+
 def test_grid_and_methods_are_checked(sections2):
     grid = targets_for(2)
     assert len(grid) == len(SECTION_TARGETS) and all(len(t.tl_g) == 2 for t in grid)

@@ -28,6 +28,7 @@ from numpy.typing import NDArray
 
 from bendmap.errors import DataError, InfeasibleError
 from bendmap.statics.section_release import SectionsRelease, theta_after_ramp
+from bendmap.statics.section_tendons import theta_after_ramp_tendons
 
 Floats = NDArray[np.float64]
 
@@ -89,20 +90,23 @@ def bends_from_theta(rel: SectionsRelease, theta_deg: Floats) -> Floats:
 
 
 def _predict(rel: SectionsRelease, state: SectionsState, tl: Floats, ts: Floats,
-             n_sub: int) -> Floats:
+             n_sub: int, stuck_tendons: bool = False) -> Floats:
     """Angles (Q, J) after ramping from ``state`` to ``tl`` (S, or Q, S) and each row of
-    ``ts`` (Q, S)."""
-    return theta_after_ramp(rel, np.asarray(state.tl_g), np.asarray(state.ts_g),
-                            np.asarray(state.theta_deg), np.broadcast_to(tl, ts.shape), ts, n_sub)
+    ``ts`` (Q, S); ``stuck_tendons``: with the tendons' stuck tensions
+    (:func:`~bendmap.statics.section_tendons.theta_after_ramp_tendons`)."""
+    after = theta_after_ramp_tendons if stuck_tendons else theta_after_ramp
+    return after(rel, np.asarray(state.tl_g), np.asarray(state.ts_g),
+                 np.asarray(state.theta_deg), np.broadcast_to(tl, ts.shape), ts, n_sub)
 
 
 def _search(rel: SectionsRelease, state: SectionsState, target: Floats, tl: Floats,
-            ts: Floats, ts_max_g: float, n_sub: int) -> tuple[Floats, Floats, float]:
+            ts: Floats, ts_max_g: float, n_sub: int, stuck_tendons: bool = False
+            ) -> tuple[Floats, Floats, float]:
     """Coordinate search of T_s (S,) from ``ts``: its angles and the largest section error."""
     s = len(ts)
 
     def cost(cands: Floats) -> tuple[Floats, Floats]:
-        th = _predict(rel, state, tl, cands, n_sub)
+        th = _predict(rel, state, tl, cands, n_sub, stuck_tendons)
         err = np.abs(bends_from_theta(rel, th) - target[None])
         return np.where(np.isfinite(err).all(1), err.max(1) + 1e-3 * err.sum(1), np.inf), th
 
@@ -120,11 +124,14 @@ def _search(rel: SectionsRelease, state: SectionsState, target: Floats, tl: Floa
 
 def command_from_state(rel: SectionsRelease, state: SectionsState, section_bend_deg: object,
                        tl_g: object, *, tol_deg: float = 0.1, allow_relax: bool = True,
-                       ts_max_g: float = 6000.0, n_sub: int = 8) -> SectionsCommand:
+                       ts_max_g: float = 6000.0, n_sub: int = 8,
+                       stuck_tendons: bool = False) -> SectionsCommand:
     """The command (module docstring) that brings the sections from ``state`` to
     ``section_bend_deg`` (S,) [deg] at ``tl_g`` (S, or one for all) [gf], as the map with
-    releasing branches predicts it. Raises :class:`InfeasibleError` when no route lands
-    within 1 deg of every target."""
+    releasing branches predicts it (``stuck_tendons``: with the tendons' stuck tensions along
+    the ramp, :mod:`bendmap.statics.section_tendons`; the state's tendons start at their
+    actuators' tensions, clipped into their bands). Raises :class:`InfeasibleError` when no
+    route lands within 1 deg of every target."""
     s = rel.smap.n_sections
     target = np.asarray(section_bend_deg, float).ravel()
     tl = np.broadcast_to(np.asarray(tl_g, float), (s,)).astype(float)
@@ -141,13 +148,14 @@ def command_from_state(rel: SectionsRelease, state: SectionsState, section_bend_
         ts_best = (exc.closest or {}).get("ts_g")
         start = np.asarray(ts_best, float) if ts_best is not None else tl.copy()
     routes = []
-    ts, th, err = _search(rel, state, target, tl, np.asarray(state.ts_g, float), ts_max_g, n_sub)
+    ts, th, err = _search(rel, state, target, tl, np.asarray(state.ts_g, float), ts_max_g, n_sub,
+                          stuck_tendons)
     routes.append(("stay", state, ts, th, err))
     if allow_relax and err > tol_deg:
-        relaxed_theta = _predict(rel, state, tl[None], tl[None], n_sub)[0]
+        relaxed_theta = _predict(rel, state, tl[None], tl[None], n_sub, stuck_tendons)[0]
         rest = SectionsState(tuple(tl), tuple(tl), tuple(np.nan_to_num(relaxed_theta)))
         ts_r, th_r, err_r = _search(rel, rest, target, tl, np.asarray(start, float), ts_max_g,
-                                    n_sub)
+                                    n_sub, stuck_tendons)
         routes.append(("relax_first", rest, ts_r, th_r, err_r))
     route, _, ts, th, err = min(routes, key=lambda r: r[4])
     if not err <= 1.0:

@@ -30,8 +30,8 @@ from bendmap.statics.unitmap import UnitMap
 
 Floats = NDArray[np.float64]
 
-__all__ = ["theta_from_pass", "unit_theta_partials", "first_stair", "first_stair_scalar",
-           "section_side"]
+__all__ = ["theta_from_pass", "unit_theta_partials", "unit_theta", "first_stair",
+           "first_stair_scalar", "section_side"]
 
 _DEG = np.pi / 180.0
 
@@ -147,7 +147,7 @@ def first_stair_scalar(k: LevelKernel, j: int, w: float, inv: float, th_on: floa
     return theta, d_lo, 1.0 / slope
 
 
-def _unit_theta(um: UnitMap, lo: Floats, hi: Floats) -> Floats:
+def unit_theta(um: UnitMap, lo: Floats, hi: Floats) -> Floats:
     """``um.theta_from_ts(lo, hi, errors="nan")`` of arrays without its argument checks,
     with the onset rule (:func:`first_stair`)."""
     bad = ~(np.isfinite(lo) & np.isfinite(hi)) | (lo < um.levels_g[0]) | (lo > um.levels_g[-1])
@@ -205,7 +205,7 @@ def theta_from_pass(maps: Sequence[UnitMap], section_of_joint: Sequence[int],
         ts_eq, tl_eq = (nor + mom / arm[j]) / 2, (nor - mom / arm[j]) / 2
         lo, hi = np.minimum(ts_eq, tl_eq), np.maximum(ts_eq, tl_eq)
         sgn = np.sign(ts_eq - tl_eq)
-        th = _unit_theta(maps[m], lo, hi)
+        th = unit_theta(maps[m], lo, hi)
         theta[:, m] = sgn * th
         if jacobian:
             d_ts, d_tl = _load_derivatives(arm, j, mu, h, side, cj, fs, dentry, dwrap - dentry)

@@ -167,10 +167,12 @@ def _std(x: np.ndarray) -> float:
 
 
 def ts_for_target(smap: SectionsMap, method: str, target: SectionTarget,
-                  release: SectionsRelease | None = None) -> np.ndarray:
+                  release: SectionsRelease | None = None, stuck_tendons: bool = False
+                  ) -> np.ndarray:
     """T_s of every section [gf] for ``target`` by ``method`` (InfeasibleError if none);
     ``composed`` with ``release`` (``smap`` with its releasing branches): the ramp-aware
-    command from rest (every section at ``T_s = T_l``, straight)."""
+    command from rest (every section at ``T_s = T_l``, straight), ``stuck_tendons``: its
+    prediction with the tendons' stuck tensions along the ramp."""
     check_section_method(method)
     bend, tl = np.array(target.section_bend_deg), np.array(target.tl_g)
     if len(bend) != smap.n_sections:
@@ -179,7 +181,8 @@ def ts_for_target(smap: SectionsMap, method: str, target: SectionTarget,
         if release.smap is not smap:
             raise DataError("release: the releasing branches belong to another map")
         rest = SectionsState(tuple(tl), tuple(tl), (0.0,) * release.n_joints)
-        cmd = command_from_state(release, rest, bend, tl, n_sub=RAMP_SUB_STEPS)
+        cmd = command_from_state(release, rest, bend, tl, n_sub=RAMP_SUB_STEPS,
+                                 stuck_tendons=stuck_tendons)
         return np.array(cmd.ts_g)
     if method == "composed":
         return smap.ts_from_section_bend(bend, tl, tol_deg=SOLVE_TOL_DEG)
@@ -240,10 +243,11 @@ def run_section_validation(smap: SectionsMap, method: str, *,
                            description: RobotDescription | None = None,
                            targets: Sequence[SectionTarget] | None = None, seed: int = 0,
                            noise_free: bool = False, window_samples: int = 20,
-                           robot_name: str = "twin", release: SectionsRelease | None = None
-                           ) -> SectionValidationResult:
+                           robot_name: str = "twin", release: SectionsRelease | None = None,
+                           stuck_tendons: bool = False) -> SectionValidationResult:
     """Run ``method`` on a fresh seeded twin per target (module docstring); ``release``:
-    ``composed`` commands by the ramp-aware commander (:func:`ts_for_target`)."""
+    ``composed`` commands by the ramp-aware commander (:func:`ts_for_target`, with
+    ``stuck_tendons``)."""
     from bendmap.twin.noise import DEFAULT_NOISE, NOISE_FREE
     from bendmap.twin.propagation import PropagationParams
     from bendmap.twin.section_robot import MultiSectionTwin
@@ -262,7 +266,7 @@ def run_section_validation(smap: SectionsMap, method: str, *,
     for i, tgt in enumerate(grid):
         tl = np.array(tgt.tl_g)
         try:
-            ts, status = ts_for_target(smap, method, tgt, release), "ok"
+            ts, status = ts_for_target(smap, method, tgt, release, stuck_tendons), "ok"
         except InfeasibleError as exc:
             ts, status = np.full(len(tl), np.nan), exc.reason
         measured = np.full(len(tl), np.nan)
@@ -282,5 +286,5 @@ def run_section_validation(smap: SectionsMap, method: str, *,
     meta: dict[str, Any] = {"seed": seed, "noise_free": bool(noise_free),
                             "window_samples": window_samples, "mu": smap.mu}
     if release is not None and method == "composed":
-        meta["composed_command"] = "ramp"
+        meta["composed_command"] = "ramp, stuck tendons" if stuck_tendons else "ramp"
     return SectionValidationResult(desc.n_sections, method, robot_name, tuple(rows), meta)
