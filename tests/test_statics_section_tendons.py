@@ -83,9 +83,9 @@ def test_a_falling_tendon_whose_path_is_held_keeps_its_tension_inside_the_band(b
         np.testing.assert_allclose(r2.entry_ts_g[k, 0, 0, 0], prev, rtol=1e-12)
     act_end = ts2[0, 0]
     # the old rule (every pair on the edge of its ramp direction) takes it hauled in
-    h_old = ramp_directions(rel.smap.chain, tl, ts2)[0, 0]
-    old = act_end * np.exp(-mu * h_old * np.log(e) / mu)
-    assert h_old == 1.0 and prev > old + 0.5 * drop_g / e
+    assert ramp_directions(rel.smap.chain, tl, ts2)[0, 0] == 1.0
+    old = act_end / e  # its lower edge
+    assert prev > old + 0.5 * drop_g / e
     if drop_g > act_end * (e * e - 1):  # a drop past the band's width ends on its upper edge
         np.testing.assert_allclose(prev, act_end * e)
     else:  # a small drop: the tendon keeps the tension it had
