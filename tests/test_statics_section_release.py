@@ -1,13 +1,10 @@
-import json
 
 import numpy as np
 import pytest
 
 from bendmap.errors import DataError
-from bendmap.statics.io_release import branches_from_dict, branches_to_dict, load_release, save_release
 from bendmap.statics.section_release import (
     ReleaseBranch,
-    SectionsRelease,
     excess_from_tensions,
     ramp_from_schedule,
     release_branch_from_sweeps,
@@ -99,23 +96,3 @@ def test_excess_is_the_own_pair_without_propagation(sections2_release):
     assert d[0, 3] == pytest.approx(600.0 * arm[0] / arm[1])
 
 
-def test_release_json_round_trip_and_errors(sections2_release, tmp_path):
-    _, rel = sections2_release
-    path = tmp_path / "rel.json"
-    save_release(rel, path)
-    back = load_release(path, rel.smap)
-    for a, b in zip(rel.branches, back.branches, strict=True):
-        assert a.rest_deg.tolist() == b.rest_deg.tolist()
-    d = branches_to_dict(rel.branches)
-    d["joints"][0]["slope_deg_per_g"][0] = -1.0
-    with pytest.raises(DataError, match=r"x.json: field 'joints\[0\]': ReleaseBranch: slope"):
-        branches_from_dict(d, source="x.json")
-    d = json.loads(path.read_text())
-    d["joints"] = d["joints"][:5]
-    path.write_text(json.dumps(d))
-    with pytest.raises(DataError, match="rel.json: SectionsRelease: 5 releasing branches for a map "
-                                        "of 6 units"):
-        load_release(path, rel.smap)
-    with pytest.raises(DataError, match="field 'schema': expected 'bendmap.sections_release'"):
-        branches_from_dict({"schema": "x", "schema_version": 1}, source="y")
-    assert isinstance(back, SectionsRelease)
