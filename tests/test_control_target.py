@@ -247,3 +247,32 @@ def test_a_tempered_cloud_reaches_where_the_collapsed_one_stops_at_step_floor(be
         out[floor] = ctl.reach(robot, "distal", 16.0, 800.0)
     assert out[0.0].reason == "step_floor" and abs(out[0.0].error_deg) > 0.1
     assert out[0.25].reached and out[0.25].commands <= 4
+
+
+@pytest.mark.parametrize("on", [False, True])
+def test_after_a_correction_lands_farther_only_sure_ones_are_taken(bendmap_method, monkeypatch,
+                                                                    on):
+    # scripted readings 12 deg target: the feed-forward reads 11.0, the first correction
+    # 10.0 (farther by 1 deg), then closer each time; the particles' choice is replaced by
+    # the first candidate, so only the threshold each call is given differs
+    from bendmap.control import target
+
+    thresholds = []
+
+    def first(pc, paths, *args, sure, **kw):
+        thresholds.append(sure(1))
+        return paths[0]
+
+    monkeypatch.setattr(target, "best_path", first)
+    readings = iter([11.0, 10.0, 10.3, 10.6, 10.9, 11.2, 11.5, 11.8])
+    robot = TwinRobot(1, noise=DEFAULT_NOISE, seed=0)
+    ctl = _controller(bendmap_method, 1, strict_after_worse=on, dip_units=0)
+    _start(robot, ctl, 400.0)
+    res = ctl.reach(robot, "unit", 12.0, 400.0, measure=lambda: {"unit": next(readings)})
+    s = ctl.settings
+    assert res.commands == s.max_commands and len(thresholds) >= 4
+    assert thresholds[0] == s.sure_loose_for(1) < s.sure_strict  # nothing went wrong yet
+    # the second call comes after the landing 1 deg farther: strict from then on when on;
+    # off, loose until the end of the budget
+    assert thresholds[1] == (s.sure_strict if on else s.sure_loose_for(1))
+    assert (set(thresholds[1:]) == {s.sure_strict}) == on

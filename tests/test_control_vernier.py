@@ -120,3 +120,13 @@ def test_the_loose_threshold_is_per_chain_size():
 def test_bad_per_size_thresholds_are_refused_in_one_line(pairs, match):
     with pytest.raises(DataError, match=match):
         ControlSettings(sure_loose_by_units=pairs)
+
+
+def test_strict_after_worse_makes_every_threshold_strict_once_a_correction_landed_farther():
+    s = ControlSettings(strict_after_worse=True)
+    assert s.sure_rule(0, 3, worse=True)(1) == s.sure_rule(0, 1, worse=True)(2) == s.sure_strict
+    assert s.sure_rule(0, 3)(1) == s.sure_loose_for(3) < s.sure_strict
+    off = ControlSettings(strict_after_worse=False)
+    assert off.sure_rule(0, 3, worse=True)(1) == off.sure_loose_for(3)  # off: ignored
+    with pytest.raises(DataError, match=r"strict_after_worse must be true or false, got 1"):
+        ControlSettings(strict_after_worse=1)  # type: ignore[arg-type]

@@ -102,6 +102,11 @@ class ControlSettings:
         The smallest chain that tempers its weights (``ess_floor``) and takes the loose rule
         (``sure_loose``); smaller chains keep the untempered weights and ``sure_strict`` for
         every correction (1..3; 1: every chain).
+    strict_after_worse : bool
+        Once a correction of a target has landed farther from it than the error before it (by
+        more than the dead band), every further correction of that target needs
+        ``sure_strict`` (:meth:`sure_rule`, ``worse``): the cloud was wrong where it was only
+        likely, and more likely-but-unsure corrections walk the joint off.
     """
 
     tolerance_deg: float = 0.1
@@ -123,6 +128,7 @@ class ControlSettings:
     sure_reserve: int = 2
     ess_floor: float = 0.25
     tempered_units: int = 1
+    strict_after_worse: bool = False
 
     def __post_init__(self) -> None:
         for name, lo, hi in (("max_commands", 1, 100), ("settle_samples", 0, 1000),
@@ -145,6 +151,9 @@ class ControlSettings:
         _check("sure_strict", self.sure_strict, 0.0, 1.0)
         _check("sure_loose", self.sure_loose, 0.0, 1.0)
         _check("ess_floor", self.ess_floor, 0.0, 1.0)
+        if not isinstance(self.strict_after_worse, bool):
+            raise DataError("ControlSettings.strict_after_worse must be true or false, got "
+                            f"{self.strict_after_worse!r}")
         self._check_by_units()
 
     def _check_by_units(self) -> None:
@@ -180,10 +189,14 @@ class ControlSettings:
         loose = left >= self.sure_reserve and n_units >= self.tempered_units
         return self.sure_loose_for(n_units) if loose else self.sure_strict
 
-    def sure_rule(self, commands_sent: int, n_units: int = 1) -> Callable[[int], float]:
+    def sure_rule(self, commands_sent: int, n_units: int = 1, *, worse: bool = False
+                  ) -> Callable[[int], float]:
         """``sure`` of :func:`bendmap.control.vernier.best_path` after ``commands_sent``
         commands of an ``n_units`` chain: the threshold for a path of that many set-points
-        (:meth:`sure_from_left`)."""
+        (:meth:`sure_from_left`); ``sure_strict`` for every path once a correction of the
+        target landed farther (``worse``) where ``strict_after_worse`` is on."""
+        if worse and self.strict_after_worse:
+            return lambda points: self.sure_strict
         left = self.max_commands - commands_sent
         return lambda points: self.sure_from_left(left - points, n_units)
 

@@ -59,6 +59,7 @@ class _Trial:
     hist: list[tuple[float, float]] = field(default_factory=list)
     step_deg: dict[str, float] = field(default_factory=lambda: {"bend": 1.0, "release": 1.0})
     step_g: float = 0.0
+    worse: bool = False
 
 
 @dataclass
@@ -214,7 +215,7 @@ class ClosedLoopController:
         assert self.particles is not None
         s = self.settings
         detours = t.n + 2 <= s.max_commands
-        sure = s.sure_rule(t.n, self.n_units)
+        sure = s.sure_rule(t.n, self.n_units, worse=t.worse)
         args = (self.particles, self.units.index(t.unit), t.theta, s.tolerance_deg,
                 t.theta - t.meas[t.unit])
         path = best_path(args[0], candidate_paths(t.tl, t.ts_now, t.cap, detours=detours),
@@ -255,6 +256,8 @@ class ClosedLoopController:
         t.n += 1
         before = t.meas[t.unit]
         t.meas = self._read(robot, read, t.seen)
+        if abs(t.theta - t.meas[t.unit]) > abs(t.theta - before) + self.settings.dead_band_deg:
+            t.worse = True  # landed farther than it was: the cloud was wrong
         self._commit(t.unit, t.theta, t.tl, ts_next, branch, t.meas)
         if abs(t.meas[t.unit] - before) > self.settings.dead_band_deg:
             self._learn(t.br, t.tl, ts_next, branch, t.meas[t.unit])
