@@ -123,7 +123,8 @@ def test_bad_per_size_thresholds_are_refused_in_one_line(pairs, match):
 
 
 def test_strict_after_worse_makes_every_threshold_strict_once_a_correction_landed_farther():
-    s = ControlSettings(strict_after_worse=True)
+    s = ControlSettings()  # on by default (docs/control.md, seeds 0-4 and 5-9)
+    assert s.strict_after_worse
     assert s.sure_rule(0, 3, worse=True)(1) == s.sure_rule(0, 1, worse=True)(2) == s.sure_strict
     assert s.sure_rule(0, 3)(1) == s.sure_loose_for(3) < s.sure_strict
     off = ControlSettings(strict_after_worse=False)

@@ -106,7 +106,8 @@ class ControlSettings:
         Once a correction of a target has landed farther from it than the error before it (by
         more than the dead band), every further correction of that target needs
         ``sure_strict`` (:meth:`sure_rule`, ``worse``): the cloud was wrong where it was only
-        likely, and more likely-but-unsure corrections walk the joint off.
+        likely, and more likely-but-unsure corrections walk the joint off (on by default;
+        docs/control.md measures it against off).
     """
 
     tolerance_deg: float = 0.1
@@ -128,7 +129,7 @@ class ControlSettings:
     sure_reserve: int = 2
     ess_floor: float = 0.25
     tempered_units: int = 1
-    strict_after_worse: bool = False
+    strict_after_worse: bool = True
 
     def __post_init__(self) -> None:
         for name, lo, hi in (("max_commands", 1, 100), ("settle_samples", 0, 1000),
