@@ -10,7 +10,9 @@ the R = 40 mm arc (Algorithm 1) planned, open-loop reached and closed-loop reach
 builds its own seeded twins). ``--control NAME=VALUE ...`` overrides the closed loop's
 :class:`~bendmap.control.settings.ControlSettings` (``dip_units=2 sure_loose_by_units=``:
 the loop before the per-size thresholds and three-unit dips; ``ess_floor=0 sure_loose=0.8
-sure_loose_by_units=``: the untempered loop with the fixed rule; for side-by-side runs).
+sure_loose_by_units=``: the untempered loop with the fixed rule; ``strict_after_worse=false``:
+the loop before the strict-after-worse rule; for side-by-side runs). The closed loop's mean
+is printed with three decimals (a cell can sit at the 1.0 % target's edge).
 ``--diagnose`` adds, per case, the particles' median effective sample size and the stuck
 targets a candidate path would land closer on the true twin. Each line ends with
 the closed loop's share of the mean % error by why a target ended (``reached``, ``step_floor``,
@@ -188,7 +190,7 @@ def validation_table(seeds: list[int], sizes: list[int], approaches: list[str],
                     share[k] = share.get(k, 0.0) + v / len(res)
             why = ", ".join(f"{k} {v:.2f}" for k, v in sorted(share.items(), key=lambda x: -x[1]))
             lines.append(f"| {n} | {a} | {m['paper']:.1f} | {m['bendmap']:.1f} | "
-                         f"{m['closed-loop']:.2f} | {np.mean([v[1] for v in cl]):.1f} / "
+                         f"{m['closed-loop']:.3f} | {np.mean([v[1] for v in cl]):.1f} / "
                          f"{max(v[2] for v in cl)} | {why} |")
     return "\n".join(lines)
 
