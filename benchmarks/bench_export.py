@@ -1,4 +1,4 @@
-"""Inverse and forward statics: numpy (batched) vs the compiled C export, side by side.
+"""Inverse and forward statics: bendmap (batched; numpy and numba kernels) vs the C export.
 
     python3 benchmarks/bench_export.py [--n 1000000] [--rounds 7]
 
@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import argparse
 import ctypes
+import importlib.util
+import os
 import subprocess
 import tempfile
 import time
@@ -99,12 +101,27 @@ def _build(tmp: Path, source: Path):
     return libs, drivers, counting
 
 
+#: bendmap's kernels (``BENDMAP_KERNEL``): numpy always, numba where installed. The inverse
+#: takes the compiled path (bendmap.statics._numba_inverse) on numba; the forward is numpy on
+#: both.
+KERNELS = ("numpy",) + (("numba",) if importlib.util.find_spec("numba") else ())
+
+
 def _round(name, np_fn, libs, drivers, files, m, n, a, b):
     """One round: every variant once, wall times per query [s]."""
     out = {}
-    t0 = time.perf_counter()
-    np_fn()
-    out["numpy"] = (time.perf_counter() - t0) / n
+    before = os.environ.get("BENDMAP_KERNEL")
+    try:
+        for kernel in KERNELS:  # bendmap's batched call on each of its kernels
+            os.environ["BENDMAP_KERNEL"] = kernel
+            t0 = time.perf_counter()
+            np_fn()
+            out[kernel] = (time.perf_counter() - t0) / n
+    finally:
+        if before is None:
+            os.environ.pop("BENDMAP_KERNEL", None)
+        else:
+            os.environ["BENDMAP_KERNEL"] = before
     for label, c in libs.items():
         fn = c.ts_from_theta if name == "inverse" else c.theta_from_ts
         t0 = time.perf_counter()
@@ -145,14 +162,14 @@ def main() -> None:
             bench = f"{name} statics ({args.n:.0e})"
             for key in rounds[0]:
                 per = median([r[key] for r in rounds])
-                ratios = {ref: median([r["numpy"] / r[ref] for r in rounds])
+                ratios = {ref: median([r[key] / r[ref] for r in rounds])
                           for ref in ("C -O2", "C -O3 -march=native")}
-                label = {"numpy": "numpy batched"}.get(key, key + " batch")
-                if key == "numpy":
+                if key in KERNELS:
+                    label = f"bendmap batched ({key} kernel)"
                     rows += [row(bench, label, per * 1e9, "ns/query", ratio=v,
-                                 ratio_to=f"numpy / {ref}") for ref, v in ratios.items()]
+                                 ratio_to=f"{key} / {ref}") for ref, v in ratios.items()]
                 else:
-                    rows.append(row(bench, label, per * 1e9, "ns/query",
+                    rows.append(row(bench, key + " batch", per * 1e9, "ns/query",
                                     ratio=median([r[key] / r["C -O2"] for r in rounds]),
                                     ratio_to="of C -O2"))
             rows += _per_query_rows(name, um, libs["-O2"], m, a, b)

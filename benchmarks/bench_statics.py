@@ -18,6 +18,7 @@ import _bench  # noqa: F401  (puts src on sys.path)
 import numpy as np
 from _bench import emit, interleaved_times_s, median, median_ratio, row
 
+from bendmap._compiled import backend
 from bendmap.reference import reference_map, reference_sweeps
 from bendmap.statics.map import map_from_sweeps
 
@@ -93,7 +94,7 @@ def _batch_rows(smap, um, theta, tl, rounds):
     b = f"statics batched ({n:.0e})"
     back = um.theta_from_ts(tl, ts)
     return [
-        row(b, "inverse (numpy)", 1e-6 / per["inverse"], "M queries/s",
+        row(b, f"inverse ({backend()} kernel)", 1e-6 / per["inverse"], "M queries/s",
             ratio=ratio[len(ratio) // 2], ratio_to="faster than the Horner loop"),
         row(b, "forward, one unit", 1e-6 / per["forward"], "M queries/s"),
         row(b, "forward, 3-unit chain", 1e-6 / per["chain"], "M queries/s",

@@ -4,6 +4,7 @@ Level 100 g: T_s = 100 + 10 theta on [2, 10] deg; level 200 g: T_s = 300 + 20 th
 [4, 8] deg. At T_l = 150 g the feasible range is [3, 9] deg and T_s = 200 + 15 theta.
 """
 
+import importlib.util
 import math
 
 import numpy as np
@@ -156,3 +157,34 @@ def test_feasibility_codes_follow_the_overwrite_rule_on_the_reference_map():
         with np.errstate(invalid="ignore"):
             ts = um.ts_from_theta(th, tl, errors="nan")
         assert np.array_equal(np.isnan(ts), got != 0)
+
+
+@pytest.mark.skipif(importlib.util.find_spec("numba") is None, reason="numba not installed")
+def test_compiled_batched_inverse_has_the_numpy_path_s_bits_on_the_reference_map(monkeypatch):
+    """bendmap.statics._numba_inverse against the numpy path: every T_s and every NaN the same
+    (all four pieces, outside the levels, at the levels, non-finite; raise, nan, extrapolate)."""
+    from bendmap.reference import reference_map
+
+    rng = np.random.default_rng(11)
+    for um in reference_map().unit_maps:
+        n = 5000
+        tl = rng.uniform(um.levels_g[0] - 100, um.levels_g[-1] + 100, n)
+        lo, hi = um.theta_range_deg(np.clip(tl, um.levels_g[0], um.levels_g[-1]))
+        th = lo - 3.0 + rng.uniform(0.0, 1.0, n) * (hi - lo + 6.0)
+        tl[::7] = um.levels_g[rng.integers(0, um.levels_g.size, tl[::7].size)]
+        tl[::97], th[::89], tl[::101], th[::103] = np.nan, np.inf, -np.inf, np.nan
+        got = {}
+        for kernel in ("numba", "numpy"):
+            monkeypatch.setenv("BENDMAP_KERNEL", kernel)
+            with np.errstate(invalid="ignore"):
+                got[kernel] = [um.ts_from_theta(th, tl, errors="nan"),
+                               um.ts_from_theta(th, tl, errors="nan", extrapolate=True),
+                               um.ts_from_theta(th.reshape(50, 100), tl.reshape(50, 100),
+                                                errors="nan")]
+            with pytest.raises(InfeasibleError) as err, np.errstate(invalid="ignore"):
+                um.ts_from_theta(th, tl)
+            got[kernel].append(str(err.value))
+        for a, b in zip(got["numba"][:3], got["numpy"][:3], strict=True):
+            np.testing.assert_array_equal(a, b)
+        assert got["numba"][3] == got["numpy"][3]
+        assert np.isfinite(got["numba"][0]).sum() > n // 3  # feasible queries were compared

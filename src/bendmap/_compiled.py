@@ -2,7 +2,8 @@
 
 numba is optional (``pip install 'bendmap[fast]'``). The compiled kernels (the twin's ramps
 and sweeps, :mod:`bendmap.twin.kernel`; the surface bisections,
-:mod:`bendmap.hysteresis._numba_surface`) give the same bits as their numpy paths, which stay.
+:mod:`bendmap.hysteresis._numba_surface`; the batched inverse statics,
+:mod:`bendmap.statics._numba_inverse`) give the same bits as their numpy paths, which stay.
 ``BENDMAP_KERNEL`` chooses for all of them: ``auto`` (default: numba when it imports; a
 broken install warns and falls back), ``numba`` (required: a missing or broken numba raises
 with the install line) or ``numpy``. This module imports no bendmap package but ``errors``

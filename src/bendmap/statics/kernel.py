@@ -108,6 +108,8 @@ class LevelKernel:
         for a in (self.levels_g, self.cen, self.scl, self.brk, self.coef, self.dcoef):
             a.setflags(write=False)
         self._b0, self._b1, self._b2 = (np.ascontiguousarray(self.brk[:, k]) for k in range(3))
+        self.inv_dtl = 1.0 / np.diff(tl)  # interval_from_tl's factors (the compiled inverse)
+        self.inv_dtl.setflags(write=False)
         # a coarse table of every level on a common theta grid, to start the forward solve
         env_lo = min(c.theta_min_deg for c in curves)
         env_hi = max(c.theta_max_deg for c in curves)

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from bendmap._compiled import compiled
 from bendmap.errors import DataError, InfeasibleError
 from bendmap.statics.curve import CurveFit
 from bendmap.statics.kernel import LevelKernel
@@ -242,11 +243,19 @@ class UnitMap:
         th_a, tl_a = th_b.ravel(), tl_b.ravel()
         ts = np.empty(th_a.size)
         codes = np.empty(th_a.size, dtype=np.int8)
-        for a in range(0, th_a.size, _CHUNK):  # cache-sized blocks
-            b = a + _CHUNK
-            jj, ww = k.interval(tl_a[a:b])
-            ts[a:b] = k.blend_ts(jj, ww, th_a[a:b])
-            codes[a:b] = self._codes(th_a[a:b], tl_a[a:b], jj, ww)
+        if compiled():  # the same bits, query by query (bendmap.statics._numba_inverse)
+            from bendmap.statics._numba_inverse import inverse_batch
+
+            c = self._tables
+            inverse_batch(th_a, tl_a, k.levels_g, k.inv_dtl, k._b0, k._b1, k._b2, k.cen, k.scl,
+                          k.coef, self.theta_onset_deg, c.d_onset_deg, self.theta_max_deg,
+                          c.d_max_deg, c.tl_lo_g, c.tl_hi_g, ts, codes)
+        else:
+            for a in range(0, th_a.size, _CHUNK):  # cache-sized blocks
+                b = a + _CHUNK
+                jj, ww = k.interval(tl_a[a:b])
+                ts[a:b] = k.blend_ts(jj, ww, th_a[a:b])
+                codes[a:b] = self._codes(th_a[a:b], tl_a[a:b], jj, ww)
         if extrapolate:
             codes[codes != 4] = 0
         bad = codes != 0
