@@ -2,7 +2,13 @@ import pytest
 
 from bendmap import fileio
 from bendmap.errors import DataError
-from bendmap.fileio import atomic_write_text, folder_for_output, json_from_file, text_from_file
+from bendmap.fileio import (
+    atomic_write_json,
+    atomic_write_text,
+    folder_for_output,
+    json_from_file,
+    text_from_file,
+)
 
 
 def test_text_and_json_round_trip(tmp_path):
@@ -96,3 +102,24 @@ def test_csv_text_writes_floats_that_read_back_equal_and_non_finite_as_empty():
     assert float(back[1][1]) == 0.1 + 0.2 and back[1][2] == "a,b"
     assert back[2][1] == "" and back[3][1] == ""
     assert "#" not in fileio.csv_text(("i",), [[1]])
+
+
+def test_atomic_write_json_writes_the_json_text_and_refuses_nan_where_asked(tmp_path):
+    import json
+    import math
+
+    import pytest
+
+    from bendmap.errors import DataError
+
+    p = tmp_path / "doc.json"
+    doc = {"ts_g": [1.5, 2.0], "name": "unit"}
+    atomic_write_json(p, doc)
+    assert p.read_text() == json.dumps(doc, indent=1) + "\n"
+    atomic_write_json(p, doc, indent=2)
+    assert p.read_text() == json.dumps(doc, indent=2) + "\n"
+    with pytest.raises(ValueError, match="Out of range float values are not JSON compliant"):
+        atomic_write_json(p, {"x": math.nan}, allow_nan=False)
+    assert p.read_text() == json.dumps(doc, indent=2) + "\n"  # the old file is intact
+    with pytest.raises(DataError, match="cannot write"):
+        atomic_write_json(tmp_path / "missing" / "doc.json", doc)

@@ -21,7 +21,8 @@ from typing import Any
 from bendmap.errors import DataError
 
 __all__ = ["text_from_file", "json_from_file", "toml_from_file", "csv_rows_from_text",
-           "atomic_write_text", "atomic_write_bytes", "atomic_write_many", "folder_for_output",
+           "atomic_write_text", "atomic_write_json", "atomic_write_bytes", "atomic_write_many",
+           "folder_for_output",
            "sha256_of_file", "text_table", "csv_text"]
 
 
@@ -115,6 +116,13 @@ def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
     A failure at any point leaves an existing file at ``path`` untouched.
     """
     atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def atomic_write_json(path: str | os.PathLike[str], doc: Any, *, indent: int = 1,
+                      allow_nan: bool = True) -> None:
+    """``doc`` as JSON text (``indent``; NaN and infinities refused unless ``allow_nan``) and a
+    final newline, written by :func:`atomic_write_text`."""
+    atomic_write_text(path, json.dumps(doc, indent=indent, allow_nan=allow_nan) + "\n")
 
 
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:

@@ -18,7 +18,6 @@ gain; it is saved as JSON (atomically) and reused.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections.abc import Mapping, Sequence
@@ -29,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from bendmap.errors import DataError
-from bendmap.fileio import atomic_write_text
+from bendmap.fileio import atomic_write_json
 from bendmap.hardware.protocols import TrackerFrame
 from bendmap.hardware.quaternions import (
     quat_conjugate,
@@ -291,7 +290,7 @@ def theta_from_frame(frame: TrackerFrame, calibration: AngleCalibration, *,
 
 def save_calibration(path: str | os.PathLike[str], calibration: AngleCalibration) -> None:
     """Write a calibration as JSON, atomically."""
-    atomic_write_text(path, json.dumps(calibration.to_dict(), indent=2) + "\n")
+    atomic_write_json(path, calibration.to_dict(), indent=2)
 
 
 def load_calibration(path: str | os.PathLike[str]) -> AngleCalibration:

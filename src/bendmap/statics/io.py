@@ -12,7 +12,6 @@ file and the field.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from pathlib import Path
@@ -21,7 +20,7 @@ from typing import Any, TypeVar
 import numpy as np
 
 from bendmap.errors import DataError
-from bendmap.fileio import atomic_write_text, json_from_file
+from bendmap.fileio import atomic_write_json, json_from_file
 from bendmap.naming import check_direction, check_n_units, check_unit
 from bendmap.statics.curve import CurveFit, Piece
 from bendmap.statics.fitting import FitSettings
@@ -79,7 +78,7 @@ def map_to_dict(smap: StaticsMap) -> dict[str, Any]:
 def save_map(smap: StaticsMap, path: str | os.PathLike[str]) -> None:
     """Write a map as JSON, atomically (temp file + rename)."""
     # an unwritable path is a one-line DataError from the atomic writer, naming the path
-    atomic_write_text(path, json.dumps(map_to_dict(smap), indent=1, allow_nan=False) + "\n")
+    atomic_write_json(path, map_to_dict(smap), allow_nan=False)
 
 
 class _Fields:

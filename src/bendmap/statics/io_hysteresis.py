@@ -7,12 +7,11 @@ count, RMS residual, coefficients) and level ranges. Loading checks every field 
 
 from __future__ import annotations
 
-import json
 import os
 from typing import Any
 
 from bendmap.errors import DataError
-from bendmap.fileio import atomic_write_text, json_from_file
+from bendmap.fileio import atomic_write_json, json_from_file
 from bendmap.hysteresis.branchmap import RANGE_FIELDS, HysteresisMap, UnitBranches
 from bendmap.statics.io import _Fields, _names
 from bendmap.statics.mapcheck import check_unit_branches
@@ -26,7 +25,7 @@ HYSTERESIS_SCHEMA = "bendmap.hysteresis/1"
 def save_hysteresis_map(path: str | os.PathLike[str], hmap: HysteresisMap) -> None:
     """Write the map as versioned JSON, atomically."""
     doc = {"schema": HYSTERESIS_SCHEMA, "units": [u.to_dict() for _, u in sorted(hmap.units.items())]}
-    atomic_write_text(path, json.dumps(doc, indent=1) + "\n")
+    atomic_write_json(path, doc)
 
 
 def load_hysteresis_map(path: str | os.PathLike[str]) -> HysteresisMap:

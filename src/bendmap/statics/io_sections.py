@@ -11,14 +11,13 @@ of :mod:`bendmap.statics.io_release`), or null; the commander
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from bendmap.errors import DataError
-from bendmap.fileio import atomic_write_text, json_from_file
+from bendmap.fileio import atomic_write_json, json_from_file
 from bendmap.statics.io import check_schema, map_from_dict, map_to_dict
 from bendmap.statics.io_release import joints_from_list, joints_to_list
 from bendmap.statics.map import StaticsMap
@@ -110,8 +109,7 @@ def save_sections_map(smap: SectionsMap, path: str | os.PathLike[str],
                       release: SectionsRelease | None = None) -> None:
     """Write a multi-section map (with the releasing branches of ``release``) as JSON,
     atomically."""
-    atomic_write_text(path, json.dumps(sections_map_to_dict(smap, release), indent=1,
-                                       allow_nan=False) + "\n")
+    atomic_write_json(path, sections_map_to_dict(smap, release), allow_nan=False)
 
 
 def load_sections_release(path: str | os.PathLike[str]) -> SectionsRelease:

@@ -13,14 +13,13 @@ or from a tracker's reading. Errors name the file and the field.
 
 from __future__ import annotations
 
-import json
 import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from bendmap.errors import DataError
-from bendmap.fileio import atomic_write_text, json_from_file
+from bendmap.fileio import atomic_write_json, json_from_file
 from bendmap.statics.io import check_schema
 from bendmap.statics.section_commander import SectionsState
 
@@ -76,8 +75,7 @@ def state_from_dict(d: Any, unit_names: Sequence[str], n_sections: int, *,
 def save_state(state: SectionsState, unit_names: Sequence[str],
                path: str | os.PathLike[str]) -> None:
     """Write ``state`` as JSON, atomically."""
-    atomic_write_text(path, json.dumps(state_to_dict(state, unit_names), indent=1,
-                                       allow_nan=False) + "\n")
+    atomic_write_json(path, state_to_dict(state, unit_names), allow_nan=False)
 
 
 def load_state(path: str | os.PathLike[str], unit_names: Sequence[str], n_sections: int

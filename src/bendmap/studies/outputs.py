@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from bendmap.fileio import atomic_write_text
+from bendmap.fileio import atomic_write_json
 from bendmap.studies.montecarlo import RobotRow
 
 __all__ = ["json_ready", "write_summary", "write_histograms", "write_responses"]
@@ -28,7 +27,7 @@ def json_ready(obj: Any) -> Any:
 def write_summary(folder: Path, doc: dict[str, Any]) -> Path:
     """``summary.json`` (NaN as null)."""
     path = folder / "summary.json"
-    atomic_write_text(path, json.dumps(json_ready(doc), indent=2) + "\n")
+    atomic_write_json(path, json_ready(doc), indent=2)
     return path
 
 

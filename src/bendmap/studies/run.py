@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from bendmap.errors import DataError
-from bendmap.fileio import atomic_write_text, folder_for_output
+from bendmap.fileio import atomic_write_json, folder_for_output
 from bendmap.studies.engine import ProgressBar, client_for, map_rows
 from bendmap.studies.montecarlo import RobotRow
 from bendmap.studies.results import RowWriter, columns_of, rows_from_csv, write_rows_csv
@@ -48,7 +48,7 @@ def _check_folder(folder: Path, spec: dict[str, Any], fresh: bool) -> list[Robot
                             "another -o folder or --fresh to start over")
     elif rows_path.exists():
         raise DataError(f"{rows_path}: rows without study.json; use --fresh to start over")
-    atomic_write_text(spec_path, json.dumps(spec, indent=2) + "\n")
+    atomic_write_json(spec_path, spec, indent=2)
     return rows_from_csv(rows_path)
 
 

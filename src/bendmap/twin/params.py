@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from bendmap.errors import DataError
-from bendmap.fileio import atomic_write_text
+from bendmap.fileio import atomic_write_json
 
 __all__ = ["POSITIONS", "TwinParams", "check_twin_params", "dict_from_params",
            "load_twin_params", "save_twin_params", "shipped_twin_params", "twin_params_from_dict"]
@@ -217,7 +217,7 @@ def save_twin_params(path: str | os.PathLike[str], p: TwinParams, *,
     doc: dict[str, Any] = {"schema": _SCHEMA, "params": dict_from_params(p)}
     if extra:
         doc.update(extra)
-    atomic_write_text(path, json.dumps(doc, indent=2) + "\n")
+    atomic_write_json(path, doc, indent=2)
 
 
 def shipped_twin_params() -> TwinParams:

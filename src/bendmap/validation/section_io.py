@@ -9,7 +9,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections.abc import Iterable
@@ -18,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from bendmap.errors import DataError
-from bendmap.fileio import atomic_write_text, csv_text, folder_for_output
+from bendmap.fileio import atomic_write_json, atomic_write_text, csv_text, folder_for_output
 from bendmap.validation.io import _json_safe
 from bendmap.validation.sections import SectionValidationResult, SectionValidationRow
 
@@ -113,6 +112,6 @@ def write_section_result(result: SectionValidationResult, out_dir: str | os.Path
     stem = stem or f"validation_s{result.n_sections}_{result.method}"
     paths = {"csv": out / f"{stem}.csv", "json": out / f"{stem}.json", "md": out / f"{stem}.md"}
     atomic_write_text(paths["csv"], section_result_to_csv_text(result))
-    atomic_write_text(paths["json"], json.dumps(section_result_to_dict(result), indent=1) + "\n")
+    atomic_write_json(paths["json"], section_result_to_dict(result))
     atomic_write_text(paths["md"], render_section_markdown(result))
     return paths
