@@ -1,10 +1,9 @@
 """Multi-section planners by name, the composed map a plan uses, and one planning run.
 
 A planner is ``planner(path, smap, desc, *, step_mm) -> SectionsPlan``. Without a map file the
-map is fitted from twin sweeps of the robot (:func:`sections_map_from_twin`) and cached on disk,
-keyed by the robot description and the bendmap version (:func:`cached_sections_map`); the
-history-aware planner also needs the releasing branches of the same sweeps
-(:func:`cached_sections_release`), kept in the same file.
+map is fitted from twin sweeps of the robot and cached on disk, keyed by the robot description
+and the bendmap version (:func:`cached_sections_map`); the history-aware planner also needs the
+releasing branches of the same sweeps (:func:`cached_sections_release`), kept in the same file.
 """
 
 from __future__ import annotations
@@ -30,7 +29,7 @@ from bendmap.robot import RobotDescription
 from bendmap.statics.section_release import SectionsRelease
 from bendmap.statics.sections import SectionsMap
 
-__all__ = ["SECTIONS_PLANNERS", "SMOOTH_MAX_DT_G", "get_sections_planner", "sections_map_from_twin",
+__all__ = ["SECTIONS_PLANNERS", "SMOOTH_MAX_DT_G", "get_sections_planner",
            "cached_sections_map", "cached_sections_release", "plan_sections",
            "needs_release"]
 
@@ -78,14 +77,6 @@ def needs_release(name: str) -> bool:
     return name in _RELEASE_PLANNERS
 
 
-def sections_map_from_twin(desc: RobotDescription) -> SectionsMap:
-    """The composed map fitted from twin sweeps of ``desc`` (section and coupling experiments)."""
-    from bendmap.statics.sections import sections_map_from_sweeps
-    from bendmap.twin.section_sweeps import section_sweeps_from_twin
-
-    return sections_map_from_sweeps(section_sweeps_from_twin(desc), desc.hole_radius_mm)
-
-
 def _fit_from_twin(desc: RobotDescription, smap: SectionsMap | None = None) -> SectionsRelease:
     """The composed map (unless given) and its releasing branches from one set of sweeps."""
     from bendmap.statics.section_release import sections_release_from_sweeps
@@ -109,9 +100,9 @@ def _cache_path(desc: RobotDescription, folder: str | os.PathLike[str]) -> Path:
 
 
 def cached_sections_map(desc: RobotDescription, folder: str | os.PathLike[str]) -> SectionsMap:
-    """:func:`sections_map_from_twin`, cached in ``folder`` as a sections-map JSON file (never a
-    pickle) keyed by the description and the bendmap version; a second call with the same robot
-    reads the file instead of refitting. A first call writes the file of
+    """The composed map fitted from twin sweeps of ``desc``, cached in ``folder`` as a
+    sections-map JSON file (never a pickle) keyed by the description and the bendmap version; a
+    second call with the same robot reads the file instead of refitting. A first call writes the file of
     :func:`cached_sections_release` (the map with its releasing branches)."""
     from bendmap.statics.io_sections import load_sections_map
 

@@ -41,13 +41,14 @@ Floats = NDArray[np.float64]
 
 __all__ = ["ReleaseBranch", "SectionsRelease", "release_branch_from_sweeps",
            "sections_release_from_sweeps", "excess_from_tensions", "theta_band_from_tensions",
-           "theta_from_history", "theta_after_ramp", "ramp_from_schedule"]
+           "theta_from_history", "theta_after_ramp", "ramp_from_schedule", "readonly_floats"]
 
 _RELEASED_DEG = 0.5  # a release sample counts once this far below the branch's top [deg]
 _DEG = np.pi / 180.0
 
 
-def _ro(a: Floats) -> Floats:
+def readonly_floats(a: Floats) -> Floats:
+    """A read-only float copy of ``a`` (the frozen results of the sections' history models)."""
     out = np.array(a, float)
     out.setflags(write=False)
     return out
@@ -87,7 +88,7 @@ class ReleaseBranch:
             raise DataError(f"ReleaseBranch: slope_deg_per_g must be >= 0, got {arrs[2].tolist()}")
         for f, a in zip(("levels_g", "rest_deg", "slope_deg_per_g", "max_deg"), arrs,
                         strict=True):
-            object.__setattr__(self, f, _ro(a))
+            object.__setattr__(self, f, readonly_floats(a))
 
     def theta_from_excess(self, lo_g: Floats, excess_g: Floats) -> Floats:
         """``clip(rest + slope * excess, 0, max)`` at the level ``lo_g`` (clipped into the

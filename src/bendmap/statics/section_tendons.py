@@ -37,7 +37,7 @@ from numpy.typing import NDArray
 
 from bendmap.statics.section_chain import ramp_directions
 from bendmap.statics.section_pass import unit_theta
-from bendmap.statics.section_release import SectionsRelease, ramp_from_schedule
+from bendmap.statics.section_release import SectionsRelease, ramp_from_schedule, readonly_floats
 
 Floats = NDArray[np.float64]
 
@@ -47,12 +47,6 @@ __all__ = ["TendonRamp", "band_from_entry", "haul_from_dtheta", "step_with_tendo
 _DEG = np.pi / 180.0
 #: A path whose bend changes less than this over a sub-step is at rest [deg].
 MOVE_TOL_DEG = 1e-6
-
-
-def _ro(a: Floats) -> Floats:
-    out = np.array(a, float)
-    out.setflags(write=False)
-    return out
 
 
 @dataclass(frozen=True)
@@ -70,7 +64,7 @@ class TendonRamp:
 
     def __post_init__(self) -> None:
         for name in ("theta_deg", "entry_ts_g", "entry_tl_g", "haul"):
-            object.__setattr__(self, name, _ro(getattr(self, name)))
+            object.__setattr__(self, name, readonly_floats(getattr(self, name)))
 
 
 def band_from_entry(act_g: Floats, prev_g: Floats, h: Floats, mu: float, wrap: Floats
