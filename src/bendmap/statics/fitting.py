@@ -39,6 +39,9 @@ __all__ = ["FitSettings", "fit_curve", "CRITERIA"]
 
 CRITERIA = ("aicc", "bic", "cv")
 REFINEMENTS = ("brent", "parabola")
+#: The monotone solver of a map whose ``fit_settings`` do not name one (written before
+#: ``nnls`` became the default).
+LEGACY_MONOTONE_SOLVER = "slsqp"
 
 
 @dataclass(frozen=True)
@@ -76,9 +79,11 @@ class FitSettings:
         :meth:`to_dict` only when not 0.
     monotone_solver : str
         How a curve with no monotone unconstrained polynomial is refitted under the slope
-        constraint (:func:`bendmap.statics.lsq.monotone_lstsq`): ``slsqp`` (default) or
-        ``nnls``, the exact optimum (the studies' fast fit). Written by :meth:`to_dict` only
-        when not ``slsqp``.
+        constraint (:func:`bendmap.statics.lsq.monotone_lstsq`): ``nnls`` (default), the exact
+        optimum, or ``slsqp``, SLSQP from the unconstrained fit, which can stop short of it
+        (the default until maps wrote this field: a map file without it was fitted with
+        ``slsqp`` and is read so, :data:`LEGACY_MONOTONE_SOLVER`). Always written by
+        :meth:`to_dict`.
     min_piece_fraction : float
         Smallest share of the samples on each side of a breakpoint.
     stop_tol_deg : float
@@ -95,7 +100,7 @@ class FitSettings:
     n_breakpoints: int = 16
     refine_breakpoint: str = "brent"
     two_piece_screen: float = 0.0
-    monotone_solver: str = "slsqp"
+    monotone_solver: str = "nnls"
     min_piece_fraction: float = 0.15
     stop_tol_deg: float = 0.25
 
@@ -133,9 +138,8 @@ class FitSettings:
         d["orders"] = list(self.orders)
         if self.refine_breakpoint == "brent":
             del d["refine_breakpoint"]
-        for name, default in (("two_piece_screen", 0.0), ("monotone_solver", "slsqp")):
-            if d[name] == default:
-                del d[name]
+        if d["two_piece_screen"] == 0.0:
+            del d["two_piece_screen"]
         return d
 
 

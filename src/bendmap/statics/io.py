@@ -23,7 +23,7 @@ from bendmap.errors import DataError
 from bendmap.fileio import atomic_write_json, json_from_file
 from bendmap.naming import check_direction, check_n_units, check_unit
 from bendmap.statics.curve import CurveFit, Piece
-from bendmap.statics.fitting import FitSettings
+from bendmap.statics.fitting import LEGACY_MONOTONE_SOLVER, FitSettings
 from bendmap.statics.map import StaticsMap, UnitMap
 from bendmap.statics.mapcheck import check_unit_map
 from bendmap.statics.unitmap import LEVEL_FIELDS
@@ -178,7 +178,9 @@ def check_schema(d: Any, source: str, schema: str, what: str,
 def map_from_dict(d: Any, *, source: str = "<memory>") -> StaticsMap:
     """Rebuild a map from :func:`map_to_dict` content; DataError names source and field."""
     f = check_schema(d, source, SCHEMA, "a statics map")
-    fit_settings = _settings(FitSettings, f.get(d, "fit_settings", "", "dict"), f, "fit_settings")
+    fit_doc = f.get(d, "fit_settings", "", "dict")
+    fit_doc = {"monotone_solver": LEGACY_MONOTONE_SOLVER, **fit_doc}
+    fit_settings = _settings(FitSettings, fit_doc, f, "fit_settings")
     onset_settings = _settings(OnsetSettings, f.get(d, "onset_settings", "", "dict"), f,
                                "onset_settings")
     maps = []

@@ -6,9 +6,7 @@ breakpoint grid's three best residuals instead of the bounded Brent search
 (``refine_breakpoint="parabola"``): about 10 fewer least-squares solves per curve; and it
 drops a two-piece fit before any refinement when the breakpoint grid's best cannot give half
 the gain the fit must bring (``two_piece_screen=0.5``; the same curve, ``f_test_p`` None);
-it refits a curve that has no monotone unconstrained polynomial by the exact solve of the
-slope-constrained problem (``monotone_solver="nnls"``, one NNLS; ``exact`` uses SLSQP, which
-stops short of that optimum, so such curves move further but fit better); and it stops the
+and it stops the
 bisections behind the re-centring gains at 36 halvings instead of 48
 (:data:`RECENTRE_HALVINGS`). The
 residual sum of squares is nearly flat in the breakpoint, so the fits move by little in
@@ -34,8 +32,7 @@ __all__ = ["FITS", "RECENTRE_HALVINGS", "fit_settings", "FitDrift", "drift_from_
 #: The study fits by name; ``exact`` is the default fit of ``bendmap fit``.
 FITS: dict[str, FitSettings] = {
     "exact": FitSettings(),
-    "fast": FitSettings(refine_breakpoint="parabola", two_piece_screen=0.5,
-                        monotone_solver="nnls"),
+    "fast": FitSettings(refine_breakpoint="parabola", two_piece_screen=0.5),
 }
 
 #: Halvings of the bisections behind each fit's re-centring gains

@@ -14,7 +14,8 @@ item 4, once the validation protocol exists):
 - EM tracker 0.1 deg per reading: the NDI Aurora's specified orientation RMS (6-DOF);
 - force sensor 1.0 g sd and 0.5 g resolution: a small F/T sensor at ~1/300 N counts.
 
-Assembly scatter (``assembly_clearance_sd_deg``, off by default) is drawn once per assembled
+Assembly scatter (``assembly_clearance_sd_deg``, off in :data:`DEFAULT_NOISE`, 1.2 deg in
+:data:`REASSEMBLED_NOISE`, the validation twins' noise) is drawn once per assembled
 chain, not per trial: the bench's lower unit is bolted into the apparatus and the upper units
 are only placed on each other, rods threaded through, so where the rods engage in a joint
 between two upper units depends on how the stack was put together. Every joint but the
@@ -32,7 +33,7 @@ import numpy as np
 
 from bendmap.errors import DataError
 
-__all__ = ["NoiseModel", "NOISE_FREE", "DEFAULT_NOISE", "Scatter", "scatter_from_noise",
+__all__ = ["NoiseModel", "NOISE_FREE", "DEFAULT_NOISE", "REASSEMBLED_NOISE", "Scatter", "scatter_from_noise",
            "theta_readings_deg", "force_readings_g", "noise_from_name",
            "assembly_clearance_mult", "noise_from_dict", "load_noise", "NOISE_SCHEMA"]
 
@@ -91,7 +92,13 @@ class NoiseModel:
 
 NOISE_FREE = NoiseModel(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 DEFAULT_NOISE = NoiseModel()
-_NAMED = {"none": NOISE_FREE, "default": DEFAULT_NOISE}
+#: A chain put together again after its sweeps were taken: the default trial scatter and
+#: sensor noise plus the assembly scatter, sd 1.2 deg, calibrated against the paper's 2- and
+#: 3-unit validation errors (docs/twin.md, "Assembly scatter"). The validation twins
+#: (``bendmap validate --robot twin``) are drawn with it; the reference sweeps are the
+#: calibrated assembly itself and carry no shift.
+REASSEMBLED_NOISE = NoiseModel(assembly_clearance_sd_deg=1.2)
+_NAMED = {"none": NOISE_FREE, "default": DEFAULT_NOISE, "reassembled": REASSEMBLED_NOISE}
 
 
 def noise_from_name(name: str, scale: float = 1.0) -> NoiseModel:

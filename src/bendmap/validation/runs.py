@@ -54,7 +54,8 @@ def bench_robot_for(config: str | os.PathLike[str], n_units: int, *, sim: bool =
 def robot_for(name: str, n_units: int, *, seed: int = 0, noise_free: bool = False,
               noise_scale: float = 1.0, config: str | os.PathLike[str] | None = None,
               sim: bool = False) -> Robot:
-    """A robot by name: ``twin`` (seeded scatter and sensor noise, or none) or ``bench``
+    """A robot by name: ``twin`` (a reassembled chain: seeded assembly and trial scatter and sensor
+    noise, :data:`~bendmap.twin.noise.REASSEMBLED_NOISE`, or none) or ``bench``
     (the bench of ``config``, opened: :func:`bench_robot_for`; close it when done)."""
     if name not in ROBOTS:
         raise DataError(f"unknown robot {name!r}; valid: {', '.join(ROBOTS)}")
@@ -65,10 +66,10 @@ def robot_for(name: str, n_units: int, *, seed: int = 0, noise_free: bool = Fals
         return bench_robot_for(config, n_units, sim=sim)  # type: ignore[no-any-return]
     if not (isinstance(seed, int) and 0 <= seed < 2**32):
         raise DataError(f"seed must be an integer in 0..{2**32 - 1}, got {seed!r}")
-    from bendmap.twin.noise import DEFAULT_NOISE, NOISE_FREE
+    from bendmap.twin.noise import NOISE_FREE, REASSEMBLED_NOISE
     from bendmap.twin.robot import TwinRobot
 
-    noise = NOISE_FREE if noise_free else DEFAULT_NOISE.scaled(float(noise_scale))
+    noise = NOISE_FREE if noise_free else REASSEMBLED_NOISE.scaled(float(noise_scale))
     return TwinRobot(n_units, noise=noise, seed=seed)
 
 
