@@ -7,6 +7,7 @@ from bendmap.errors import DataError
 from bendmap.twin.noise import (
     DEFAULT_NOISE,
     NOISE_FREE,
+    REASSEMBLED_NOISE,
     NoiseModel,
     assembly_clearance_mult,
     noise_from_dict,
@@ -107,3 +108,16 @@ def test_noise_files_load_and_the_candidate_file_only_adds_assembly_scatter(tmp_
     with pytest.raises(DataError, match=rf"n.json: not a noise-model file \(expected schema "
                                         rf"'{NOISE_SCHEMA}'\)"):
         load_noise(bad)
+
+
+def test_the_reassembled_noise_is_the_default_plus_the_candidate_assembly_scatter():
+    from dataclasses import replace
+    from pathlib import Path
+
+    from bendmap.twin.noise import load_noise
+
+    assert noise_from_name("reassembled") == REASSEMBLED_NOISE
+    assert replace(REASSEMBLED_NOISE, assembly_clearance_sd_deg=0.0) == DEFAULT_NOISE
+    cand = load_noise(Path(__file__).resolve().parents[1] / "benchmarks" / "data"
+                      / "twin_noise_breakaway_seating.json")
+    assert REASSEMBLED_NOISE == cand  # the calibrated candidate is what ships

@@ -1,5 +1,6 @@
 """Building the methods from sweeps and map files."""
 
+import numpy as np
 import pytest
 
 from bendmap.errors import DataError
@@ -51,6 +52,16 @@ def test_robot_names_and_seeds_are_checked():
         robot_for("hardware", 1)
     with pytest.raises(DataError, match="seed must be an integer in 0..4294967295, got 1.5"):
         robot_for("twin", 1, seed=1.5)
+
+
+def test_validation_twins_are_reassembled_chains_and_noise_free_has_no_shift():
+    from bendmap.twin.noise import NOISE_FREE, REASSEMBLED_NOISE
+
+    assert robot_for("twin", 2, seed=3)._noise == REASSEMBLED_NOISE
+    assert robot_for("twin", 2, seed=3, noise_scale=0.5)._noise == REASSEMBLED_NOISE.scaled(0.5)
+    assert robot_for("twin", 2, seed=3, noise_free=True)._noise == NOISE_FREE
+    a, b = robot_for("twin", 3, seed=3), robot_for("twin", 3, seed=4)
+    assert a._assembly[-1] == 1.0 and not np.allclose(a._assembly, b._assembly)
 
 
 def test_demo_validation_builds_the_methods_once_from_the_sweeps(sweeps):

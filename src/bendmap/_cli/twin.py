@@ -28,8 +28,9 @@ def register(subparsers: Any) -> None:
                    help="T_l levels [g] (default the paper's 100,200,300,500,700,900,1000)")
     s.add_argument("--seed", type=int, default=None, metavar="N",
                    help="random seed (default: the reference dataset's seed)")
-    s.add_argument("--noise", default="default", choices=("default", "none"),
-                   help="trial scatter and sensor noise (default: default)")
+    s.add_argument("--noise", default="default", choices=("default", "reassembled", "none"),
+                   help="trial scatter and sensor noise; reassembled adds the assembly "
+                   "scatter of the validation twins (default: default)")
     s.add_argument("--noise-scale", type=float, default=1.0, metavar="X",
                    help="multiply every noise level (default 1)")
     s.add_argument("--record-every", type=float, default=6.0, metavar="G",
