@@ -37,6 +37,16 @@ def test_round_trip_evaluates_identically(tmp_path):
     assert not list(tmp_path.glob(".map.json.*"))  # no temp file left behind
 
 
+def test_the_monotone_solver_is_written_and_a_file_without_it_reads_as_slsqp(content):
+    """Maps fitted since NNLS became the default say so; a file written before the field
+    existed was fitted with SLSQP's fallback and is read so."""
+    assert content["fit_settings"]["monotone_solver"] == "nnls"
+    assert map_from_dict(content).settings.monotone_solver == "nnls"
+    old = copy.deepcopy(content)
+    del old["fit_settings"]["monotone_solver"]
+    assert map_from_dict(old).settings.monotone_solver == "slsqp"
+
+
 def test_saved_file_has_the_usual_permissions(tmp_path):
     path = tmp_path / "perm.json"
     old = os.umask(0o022)

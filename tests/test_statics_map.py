@@ -323,19 +323,37 @@ def test_release_settings_keep_the_orders_the_samples_allow():
     assert release_settings(st, 6).criterion == st.criterion
 
 
-def test_an_as_built_robot_whose_release_branch_has_three_samples_is_fitted(caplog):
-    """Monte-Carlo robot 29 of seed 2 (issue 16's 150-robot run): its 2-unit proximal joint
-    releases from T_l = 1000 g in steps so large that the branch has 3 samples; the map fits
-    that level with a line (and says so) instead of failing the robot."""
+def test_an_as_built_robot_whose_release_branch_has_few_samples_is_fitted(caplog):
+    """A study robot (no as-built scatter: these explicit parameters) whose 3-unit distal
+    joint has three times the shipped twin's friction: it releases from T_l = 1000 g in steps
+    so large that the branch has too few samples for order 5; the map fits that level with the
+    orders its samples allow (and says so) instead of failing the robot. (Written first on
+    robot 29 of seed 2, a draw of the twin before its re-calibration with a 3-sample branch;
+    the re-calibrated twin's smaller slips give no such draw in the first 60 robots, so the
+    property gets a robot built for it.)"""
     import logging
+    import re
 
+    from bendmap.statics.map import release_settings
     from bendmap.studies.montecarlo import MonteCarloConfig, RobotRow, _fitted
+    from bendmap.studies.scatter import AsBuiltScatter
+    from bendmap.twin.params import shipped_twin_params
 
+    p = shipped_twin_params()
+    sticky = p.with_values(friction_scale=p.friction_scale[:3] + (3.0,) + p.friction_scale[4:])
+    cfg = MonteCarloConfig(n_units=3, robots=1, seed=2, base=sticky,
+                           scatter=AsBuiltScatter(0.0, 0.0, 0.0))
     with caplog.at_level(logging.WARNING, logger="bendmap.statics.map"):
-        robot = _fitted(29, MonteCarloConfig(n_units=3, robots=150, seed=2))
+        robot = _fitted(0, cfg)
     assert not isinstance(robot, RobotRow)  # a failed robot comes back as its row
-    warned = [r.getMessage() for r in caplog.records if "fitted with orders (1,)" in r.getMessage()]
-    assert warned and "n_units=2, unit=proximal, release, T_l=1000 g: 3 samples" in warned[0]
+    warned = [r.getMessage() for r in caplog.records if "samples, fitted with orders" in
+              r.getMessage()]
+    assert len(warned) == 1 and "n_units=3, unit=distal, release, T_l=1000 g: " in warned[0]
+    n = int(re.search(r"(\d+) samples", warned[0]).group(1))
+    orders = release_settings(FitSettings(), n).orders
+    assert max(orders) < 5 and f"orders {orders}" in warned[0]
+    um = robot.statics.unit_map(3, "distal", "release")
+    assert um.levels_g[-1] == 1000.0 and max(um.curves[-1].orders) <= max(orders)
 
 
 def test_a_bending_branch_with_few_samples_is_fitted_with_the_orders_they_allow(caplog):
@@ -358,28 +376,43 @@ def test_a_bending_branch_with_few_samples_is_fitted_with_the_orders_they_allow(
     assert abs(ts - want) < 0.1 * want  # a line through 3 samples of the cubic
 
 
-def test_a_releasing_branch_that_does_not_move_is_left_out_with_a_warning(caplog):
-    """An as-built robot (the Monte-Carlo study's robot 270 of seed 2, its calibration sweeps
-    of the 1-, 2- and 3-unit assemblies) whose 3-unit assembly's distal joint stays at the
-    stop while T_s is released at 1000 g: that level has no releasing branch to fit. It is
-    left out, said in a warning; every other level and branch is fitted (it used to fail the
-    whole map, and the robot's row)."""
-    from bendmap.studies.montecarlo import MonteCarloConfig, calibrate
-    from bendmap.studies.scatter import params_from_scatter, robot_seeds
-    from bendmap.twin.params import shipped_twin_params
+def _release_sweep(tl, ts_top, *, stuck=False, rest_deg=2.0, stop_deg=19.0, m=40):
+    """(ts_g, theta_deg) of a releasing sweep, T_s falling from ``ts_top`` to ``tl``: theta
+    falls linearly from the stop to ``rest_deg``, or (``stuck``) stays at the stop until the
+    last three samples, which are at rest (the joint drops in one slip)."""
+    ts = np.linspace(ts_top, tl, m)
+    th = np.linspace(stop_deg, rest_deg, m)
+    if stuck:
+        th = np.where(np.arange(m) < m - 3, stop_deg, rest_deg)
+    return ts, th
 
-    cfg = MonteCarloConfig(n_units=3, robots=1000, seed=2)
-    s_params, s_sweeps, _, _ = (int(v) for v in robot_seeds(cfg.seed, 270).generate_state(4))
-    params = params_from_scatter(shipped_twin_params(), cfg.scatter,
-                                 np.random.default_rng(s_params))
-    sw = calibrate(params, 3, cfg.protocol, s_sweeps)
+
+def test_a_releasing_branch_that_does_not_move_is_left_out_with_a_warning(caplog):
+    """A joint that stays at the stop while T_s is released at the top level and drops in
+    one slip at its end: that level has no releasing branch to fit. It is left out, said in a
+    warning; every other level and branch is fitted (it used to fail the whole map). (Written
+    first on the Monte-Carlo study's robot 270 of seed 2 on the twin before its
+    re-calibration; that draw no longer has the property, so the sweeps are built for it.)"""
+    bend = sweeps_of({("unit", tl): cubic_for(tl) for tl in TLS}, n_units=1)
+    cols = {k: [] for k in ("n_units", "unit", "direction", "tl_g", "ts_g", "theta_deg",
+                            "sweep_id", "sample")}
+    for sid, tl in enumerate(TLS):
+        ts, th = _release_sweep(tl, np.polynomial.Polynomial(cubic_for(tl))(19.0),
+                                stuck=tl == TLS[-1])
+        for k, v in (("n_units", 1), ("unit", "unit"), ("direction", "release"), ("tl_g", tl),
+                     ("sweep_id", sid)):
+            cols[k] += [v] * ts.size
+        cols["ts_g"] += list(ts)
+        cols["theta_deg"] += list(th)
+        cols["sample"] += list(range(ts.size))
+    from bendmap.sweeps.columns import sweeps_from_columns
+
+    sw = concat_sweeps([bend, sweeps_from_columns({k: np.asarray(v) for k, v in cols.items()})])
     with caplog.at_level("WARNING", logger="bendmap.statics.map"):
         smap = map_from_sweeps(sw)
     said = [r.getMessage() for r in caplog.records if "does not move" in r.getMessage()]
     assert len(said) == 1, said
-    assert "n_units=3, unit=distal, release, T_l=1000 g" in said[0]
+    assert "n_units=1, unit=unit, release, T_l=1000 g" in said[0]
     assert "level left out" in said[0]
-    levels = {(m.n_units, m.unit, m.direction): tuple(m.levels_g) for m in smap.unit_maps}
-    every = tuple(cfg.protocol.tl_levels_g)
-    assert levels.pop((3, "distal", "release")) == every[:-1]
-    assert len(levels) == 11 and all(v == every for v in levels.values())
+    assert tuple(smap.unit_map(1, "unit", "release").levels_g) == TLS[:-1]
+    assert tuple(smap.unit_map(1, "unit", "bend").levels_g) == TLS

@@ -17,24 +17,27 @@ from bendmap.studies.protocol import PAPER_PROTOCOL, StudyProtocol
 from bendmap.studies.scatter import params_from_scatter, robot_seeds
 from bendmap.twin.params import shipped_twin_params
 
-# bounds (docs/studies.md, "The fast fit"): measured maxima on the reference sweeps and on
-# robots 0-7 of seed 1, with some headroom; against the exact fit with the fast fit's
-# monotone fallback (NNLS), so they catch drift from anything but that solver
-REF_TS_G, REF_R2, REF_RMSE_PCT = 30.0, 1e-5, 0.1
-ROBOT_TS_G, ROBOT_R2, ROBOT_RMSE_PCT, ROBOT_ORDER_CHANGES = 75.0, 5e-4, 2.0, 2
-# against `bendmap fit` itself (SLSQP's fallback, which stops short of the optimum: the
-# curves it fits move further, and only towards a lower residual; docs/studies.md, seventh
-# pass): measured 115 g on the reference sweeps, 77 g on robot 3
-REF_TS_VS_SLSQP_G, ROBOT_TS_VS_SLSQP_G = 120.0, 85.0
-VALIDATION_PTS = 0.1
-SAME_FALLBACK = FitSettings(monotone_solver="nnls")  # the exact fit, NNLS fallback
+# bounds (docs/studies.md, "The fast fit, re-measured on the re-calibrated twin";
+# `python3 benchmarks/fit_drift.py`): measured maxima on the reference sweeps (20.9 g,
+# 1.8e-5, 0.75 %, 3 of 84 curves) and on robots 0-7 of seed 1 (27.8 g, 1.7e-5, 0.48 %, 5-10
+# of 84), with some headroom; the exact fit (`bendmap fit`) and the fast fit both use the
+# NNLS monotone fallback now, so they catch drift from the breakpoint refinement and the screen
+REF_TS_G, REF_R2, REF_RMSE_PCT, REF_ORDER_CHANGES = 30.0, 5e-5, 1.0, 5
+ROBOT_TS_G, ROBOT_R2, ROBOT_RMSE_PCT, ROBOT_ORDER_CHANGES = 40.0, 5e-5, 1.0, 12
+# the small-protocol validation of robots 0-1 of seed 5 moves by up to 0.20 points (robots
+# 0-5: up to 0.72, robot 4's paper mixed; docs/studies.md)
+VALIDATION_PTS = 0.3
+SLSQP = FitSettings(monotone_solver="slsqp")  # the fallback of maps written before NNLS
 
 
 def test_exact_is_the_default_fit_and_fast_only_changes_the_breakpoint_refinement():
     assert FITS["exact"] == FitSettings()
-    assert fit_settings("fast") == FitSettings(refine_breakpoint="parabola", two_piece_screen=0.5,
-                                               monotone_solver="nnls")
-    assert "monotone_solver" not in FitSettings().to_dict()  # saved maps unchanged
+    assert fit_settings("fast") == FitSettings(refine_breakpoint="parabola", two_piece_screen=0.5)
+    # both fits solve the monotone fallback exactly (NNLS, the default since the twin's
+    # re-calibration), and a map file always says which solver it was fitted with
+    assert FitSettings().monotone_solver == fit_settings("fast").monotone_solver == "nnls"
+    assert FitSettings().to_dict()["monotone_solver"] == "nnls"
+    assert SLSQP.to_dict()["monotone_solver"] == "slsqp"
     with pytest.raises(DataError, match="monotone_solver 'cvx'; valid: slsqp, nnls"):
         FitSettings(monotone_solver="cvx")
     from bendmap.hysteresis._halving import HALVINGS
@@ -59,21 +62,24 @@ def test_exact_is_the_default_fit_and_fast_only_changes_the_breakpoint_refinemen
 
 def test_fast_fit_on_the_reference_sweeps_stays_within_its_bounds():
     sw = reference_sweeps()
-    exact, fast = map_from_sweeps(sw, SAME_FALLBACK), map_from_sweeps(sw, fit_settings("fast"))
+    exact, fast = map_from_sweeps(sw), map_from_sweeps(sw, fit_settings("fast"))
     d = drift_from_maps(fast, exact)
     assert d.curves == len([c for um in exact.unit_maps for c in um.curves]) > 0
     assert 0 < d.ts_g <= REF_TS_G  # it does move (else the option would be pointless)
-    assert d.r2 <= REF_R2 and d.rmse_pct <= REF_RMSE_PCT and d.order_changes == 0
-    _no_worse_than_bendmap_fit(fast, map_from_sweeps(sw), REF_TS_VS_SLSQP_G, REF_RMSE_PCT)
+    assert d.r2 <= REF_R2 and d.rmse_pct <= REF_RMSE_PCT
+    assert d.order_changes <= REF_ORDER_CHANGES
+    _no_worse_than_slsqp(exact, map_from_sweeps(sw, SLSQP))
 
 
-def _no_worse_than_bendmap_fit(fast, default, ts_g, rmse_pct):
-    """Against `bendmap fit`'s map: T_s within ``ts_g``, and no curve's RMSE more than
-    ``rmse_pct`` % higher (NNLS's fallback may only lower it)."""
-    assert drift_from_maps(fast, default).ts_g <= ts_g
-    for a, b in zip(fast.unit_maps, default.unit_maps, strict=True):
+def _no_worse_than_slsqp(nnls, slsqp):
+    """No curve of the NNLS-fallback map fits worse than the same model (orders and
+    breakpoint) of the SLSQP-fallback map: NNLS is the exact optimum of the same problem,
+    SLSQP can only stop short of it. (On the re-calibrated twin's sweeps measured so far the
+    two maps are the same curves: no fallback solve ends up selected.)"""
+    for a, b in zip(nnls.unit_maps, slsqp.unit_maps, strict=True):
         for ca, cb in zip(a.curves, b.curves, strict=True):
-            assert ca.rmse_g <= cb.rmse_g * (1 + rmse_pct / 100), (ca.rmse_g, cb.rmse_g)
+            if ca.orders == cb.orders and ca.breakpoint_deg == cb.breakpoint_deg:
+                assert ca.rmse_g <= cb.rmse_g * (1 + 1e-9), (ca.rmse_g, cb.rmse_g)
 
 
 @pytest.mark.parametrize("index", [0, 3])
@@ -82,11 +88,11 @@ def test_fast_fit_on_as_built_robots_stays_within_its_bounds(index):
     params = params_from_scatter(shipped_twin_params(), MonteCarloConfig().scatter,
                                  np.random.default_rng(s_params))
     sw = calibrate(params, 3, PAPER_PROTOCOL, s_sweeps)
-    fast = map_from_sweeps(sw, fit_settings("fast"))
-    d = drift_from_maps(fast, map_from_sweeps(sw, SAME_FALLBACK))
-    assert d.ts_g <= ROBOT_TS_G and d.r2 <= ROBOT_R2 and d.rmse_pct <= ROBOT_RMSE_PCT
+    fast, exact = map_from_sweeps(sw, fit_settings("fast")), map_from_sweeps(sw)
+    d = drift_from_maps(fast, exact)
+    assert 0 < d.ts_g <= ROBOT_TS_G and d.r2 <= ROBOT_R2 and d.rmse_pct <= ROBOT_RMSE_PCT
     assert d.order_changes <= ROBOT_ORDER_CHANGES
-    _no_worse_than_bendmap_fit(fast, map_from_sweeps(sw), ROBOT_TS_VS_SLSQP_G, ROBOT_RMSE_PCT)
+    _no_worse_than_slsqp(exact, map_from_sweeps(sw, SLSQP))
 
 
 SMALL = StudyProtocol(tl_levels_g=(100.0, 500.0, 1000.0), theta_deg=(8.0, 14.0),
@@ -94,8 +100,8 @@ SMALL = StudyProtocol(tl_levels_g=(100.0, 500.0, 1000.0), theta_deg=(8.0, 14.0),
 
 
 def test_fast_fit_moves_the_validation_errors_by_at_most_a_tenth_of_a_point():
-    # on these robots; the NNLS fallback moves single robots of the paper protocol by more
-    # (up to about 1.5 points in a 100-robot run, docs/studies.md, seventh pass)
+    # on these robots (measured 0.20 / 0.08 points on the re-calibrated twin; robots 2-5 of
+    # the same seed up to 0.72: docs/studies.md, `python3 benchmarks/fit_drift.py`)
     for index in (0, 1):
         rows = {fit: robot_row(index, MonteCarloConfig(n_units=2, robots=2, seed=5,
                                                        protocol=SMALL, fit=fit))

@@ -3,7 +3,10 @@
 import numpy as np
 
 from bendmap.reference import reference_sweeps
+from bendmap.twin.chain import theta_from_history
 from bendmap.twin.compare import ansys_check, onset_comparison, onset_comparison_text
+from bendmap.twin.model import joint_set_from_params
+from bendmap.twin.params import shipped_twin_params
 
 
 def test_onsets_detected_in_the_reference_data_are_near_the_published_ones():
@@ -27,3 +30,17 @@ def test_ansys_cases_step_load_beyond_slow_ramp():
         assert r["step_deg"] >= r["slow_deg"]
         # just past its own onset the twin lands near the paper's 2.5 deg after bending
         assert abs(r["slow_above_onset_deg"] - r["experiment_deg"]) < 1.0
+
+
+def test_ansys_onset_is_the_first_slip_of_the_shipped_break_loose_twin():
+    """The onset row is where the straight joint first slips, ``b M_f,max`` included: the
+    shipped twin breaks loose (``breakaway_ratio`` 1.3), so the plain-friction onset formula
+    used before would sit below it, where the joint does not move at all."""
+    p = shipped_twin_params()
+    assert p.breakaway_ratio > 1
+    js = joint_set_from_params(p, [1])
+    for r in ansys_check(p):
+        tl, onset = r["tl_g"], r["twin_onset_ts_g"]
+        below = theta_from_history(js, np.array([[tl, tl], [tl, onset - 0.2]])).theta_deg[0]
+        above = theta_from_history(js, np.array([[tl, tl], [tl, onset + 0.2]])).theta_deg[0]
+        assert below == 0.0 and above > p.clearance_deg

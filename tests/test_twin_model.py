@@ -22,6 +22,16 @@ from bendmap.twin.noise import DEFAULT_NOISE, scatter_from_noise
 from bendmap.twin.params import TwinParams, shipped_twin_params
 
 P = shipped_twin_params()
+#: The shipped parameters with break-loose off (``b = 1``, as shipped before the twin breaks
+#: loose): the tests of plain Coulomb friction take it explicitly.
+PLAIN = P.with_values(breakaway_ratio=1.0)
+
+
+def _onset_ts_g(js, tl):
+    """T_s [gf] at which a straight joint's out-of-balance moment ``a (T_s - T_l)`` reaches
+    its first-slip limit ``b M_f,max`` (``b`` the break-loose ratio, 1 when off)."""
+    b, f = js.breakaway, js.fric_mm
+    return (tl * (js.arm_mm + b * f) + b * js.preload_nmm / 9.80665e-3) / (js.arm_mm - b * f)
 
 
 def _equilibrium_ok(js, theta, m_t, normal, tol=1e-6):
@@ -64,14 +74,14 @@ def test_rod_engages_gradually():
     assert k[-1] == pytest.approx(p.rod_k_nmm_per_deg, rel=1e-3)
 
 
-def test_below_breakaway_a_joint_does_not_move():
-    js = joint_set_from_params(P, [3])
+@pytest.mark.parametrize("p", [P, PLAIN], ids=["shipped", "break-loose-off"])
+def test_below_breakaway_a_joint_does_not_move(p):
+    """The onset is ``b M_f,max`` for the shipped twin (``b`` 1.3) and ``M_f,max`` without
+    break-loose: the straight joint holds just below either, whichever the parameters say."""
+    js = joint_set_from_params(p, [3])
     tl = 400.0
-    m_t, n = joint_loads(js, tl, np.full(3, tl))
-    mfs, _ = friction_limits_nmm(js, n)
     # the T_s at which a (T_s - T_l) equals each joint's static limit (straight joint)
-    f = js.fric_mm
-    ts_break = (tl * (P.arm_mm + f) + js.preload_nmm / 9.80665e-3) / (P.arm_mm - f)
+    ts_break = _onset_ts_g(js, tl)
     res = theta_from_history(js, np.array([[tl, tl], [tl, ts_break.min() * 0.995]]))
     assert np.all(res.theta_deg == 0.0)
     res = theta_from_history(js, np.array([[tl, tl], [tl, ts_break.max() * 0.995]]))
@@ -80,7 +90,7 @@ def test_below_breakaway_a_joint_does_not_move():
     reg = regimes_from_state(js, res.theta_deg, res.m_t, res.normal_n, res.slipped)
     assert reg[int(np.argmax(ts_break))] == "quasi-static"  # at its limit band, not moving
     res = theta_from_history(js, np.array([[tl, tl], [tl, ts_break.max() * 1.01]]))
-    assert np.all(res.theta_deg > P.clearance_deg)
+    assert np.all(res.theta_deg > p.clearance_deg)
 
 
 def test_static_regime_well_below_the_limit():
@@ -128,10 +138,13 @@ def test_settle_is_idempotent():
     assert not slipped2.any()
 
 
-def test_step_load_overshoots_the_slow_ramp():
-    js = joint_set_from_params(P, [1])
+@pytest.mark.parametrize("p", [P, PLAIN], ids=["shipped", "break-loose-off"])
+def test_step_load_overshoots_the_slow_ramp(p):
+    """Just past the onset (``b M_f,max`` for the shipped twin: the plain-friction onset the
+    test used before lies below it, where neither load moves the joint)."""
+    js = joint_set_from_params(p, [1])
     tl = 200.0
-    ts = 1.03 * tl * (P.arm_mm + js.fric_mm[0]) / (P.arm_mm - js.fric_mm[0])  # just past onset
+    ts = 1.03 * _onset_ts_g(js, tl)[0]  # just past onset
     slow = theta_from_history(js, np.array([[tl, tl], [tl, ts]])).theta_deg[0]
     step = step_load_theta_deg(js, tl, ts).theta_deg[0]
     damped = step_load_theta_deg(js, tl, ts, overshoot=0.0).theta_deg[0]
@@ -183,7 +196,8 @@ def test_params_reject_a_seating_that_removes_the_rod_stiffness():
         P.with_values(seat_scale=(1.0, -11.0, 1.0, 1.0, 1.0, 1.0))
 
 
-#: Break-loose friction on: a joint at rest sticks up to 1.6 M_f,max before its first slip.
+#: Break-loose friction on: a joint at rest sticks up to 1.6 M_f,max before its first slip
+#: (the shipped twin's 1.3 raised, so the first slip stands out from the later ones).
 LOOSE = P.with_values(breakaway_ratio=1.6, kinetic_ratio=0.85)
 
 
@@ -196,8 +210,11 @@ def test_a_joint_at_rest_holds_up_to_the_break_loose_limit_then_slides_kinetical
     th, slipped = settle(js, np.zeros(3), m_t, normal)
     np.testing.assert_array_equal(slipped, [False, False, True])  # b M_f,max = 1.6 M_f,max
     assert th[0] == th[1] == 0.0
-    # it lands on the kinetic balance M_d(theta) = M_t - k M_f,max, as any slip does
-    np.testing.assert_allclose(rod_moment_nmm(js, th[2:]), m_t[2] - mfk[2], rtol=1e-12)
+    # it lands on the kinetic balance M_d(theta) = M_t - k M_f,max, as any slip does (the rod
+    # moment scaled by the shipped rod seating's factor at these tensions)
+    seat = seat_factor(js, m_t, normal)
+    assert seat is not None and np.all(seat > 1.0)
+    np.testing.assert_allclose(rod_moment_nmm(js, th, seat)[2], m_t[2] - mfk[2], rtol=1e-12)
     # without break-loose (b = 1) the first two slip as well
     assert settle(plain, np.zeros(3), m_t, normal)[1].all()
 
@@ -215,9 +232,12 @@ def test_after_its_first_slip_a_joint_sticks_only_up_to_the_plain_limit():
 
 def test_first_breakaway_is_larger_than_the_later_slips_on_a_slow_ramp():
     # on a 1 g ramp: the out-of-balance moment at each slip, before it, is b M_f,max for the
-    # first slip and M_f,max (plus the wedging) for every later one; the first jump is larger
+    # first slip and M_f,max (plus the wedging) for every later one; the first jump is larger.
+    # The rod and wedging moments carry the seating factor of the shipped parameters; the
+    # shipped b = 1.3 is checked as well.
     tl = 400.0
-    for p, first_ratio in ((LOOSE, 1.6), (LOOSE.with_values(breakaway_ratio=1.0), 1.0)):
+    for p, first_ratio in ((LOOSE, 1.6), (LOOSE.with_values(breakaway_ratio=1.0), 1.0),
+                           (P, 1.3)):
         js = joint_set_from_params(p, [1])
         theta, ratios, jumps = np.zeros(1), [], []
         for ts in np.arange(tl, tl + 1400.0, 1.0):
@@ -225,7 +245,8 @@ def test_first_breakaway_is_larger_than_the_later_slips_on_a_slow_ramp():
             new, slipped = settle(js, theta, m_t, normal)
             if slipped[0]:
                 mfs, _ = friction_limits_nmm(js, normal)
-                d = m_t - rod_moment_nmm(js, theta) - wedge_moment_nmm(js, theta)
+                seat = seat_factor(js, m_t, normal)
+                d = m_t - rod_moment_nmm(js, theta, seat) - wedge_moment_nmm(js, theta, seat)
                 ratios.append(float(d[0] / mfs[0]))
                 jumps.append(float(new[0] - theta[0]))
             theta = new
@@ -246,12 +267,18 @@ def test_params_refuse_a_break_loose_ratio_out_of_range_in_one_line():
 
 
 def test_break_loose_off_is_no_operation_at_all():
-    # b = 1 (the shipped value): the limit is the very array passed in, for straight joints too,
-    # so every path computes what it computed before the rule existed
-    js = joint_set_from_params(P, [1, 2])
-    assert P.breakaway_ratio == 1.0 and not js.breaks_loose
+    # b = 1 (off; shipped until the twin was re-calibrated): the limit is the very array passed
+    # in, for straight joints too, so every path computes what it computed before the rule
+    # existed
+    js = joint_set_from_params(PLAIN, [1, 2])
+    assert PLAIN.breakaway_ratio == 1.0 and not js.breaks_loose
     mfs = np.array([1.0, 2.0, 3.0])
     assert breakaway_limit_nmm(js, np.zeros(3), mfs) is mfs
+    # the shipped twin breaks loose at b = 1.3, straight joints only
+    shipped = joint_set_from_params(P, [1, 2])
+    assert P.breakaway_ratio == 1.3 and shipped.breaks_loose
+    np.testing.assert_array_equal(breakaway_limit_nmm(shipped, np.array([0.0, 2.0, 0.0]), mfs),
+                                  [1.3 * 1.0, 2.0, 1.3 * 3.0])
     on = joint_set_from_params(LOOSE, [1, 2])
     np.testing.assert_array_equal(breakaway_limit_nmm(on, np.array([0.0, 2.0, -0.0]), mfs),
                                   [1.6 * 1.0, 2.0, 1.6 * 3.0])

@@ -53,10 +53,16 @@ def test_errors(tmp_path):
 
 
 def test_a_switched_off_break_loose_is_not_written_and_a_switched_on_one_round_trips(tmp_path):
-    p = shipped_twin_params()
+    """Off (b = 1) is not written, so files from before break-loose keep their bytes; the
+    shipped twin breaks loose (b = 1.3), so the off case takes ``b = 1`` explicitly."""
+    p = shipped_twin_params().with_values(breakaway_ratio=1.0)
     save_twin_params(tmp_path / "off.json", p)
     assert "breakaway_ratio" not in json.loads((tmp_path / "off.json").read_text())["params"]
     assert load_twin_params(tmp_path / "off.json") == p
+    shipped = shipped_twin_params()
+    save_twin_params(tmp_path / "shipped.json", shipped)
+    assert json.loads((tmp_path / "shipped.json").read_text())["params"]["breakaway_ratio"] == 1.3
+    assert load_twin_params(tmp_path / "shipped.json") == shipped
     on = p.with_values(breakaway_ratio=1.4)
     save_twin_params(tmp_path / "on.json", on)
     assert json.loads((tmp_path / "on.json").read_text())["params"]["breakaway_ratio"] == 1.4

@@ -18,7 +18,8 @@ Floats = NDArray[np.float64]
 __all__ = ["vander", "u_from_range", "design_single", "design_two", "design_two_many",
            "score_ic", "lstsq", "rss_many", "cv_error", "monotone_lstsq", "MONOTONE_SOLVERS"]
 
-#: Solvers of :func:`monotone_lstsq`: ``slsqp`` (``bendmap fit``'s) or ``nnls`` (exact).
+#: Solvers of :func:`monotone_lstsq`: ``slsqp`` (maps written before NNLS) or ``nnls`` (exact;
+#: the default fit's).
 MONOTONE_SOLVERS = ("slsqp", "nnls")
 
 
@@ -132,11 +133,12 @@ def monotone_lstsq(x: Floats, y: Floats, p: int, *, min_slope: float,
     """Least squares of a power-basis polynomial in ``u`` (design ``x``, order ``p``) under
     ``dy/du >= min_slope`` at ``n_grid`` points of [-1, 1].
 
-    ``solver``: ``slsqp`` (default, what ``bendmap fit`` and the shipped maps use: SciPy's
-    SLSQP from the unconstrained fit, which can stop short of the optimum) or ``nnls`` (the
-    exact optimum as least-distance programming, :func:`_ldp_lstsq`; about 10x faster, and
-    the same bits whatever the BLAS thread count). Returns ``(beta, rss)``, or None when the
-    constrained problem does not converge.
+    ``solver``: ``slsqp`` (this function's default; SciPy's SLSQP from the unconstrained
+    fit, which can stop short of the optimum: what maps written before ``nnls`` became
+    :class:`~bendmap.statics.fitting.FitSettings`' default used) or ``nnls`` (the exact
+    optimum as least-distance programming, :func:`_ldp_lstsq`; about 10x faster, and the same
+    bits whatever the BLAS thread count; ``bendmap fit``, the studies and the shipped maps).
+    Returns ``(beta, rss)``, or None when the constrained problem does not converge.
     """
     u = np.linspace(-1.0, 1.0, n_grid)
     k = np.arange(1, p + 1)

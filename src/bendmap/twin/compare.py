@@ -6,7 +6,7 @@ import numpy as np
 
 from bendmap import published
 from bendmap.fileio import text_table
-from bendmap.naming import N_PER_G
+from bendmap.twin.branch import bend_events
 from bendmap.twin.chain import step_load_theta_deg, theta_from_history
 from bendmap.twin.model import joint_set_from_params
 from bendmap.twin.params import TwinParams, shipped_twin_params
@@ -30,13 +30,13 @@ def ansys_check(params: TwinParams | None = None, *, above_onset: float = 0.02) 
     """
     p = shipped_twin_params() if params is None else params
     js = joint_set_from_params(p, [1])
-    onset = (p.arm_mm + js.fric_mm[0]) / (p.arm_mm - js.fric_mm[0])  # T_s/T_l at breakaway
     rows = []
     for tl, ts, exp_deg, fem_deg in ANSYS_CASES:
-        ts_twin = float(tl * onset * (1 + above_onset) + js.preload_nmm[0] / N_PER_G
-                        / (p.arm_mm - js.fric_mm[0]))
+        # the straight joint's first slip (break-loose and seating included): the onset
+        onset_g = float(bend_events(js, np.array([tl]), theta_max_deg=0.0).onset_ts_g[0])
+        ts_twin = onset_g * (1 + above_onset)
         row = {"tl_g": tl, "ts_g": ts, "experiment_deg": exp_deg, "ansys_deg": fem_deg,
-               "twin_onset_ts_g": round(float(ts_twin / (1 + above_onset)), 1)}
+               "twin_onset_ts_g": round(onset_g, 1)}
         for label, t in (("", ts), ("_above_onset", ts_twin)):
             slow = theta_from_history(js, np.array([[tl, tl], [tl, t]])).theta_deg[0]
             step = step_load_theta_deg(js, tl, t).theta_deg[0]
