@@ -1,5 +1,6 @@
 """A twin calibration measured against every number the paper gives for it (issue 14 item 4):
-the shipped parameters beside candidate parameter files (``benchmarks/data/twin_params_*.json``).
+the shipped parameters beside candidate parameter files (``benchmarks/data/twin_params_*.json``;
+``twin_params_previous.json`` is the twin shipped before the break-loose re-calibration).
 
 For each parameter set (Markdown tables to stdout):
 
@@ -11,8 +12,10 @@ For each parameter set (Markdown tables to stdout):
 - the map of the paper's method fitted to the set's own reference sweeps (the reference
   dataset regenerated from these parameters, seed 20250630): its Tables 4-6 T_s relative RMS
   [%] and the 1-unit error by T_l;
-- the paper's method validated on the set's twin (bend protocol, default scatter and noise):
-  mean % error over ``--seeds`` per size, beside the published 2.7 / 6.6 / 5.3 %.
+- the paper's method validated on the set's twin (bend protocol; by default the shipped
+  arrangement: reference sweeps with the default noise, the calibrated assembly itself, and
+  validation twins reassembled, :data:`~bendmap.twin.noise.REASSEMBLED_NOISE`): mean % error
+  over ``--seeds`` per size, beside the published 2.7 / 6.6 / 5.3 %.
 
     python3 benchmarks/twin_candidate.py [--params FILE ...] [--seeds 0 1 2 3 4] [--sizes 1 2 3]
                                          [--no-shipped] [--no-validation] [--bendmap]
@@ -25,10 +28,12 @@ bend, mixed and sequence protocols, built from the same regenerated sweeps: what
 set would move elsewhere. ``--noise-scales`` validates the same map on twins whose trial
 scatter and sensor noise are scaled (``NoiseModel.scaled``), the map kept;
 ``--sweep-seeds`` fits the map to other draws of the reference sweeps' scatter and noise.
-``--noise FILE`` (a noise-model file, :func:`bendmap.twin.noise.load_noise`; default: the
-twin's default noise) is the scatter and noise of the reference sweeps, of their other draws
-and of every validation twin; ``--reference-noise FILE`` sets the reference sweeps' apart
-(e.g. the default noise: the calibrated twin as the paper's own assembly); ``--per-seed``
+``--noise FILE`` (a noise-model file, :func:`bendmap.twin.noise.load_noise`) is the scatter
+and noise of the reference sweeps, of their other draws and of every validation twin;
+``--reference-noise FILE`` sets the reference sweeps' apart. Without either, the reference
+sweeps (and their other draws) have the default noise and the validation twins the
+reassembled noise, as shipped; ``--noise benchmarks/data/twin_noise_default.json`` gives the
+default noise everywhere (the previous shipped twin's validation); ``--per-seed``
 prints each seed's error beside the means; ``--assembly-scan`` repeats the map and the
 paper's method with the assembly scatter (``NoiseModel.assembly_clearance_sd_deg``) set to
 each value given.
@@ -50,7 +55,7 @@ from bendmap.published import PUBLISHED_VALIDATION  # noqa: E402
 from bendmap.twin.branch import bend_events  # noqa: E402
 from bendmap.twin.calibrate import error_table  # noqa: E402
 from bendmap.twin.model import joint_set_from_params  # noqa: E402
-from bendmap.twin.noise import DEFAULT_NOISE, NoiseModel, load_noise  # noqa: E402
+from bendmap.twin.noise import DEFAULT_NOISE, REASSEMBLED_NOISE, NoiseModel, load_noise  # noqa: E402
 from bendmap.twin.params import TwinParams, load_twin_params, shipped_twin_params  # noqa: E402
 
 TL_G = (150.0, 400.0, 800.0)
@@ -79,13 +84,21 @@ def map_errors(p: TwinParams, seed: int | None = None, noise: NoiseModel = DEFAU
     from bendmap.statics.map import map_from_sweeps
     from bendmap.twin.generate import REFERENCE_SEED, sweeps_from_twin
     from bendmap.twin.noise import NOISE_FREE
-    from bendmap.viz.data import inverse_at_paper_points
 
     if seed == -1:
         sweeps = sweeps_from_twin(p, noise=NOISE_FREE)
     else:
         sweeps = sweeps_from_twin(p, seed=REFERENCE_SEED if seed is None else seed, noise=noise)
     smap = map_from_sweeps(sweeps)
+    rms, by_tl = table_errors(smap)
+    return rms, by_tl, smap
+
+
+def table_errors(smap: object) -> tuple[dict[int, float], list[float]]:
+    """Tables 4-6 T_s rel. RMS [%] of statics map ``smap`` and its 1-unit mean rel. error [%]
+    per T_l of :data:`TL_G`."""
+    from bendmap.viz.data import inverse_at_paper_points
+
     rms, by_tl = {}, []
     for n, ts in inverse_at_paper_points(smap).items():
         pub = published.inverse_statics_table(n)
@@ -93,7 +106,7 @@ def map_errors(p: TwinParams, seed: int | None = None, noise: NoiseModel = DEFAU
         rms[n] = float(100 * np.sqrt(np.mean(np.where(np.isfinite(rel), rel, 1.0) ** 2)))
         if n == 1:
             by_tl = [float(100 * np.mean(rel[pub["tl_g"] == tl])) for tl in TL_G]
-    return rms, by_tl, smap
+    return rms, by_tl
 
 
 def validation_pct(p: TwinParams, smap: object, sizes: list[int], seeds: list[int],
@@ -138,8 +151,8 @@ def bendmap_pct(p: TwinParams, sizes: list[int], seeds: list[int],
 def _assembly_scan(p: TwinParams, noise: NoiseModel, ref: NoiseModel,
                    args: argparse.Namespace) -> None:
     """The paper's method with the assembly scatter set to each ``--assembly-scan`` sd (the
-    reference sweeps redrawn with it and the map refitted, unless ``--reference-noise``
-    fixes their noise): one row per sd."""
+    reference sweeps redrawn with it and the map refitted when ``--noise`` is given without
+    ``--reference-noise``; else their noise is fixed): one row per sd."""
     from dataclasses import replace
 
     print(f"\nAssembly scatter scan (paper's method, bend, seeds {args.seeds}; map from the "
@@ -149,7 +162,8 @@ def _assembly_scan(p: TwinParams, noise: NoiseModel, ref: NoiseModel,
     print("| ---: | ---: |" + " ---: |" * len(args.sizes))
     for sd in args.assembly_scan:
         nz = replace(noise, assembly_clearance_sd_deg=sd)
-        rms, _, smap = map_errors(p, noise=ref if args.reference_noise else nz)
+        fixed_ref = args.reference_noise or not args.noise  # the shipped: calibrated reference
+        rms, _, smap = map_errors(p, noise=ref if fixed_ref else nz)
         v = validation_pct(p, smap, args.sizes, args.seeds, noise=nz)
         print(f"| {sd:g} | " + " / ".join(f"{rms[n]:.2f}" for n in sorted(rms)) + " | "
               + " | ".join(_pct_text(v[n], args.per_seed) for n in args.sizes) + " |",
@@ -170,11 +184,18 @@ def _report(label: str, p: TwinParams, args: argparse.Namespace) -> None:
     tr = treads_deg(p)
     print("\nTreads [deg] at the 9 points (rows T_l 150 / 400 / 800 g; theta 8 / 12 / 16 deg): "
           + "; ".join(", ".join(f"{v:.2f}" for v in r) for r in tr) + f"; mean {tr.mean():.2f}")
-    noise = load_noise(args.noise) if args.noise else DEFAULT_NOISE
-    ref = load_noise(args.reference_noise) if args.reference_noise else noise
-    if args.noise or args.reference_noise:
-        print(f"\nNoise model of the validation twins: {noise}; of the reference sweeps: {ref}")
+    noise = load_noise(args.noise) if args.noise else REASSEMBLED_NOISE
+    ref = (load_noise(args.reference_noise) if args.reference_noise else
+           noise if args.noise else DEFAULT_NOISE)
+    print(f"\nNoise model of the validation twins: {noise}; of the reference sweeps: {ref}")
     rms, by_tl, smap = map_errors(p, noise=ref)
+    if label == "shipped":
+        from bendmap.reference import reference_map
+
+        shipped, _ = table_errors(reference_map())
+        print("\nThe shipped reference map (fitted to the CSV's rounded samples), Tables 4 / 5 "
+              "/ 6 T_s rel. RMS: " + " / ".join(f"{shipped[n]:.2f}" for n in sorted(shipped))
+              + " %")
     print("\nMap from its own reference sweeps, Tables 4 / 5 / 6 T_s rel. RMS: "
           + " / ".join(f"{rms[n]:.2f}" for n in sorted(rms)) + " %; 1 unit by T_l "
           + " / ".join(f"{t:g}" for t in TL_G) + " g: "
@@ -222,7 +243,8 @@ def main() -> None:
                     help="also fit the map to other draws of the reference sweeps (-1: noise "
                     "free)")
     ap.add_argument("--noise", metavar="FILE", help="noise-model file of the reference sweeps "
-                    "and the validation twins (default: the twin's default noise)")
+                    "and the validation twins (default: default noise for the reference "
+                    "sweeps, reassembled noise for the validation twins, as shipped)")
     ap.add_argument("--reference-noise", metavar="FILE", help="noise-model file of the "
                     "reference sweeps alone (default: --noise)")
     ap.add_argument("--per-seed", action="store_true", help="print every seed's error too")

@@ -4,7 +4,9 @@ Prints (Markdown) the mean abs. and % errors of the paper's and bendmap's method
 3 units on the bending and the mixed-direction protocol, averaged over seeds, beside the
 published averages, plus the model-error floor (noise-free twin, maps from noise-free sweeps),
 and, with ``--scales``, how the paper method's error grows with the twin's scatter/noise scale
-(maps rebuilt from sweeps simulated at the same scale).
+(maps rebuilt from sweeps simulated at the same scale). The validation twins are reassembled
+chains (:data:`~bendmap.twin.noise.REASSEMBLED_NOISE`, what ``bendmap validate --robot twin``
+draws); the sweeps have the default noise (the calibrated assembly itself).
 
     python3 benchmarks/validation_accuracy.py                 # embedded reference, 5 seeds
     python3 benchmarks/validation_accuracy.py --seeds 0 1 2 --scales 0.5 1 2 3
@@ -61,7 +63,7 @@ def _table(title, res):
 
 def main() -> None:
     from bendmap.twin.generate import sweeps_from_twin
-    from bendmap.twin.noise import DEFAULT_NOISE, NOISE_FREE
+    from bendmap.twin.noise import DEFAULT_NOISE, NOISE_FREE, REASSEMBLED_NOISE
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
@@ -72,19 +74,21 @@ def main() -> None:
     args = ap.parse_args()
     t0 = time.perf_counter()
     for scale in args.scales:
-        noise = DEFAULT_NOISE.scaled(scale)
-        ms = methods_for_sweeps(sweeps_from_twin(noise=noise, sizes=tuple(args.sizes)))
+        sweeps = sweeps_from_twin(noise=DEFAULT_NOISE.scaled(scale), sizes=tuple(args.sizes))
+        ms = methods_for_sweeps(sweeps)
         _table(f"Scatter and noise x {scale:g} (sweeps and twin), seeds {args.seeds}",
-               _run(ms, args.sizes, ("bend",), args.seeds, noise))
+               _run(ms, args.sizes, ("bend",), args.seeds, REASSEMBLED_NOISE.scaled(scale)))
     if args.only_scales:
         return
     methods = methods_for_sweeps(None)
-    _table(f"Embedded reference maps, twin default noise, seeds {args.seeds}",
-           _run(methods, args.sizes, ("bend", "mixed", "sequence"), args.seeds, DEFAULT_NOISE))
+    _table(f"Embedded reference maps, reassembled validation twins, seeds {args.seeds}",
+           _run(methods, args.sizes, ("bend", "mixed", "sequence"), args.seeds,
+                REASSEMBLED_NOISE))
     _, plain = methods_for_sweeps(None, recentre=False)
-    _table(f"bendmap without re-centring, twin default noise, seeds {args.seeds}",
+    _table(f"bendmap without re-centring, reassembled validation twins, seeds {args.seeds}",
            {(n, ap, "bendmap (no re-centring)"): v for (n, ap, _), v in _run(
-               (plain,), args.sizes, ("mixed", "sequence"), args.seeds, DEFAULT_NOISE).items()})
+               (plain,), args.sizes, ("mixed", "sequence"), args.seeds,
+               REASSEMBLED_NOISE).items()})
     clean = methods_for_sweeps(sweeps_from_twin(noise=NOISE_FREE, sizes=tuple(args.sizes)))
     _table("Model-error floor: noise-free twin, maps from noise-free sweeps",
            _run(clean, args.sizes, ("bend", "mixed"), [0], NOISE_FREE))

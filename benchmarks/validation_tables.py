@@ -25,9 +25,10 @@ def main() -> None:
     results = demo_validation(seed=args.seed, approaches=("bend", "mixed", "sequence"))
     print("# Validation tables on the digital twin (generated)\n")
     print(f"Written by `python3 benchmarks/validation_tables.py --seed {args.seed}`: the "
-          "paper's protocol (theta 8/12/16 deg x T_l 150/400/800 g) on the twin with its "
-          f"default scatter and sensor noise (seed {args.seed}), maps from the embedded "
-          "reference sweeps. `bend`: the paper's protocol; `mixed`: every point also "
+          "paper's protocol (theta 8/12/16 deg x T_l 150/400/800 g) on the twin, a reassembled "
+          "chain (default trial scatter and sensor noise plus the assembly scatter, "
+          f"`REASSEMBLED_NOISE`; seed {args.seed}), maps from the embedded reference sweeps. "
+          "`bend`: the paper's protocol; `mixed`: every point also "
           "approached by releasing from 3 deg above; `sequence`: 8, 12, 16, 12, 8 deg in one "
           "trial per unit and T_l. See docs/validation.md.\n")
     print(demo_report(results))
