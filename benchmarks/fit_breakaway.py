@@ -14,7 +14,8 @@ variant); the file's other selection rows are kept.
     python3 benchmarks/fit_breakaway.py --from benchmarks/data/twin_params_seating.json \\
         --variant as_built_wedging_seating_per_joint_breakaway --tag breakaway_seating \\
         --hold-breakaway --start-breakaway 1.3 --start-kinetic 0.85
-    python3 benchmarks/fit_breakaway.py --variant as_built_wedging_breakaway --tag breakaway
+    python3 benchmarks/fit_breakaway.py --from benchmarks/data/twin_params_previous.json \
+        --variant as_built_wedging_breakaway --tag breakaway
 
 ``--hold-breakaway`` refits every other free parameter of the variant instead, with
 ``breakaway_ratio`` held at ``--start-breakaway``. ``--scan b1 b2 ...`` writes nothing: at each
@@ -57,7 +58,8 @@ SHIPPED = Path(__file__).resolve().parents[1] / "src" / "bendmap" / "data" / "tw
 def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--from", dest="source", default=None, metavar="FILE",
-                    help="parameter file to start from (default: the shipped parameters)")
+                    help="parameter file to start from (default: the shipped parameters, "
+                    "the break-loose twin since issue 14 item 4)")
     ap.add_argument("--variant", required=True,
                     choices=[v.name for v in VARIANTS if "breakaway_ratio" in v.free])
     ap.add_argument("--free", nargs="+",
