@@ -16,7 +16,10 @@ from bendmap.hysteresis.commander import Commander
 from bendmap.reference import reference_sweeps
 from bendmap.twin.robot import TwinRobot
 
-TARGETS_DEG = (8.0, 14.0, 10.0, 12.0)  # the distal unit's angle, up, down, up
+#: The distal unit's angle, up, down, up. On the shipped twin (kinetic ratio 0.81) a release
+#: from 14 deg holds the joint higher than the reference map's releasing branch says: 10 deg
+#: lands at 11.4 and 11 at 13.1, so the way down goes to 9 deg (lands at 9.4).
+TARGETS_DEG = (8.0, 14.0, 9.0, 12.0)
 
 
 def main() -> list[tuple[float, float]]:

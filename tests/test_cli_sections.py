@@ -131,7 +131,12 @@ def test_plan_sections_reads_a_fitted_map_and_checks_its_size(capsys, fitted):
 
 def test_inverse_from_rest_then_from_state_on_the_5x2_robot(capsys, fitted, tmp_path):
     """``inverse --from-rest`` writes the predicted state; ``--from-state`` starts from it;
-    both are the library's commander on the map file's releasing branches."""
+    both are the library's commander on the map file's releasing branches.
+
+    The second target is lower in the three proximal sections only. On the re-calibrated
+    twin (kinetic ratio 0.81) relaxing from the first state leaves s1 and s2 held at 5.8 and
+    8.4 deg (from 6.0 and 8.6), so the earlier target (s1 5, s2 7 deg) is on no route: the
+    commander's best lands 1.38 deg off and refuses it."""
     from bendmap.statics.io_state import load_state
     from bendmap.statics.section_commander import command_from_state
 
@@ -147,8 +152,8 @@ def test_inverse_from_rest_then_from_state_on_the_5x2_robot(capsys, fitted, tmp_
     rel = load_sections_release(mp)
     state = load_state(s1, rel.smap.unit_names, 5)
     assert list(state.ts_g) == first["ts_g"]
-    target = [5.0, 7.0, 8.0, 11.0, 8.5]
-    code, out, _ = _run(capsys, "inverse", mp, "--section-bend", "5,7,8,11,8.5", "--tl", "300",
+    target = [6.0, 8.5, 9.0, 12.0, 10.0]
+    code, out, _ = _run(capsys, "inverse", mp, "--section-bend", "6,8.5,9,12,10", "--tl", "300",
                         "--from-state", s1, "--state-out", s2, "--json")
     assert code == 0
     second = json.loads(out)

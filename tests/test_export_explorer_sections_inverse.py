@@ -20,7 +20,9 @@ TS_TOL_G = 1e-6
 
 #: (target bends [deg], T_l [g]) of the 2-section test map, covering Python's paths: Newton
 #: converges; Newton stalls and the search from its start finds it; only the search from the
-#: isolated starts finds it; no T_s reaches the bends (infeasible); the straight robot.
+#: isolated starts finds it; no T_s reaches the bends (infeasible); the straight robot. On the
+#: re-calibrated twin's map no earlier query takes the second path (Newton stalls, the search
+#: from its start finds it), and several are now infeasible; the last query takes it.
 QUERIES = [
     ([29.7, 17.6], [617.0, 892.0]), ([-17.1, -20.4], [609.0, 183.0]),
     ([22.4, 9.7], [249.0, 784.0]),
@@ -29,6 +31,7 @@ QUERIES = [
     ([-17.1, -15.2], [397.0, 493.0]),
     ([7.5, 23.8], [732.0, 319.0]), ([-12.0, 22.4], [154.0, 766.0]), ([80.0, 80.0], [400.0, 400.0]),
     ([0.0, 0.0], [300.0, 300.0]), ([10.6, 13.0], [622.0, 879.0]),
+    ([18.3, -14.0], [362.0, 768.0]),
 ]
 
 

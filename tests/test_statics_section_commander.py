@@ -16,6 +16,13 @@ from bendmap.statics.section_release import theta_after_ramp
 
 TL_G = 400.0
 
+#: The lower target after 30, 25 deg. On the re-calibrated twin (break-loose ratio 1.3) the
+#: map's s2 bend jumps from 11.2 to 16.5 deg at s1 = 20 deg, T_l = 400 g, where s2's distal
+#: unit breaks loose (0 -> 4.4 deg; the noise-free twin's s2 distal unit too stays at 0 up to
+#: there on a 1 g ramp), so the earlier 20, 15 deg has no T_s on the bending branches and
+#: the plain inverse refuses it. 20, 16 deg is on them, with the same friction-held premise.
+LOWER_DEG = (20.0, 16.0)
+
 
 @pytest.fixture(scope="module")
 def bent(sections2_release):
@@ -45,7 +52,7 @@ def test_from_rest_the_command_is_the_bending_branch(sections2_release, bent):
 def test_a_lower_target_is_reached_where_the_plain_inverse_is_held_by_friction(
         sections2_release, bent):
     _, rel = sections2_release
-    target = np.array([20.0, 15.0])
+    target = np.array(LOWER_DEG)
     ts_inv = rel.smap.ts_from_section_bend(target, [TL_G, TL_G])
     held = _after(rel, bent.state(), ts_inv)
     assert np.all(held > target + 5.0)  # the joints stay near 30 / 25 deg
@@ -65,7 +72,7 @@ def test_on_the_twin_the_commander_lands_closer_than_the_plain_inverse(sections2
     from bendmap.twin.section_robot import MultiSectionTwin
 
     desc, rel = sections2_release
-    target = np.array([20.0, 15.0])
+    target = np.array(LOWER_DEG)
     cmd = command_from_state(rel, bent.state(), target, TL_G)
     ts_inv = rel.smap.ts_from_section_bend(target, [TL_G, TL_G])
     errors = {}
