@@ -17,6 +17,10 @@ tendons' stuck tensions along the ramp (``stuck_tendons=True``).
     python3 benchmarks/section_validation.py --sections 1 4 --calibration-seed 20250631
     python3 benchmarks/section_validation.py --sections 1 4 --sweeps-per-level 3
     python3 benchmarks/section_validation.py --sections 1 4 --ramp --stuck-tendons
+    python3 benchmarks/section_validation.py --ramp --closest
+
+``--closest``: a target a method refuses is commanded at the best T_s it found (status
+``closest``, counted in the means), so every target of the grid weighs in at every S.
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 from bendmap.robot import default_robot
 from bendmap.validation.sections import (
+    COMMANDED,
     calibrated_sections_map,
     calibrated_sections_release,
     run_section_validation,
@@ -47,6 +52,8 @@ def main() -> None:
                     help="also the ramp-aware commander with the tendons' stuck tensions")
     ap.add_argument("--calibration-seed", type=int, default=None,
                     help="seed of the calibration sweeps (default: the reference dataset's)")
+    ap.add_argument("--closest", action="store_true",
+                    help="command a refused target at the best T_s found (counted)")
     ap.add_argument("--sweeps-per-level", type=int, default=1,
                     help="calibration sweeps per T_l level (seeds from --calibration-seed on)")
     args = ap.parse_args()
@@ -68,8 +75,9 @@ def main() -> None:
         for name, method, release, stuck in runs:
             rows = [r for seed in args.seeds for r in run_section_validation(
                 smap, method, description=desc, seed=seed, release=release,
-                stuck_tendons=stuck).rows]
-            ok = [r for r in rows if r.status == "ok"]
+                stuck_tendons=stuck, closest=args.closest).rows]
+            ok = [r for r in rows if r.status in COMMANDED]
+            n_closest = sum(r.status == "closest" for r in rows)
             a = np.array([r.abs_error_deg for r in ok])
             p = np.array([r.pct_error for r in ok])
             table[s, name] = {"abs": float(a.mean()), "pct": float(p.mean()),
@@ -77,7 +85,8 @@ def main() -> None:
             if name != "isolated":
                 per_target.setdefault(name, {})[s] = rows
             print(f"| {s} | {name} | {a.mean():.2f} | {p.mean():.1f} | {a.max():.2f} | "
-                  f"{len(ok)} | {len(rows) - len(ok)} | {smap.mu:.3f} | "
+                  f"{len(ok)}{f' ({n_closest} closest)' if n_closest else ''} | "
+                  f"{len(rows) - len(ok)} | {smap.mu:.3f} | "
                   f"{time.perf_counter() - t0:.0f} |", flush=True)
     for name in per_target:
         if (1, name) in table and (4, name) in table:
@@ -101,7 +110,7 @@ def _print_per_target(per_target: dict[int, list]) -> None:
     for s, rows in per_target.items():
         cells, signed = [], []
         for t in range(n_t):
-            ok = [r for r in rows if r.target == t and r.status == "ok"]
+            ok = [r for r in rows if r.target == t and r.status in COMMANDED]
             cells.append(f"{np.mean([r.abs_error_deg for r in ok]):.2f}" if ok else "-")
             errs = [np.mean([r.bend_measured_deg - r.bend_target_deg for r in ok
                              if r.section == j]) for j in range(1, s + 1)] if ok else []
@@ -112,7 +121,7 @@ def _print_per_target(per_target: dict[int, list]) -> None:
     for s, rows in per_target.items():
         cells = []
         for t in range(n_t):
-            ok = [r for r in rows if r.target == t and r.status == "ok"]
+            ok = [r for r in rows if r.target == t and r.status in COMMANDED]
             cells.append(" / ".join(f"{np.mean([r.abs_error_deg for r in ok if r.section == j]):.2f}"
                                     for j in range(1, s + 1)) if ok else "-")
         print(f"| {s} | " + " | ".join(cells) + " |")

@@ -104,5 +104,10 @@ def test_bad_input_and_unreachable_targets(sections2_release):
     with pytest.raises(DataError, match=r"SectionsState: 2 T_l and 1 T_s values"):
         SectionsState((TL_G, TL_G), (TL_G,), (0.0,) * 6)
     with pytest.raises(InfeasibleError, match=r"no route lands within 1 deg of section bends "
-                                              r"\[59.0, 59.0\]"):
+                                              r"\[59.0, 59.0\]") as info:
         command_from_state(rel, rest, [59.0, 59.0], TL_G)
+    best = info.value.closest  # the best route, commandable (the validation's closest=True)
+    assert len(best["ts_g"]) == 2 and best["tl_g"] == [TL_G, TL_G]
+    assert best["route"] in ("stay", "relax_first") and best["max_error_deg"] > 1.0
+    predicted = _after(rel, rest, best["ts_g"])  # from rest both routes start straight
+    assert np.max(np.abs(predicted - 59.0)) == pytest.approx(best["max_error_deg"], abs=1e-6)

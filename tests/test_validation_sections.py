@@ -157,3 +157,30 @@ def test_calibration_sweeps_hold_several_sweeps_per_level():
     with pytest.raises(DataError, match=r"n_sweeps=0: sweeps per level must be an integer in "
                                         r"1\.\.20"):
         calibration_sweeps(desc, n_sweeps=0)
+
+
+def test_a_refused_target_is_commanded_at_the_closest_when_asked(sections2):
+    """``closest=True``: the composed inverse's refusal is commanded at its ``closest`` T_s,
+    counted in the means with status ``closest``; without it the row is left out."""
+    from bendmap.errors import InfeasibleError
+
+    robot, smap = sections2
+    refused = SectionTarget((22.4, 9.7), (249.0, 784.0))  # no T_s reaches it on this map
+    with pytest.raises(InfeasibleError) as info:
+        ts_for_target(smap, "composed", refused)
+    grid = (TARGETS[0], refused)
+    skip = run_section_validation(smap, "composed", description=robot, targets=grid, seed=3)
+    near = run_section_validation(smap, "composed", description=robot, targets=grid, seed=3,
+                                  closest=True)
+    assert [r.status for r in skip.rows[2:]] == ["infeasible"] * 2
+    assert [r.status for r in near.rows[2:]] == ["closest"] * 2
+    np.testing.assert_allclose([r.ts_g for r in near.rows[2:]], info.value.closest["ts_g"])
+    assert all(np.isfinite(r.bend_measured_deg) for r in near.rows)
+    assert near.rows[:2] == skip.rows[:2]  # the solved target is commanded as before
+    assert skip.summary()["n_points"] == 2 and near.summary()["n_points"] == 4
+    assert near.summary()["n_not_commanded"] == 0 and near.meta["refused"] == "closest"
+    # isolated refuses section by section: no T_s for every section, so it stays refused
+    iso = run_section_validation(smap, "isolated", description=robot, targets=(refused,),
+                                 seed=3, closest=True)
+    assert {r.status for r in iso.rows} <= {"ok", "closest", "infeasible"}
+    assert all(r.status != "closest" for r in iso.rows)

@@ -131,7 +131,8 @@ def command_from_state(rel: SectionsRelease, state: SectionsState, section_bend_
     releasing branches predicts it (``stuck_tendons``: with the tendons' stuck tensions along
     the ramp, :mod:`bendmap.statics.section_tendons`; the state's tendons start at their
     actuators' tensions, clipped into their bands). Raises :class:`InfeasibleError` when no
-    route lands within 1 deg of every target."""
+    route lands within 1 deg of every target (``closest``: the best route's ``ts_g``, ``tl_g``,
+    ``route`` and its predicted ``max_error_deg``)."""
     s = rel.smap.n_sections
     target = np.asarray(section_bend_deg, float).ravel()
     tl = np.broadcast_to(np.asarray(tl_g, float), (s,)).astype(float)
@@ -160,7 +161,9 @@ def command_from_state(rel: SectionsRelease, state: SectionsState, section_bend_
     route, _, ts, th, err = min(routes, key=lambda r: r[4])
     if not err <= 1.0:
         raise InfeasibleError(f"no route lands within 1 deg of section bends {target.tolist()} "
-                              f"deg at T_l {tl.tolist()} g (best {err:.2f} deg, {route})")
+                              f"deg at T_l {tl.tolist()} g (best {err:.2f} deg, {route})",
+                              closest={"ts_g": [float(v) for v in ts], "tl_g": tl.tolist(),
+                                       "route": route, "max_error_deg": float(err)})
     return SectionsCommand(tuple(tl), tuple(float(v) for v in ts), route,
                            tuple(float(v) for v in th),
                            tuple(float(v) for v in bends_from_theta(rel, th)))

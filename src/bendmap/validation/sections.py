@@ -16,7 +16,10 @@ For every target of a grid (a bend of every section and a T_l per section) and e
 3. measure every unit (averaged over ``window_samples`` readings) and record every section's
    bend (the sum of its units' angles), its absolute and percentage error.
 
-Targets a method cannot command are recorded with the reason and left out of the averages.
+Targets a method cannot command are recorded with the reason and left out of the averages;
+with ``closest=True`` they are commanded at the best T_s the method found (the inverse's
+``closest``, or the commander's best route), recorded with status ``closest`` and counted in
+the averages: every target then weighs in, reached or not.
 The maps are calibrated once per robot from simulated sweeps (:func:`calibrated_sections_map`,
 cached within a run). Files and tables: :mod:`bendmap.validation.section_io`.
 """
@@ -42,7 +45,7 @@ from bendmap.sweeps.table import Sweeps
 __all__ = ["SECTION_METHODS", "SECTION_TARGETS", "SectionTarget", "SectionValidationRow",
            "SectionValidationResult", "targets_for", "ts_for_target", "calibrated_sections_map",
            "run_section_validation", "check_section_method", "SOLVE_TOL_DEG",
-           "calibrated_sections_release", "RAMP_SUB_STEPS", "calibration_sweeps"]
+           "calibrated_sections_release", "RAMP_SUB_STEPS", "calibration_sweeps", "COMMANDED"]
 
 #: Methods accepted by ``bendmap validate --sections S --method``.
 SECTION_METHODS: tuple[str, ...] = ("composed", "isolated")
@@ -52,6 +55,8 @@ SECTION_METHODS: tuple[str, ...] = ("composed", "isolated")
 SOLVE_TOL_DEG = 0.05
 #: Sub-steps of the ramp from rest the ramp-aware commander predicts along (``release=``).
 RAMP_SUB_STEPS = 8
+#: Row statuses the averages count: commanded as solved, or at the best T_s found.
+COMMANDED: tuple[str, ...] = ("ok", "closest")
 
 
 @dataclass(frozen=True)
@@ -143,9 +148,9 @@ class SectionValidationResult:
 
     def summary(self, section: int | None = None) -> dict[str, Any]:
         """Mean and std (ddof = 1) of the absolute and % errors of the commanded rows
-        (of one ``section``, 1 = distal, or of all), and the counts."""
+        (:data:`COMMANDED`; of one ``section``, 1 = distal, or of all), and the counts."""
         rows = [r for r in self.rows if section is None or r.section == section]
-        ok = [r for r in rows if r.status == "ok"]
+        ok = [r for r in rows if r.status in COMMANDED]
         a = np.array([r.abs_error_deg for r in ok])
         p = np.array([r.pct_error for r in ok])
 
@@ -235,6 +240,17 @@ def _calibrated(description: RobotDescription, seed: int | None, n_sweeps: int
     return smap, sections_release_from_sweeps(sweeps, smap)
 
 
+def _refused(exc: InfeasibleError, method: str, n: int, closest: bool
+             ) -> tuple[np.ndarray, str]:
+    """T_s and status of a refused target: NaN and the reason, or with ``closest`` the best
+    T_s the method found when it holds one finite value per section (``isolated`` refuses
+    section by section, its ``closest`` holds one section's: it stays refused)."""
+    ts = np.asarray((exc.closest or {}).get("ts_g", []), float).ravel()
+    if closest and ts.shape == (n,) and np.isfinite(ts).all():
+        return ts, "closest"
+    return np.full(n, np.nan), exc.reason
+
+
 def _target_seed(seed: int, index: int) -> int:
     return int(np.random.SeedSequence([int(seed), int(index)]).generate_state(1)[0])
 
@@ -244,10 +260,11 @@ def run_section_validation(smap: SectionsMap, method: str, *,
                            targets: Sequence[SectionTarget] | None = None, seed: int = 0,
                            noise_free: bool = False, window_samples: int = 20,
                            robot_name: str = "twin", release: SectionsRelease | None = None,
-                           stuck_tendons: bool = False) -> SectionValidationResult:
+                           stuck_tendons: bool = False, closest: bool = False
+                           ) -> SectionValidationResult:
     """Run ``method`` on a fresh seeded twin per target (module docstring); ``release``:
     ``composed`` commands by the ramp-aware commander (:func:`ts_for_target`, with
-    ``stuck_tendons``)."""
+    ``stuck_tendons``); ``closest``: a refused target at the best T_s found."""
     from bendmap.twin.noise import DEFAULT_NOISE, NOISE_FREE
     from bendmap.twin.propagation import PropagationParams
     from bendmap.twin.section_robot import MultiSectionTwin
@@ -268,9 +285,9 @@ def run_section_validation(smap: SectionsMap, method: str, *,
         try:
             ts, status = ts_for_target(smap, method, tgt, release, stuck_tendons), "ok"
         except InfeasibleError as exc:
-            ts, status = np.full(len(tl), np.nan), exc.reason
+            ts, status = _refused(exc, method, len(tl), closest)
         measured = np.full(len(tl), np.nan)
-        if status == "ok":
+        if status in COMMANDED:
             twin = MultiSectionTwin(desc, propagation=prop, noise=noise,
                                     seed=_target_seed(seed, i))
             twin.apply(tgt.tl_g, tgt.tl_g)
@@ -287,4 +304,6 @@ def run_section_validation(smap: SectionsMap, method: str, *,
                             "window_samples": window_samples, "mu": smap.mu}
     if release is not None and method == "composed":
         meta["composed_command"] = "ramp, stuck tendons" if stuck_tendons else "ramp"
+    if closest:
+        meta["refused"] = "closest"
     return SectionValidationResult(desc.n_sections, method, robot_name, tuple(rows), meta)
