@@ -6,8 +6,9 @@ The map and its releasing branches are fitted from noise-free twin sweeps (mu = 
 scatter) of ``default_robot(S)``; the same noise-free twin is then bent from rest by the
 commander to a first target and sent to a second one, by the commander
 (``statics.section_commander.command_from_state``) and by the composed inverse
-(``SectionsMap.ts_from_section_bend``, which answers from rest). Printed: the route, the mean
-absolute section-bend error on the twin [deg] of both, and the commander's time per command.
+(``SectionsMap.ts_from_section_bend``, which answers from rest; "refused" where it finds no
+T_s). Printed: the route, the mean absolute section-bend error on the twin [deg] of both, and
+the commander's time per command.
 """
 
 from __future__ import annotations
@@ -30,8 +31,9 @@ from bendmap.twin.section_sweeps import section_sweeps_from_twin
 
 #: (first target, second target) per row, section bends distal first [deg] (two sections;
 #: a longer robot repeats the pattern).
-PAIRS = (((30.0, 25.0), (20.0, 15.0)), ((25.0, 20.0), (15.0, 12.0)),
-         ((30.0, 30.0), (25.0, 15.0)), ((20.0, 20.0), (-15.0, -10.0)))
+PAIRS = (((30.0, 25.0), (20.0, 15.0)), ((30.0, 25.0), (20.0, 16.0)),
+         ((25.0, 20.0), (15.0, 12.0)), ((30.0, 30.0), (25.0, 15.0)),
+         ((20.0, 20.0), (-15.0, -10.0)))
 
 
 def _fmt(values: object) -> str:
@@ -62,19 +64,23 @@ def main() -> None:
             print(f"| {_fmt(first)} | {_fmt(second)} | refused: {exc} | - | - | - |")
             continue
         ms = 1e3 * (time.perf_counter() - t0)
-        inv = smap.ts_from_section_bend(second, tl)
-        err = {}
-        for name in ("commander", "inverse"):
+        try:  # the inverse answers from rest, on the bending branches
+            inv = smap.ts_from_section_bend(second, tl)
+        except InfeasibleError:
+            inv = None
+        err = {"inverse": float("nan")}
+        for name in ("commander", "inverse")[:1 if inv is None else 2]:
             twin = MultiSectionTwin(desc, propagation=prop, noise=NOISE_FREE, seed=0)
             if c1.route == "relax_first":
                 twin.apply(tl, tl)
             twin.apply(tl, list(c1.ts_g))
             if name == "commander" and c2.route == "relax_first":
                 twin.apply(tl, tl)
-            twin.apply(tl, list(c2.ts_g) if name == "commander" else list(inv))
+            twin.apply(tl, list(c2.ts_g) if inv is None or name == "commander" else list(inv))
             err[name] = float(np.mean(np.abs(np.asarray(twin.section_bend_deg()) - second)))
+        inv_text = "refused" if inv is None else f"{err['inverse']:.2f}"
         print(f"| {_fmt(first)} | {_fmt(second)} | {c2.route} | {err['commander']:.2f} "
-              f"| {err['inverse']:.2f} | {ms:.0f} |")
+              f"| {inv_text} | {ms:.0f} |")
 
 
 if __name__ == "__main__":
