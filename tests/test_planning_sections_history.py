@@ -102,3 +102,25 @@ def test_release_cache_fits_once_into_one_map_file(sections2_release, tmp_path, 
     reg.cached_sections_release(desc, tmp_path)  # the map is read, only the branches refitted
     assert len(calls) == 2 and calls[1] is not None
     assert len(load_sections_release(cache).branches) == len(rel.branches)
+
+
+def test_map_cache_is_refitted_when_the_twin_is_recalibrated(sections2_release, tmp_path,
+                                                             monkeypatch):
+    """A cache filled by the old twin must not be served once the shipped twin parameters
+    change (the key holds them, not only the robot and the bendmap version)."""
+    from bendmap.planning import sections_registry as reg
+    from bendmap.twin import params as twin_params
+
+    desc, rel = sections2_release
+    calls = []
+    monkeypatch.setattr(reg, "_fit_from_twin", lambda d, smap=None: calls.append(d) or rel)
+    old = twin_params.shipped_twin_params()
+    monkeypatch.setattr(twin_params, "shipped_twin_params",
+                        lambda: old.with_values(kinetic_ratio=0.52, breakaway_ratio=1.0))
+    reg.cached_sections_release(desc, tmp_path)  # the old twin fills the cache
+    reg.cached_sections_release(desc, tmp_path)
+    assert len(calls) == 1
+    monkeypatch.setattr(twin_params, "shipped_twin_params", lambda: old)  # re-calibrated
+    reg.cached_sections_release(desc, tmp_path)
+    assert len(calls) == 2  # refitted, not served from the old twin's file
+    assert len(list(tmp_path.iterdir())) == 2

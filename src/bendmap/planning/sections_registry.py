@@ -1,8 +1,10 @@
 """Multi-section planners by name, the composed map a plan uses, and one planning run.
 
 A planner is ``planner(path, smap, desc, *, step_mm) -> SectionsPlan``. Without a map file the
-map is fitted from twin sweeps of the robot and cached on disk, keyed by the robot description
-and the bendmap version (:func:`cached_sections_map`); the history-aware planner also needs the
+map is fitted from twin sweeps of the robot and cached on disk, keyed by the robot description,
+the bendmap version and everything the twin-fitted map is made from: the shipped twin
+parameters, the propagation and sweep noise defaults, the sweep seed and the fit settings
+(:func:`cached_sections_map`); the history-aware planner also needs the
 releasing branches of the same sweeps (:func:`cached_sections_release`), kept in the same file.
 """
 
@@ -89,10 +91,29 @@ def _fit_from_twin(desc: RobotDescription, smap: SectionsMap | None = None) -> S
     return sections_release_from_sweeps(sweeps, smap)
 
 
+def _fit_inputs() -> str:
+    """What, besides the robot, the twin-fitted map depends on: the shipped twin parameters
+    (``bendmap/data/twin_params.json``), the tendon propagation and the sweeps' noise defaults,
+    the sweeps' seed and the default fit settings. A re-calibrated twin gives a new key, so a
+    cache filled by the old twin is never served."""
+    import json
+
+    from bendmap.statics.fitting import FitSettings
+    from bendmap.twin.generate import REFERENCE_SEED
+    from bendmap.twin.noise import DEFAULT_NOISE
+    from bendmap.twin.params import dict_from_params, shipped_twin_params
+    from bendmap.twin.propagation import PropagationParams
+
+    twin = json.dumps(dict_from_params(shipped_twin_params()), sort_keys=True)
+    return "|".join((twin, repr(PropagationParams()), repr(DEFAULT_NOISE), str(REFERENCE_SEED),
+                     repr(FitSettings())))
+
+
 def _cache_key(desc: RobotDescription) -> str:
     from bendmap import __version__
 
-    return hashlib.sha256(f"{__version__}|{desc!r}".encode()).hexdigest()[:16]
+    text = f"{__version__}|{desc!r}|{_fit_inputs()}"
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def _cache_path(desc: RobotDescription, folder: str | os.PathLike[str]) -> Path:
@@ -101,7 +122,8 @@ def _cache_path(desc: RobotDescription, folder: str | os.PathLike[str]) -> Path:
 
 def cached_sections_map(desc: RobotDescription, folder: str | os.PathLike[str]) -> SectionsMap:
     """The composed map fitted from twin sweeps of ``desc``, cached in ``folder`` as a
-    sections-map JSON file (never a pickle) keyed by the description and the bendmap version; a
+    sections-map JSON file (never a pickle) keyed by the description, the bendmap version and the
+    twin's inputs (:func:`_fit_inputs`: a re-calibrated twin refits); a
     second call with the same robot reads the file instead of refitting. A first call writes the file of
     :func:`cached_sections_release` (the map with its releasing branches)."""
     from bendmap.statics.io_sections import load_sections_map
