@@ -31,12 +31,24 @@ def plans(sections2):
 
 
 def test_ftl_beats_generalised_algorithm1_and_stays_above_the_bound(plans, sections2):
-    desc, _ = sections2
+    """``sections-ftl`` plans at least 25 % below generalised Algorithm 1 where the sections
+    must bend differently (the S-curve), and not above it on the 90 deg arc. On the arc the
+    margin was 25 % only while Algorithm 1 missed step 8 (8.59 mm on the twin before the
+    break-loose re-calibration; 0.99 mm on today's): ``sections-ftl`` plans the same (1.57 ->
+    1.56 mm), at the map's optimum on every step (a 2^15-point Sobol search over the tensions
+    with a random polish finds nothing better), so the margin left there (1.56 against 1.90) is
+    Algorithm 1's, not a planner's loss."""
+    desc, smap = sections2
     ftl = plans["sections-ftl"]
-    assert ftl.summary()["mean_rss_mm"] < 0.75 * plans["sections-algorithm1"].summary()["mean_rss_mm"]
-    bound = sections_free_joint_bound(ARC, desc, step_mm=STEP_MM)
-    for b, s in zip(bound, ftl.steps, strict=True):
-        assert b <= s.rss_mm + 1e-6, s.step
+    assert ftl.summary()["mean_rss_mm"] < plans["sections-algorithm1"].summary()["mean_rss_mm"]
+    scurve = s_curve_path(70, 45)
+    s_ftl = sections_ftl_planner(scurve, smap, desc, step_mm=STEP_MM)
+    s_alg = get_sections_planner("sections-algorithm1")(scurve, smap, desc, step_mm=STEP_MM)
+    assert s_ftl.summary()["mean_rss_mm"] < 0.75 * s_alg.summary()["mean_rss_mm"]
+    for path, plan in ((ARC, ftl), (scurve, s_ftl)):
+        bound = sections_free_joint_bound(path, desc, step_mm=STEP_MM)
+        for b, s in zip(bound, plan.steps, strict=True):
+            assert b <= s.rss_mm + 1e-6, s.step
 
 
 def test_ftl_respects_limits_and_keeps_inside_sections_relaxed(plans):

@@ -33,9 +33,19 @@ def test_every_planner_beats_or_equals_straight(plans):
         assert plans[name].summary()["mean_rss_mm"] <= straight, name
 
 
-def test_scalable_planner_beats_generalised_algorithm1(plans):
-    warm = plans["sections-warm"].summary()["mean_rss_mm"]
-    assert warm < 0.75 * plans["sections-algorithm1"].summary()["mean_rss_mm"]
+def test_scalable_planner_beats_generalised_algorithm1(plans, smap):
+    """Planning every active section together beats holding the others at their previous
+    tensions (generalised Algorithm 1) by at least 25 % where the sections must bend
+    differently: the S-curve (measured 3.13 against 8.33 mm). On the 90 deg arc the margin is
+    smaller on the break-loose twin (1.58 against 1.96 mm): the scalable planners plan as before
+    (1.60 -> 1.58), Algorithm 1's grid no longer misses step 8 (4.37 -> 0.97 mm), so there it
+    is only required not to lose."""
+    mean = {n: p.summary()["mean_rss_mm"] for n, p in plans.items()}
+    assert mean["sections-warm"] < mean["sections-algorithm1"]
+    scurve = s_curve_path(70, 45)
+    s_mean = {n: get_sections_planner(n)(scurve, smap, DESC, step_mm=STEP_MM).summary()
+              ["mean_rss_mm"] for n in ("sections-warm", "sections-algorithm1")}
+    assert s_mean["sections-warm"] < 0.75 * s_mean["sections-algorithm1"]
 
 
 def test_bound_is_below_every_plan(plans):

@@ -85,6 +85,12 @@ def test_relax_approach_releases_before_each_step():
 
 
 def test_on_the_twin_history_matters_and_relax_restores_the_map():
+    """Where a step unloads the bend (T_s falls or T_l rises, the rule of ``auto``), friction
+    keeps the units bent on the direct approach, and relaxing first restores the map.
+
+    The unloading steps are found in the plan: on the twin before the break-loose
+    re-calibration Algorithm 1 lowered T_s at step 8; on today's reference map it raises T_l
+    there (100 -> 719 g) and lowers T_s at step 12, with the same effect on the twin."""
     from bendmap.reference import reference_map
     from bendmap.twin.robot import TwinRobot
 
@@ -96,10 +102,12 @@ def test_on_the_twin_history_matters_and_relax_restores_the_map():
         # approached on the bending branch, the twin lands near where the map says
         assert abs(s.reached.rss_mm - s.rss_mm) < 1.0
         assert max(s.reached.theta_deg) <= 19.1 + 0.05
-    # step 8 lowers T_s after step 7: friction keeps the units bent on the direct approach
-    s8d, s8r = direct.steps[7], relax.steps[7]
-    assert plan.steps[7].ts_g < plan.steps[6].ts_g
-    assert s8d.reached.rss_mm > s8r.reached.rss_mm + 1.0
+    unloading = [k for k in range(4, len(plan.steps))
+                 if plan.steps[k].ts_g < plan.steps[k - 1].ts_g
+                 or plan.steps[k].tl_g > plan.steps[k - 1].tl_g]
+    assert unloading  # the schedule goes up and down
+    for k in unloading:
+        assert direct.steps[k].reached.rss_mm > relax.steps[k].reached.rss_mm + 1.0, k + 1
 
 
 def test_auto_approach_relaxes_only_before_unloading_moves(tmp_path):
