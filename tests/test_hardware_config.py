@@ -199,3 +199,16 @@ def test_binary_bench_file_is_a_clean_error(tmp_path, data, match):
     (tmp_path / "bench.toml").write_bytes(data)
     with pytest.raises(DataError, match=match):
         load_config(tmp_path / "bench.toml")
+
+
+def test_the_simulated_bench_twin_takes_every_named_noise_model_and_refuses_others():
+    from bendmap.hardware.build import sim_robot_factory
+    from bendmap.twin.noise import DEFAULT_NOISE, NOISE_FREE, REASSEMBLED_NOISE
+
+    for name, want in (("default", DEFAULT_NOISE), ("reassembled", REASSEMBLED_NOISE),
+                       ("none", NOISE_FREE)):
+        cfg = config_from_dict({"sim": {"noise": name, "noise_scale": 1.0}}, sim=True)
+        assert sim_robot_factory(cfg)(2, 0)._noise == want
+    cfg = config_from_dict({"sim": {"noise": "loud"}}, sim=True)
+    with pytest.raises(DataError, match="noise.*loud.*default, reassembled, none"):
+        sim_robot_factory(cfg)

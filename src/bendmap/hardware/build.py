@@ -77,7 +77,8 @@ def _twin_noise(s: ConfigSection) -> Any:
     from bendmap.twin.noise import noise_from_name
 
     try:
-        return noise_from_name(s.string("noise", "default", choices=("default", "none")),
+        return noise_from_name(s.string("noise", "default",
+                                        choices=("default", "reassembled", "none")),
                                s.number("noise_scale", 1.0, lo=0.0, hi=10.0))
     except DataError as exc:
         raise DataError(f"{s.source}: [sim] {exc}") from None
