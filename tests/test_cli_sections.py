@@ -186,3 +186,10 @@ def test_inverse_commander_options_are_refused_in_one_line(capsys, fitted, tmp_p
         assert code == 2, argv
         assert err.count("\n") == 1 and "Traceback" not in err
         assert re.search(message, err), (message, err)
+
+
+def test_simulate_refuses_the_reassembled_noise_for_sections_in_one_line(capsys, tmp_path):
+    out = tmp_path / "s.csv"
+    code, _, err = _run(capsys, "simulate", "--sections", 2, "--noise", "reassembled", "-o", out)
+    assert code == 2 and not out.exists()
+    assert len(err.strip().splitlines()) == 1 and "no assembly scatter" in err

@@ -323,7 +323,7 @@ def test_release_settings_keep_the_orders_the_samples_allow():
     assert release_settings(st, 6).criterion == st.criterion
 
 
-def test_an_as_built_robot_whose_release_branch_has_few_samples_is_fitted(caplog):
+def test_a_high_friction_robot_whose_release_branch_has_few_samples_is_fitted(caplog):
     """A study robot (no as-built scatter: these explicit parameters) whose 3-unit distal
     joint has three times the shipped twin's friction: it releases from T_l = 1000 g in steps
     so large that the branch has too few samples for order 5; the map fits that level with the

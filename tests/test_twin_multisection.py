@@ -112,3 +112,15 @@ def test_capstan_band_and_motion():
 def test_propagation_params_are_validated():
     with pytest.raises(DataError, match=r"propagation parameter mu=1\.5 is outside 0\.\.1"):
         PropagationParams(mu=1.5)
+
+
+def test_the_multi_section_twin_refuses_an_assembly_scatter_it_does_not_model():
+    from bendmap.twin.noise import REASSEMBLED_NOISE
+    from bendmap.twin.section_sweeps import section_sweeps_from_twin
+
+    with pytest.raises(DataError, match=r"no assembly scatter: noise "
+                                        r"assembly_clearance_sd_deg=1.2 must be 0"):
+        MultiSectionTwin(default_robot(2), noise=REASSEMBLED_NOISE, seed=1)
+    with pytest.raises(DataError, match="no assembly scatter"):
+        section_sweeps_from_twin(default_robot(2), noise=REASSEMBLED_NOISE)
+    MultiSectionTwin(default_robot(2), noise=DEFAULT_NOISE, seed=1)  # the default noise runs

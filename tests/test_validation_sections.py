@@ -179,8 +179,26 @@ def test_a_refused_target_is_commanded_at_the_closest_when_asked(sections2):
     assert near.rows[:2] == skip.rows[:2]  # the solved target is commanded as before
     assert skip.summary()["n_points"] == 2 and near.summary()["n_points"] == 4
     assert near.summary()["n_not_commanded"] == 0 and near.meta["refused"] == "closest"
+    assert near.summary()["n_closest"] == 2 and skip.summary()["n_closest"] == 0
     # isolated refuses section by section: no T_s for every section, so it stays refused
     iso = run_section_validation(smap, "isolated", description=robot, targets=(refused,),
                                  seed=3, closest=True)
     assert {r.status for r in iso.rows} <= {"ok", "closest", "infeasible"}
     assert all(r.status != "closest" for r in iso.rows)
+
+
+def test_a_refusal_without_one_finite_t_s_per_section_stays_refused():
+    """``isolated`` refuses section by section: its ``closest`` holds one section's T_s, so
+    even with ``closest=True`` the row stays refused; a full finite vector is commanded."""
+    from bendmap.errors import InfeasibleError
+    from bendmap.validation.sections import _refused
+
+    one = InfeasibleError("s2", reason="above_max", closest={"ts_g": [900.0]})
+    ts, status = _refused(one, 2, True)
+    assert status == "above_max" and np.isnan(ts).all() and ts.shape == (2,)
+    nan = InfeasibleError("x", reason="infeasible", closest={"ts_g": [900.0, float("nan")]})
+    assert _refused(nan, 2, True)[1] == "infeasible"
+    full = InfeasibleError("x", reason="infeasible", closest={"ts_g": [900.0, 700.0]})
+    ts, status = _refused(full, 2, True)
+    assert status == "closest" and ts.tolist() == [900.0, 700.0]
+    assert _refused(full, 2, False)[1] == "infeasible"

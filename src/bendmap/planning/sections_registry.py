@@ -94,11 +94,12 @@ def _fit_from_twin(desc: RobotDescription, smap: SectionsMap | None = None) -> S
 def _fit_inputs() -> str:
     """What, besides the robot, the twin-fitted map depends on: the shipped twin parameters
     (``bendmap/data/twin_params.json``), the tendon propagation and the sweeps' noise defaults,
-    the sweeps' seed and the default fit settings. A re-calibrated twin gives a new key, so a
-    cache filled by the old twin is never served."""
+    the sweeps' seed and the default fit and onset settings. A re-calibrated twin gives a new
+    key, so a cache filled by the old twin is never served."""
     import json
 
     from bendmap.statics.fitting import FitSettings
+    from bendmap.sweeps.onset import OnsetSettings
     from bendmap.twin.generate import REFERENCE_SEED
     from bendmap.twin.noise import DEFAULT_NOISE
     from bendmap.twin.params import dict_from_params, shipped_twin_params
@@ -106,7 +107,7 @@ def _fit_inputs() -> str:
 
     twin = json.dumps(dict_from_params(shipped_twin_params()), sort_keys=True)
     return "|".join((twin, repr(PropagationParams()), repr(DEFAULT_NOISE), str(REFERENCE_SEED),
-                     repr(FitSettings())))
+                     repr(FitSettings()), repr(OnsetSettings())))
 
 
 def _cache_key(desc: RobotDescription) -> str:

@@ -69,8 +69,14 @@ def joints_from_description(desc: RobotDescription, params: TwinParams | None = 
     """Draw the joints of ``batch`` robots (trial scatter from ``noise`` and ``propagation``).
 
     Every section uses ``params`` (default: the shipped calibration) with its tendon arm and
-    its units' stop; its joints take the as-built factors of a chain of its size.
+    its units' stop; its joints take the as-built factors of a chain of its size. The
+    multi-section twin has no assembly scatter: a ``noise`` with
+    ``assembly_clearance_sd_deg`` > 0 (``REASSEMBLED_NOISE``) is refused.
     """
+    if noise.assembly_clearance_sd_deg > 0:
+        raise DataError("the multi-section twin has no assembly scatter: noise "
+                        f"assembly_clearance_sd_deg={noise.assembly_clearance_sd_deg:g} must be 0 "
+                        "(noise 'default' or 'none')")
     p = shipped_twin_params() if params is None else params
     prop = PropagationParams() if propagation is None else propagation
     layout = layout_from_description(desc)

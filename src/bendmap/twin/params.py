@@ -83,7 +83,7 @@ class TwinParams:
         Break-loose friction: a joint still at rest where a trial started it (straight,
         before its first slip) sticks up to ``breakaway_ratio * M_f,max`` (static friction
         aged at rest); after its first slip the limit is ``M_f,max`` [-], >= 1. 1 disables
-        it (the shipped value).
+        it; the shipped twin has 1.3.
     friction_scale, rod_scale, wedge_scale, seat_scale : tuple of 6 floats
         As-built multipliers of the joint friction, of the rod stiffness, of the rod-hole
         wedging and of the rod seating per joint, in the order of :data:`POSITIONS` [-]

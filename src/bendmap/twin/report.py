@@ -112,8 +112,11 @@ def report_markdown(results: list[FitResult], chosen: FitResult,
     (:func:`refit_calibration`); ``refit_note``: how they were refitted, when not as
     :func:`refit_calibration` does it (one run each from the shipped parameters)."""
     starts = max(r.n_starts for r in results if r.variant.name not in refit)
-    lines = ["# Twin calibration report", "",
-             "Regenerate with `python3 scripts/calibrate_twin.py` (deterministic).", "",
+    how_made = ("Regenerate with `python3 scripts/calibrate_twin.py` (deterministic)." if not refit
+                else "Not reproduced by a plain `python3 scripts/calibrate_twin.py` run: the rows "
+                "named below were refitted alone, as the note there says (a full run fits "
+                "every variant from Halton starts with all its parameters free).")
+    lines = ["# Twin calibration report", "", how_made, "",
              "Objective: relative T_s error of every row of Tables 1-6 and of the Table 7 "
              "points (the paper's map near the stop, reported as table 7, not a target), plus "
              f"theta after bending (Tables 1-3) divided by {THETA_SCALE_DEG:g} deg; least "

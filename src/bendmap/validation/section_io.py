@@ -96,12 +96,14 @@ def render_section_markdown(result: SectionValidationResult) -> str:
 def section_comparison(results: Iterable[SectionValidationResult]) -> str:
     """Markdown: mean abs. and % error of every run, by S then method."""
     out = ["| S | method | mean abs. error [deg] | std [deg] | max [deg] | mean % error | points "
-           "| not commanded |", "| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: |"]
+           "| of which closest | not commanded |",
+           "| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
     for r in sorted(results, key=lambda r: (r.n_sections, r.method)):
         s = r.summary()
         out.append(f"| {r.n_sections} | {r.method} | {_f(s['mean_abs_error_deg'], 2)} | "
                    f"{_f(s['std_abs_error_deg'], 2)} | {_f(s['max_abs_error_deg'], 2)} | "
-                   f"{_f(s['mean_pct_error'], 1)} | {s['n_points']} | {s['n_not_commanded']} |")
+                   f"{_f(s['mean_pct_error'], 1)} | {s['n_points']} | {s['n_closest']} | "
+                   f"{s['n_not_commanded']} |")
     return "\n".join(out) + "\n"
 
 

@@ -148,7 +148,9 @@ class SectionValidationResult:
 
     def summary(self, section: int | None = None) -> dict[str, Any]:
         """Mean and std (ddof = 1) of the absolute and % errors of the commanded rows
-        (:data:`COMMANDED`; of one ``section``, 1 = distal, or of all), and the counts."""
+        (:data:`COMMANDED`; of one ``section``, 1 = distal, or of all), and the counts:
+        ``n_points`` commanded, of which ``n_closest`` refused targets commanded at their
+        closest T_s (``closest=True``), and ``n_not_commanded``."""
         rows = [r for r in self.rows if section is None or r.section == section]
         ok = [r for r in rows if r.status in COMMANDED]
         a = np.array([r.abs_error_deg for r in ok])
@@ -160,6 +162,7 @@ class SectionValidationResult:
         return {"mean_abs_error_deg": stat(a, np.mean), "std_abs_error_deg": stat(a, _std),
                 "max_abs_error_deg": stat(a, np.max), "mean_pct_error": stat(p, np.mean),
                 "std_pct_error": stat(p, _std), "n_points": len(ok),
+                "n_closest": sum(r.status == "closest" for r in ok),
                 "n_not_commanded": len(rows) - len(ok)}
 
     def section_summaries(self) -> dict[str, dict[str, Any]]:
@@ -240,8 +243,7 @@ def _calibrated(description: RobotDescription, seed: int | None, n_sweeps: int
     return smap, sections_release_from_sweeps(sweeps, smap)
 
 
-def _refused(exc: InfeasibleError, method: str, n: int, closest: bool
-             ) -> tuple[np.ndarray, str]:
+def _refused(exc: InfeasibleError, n: int, closest: bool) -> tuple[np.ndarray, str]:
     """T_s and status of a refused target: NaN and the reason, or with ``closest`` the best
     T_s the method found when it holds one finite value per section (``isolated`` refuses
     section by section, its ``closest`` holds one section's: it stays refused)."""
@@ -285,7 +287,7 @@ def run_section_validation(smap: SectionsMap, method: str, *,
         try:
             ts, status = ts_for_target(smap, method, tgt, release, stuck_tendons), "ok"
         except InfeasibleError as exc:
-            ts, status = _refused(exc, method, len(tl), closest)
+            ts, status = _refused(exc, len(tl), closest)
         measured = np.full(len(tl), np.nan)
         if status in COMMANDED:
             twin = MultiSectionTwin(desc, propagation=prop, noise=noise,
