@@ -19,20 +19,27 @@ def test_candidates_end_at_the_targets_t_l_inside_the_limits():
 
 
 def test_best_path_lands_the_particles_on_the_target_or_gives_none():
+    """A detour where it is more likely to hit than any single T_s.
+
+    On the break-loose twin the treads at T_l = 150 g are 0.13-0.36 deg, and every target
+    0.3-1.2 deg above a stuck joint is hit as often by one T_s as by any detour (measured);
+    at 400 g (T_s 1000 g, a target 1.2 deg up) the best path is a detour via T_l 750 g, hit
+    for 0.33 of the broad prior against 0.25 for the best single T_s.
+    """
     pc = ParticleChain(1, n_particles=40, seed=0)
-    pc.reset(150.0)
-    pc.advance(150.0, 600.0)
-    now = float(pc.theta_deg @ np.repeat(pc.weights, 1))
-    paths = candidate_paths(150.0, 600.0, 900.0)
-    p = best_path(pc, paths, 0, now + 0.8, 0.1, 0.8, ts_cap_g=900.0)
+    pc.reset(400.0)
+    pc.advance(400.0, 1000.0)
+    now = float(pc.theta_deg @ pc.weights)
+    paths = candidate_paths(400.0, 1000.0, 1600.0)
+    p = best_path(pc, paths, 0, now + 1.2, 0.1, 1.2, ts_cap_g=1600.0)
     assert p is not None
     singles = [q for q in paths if len(q) == 1]
-    hit = (np.abs(pc.predict([p, *singles])[:, :, 0] - (now + 0.8)) <= 0.1) @ pc.weights
+    hit = (np.abs(pc.predict([p, *singles])[:, :, 0] - (now + 1.2)) <= 0.1) @ pc.weights
     # the prior is broad (nothing measured yet): a hit for a good part of it, more likely
     # than with any single T_s
     assert hit[0] >= 0.2 and hit[0] > hit[1:].max()
-    # around a path that moves nothing, nothing releases the joint 0.8 deg
-    assert best_path(pc, [((150.0, 600.0),)], 0, now - 0.8, 0.1, -0.8) is None
+    # around a path that moves nothing, nothing releases the joint 1.2 deg
+    assert best_path(pc, [((400.0, 1000.0),)], 0, now - 1.2, 0.1, -1.2) is None
 
 
 def test_dip_detours_release_toward_a_low_t_l_and_return():
@@ -57,22 +64,24 @@ def test_best_path_takes_no_path_that_may_land_farther_away():
 
 def test_with_budget_left_a_likely_correction_is_taken_near_the_end_only_a_sure_one():
     # broad prior (nothing measured yet): a 0.3 deg bend is likely, not nearly certain, to
-    # land closer; the strict rule (0.8 of the weight) refuses it, the loose one (0.5) takes it
+    # land closer; the strict rule (0.8 of the weight) refuses it, the loose one (0.5) takes it.
+    # At T_l = 400 g: at 150 g the break-loose twin's treads (0.13-0.36 deg) make even the
+    # strict rule sure of a 0.3 deg bend (measured), at 400 g they are 0.36-0.6 deg
     s = ControlSettings(max_commands=8, sure_loose=0.5, tempered_units=1,
                         sure_loose_by_units=())
     results = {}
     for sent in (0, 7):  # 8 commands left, or the last one
         pc = ParticleChain(1, n_particles=40, seed=0)
-        pc.reset(150.0)
-        pc.advance(150.0, 600.0)
+        pc.reset(400.0)
+        pc.advance(400.0, 1000.0)
         now = float(pc.theta_deg @ pc.weights)
-        paths = candidate_paths(150.0, 600.0, 1000.0, detours=False)
-        results[sent] = best_path(pc, paths, 0, now + 0.3, 0.1, 0.3, ts_cap_g=1000.0,
+        paths = candidate_paths(400.0, 1000.0, 1600.0, detours=False)
+        results[sent] = best_path(pc, paths, 0, now + 0.3, 0.1, 0.3, ts_cap_g=1600.0,
                                   sure=s.sure_rule(sent))
-        strict = best_path(pc, paths, 0, now + 0.3, 0.1, 0.3, ts_cap_g=1000.0,
+        strict = best_path(pc, paths, 0, now + 0.3, 0.1, 0.3, ts_cap_g=1600.0,
                            sure=s.sure_strict)
         assert strict is None
-    assert results[0] is not None and results[0][-1][0] == 150.0  # at the target's T_l
+    assert results[0] is not None and results[0][-1][0] == 400.0  # at the target's T_l
     assert results[7] is None
     # the rule itself: loose while sure_reserve commands remain after the path, else strict
     rule = s.sure_rule(4)

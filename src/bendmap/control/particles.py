@@ -33,7 +33,12 @@ import numpy as np
 
 from bendmap.twin.batch import theta_from_ramps
 from bendmap.twin.model import JointSet, joint_set_from_params
-from bendmap.twin.noise import DEFAULT_NOISE, NoiseModel, scatter_from_noise
+from bendmap.twin.noise import (
+    DEFAULT_NOISE,
+    NoiseModel,
+    assembly_clearance_mult,
+    scatter_from_noise,
+)
 from bendmap.twin.params import TwinParams, shipped_twin_params
 
 __all__ = ["ParticleChain", "tempered", "effective_fraction"]
@@ -87,6 +92,14 @@ class ParticleChain:
         where the readings leave fewer, their likelihood is raised to the largest power
         ``beta <= 1`` that leaves this many (:func:`tempered`; resampling still follows the
         untempered effective size, and resamples by the tempered weights).
+    carry_assembly : bool
+        Where ``prior`` has an assembly scatter (``assembly_clearance_sd_deg > 0``, chains of
+        2+ units): every particle also carries a clearance shift of each stacked joint, drawn
+        by the twin's own rule (:func:`~bendmap.twin.noise.assembly_clearance_mult`). The
+        assembly is one for all trials of a chain, so with ``carry_assembly`` a new trial
+        (:meth:`reset`) keeps the shifts the last trial's readings weighted (resampled by the
+        loop's weights, jittered by a fifth of the prior's sd) and draws only the trial
+        scatter afresh; without it every trial draws the shifts from the prior again.
     """
 
     n_units: int
@@ -96,16 +109,54 @@ class ParticleChain:
     model_sd_deg: float = 0.03
     seed: int = 0
     ess_floor: float = 0.0
+    carry_assembly: bool = False
 
     def __post_init__(self) -> None:
         self._rng = np.random.default_rng(self.seed)
+        self._mult = np.ones((4, 0))
         self.reset(0.0)
+
+    @property
+    def _assembled(self) -> bool:
+        """True when the particles carry an assembly shift (an assembly prior, 2+ units)."""
+        return self.prior.assembly_clearance_sd_deg > 0 and self.n_units >= 2
+
+    @property
+    def assembly_mult(self) -> np.ndarray:
+        """Every particle's assembly clearance multipliers, shape (M, n), distal first (ones
+        without an assembly prior)."""
+        return self._mult[3].reshape(self.n_particles, self.n_units)
+
+    def _assembly(self) -> np.ndarray:
+        """Clearance multipliers of every particle's assembly (M n,): ones without an
+        assembly prior; carried from the last trial (``carry_assembly``) or drawn afresh."""
+        m, n = self.n_particles, self.n_units
+        if not self._assembled:
+            return np.ones(m * n)
+        if self.carry_assembly and self._mult.shape[1] == m * n:
+            u = (self._rng.random() + np.arange(m)) / m
+            idx = np.minimum(np.searchsorted(np.cumsum(self.weights), u), m - 1)
+            joints = (idx[:, None] * n + np.arange(n)[None, :]).ravel()
+            return self._jittered_assembly(self._mult[3, joints])
+        c = self.params.clearance_deg
+        return np.concatenate([assembly_clearance_mult(self.prior, self._rng, n, c)
+                               for _ in range(m)])
+
+    def _jittered_assembly(self, mult: np.ndarray) -> np.ndarray:
+        """Assembly multipliers ``mult`` (M n,) with each stacked joint's shift jittered by a
+        fifth of the prior's sd [deg] (floored at no clearance; the proximal joint keeps 1)."""
+        c, n = self.params.clearance_deg, self.n_units
+        stacked = np.tile(np.arange(n) < n - 1, len(mult) // n)
+        z = self._rng.standard_normal(len(mult))
+        shifted = np.maximum(c * mult + 0.2 * self.prior.assembly_clearance_sd_deg * z, 0.0) / c
+        return np.where(stacked, shifted, 1.0)
 
     def reset(self, tl_g: float) -> None:
         """A fresh trial: new scatter draws, every joint straight at ``T_s = T_l = tl_g``."""
         m, n = self.n_particles, self.n_units
         sc = scatter_from_noise(self.prior, self._rng, m * n)
-        self._mult = np.stack([sc.friction, sc.rod, sc.clearance])  # (3, M n)
+        assembly = self._assembly()
+        self._mult = np.stack([sc.friction, sc.rod, sc.clearance, assembly])  # (4, M n)
         self._js = self._joints(self._mult)
         self.theta_deg = np.zeros(m * n)
         self.tensions_g = (float(tl_g), float(tl_g))
@@ -118,7 +169,7 @@ class ParticleChain:
     def _joints(self, mult: np.ndarray) -> JointSet:
         chains = [self.n_units] * (mult.shape[1] // self.n_units)
         return joint_set_from_params(self.params, chains, friction_mult=mult[0],
-                                     rod_mult=mult[1], clearance_mult=mult[2])
+                                     rod_mult=mult[1], clearance_mult=mult[2] * mult[3])
 
     def advance(self, tl_g: float, ts_g: float) -> None:
         """Replay one applied command on every particle."""
@@ -164,7 +215,11 @@ class ParticleChain:
         joints = (idx[:, None] * n + np.arange(n)[None, :]).ravel()
         sd = 0.2 * np.array([self.prior.friction_sd, self.prior.rod_sd, self.prior.clearance_sd])
         jitter = np.exp(sd[:, None] * self._rng.standard_normal((3, m * n)))
-        self._mult = self._mult[:, joints] * jitter
+        mult = self._mult[:, joints]
+        mult[:3] *= jitter
+        if self._assembled:
+            mult[3] = self._jittered_assembly(mult[3])
+        self._mult = mult
         self._js = self._joints(self._mult)
         theta = np.zeros(m * n)
         logw = np.zeros(m)

@@ -11,10 +11,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
 from bendmap.errors import DataError
+from bendmap.twin.noise import DEFAULT_NOISE, REASSEMBLED_NOISE, NoiseModel
 
 __all__ = ["ControlSettings", "TargetResult", "REASONS"]
 
@@ -108,6 +109,15 @@ class ControlSettings:
         ``sure_strict`` (:meth:`sure_rule`, ``worse``): the cloud was wrong where it was only
         likely, and more likely-but-unsure corrections walk the joint off (on by default;
         docs/control.md measures it against off).
+    assembly_sd_deg : float
+        The particles' prior of the assembly: sd of the clearance shift of every stacked joint
+        (all but the proximal one) [deg], drawn per particle by the twin's rule (default: the
+        validation twins', :data:`~bendmap.twin.noise.REASSEMBLED_NOISE`; 0: the particles
+        know no assembly scatter, the loop before; 0..3).
+    carry_assembly : bool
+        A new trial keeps the particles' assembly shifts as the last trial's readings weighted
+        them (the chain is the same assembly in every trial), instead of drawing them from the
+        prior again (:class:`~bendmap.control.particles.ParticleChain`).
     """
 
     tolerance_deg: float = 0.1
@@ -130,6 +140,8 @@ class ControlSettings:
     ess_floor: float = 0.25
     tempered_units: int = 1
     strict_after_worse: bool = True
+    assembly_sd_deg: float = REASSEMBLED_NOISE.assembly_clearance_sd_deg
+    carry_assembly: bool = True
 
     def __post_init__(self) -> None:
         for name, lo, hi in (("max_commands", 1, 100), ("settle_samples", 0, 1000),
@@ -152,9 +164,11 @@ class ControlSettings:
         _check("sure_strict", self.sure_strict, 0.0, 1.0)
         _check("sure_loose", self.sure_loose, 0.0, 1.0)
         _check("ess_floor", self.ess_floor, 0.0, 1.0)
-        if not isinstance(self.strict_after_worse, bool):
-            raise DataError("ControlSettings.strict_after_worse must be true or false, got "
-                            f"{self.strict_after_worse!r}")
+        _check("assembly_sd_deg", self.assembly_sd_deg, 0.0, 3.0)
+        for name in ("strict_after_worse", "carry_assembly"):
+            if not isinstance(getattr(self, name), bool):
+                raise DataError(f"ControlSettings.{name} must be true or false, got "
+                                f"{getattr(self, name)!r}")
         self._check_by_units()
 
     def _check_by_units(self) -> None:
@@ -200,6 +214,12 @@ class ControlSettings:
             return lambda points: self.sure_strict
         left = self.max_commands - commands_sent
         return lambda points: self.sure_from_left(left - points, n_units)
+
+    @property
+    def particle_prior(self) -> NoiseModel:
+        """The particles' prior: the twin's default trial scatter and sensor noise, and an
+        assembly scatter of ``assembly_sd_deg``."""
+        return replace(DEFAULT_NOISE, assembly_clearance_sd_deg=float(self.assembly_sd_deg))
 
     @property
     def dead_band_deg(self) -> float:

@@ -90,7 +90,8 @@ class ClosedLoopController:
         if self.particles is None and self.settings.lattice_particles:
             self.particles = ParticleChain(
                 self.n_units, n_particles=self.settings.lattice_particles * self.n_units,
-                ess_floor=self.settings.ess_floor_for(self.n_units))
+                ess_floor=self.settings.ess_floor_for(self.n_units),
+                prior=self.settings.particle_prior, carry_assembly=self.settings.carry_assembly)
 
     def reset(self, tl_g: float) -> None:
         """Declare the relaxed start state at ``tl_g`` [gf]; forget this trial's offsets."""
