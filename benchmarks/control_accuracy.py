@@ -11,7 +11,9 @@ builds its own seeded twins). ``--control NAME=VALUE ...`` overrides the closed 
 :class:`~bendmap.control.settings.ControlSettings` (``dip_units=2 sure_loose_by_units=``:
 the loop before the per-size thresholds and three-unit dips; ``ess_floor=0 sure_loose=0.8
 sure_loose_by_units=``: the untempered loop with the fixed rule; ``strict_after_worse=false``:
-the loop before the strict-after-worse rule; for side-by-side runs). The closed loop's mean
+the loop before the strict-after-worse rule; ``assembly_sd_deg=0``: the particles without
+the assembly prior, the loop before it; ``carry_assembly=false``: the assembly drawn afresh
+every trial; for side-by-side runs). The closed loop's mean
 is printed with three decimals (a cell can sit at the 1.0 % target's edge).
 ``--diagnose`` adds, per case, the particles' median effective sample size and the stuck
 targets a candidate path would land closer on the true twin. Each line ends with
