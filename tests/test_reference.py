@@ -5,6 +5,7 @@ import json
 from importlib import resources
 
 import numpy as np
+import pytest
 
 from bendmap.reference import REFERENCE_MAP, fitted_reference_map, reference_map, reference_sweeps
 from bendmap.statics.io import map_to_dict
@@ -45,6 +46,22 @@ def test_the_reference_map_never_passes_the_stop():
     assert max(float(reference_sweeps().theta_deg.max()), 0.0) > PAPER_UNIT.max_bend_deg
 
 
+def _assert_same_to_rounding(got, want, path="", rel=1e-9):
+    """Equal structure, keys, strings and integers; floats within ``rel`` of each other."""
+    if isinstance(want, dict):
+        assert isinstance(got, dict) and got.keys() == want.keys(), path
+        for k in want:
+            _assert_same_to_rounding(got[k], want[k], f"{path}.{k}", rel)
+    elif isinstance(want, list):
+        assert isinstance(got, list) and len(got) == len(want), path
+        for i, (g, w) in enumerate(zip(got, want, strict=True)):
+            _assert_same_to_rounding(g, w, f"{path}[{i}]", rel)
+    elif isinstance(want, float):
+        assert isinstance(got, float) and got == pytest.approx(want, rel=rel, abs=1e-12), path
+    else:
+        assert type(got) is type(want) and got == want, path
+
+
 def test_the_shipped_method_equals_a_fresh_fit_of_the_shipped_sweeps():
     from bendmap.hysteresis.selection import LevelsBranch
     from bendmap.hysteresis.stored import method_to_dict
@@ -52,9 +69,11 @@ def test_the_shipped_method_equals_a_fresh_fit_of_the_shipped_sweeps():
 
     fresh = json.loads(json.dumps(method_to_dict(*fitted_reference_bendmap())))
     text = resources.files("bendmap").joinpath(REFERENCE_METHOD).read_text("utf-8")
-    assert json.loads(text) == fresh
+    # the same fit, to rounding: the shipped file was fitted on another CPU, whose BLAS and
+    # numpy SIMD kernels round differently in the last bits (5e-12 relative seen)
+    _assert_same_to_rounding(json.loads(text), fresh)
     hmap, gains = reference_bendmap()
-    assert json.loads(json.dumps(method_to_dict(hmap, gains))) == fresh  # loads back the same
+    assert json.loads(json.dumps(method_to_dict(hmap, gains))) == json.loads(text)  # loads back
     models = [m for ub in hmap.units.values() for m in (ub.bend, ub.release)]
     assert any(isinstance(m, LevelsBranch) for m in models)  # both kinds are exercised
     assert not all(isinstance(m, LevelsBranch) for m in models)

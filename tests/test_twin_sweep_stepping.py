@@ -115,7 +115,12 @@ _REFERENCE: dict = {}
 
 @pytest.mark.parametrize("case", CASES)
 @pytest.mark.parametrize("params", PARAMS)
-def test_event_stepped_sweeps_equal_the_increment_loop_bit_for_bit(case, params):
+def test_event_stepped_sweeps_equal_the_increment_loop_bit_for_bit(case, params, kernel):
+    """The numpy windows give the loop's bits. The compiled loop gives them too where numpy's
+    transcendental functions are the C library's; on a CPU where numpy dispatches its own SIMD
+    ``power``/``exp`` (AVX-512), the tension-loss factor ``(1 - loss) ** depth`` can differ in
+    the last bit, so there it is held to 1e-9 deg (a flipped slip would move an angle by
+    degrees)."""
     kw = CASES[case]
     if (case, params) not in _REFERENCE:  # the slow loop once for both kernels
         _REFERENCE[case, params] = _stepwise(PARAMS[params], **kw).columns()
@@ -123,5 +128,9 @@ def test_event_stepped_sweeps_equal_the_increment_loop_bit_for_bit(case, params)
     got = sweeps_from_twin(PARAMS[params], **kw).columns()
     assert list(got) == list(want)
     for name in want:
-        assert np.array_equal(got[name], want[name]), name
+        g, w = np.asarray(got[name]), np.asarray(want[name])
+        if kernel == "numba" and w.dtype.kind == "f":
+            np.testing.assert_allclose(g, w, rtol=0, atol=1e-9, err_msg=name)
+        else:
+            assert np.array_equal(g, w), name
     assert len(want["theta_deg"]) > 100

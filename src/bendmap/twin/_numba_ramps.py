@@ -1,7 +1,9 @@
 """The numba kernel of :mod:`bendmap.twin.kernel` (imported only when numba is installed).
 
 Scalar float64 twins of :mod:`bendmap.twin.model`, each operation in the order of the numpy
-expression it mirrors (named beside each function), so that the results are bit-identical.
+expression it mirrors (named beside each function), so that the results are bit-identical
+(up to the last bit of ``**`` and ``exp`` where numpy uses its own SIMD versions: see
+:mod:`bendmap.twin.kernel`).
 The per-joint table ``p`` is (10, J): friction arm, preload, kinetic ratio, clearance,
 engagement width, rod stiffness, wedging angle, wedging stiffness, depth, seat ratio.
 """

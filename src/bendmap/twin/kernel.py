@@ -6,7 +6,11 @@ same quasi-static physics (:mod:`bendmap.twin.model`: the loads, the stick test,
 the rod seating and the tension loss) written as scalar float64 operations in the same order
 as the numpy expressions, so the angles and slipped flags are **bit-identical** to the numpy
 path (``tests/test_twin_kernel.py`` and ``tests/test_twin_batch.py`` check it on the shipped
-calibration and its variants). The joints of a chain interact only through the tendon
+calibration and its variants). One exception: the tension loss's ``(1 - loss) ** depth`` and
+the seating's ``exp`` are the C library's here, while numpy on an AVX-512 CPU runs its own SIMD
+``power`` and ``exp``, which can differ in the last bit (seen: 1.8e-15 deg on one sample of a
+tension-loss sweep); ``tests/test_twin_sweep_stepping.py`` holds the compiled sweeps to 1e-9 deg
+for that reason. The joints of a chain interact only through the tendon
 tensions, so every joint follows its own ramp, increment by increment, with no windows.
 
 numba is optional (``pip install 'bendmap[fast]'``) and imported lazily, on the first ramp;
