@@ -61,6 +61,49 @@ def test_infeasible_and_bad_input(smap):
         smap.forward(50, [900, 900])
 
 
+def _sq_residual(smap, tl, ts, target):
+    """Newton's objective at ``ts``: the sum of squared section-bend residuals [deg^2]."""
+    b = smap.forward(tl, ts, errors="nan").section_bend_deg
+    return float(np.sum((b - np.asarray(target)) ** 2))
+
+
+@pytest.mark.parametrize("target, tl", [([-29.3, -18.5], [669.0, 300.0]),
+                                        ([10.6, 13.0], [622.0, 879.0])])
+def test_closest_is_the_best_point_newton_or_the_searches_stood_at(smap, monkeypatch, target,
+                                                                   tl):
+    """A refused query's ``closest`` is the best point by Newton's objective among Newton's
+    last iterate and every iterate of the searches, not Newton's last iterate (on this map
+    that one lies outside the calibrated levels for the first query, NaN bends, and is 0.6
+    deg^2 worse for the second)."""
+    import bendmap.statics.sections as sections_module
+    from bendmap.statics.section_chain import start_ts_scalar
+    from bendmap.statics.section_newton import newton_scalar
+
+    seen: list[np.ndarray] = []
+    search = sections_module.SectionsMap._search
+
+    def spy(self, target, tl, ts, tol_deg, into=None):
+        mine: list[np.ndarray] = []
+        found = search(self, target, tl, ts, tol_deg, mine)
+        seen.extend(mine)
+        if into is not None:
+            into.extend(mine)
+        return found
+
+    monkeypatch.setattr(sections_module.SectionsMap, "_search", spy)
+    with pytest.raises(InfeasibleError) as info:
+        smap.ts_from_section_bend(target, tl)
+    closest = info.value.closest["ts_g"]
+    ts0 = [start_ts_scalar(smap.chain, j, target[j], tl[j]) for j in range(2)]
+    last, bends = newton_scalar(smap.chain, target, tl, ts0, 1e-5)
+    assert bends is None and seen
+    old = _sq_residual(smap, tl, last, target)
+    new = _sq_residual(smap, tl, closest, target)
+    assert np.isfinite(new) and not new >= old  # NaN (outside the levels) counts as worst
+    assert new == np.nanmin([_sq_residual(smap, tl, p, target) for p in seen])
+    assert any(np.array_equal(p, closest) for p in seen)
+
+
 def _round_trip(smap, tl, f, *, batched=False):
     """Bends of random tensions (every unit bent, inside its range), solved back: forward of
     the solution within 0.01 deg; infeasible draws are discarded (hypothesis ``assume``)."""

@@ -12,8 +12,9 @@ wraps differentiated base outward, own slopes floored at 2e-3 deg/g, steps clipp
 one-sided Jacobi SVD, refused above 1e8, steps clipped to 200 g, 8 halvings) from that start
 and then from each section's isolated solution (scipy's ``brentq`` ported, ``xtol`` 1e-6 g).
 The tolerance on every section's bend is 1e-5 deg. It returns ``{status: "ok", ts_g}`` or
-``{status: "infeasible", ts_g: null, closest_ts_g}`` (Newton's last iterate, as the
-``closest`` of Python's :class:`~bendmap.errors.InfeasibleError`).
+``{status: "infeasible", ts_g: null, closest_ts_g}`` (the best point Newton or the searches
+stood at, by the sum of squared section-bend residuals, as the ``closest`` of Python's
+:class:`~bendmap.errors.InfeasibleError`).
 
 It runs inside the page's closure (:mod:`bendmap.export.explorer_sections_script`): its tables
 ``E``, sections ``SEC``, ``JOINTS``, ``sectionBends`` and ``sectionsForward``.
@@ -191,9 +192,11 @@ function newton(target, tl, ts, tol) {
   return {ts: ts, ok: false};
 }
 const bendsAt = (tl, ts) => sectionsForward(tl, ts).section_bend_deg;
-// the slower, more forgiving solve (SectionsMap._search): ts or null
-function search(target, tl, ts, tol) {
+// the slower, more forgiving solve (SectionsMap._search): ts or null; every iterate
+// pushed onto seen
+function search(target, tl, ts, tol, seen) {
   for (let it = 0; it < INV_ITER; ++it) {
+    seen.push(ts);
     const b0 = bendsAt(tl, ts), r = b0.map((v, i) => v - target[i]), ar = r.map(Math.abs);
     if (r.every(fin) && npMax(ar) < tol) return ts;
     const jac = [];
@@ -219,7 +222,18 @@ function search(target, tl, ts, tol) {
     if (next === null) return null;
     ts = next;
   }
+  seen.push(ts);
   return null;
+}
+// the point of seen nearest the target by Newton's objective, the sum of squared residuals
+// (NaN: none), the first of equals (SectionsMap._best_seen)
+function bestSeen(target, tl, seen) {
+  let best = 0, bestNorm = Infinity;
+  seen.forEach((ts, q) => {
+    const n = bendsAt(tl, ts).reduce((a, v, i) => a + (v - target[i]) ** 2, 0.0);
+    if (n === n && n < bestNorm) { best = q; bestNorm = n; }
+  });
+  return seen[best];
 }
 const signbit = (x) => x < 0 || Object.is(x, -0);
 // scipy.optimize.brentq (its C code), rtol 4 eps, 100 iterations
@@ -296,10 +310,11 @@ function sectionsInverse(target, tl, tol) {
   const ts0 = target.map((b, j) => startTs(j, b, tl[j]));
   const nw = newton(target, tl, ts0, tol);
   if (nw.ok) return {status: "ok", ts_g: nw.ts, closest_ts_g: null};
+  const seen = [nw.ts];  // Newton's last iterate: its best (its norm never rises)
   for (const start of [ts0, isolatedStarts(target, tl)]) {
-    const found = search(target, tl, start, tol);
+    const found = search(target, tl, start, tol, seen);
     if (found !== null) return {status: "ok", ts_g: found, closest_ts_g: null};
   }
-  return {status: "infeasible", ts_g: null, closest_ts_g: nw.ts};
+  return {status: "infeasible", ts_g: null, closest_ts_g: bestSeen(target, tl, seen)};
 }
 """

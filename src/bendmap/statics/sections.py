@@ -150,7 +150,8 @@ class SectionsMap:
         backtracking line search, from ``ts_start_g`` (S,) [gf] when given (e.g. the previous
         step of a path) or else from each section's isolated solution. Raises
         :class:`InfeasibleError` where no such T_s exists on the calibrated branches
-        (``closest``: the best T_s found and its bends).
+        (``closest``: ``ts_g``, the best T_s Newton or the searches stood at, by Newton's
+        objective, the sum of squared section-bend residuals; ``tl_g``).
         """
         target = self._check(section_bend_deg, "section_bend_deg").astype(float)
         tl = self._check(tl_g, "tl_g").astype(float)
@@ -167,13 +168,25 @@ class SectionsMap:
         ts, bends = newton_scalar(self.chain, target.tolist(), tl.tolist(), ts0, tol_deg)
         if bends is not None:
             return np.asarray(ts)
+        seen = [np.asarray(ts, float)]  # Newton's last iterate: its best (its norm never rises)
         for start in (np.asarray(ts0, float), self._isolated_starts(target, tl)):
-            found = self._search(target, tl, start, tol_deg)
+            found = self._search(target, tl, start, tol_deg, seen)
             if found is not None:
                 return found
+        best = self._best_seen(target, tl, seen)
         raise InfeasibleError(f"section bends {target.tolist()} deg at tl_g={tl.tolist()} g: no "
                               "T_s of the sections reaches them on the calibrated branches",
-                              reason="infeasible", closest={"ts_g": ts, "tl_g": tl.tolist()})
+                              reason="infeasible", closest={"ts_g": best, "tl_g": tl.tolist()})
+
+    def _best_seen(self, target: np.ndarray, tl: np.ndarray, seen: list[np.ndarray]
+                   ) -> list[float]:
+        """The point of ``seen`` (T_s (S,) [gf] each) whose section bends are nearest
+        ``target`` by Newton's objective, the sum of squared residuals [deg^2] (NaN: none);
+        the first of equals (Newton's last iterate leads)."""
+        pts = np.asarray(seen, float)
+        b = self.forward(np.broadcast_to(tl, pts.shape), pts, errors="nan").section_bend_deg
+        norm = np.sum((b - target) ** 2, axis=1)
+        return [float(v) for v in pts[int(np.argmin(np.where(np.isnan(norm), np.inf, norm)))]]
 
     def ts_from_section_bends(self, section_bend_deg: ArrayLike, tl_g: ArrayLike, *,
                               tol_deg: float = 1e-5, errors: str = "raise") -> np.ndarray:
@@ -227,14 +240,17 @@ class SectionsMap:
         return np.asarray(out, float)
 
     def _search(self, target: np.ndarray, tl: np.ndarray, ts: np.ndarray,
-                tol_deg: float) -> np.ndarray | None:
+                tol_deg: float, seen: list[np.ndarray] | None = None) -> np.ndarray | None:
         """The slower, more forgiving solve where Newton on the exact Jacobian stalls: batched
         finite-difference Jacobians (0.5 g), sections in their dead band walked towards the
         target, and a backtracking line search that takes the longest halving of the step
         lowering the residual (the maps jump where a unit passes its onset, so full steps can
-        2-cycle). None when it finds nothing within ``tol_deg``."""
+        2-cycle). None when it finds nothing within ``tol_deg``; every iterate is appended
+        to ``seen`` (the inverse's ``closest`` is the best of them)."""
         eye = np.eye(self.n_sections)
         for _ in range(MAX_ITER):
+            if seen is not None:
+                seen.append(ts)
             pts = np.vstack([ts, ts + 0.5 * eye])
             b = self.forward(np.broadcast_to(tl, pts.shape), pts, errors="nan").section_bend_deg
             r = b[0] - target
@@ -255,6 +271,8 @@ class SectionsMap:
             if not better.any():
                 return None
             ts = cand[int(np.argmax(better))]
+        if seen is not None:
+            seen.append(ts)
         return None
 
 
