@@ -2,8 +2,11 @@
 
     python3 benchmarks/section_diagnosis.py [--sections 4] [--seeds 0 1 2]
 
-1. twin scatter: the composed grid error on twins with everything on, without the tendon
-   friction scatter (``mu_sd = 0``), and noise-free with ``mu_sd = 0``;
+1. twin scatter (``--only scatter``): the composed grid error on twins with everything on,
+   without the tendon friction scatter (``mu_sd = 0``), with only that scatter (no trial
+   scatter, no sensor noise) and noise-free with ``mu_sd = 0``; then per target and section
+   the mean abs., signed mean and sd over the seeds with everything on beside the noise-free
+   error;
 2. extrapolation: the largest equivalent T_l of a joint at the grid's solutions against the top
    of its section's calibrated levels;
 3. the capstan: the composed map's prediction error against a noise-free twin with ``mu = 0``
@@ -26,6 +29,9 @@
    the equivalent T_l the coupled twin's joints carry, T_s ramped), read at their equivalent
    T_s and averaged over trial seeds: (c) the map's curve minus that staircase, (d) the
    section alone minus the coupled twin (the coupled load path). (a) + (c) + (d) is the total.
+
+A target the composed inverse refuses is run at its ``closest`` T_s (items 1 and 7, marked
+"(closest)"; the validation's ``closest=True``) or reported as infeasible (item 6).
 """
 
 from __future__ import annotations
@@ -58,18 +64,42 @@ def _bends(desc, tl, ts, prop, noise, seed, start=None):  # type: ignore[no-unty
     return th, np.add.reduceat(th, np.cumsum((0,) + desc.units_per_section)[:-1])
 
 
+def _commanded(smap, t):  # type: ignore[no-untyped-def]
+    """The composed T_s of target ``t``, or where the inverse refuses it its ``closest`` (the
+    validation's ``closest=True``), and whether it was refused."""
+    try:
+        return ts_for_target(smap, "composed", t), False
+    except InfeasibleError as exc:
+        return np.asarray(exc.closest["ts_g"], float), True
+
+
 def scatter(desc, smap, seeds):  # type: ignore[no-untyped-def]
     grid = targets_for(desc.n_sections)
-    sols = [ts_for_target(smap, "composed", t) for t in grid]
+    sols, refused = zip(*[_commanded(smap, t) for t in grid], strict=True)
     cases: list[tuple[str, PropagationParams | None, NoiseModel, list[int]]] = [
         ("everything on", None, DEFAULT_NOISE, seeds),
         ("mu_sd = 0", PropagationParams(mu_sd=0.0), DEFAULT_NOISE, seeds),
+        ("mu_sd only (no trial scatter, no sensor noise)", None, NOISE_FREE, seeds),
         ("noise-free, mu_sd = 0", PropagationParams(mu_sd=0.0), NOISE_FREE, [0])]
+    signed = {}
+    print("| twin | mean abs. error [deg] | per section [deg] |\n| --- | ---: | --- |")
     for name, prop, noise, ss in cases:
-        e = np.abs([_bends(desc, t.tl_g, ts, prop, noise, _target_seed(s, i))[1]
-                    - np.array(t.section_bend_deg)
-                    for s in ss for i, (t, ts) in enumerate(zip(grid, sols, strict=True))])
-        print(f"| {name} | {e.mean():.2f} | {' / '.join(f'{v:.2f}' for v in e.mean(0))} |")
+        e = np.array([[_bends(desc, t.tl_g, ts, prop, noise, _target_seed(s, i))[1]
+                       - np.array(t.section_bend_deg)
+                       for i, (t, ts) in enumerate(zip(grid, sols, strict=True))] for s in ss])
+        signed[name] = e  # (seeds, targets, sections), measured - target
+        a = np.abs(e)
+        print(f"| {name} | {a.mean():.2f} | {' / '.join(f'{v:.2f}' for v in a.mean((0, 1)))} |",
+              flush=True)
+    on, free = signed["everything on"], signed["noise-free, mu_sd = 0"][0]
+    print("\nPer target and section, everything on over the seeds: mean abs. / signed mean / sd "
+          "(measured - target) [deg], and noise-free with mu_sd = 0 (one run)\n\n| target | "
+          "mean abs. | signed | sd | noise-free |\n| ---: | --- | --- | --- | --- |")
+    for i in range(len(grid)):
+        cells = [np.abs(on[:, i]).mean(0), on[:, i].mean(0), on[:, i].std(0), free[i]]
+        print(f"| {i}{' (closest)' if refused[i] else ''} | "
+              + " | ".join(" / ".join(f"{v:+.2f}" if k in (1, 3) else f"{v:.2f}" for v in c)
+                           for k, c in enumerate(cells)) + " |")
 
 
 def extrapolation(smap):  # type: ignore[no-untyped-def]
@@ -265,7 +295,7 @@ def staircase(desc, smap, seeds, targets=(0, 1)):  # type: ignore[no-untyped-def
           "(distal first), map - twin [deg] |\n| ---: | --- |")
     for i in targets:
         t = targets_for(desc.n_sections)[i]
-        tl, ts = np.array(t.tl_g), ts_for_target(smap, "composed", t)
+        (ts, refused), tl = _commanded(smap, t), np.array(t.tl_g)
         th_map = smap.forward(tl, ts).theta_deg
         th_tw, at_tw, eq = [], [], []
         for seed in seeds:
@@ -287,7 +317,7 @@ def staircase(desc, smap, seeds, targets=(0, 1)):  # type: ignore[no-untyped-def
         tw_m, at_m = np.mean(th_tw, 0), np.mean(at_tw, 0)
         parts = [th_map - tw_m, th_map - at_m, at_eq - alone, alone - tw_m + at_m - at_eq]
         cells = [" / ".join(f"{v:+.2f}" for v in np.add.reduceat(x, starts)) for x in parts]
-        print(f"| {i} | {' ; '.join(cells)} |")
+        print(f"| {i}{' (closest)' if refused else ''} | {' ; '.join(cells)} |")
         print(f"| {i}, per joint | twin {np.round(tw_m, 2).tolist()}; alone "
               f"{np.round(alone, 2).tolist()}; map at the twin's loads "
               f"{np.round(at_m, 2).tolist()}; equivalent T_l {np.round(lo).tolist()} |")
@@ -297,7 +327,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--sections", type=int, default=4)
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    ap.add_argument("--only", choices=["decomposition", "maps", "staircase"], default=None)
+    ap.add_argument("--only", choices=["decomposition", "maps", "staircase", "scatter"],
+                    default=None)
     ap.add_argument("--calibration-seed", type=int, default=None,
                     help="seed of the calibration sweeps (default: the reference dataset's)")
     args = ap.parse_args()
@@ -305,10 +336,10 @@ def main() -> None:
     smap = calibrated_sections_map(desc, args.calibration_seed)
     if args.only:
         {"decomposition": lambda: decomposition(desc, smap), "maps": lambda: section_maps(desc),
-         "staircase": lambda: staircase(desc, smap, args.seeds)}[args.only]()
+         "staircase": lambda: staircase(desc, smap, args.seeds),
+         "scatter": lambda: scatter(desc, smap, args.seeds)}[args.only]()
         return
-    print(f"S = {args.sections}, mu fitted {smap.mu:.3f}\n\n| twin | mean abs. error [deg] | "
-          "per section [deg] |\n| --- | ---: | --- |")
+    print(f"S = {args.sections}, mu fitted {smap.mu:.3f}\n")
     scatter(desc, smap, args.seeds)
     extrapolation(smap)
     capstan(desc, smap)
