@@ -120,6 +120,32 @@ def test_composed_along_the_ramp_with_stuck_tendons(sections2, sections2_release
     assert res.summary()["mean_abs_error_deg"] < 2.5
 
 
+def test_the_documented_grid_is_the_grid_validated():
+    """docs/multisection.md's grid table lists every target of ``SECTION_TARGETS`` (bends and
+    T_l, distal first), in order."""
+    from pathlib import Path
+
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "multisection.md").read_text()
+    rows = []
+    for line in doc.split("| target | section bend [deg] | T_l [gf] |", 1)[1].splitlines()[2:]:
+        if not line.startswith("|"):
+            break
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        rows.append(SectionTarget(tuple(map(float, cells[1].split(","))),
+                                  tuple(map(float, cells[2].split(",")))))
+    assert tuple(rows) == SECTION_TARGETS
+
+
+def test_the_grids_s_bend_is_reached_on_three_sections(sections3):
+    """Target 4's T_l was chosen so the composed maps reach the S-bend: on the noise-free
+    three-section test map the composed inverse reaches it (the T_l before, 1000, 200, 200 g,
+    is refused there)."""
+    smap = sections3[1]
+    ts = ts_for_target(smap, "composed", targets_for(3)[4])
+    np.testing.assert_allclose(smap.forward(targets_for(3)[4].tl_g, ts).section_bend_deg,
+                               targets_for(3)[4].section_bend_deg, atol=0.05 + 1e-9)
+
+
 def test_grid_and_methods_are_checked(sections2):
     grid = targets_for(2)
     assert len(grid) == len(SECTION_TARGETS) and all(len(t.tl_g) == 2 for t in grid)

@@ -91,13 +91,15 @@ class SectionTarget:
 #: The documented grid (``docs/multisection.md``): both bending sides, mixed magnitudes, a C
 #: shape, a graded bend and S-bends. The T_l of a section that bends negative is the larger
 #: tendon; where the distal tendons' load passes through, a proximal section may need its own
-#: T_l raised to be reachable at all.
+#: T_l raised to be reachable at all. Target 4's T_l is the lowest-sum one that the composed
+#: maps of three calibration draws all reach at S = 1..4 (``benchmarks/section_grid_tl.py``;
+#: it was 1000, 200, 200, 500 g, refused at S = 3 and 4 on the re-calibrated twin).
 SECTION_TARGETS: tuple[SectionTarget, ...] = (
     SectionTarget((20.0, 20.0, 20.0, 20.0), (200.0, 200.0, 200.0, 200.0)),
     SectionTarget((30.0, 25.0, 20.0, 15.0), (200.0, 200.0, 200.0, 200.0)),
     SectionTarget((-20.0, -20.0, -20.0, -20.0), (500.0, 200.0, 200.0, 200.0)),
     SectionTarget((15.0, 25.0, 35.0, 40.0), (200.0, 200.0, 200.0, 200.0)),
-    SectionTarget((-30.0, -25.0, 20.0, 25.0), (1000.0, 200.0, 200.0, 500.0)),
+    SectionTarget((-30.0, -25.0, 20.0, 25.0), (1000.0, 500.0, 1000.0, 1000.0)),
 )
 
 
