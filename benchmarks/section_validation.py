@@ -21,6 +21,14 @@ tendons' stuck tensions along the ramp (``stuck_tendons=True``).
 
 ``--closest``: a target a method refuses is commanded at the best T_s it found (status
 ``closest``, counted in the means), so every target of the grid weighs in at every S.
+
+``--breakdown`` (with S = 1 among ``--sections``): for every larger S and composed run, where
+its error goes against 1.5 x S = 1 (:func:`bendmap.validation.section_breakdown.
+ratio_breakdown_from_results`): the excess, every (target, section) cell, the ratio without
+each target and the largest trials with their seeds.
+
+    python3 benchmarks/section_validation.py --sections 1 4 --seeds 0 1 2 3 4 5 6 7 8 9 \
+        --closest --breakdown
 """
 
 from __future__ import annotations
@@ -35,6 +43,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 from bendmap.robot import default_robot
+from bendmap.validation.section_breakdown import RatioBreakdown, ratio_breakdown_from_results
 from bendmap.validation.sections import (
     COMMANDED,
     calibrated_sections_map,
@@ -56,8 +65,11 @@ def main() -> None:
                     help="command a refused target at the best T_s found (counted)")
     ap.add_argument("--sweeps-per-level", type=int, default=1,
                     help="calibration sweeps per T_l level (seeds from --calibration-seed on)")
+    ap.add_argument("--breakdown", action="store_true",
+                    help="where the composed error goes against 1.5 x S = 1 (needs S = 1)")
     args = ap.parse_args()
     table: dict[tuple[int, str], dict[str, float]] = {}
+    by_seed: dict[tuple[int, str], list] = {}
     per_target: dict[str, dict[int, list]] = {}
     print("| S | method | mean abs. error [deg] | mean % error | max [deg] | points | not "
           "commanded | mu fitted | time [s] |")
@@ -73,9 +85,10 @@ def main() -> None:
         if args.stuck_tendons:
             runs.append(("composed, ramp, stuck", "composed", rel, True))
         for name, method, release, stuck in runs:
-            rows = [r for seed in args.seeds for r in run_section_validation(
+            by_seed[s, name] = [run_section_validation(
                 smap, method, description=desc, seed=seed, release=release,
-                stuck_tendons=stuck, closest=args.closest).rows]
+                stuck_tendons=stuck, closest=args.closest) for seed in args.seeds]
+            rows = [r for res in by_seed[s, name] for r in res.rows]
             ok = [r for r in rows if r.status in COMMANDED]
             n_closest = sum(r.status == "closest" for r in rows)
             a = np.array([r.abs_error_deg for r in ok])
@@ -99,6 +112,31 @@ def main() -> None:
     for name, rows_of in per_target.items():
         print(f"\n{name}, per target:")
         _print_per_target(rows_of)
+    if args.breakdown:
+        for (s, name), results in by_seed.items():
+            if s > 1 and name != "isolated" and (1, name) in by_seed:
+                _print_breakdown(name, ratio_breakdown_from_results(by_seed[1, name], results))
+
+
+def _print_breakdown(name: str, b: RatioBreakdown) -> None:
+    """The breakdown of one run: the excess, every cell, the ratio without each target and
+    the largest trials."""
+    print(f"\n{name}, S = {b.n_sections} against S = 1: ratio {b.ratio:.2f} (target <= "
+          f"{b.target_ratio}); mean {b.mean_deg:.3f} deg, allowed {b.allowed_mean_deg:.3f} deg; "
+          f"excess {b.excess_deg:+.1f} deg over {sum(c.n_trials for c in b.cells)} rows; "
+          f"scatter about each cell's median {b.scatter_mean_deg:.3f} deg, "
+          f"{b.scatter_ratio:.2f} x S = 1")
+    print("\n| target | section | trials | mean abs. | signed | sd | max (seed) | excess [deg] |")
+    print("| ---: | ---: | ---: | ---: | ---: | ---: | --- | ---: |")
+    for c in b.cells:
+        print(f"| {c.target} | s{c.section} | {c.n_trials} | {c.mean_abs_deg:.2f} | "
+              f"{c.signed_mean_deg:+.2f} | {c.sd_deg:.2f} | {c.max_abs_deg:.2f} ({c.seed_of_max}) "
+              f"| {c.excess_deg:+.1f} |")
+    print("\nratio without one target (both sizes): " + ", ".join(
+        f"{t}: {r:.2f}" for t, r in b.ratio_without_target))
+    print("largest trials (target, section, seed: measured - target [deg]): " + "; ".join(
+        f"{t.target}, s{t.section}, {t.seed}: {t.signed_error_deg:+.1f}"
+        for t in b.largest_trials))
 
 
 def _print_per_target(per_target: dict[int, list]) -> None:
