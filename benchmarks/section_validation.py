@@ -112,6 +112,8 @@ def main() -> None:
     for name, rows_of in per_target.items():
         print(f"\n{name}, per target:")
         _print_per_target(rows_of)
+    if args.breakdown and 1 not in args.sections:
+        print("\n--breakdown: no S = 1 run to compare with (add 1 to --sections)")
     if args.breakdown:
         for (s, name), results in by_seed.items():
             if s > 1 and name != "isolated" and (1, name) in by_seed:
