@@ -27,10 +27,12 @@ sys.path.insert(0, str(HERE.parent / "src"))
 from bendmap.planning.paths import arc_path, read_path_csv, s_curve_path  # noqa: E402
 from bendmap.planning.sections_bound import sections_free_joint_bound  # noqa: E402
 from bendmap.planning.sections_registry import (  # noqa: E402
+    PLANNING_CALIBRATION_WRAP,
     SECTIONS_PLANNERS,
     cached_sections_release,
     get_sections_planner,
     needs_release,
+    with_calibration_wrap,
 )
 from bendmap.planning.sections_verify import APPROACHES, verify_sections_plan  # noqa: E402
 from bendmap.robot import default_robot  # noqa: E402
@@ -60,8 +62,10 @@ def _mean(v):
 
 def planners_table(args, cache):
     desc = default_robot(args.sections)
-    smap = cached_sections_release(desc, cache)
-    print(f"{args.sections} sections, {len(desc.unit_names)} units")
+    smap = with_calibration_wrap(cached_sections_release(desc, cache),
+                                     args.calibration_wrap == "on")
+    print(f"{args.sections} sections, {len(desc.unit_names)} units"
+          + f", calibration_wrap {args.calibration_wrap}")
     print("| path | planner | planned | reached " + " / ".join(APPROACHES)
           + " | reached (own) | free-joint bound | plan wall [s] | plan CPU [s] |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
@@ -92,7 +96,8 @@ def scaling_table(args, cache):
     print("| --- | --- | --- | " + " | ".join("---" for _ in names) + " |")
     for s in sizes:
         desc = default_robot(s)
-        smap = cached_sections_release(desc, cache)
+        smap = with_calibration_wrap(cached_sections_release(desc, cache),
+                                     args.calibration_wrap == "on")
         cells = []
         for name in names:
             plan, c = timed_plan(name, path, smap, desc)
@@ -112,6 +117,10 @@ def main() -> int:
     ap.add_argument("--paths", default=",".join(PATHS))
     ap.add_argument("--planners", default=",".join(p for p in SECTIONS_PLANNERS if p != "straight"))
     ap.add_argument("--scaling", default="", help="comma-separated section counts: time table")
+    ap.add_argument("--calibration-wrap", choices=("on", "off"),
+                    default="on" if PLANNING_CALIBRATION_WRAP else "off",
+                    help="the composed map's calibration-wrap correction (statics.section_wrap; "
+                    "default: bendmap plan's)")
     args = ap.parse_args()
     cache = Path(os.environ.get("BENDMAP_CACHE", Path.home() / ".cache")) / "bendmap"
     if args.scaling:

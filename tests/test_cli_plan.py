@@ -163,6 +163,8 @@ def test_plan_figure_as_pdf(tmp_path, capsys):
      "--execute closed-loop: bendmap.control does not drive a multi-section robot yet"),
     (["plan", "--arc-radius", "40", "--approach", "relax-insert"],
      "--approach relax-insert relaxes the sections of a multi-section robot"),
+    (["plan", "--arc-radius", "40", "--calibration-wrap", "on"],
+     "--calibration-wrap sets the composed map of a multi-section robot: give --sections S"),
 ])
 def test_plan_sections_errors_exit_2(argv, match, capsys):
     assert main(argv) == 2
@@ -295,3 +297,39 @@ def test_plan_sections_default_planner_with_a_map_file_is_ftl(sections2_map_file
     assert main(["plan", "--sections", "2", str(sections2_map_file), "--arc-radius", "70",
                  "--arc-angle", "90", "--no-twin", "--step-mm", "17.5", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["planner"] == "sections-ftl"
+
+
+@pytest.mark.parametrize(("extra", "with_file", "want"), [
+    ([], False, True), (["--calibration-wrap", "off"], False, False),
+    ([], True, False), (["--calibration-wrap", "on"], True, True)])
+def test_plan_sections_calibration_wrap_defaults(extra, with_file, want, sections2_release,
+                                                 monkeypatch, tmp_path, capsys):
+    """On for the map fitted from twin sweeps, the file's own setting for a MAP.json (off for
+    a `bendmap fit` map), and --calibration-wrap overrides both."""
+    from bendmap.errors import DataError
+    from bendmap.planning import sections_registry as reg
+    from bendmap.robot import default_robot
+    from bendmap.statics.io_sections import save_sections_map
+
+    _, rel = sections2_release
+    seen = []
+
+    def fake_plan(name, path, smap, desc, **kw):
+        seen.append(smap)
+        raise DataError("planned")
+
+    monkeypatch.setattr(reg, "cached_sections_release", lambda d, f: rel)
+    monkeypatch.setattr(reg, "plan_sections", fake_plan)
+    monkeypatch.setattr("bendmap.planning.sections_insertion.sections_insertion_steps",
+                        lambda *a, **k: None)
+    ops = []
+    if with_file:
+        save_sections_map(rel.smap, tmp_path / "map.json", rel)
+        ops = [str(tmp_path / "map.json")]
+    assert default_robot(2).n_sections == 2
+    argv = ["plan", "--sections", "2", *ops, "--arc-radius", "70", "--planner",
+            "sections-history", *extra]
+    assert main(argv) == 2 and "planned" in capsys.readouterr().err
+    (smap,) = seen
+    assert smap.smap.calibration_wrap is want
+    assert not rel.smap.calibration_wrap  # the cached fit itself is left as it is

@@ -53,6 +53,13 @@ def test_page_is_self_contained_and_explains_its_inverse_mode(smap):
     assert "gf" not in page.split("<script")[0]  # gram-force is written g
 
 
+def test_a_map_with_the_calibration_wrap_is_refused(smap):
+    import dataclasses
+
+    with pytest.raises(DataError, match="without the calibration-wrap correction"):
+        explorer_data_from_sections_map(dataclasses.replace(smap, calibration_wrap=True))
+
+
 def test_wrong_type_refused():
     with pytest.raises(DataError, match="explorer_data_from_sections_map takes a SectionsMap; "
                        "got dict"):

@@ -124,3 +124,26 @@ def test_map_cache_is_refitted_when_the_twin_is_recalibrated(sections2_release, 
     reg.cached_sections_release(desc, tmp_path)
     assert len(calls) == 2  # refitted, not served from the old twin's file
     assert len(list(tmp_path.iterdir())) == 2
+
+
+def test_the_calibration_wrap_is_set_on_a_copy_of_the_cached_fit(sections2_release):
+    """The wrap is a setting of the forward, not of the fit: the same cached map serves both,
+    and the history planner plans on the map it is given (its angles are that map's
+    prediction of its schedule)."""
+    from bendmap.planning.sections_registry import with_calibration_wrap
+
+    desc, rel = sections2_release
+    on = with_calibration_wrap(rel, True)
+    assert on.smap.calibration_wrap and not rel.smap.calibration_wrap
+    assert on.branches is rel.branches and with_calibration_wrap(on, True) is on
+    assert with_calibration_wrap(rel.smap, True).calibration_wrap
+    assert with_calibration_wrap(rel.smap, False) is rel.smap
+    with pytest.raises(DataError, match="with_calibration_wrap takes a sections map, got dict"):
+        with_calibration_wrap({}, True)
+    plan = sections_history_planner(ARC, on, desc, step_mm=STEP_MM)
+    steps = sections_insertion_steps(ARC, desc, step_mm=STEP_MM)
+    x = np.array([s.tl_g + s.ts_g for s in plan.steps])
+    pred = predicted_theta_from_plan(on, steps, x, "relax-insert")
+    assert pred == pytest.approx(np.array([s.theta_deg for s in plan.steps]), abs=1e-9)
+    off = predicted_theta_from_plan(rel, steps, x, "relax-insert")
+    assert np.abs(off - pred).max() > 0.5  # the joints leaving the channel slip earlier

@@ -47,12 +47,14 @@ def run_sections(args: argparse.Namespace, ops: list[str], path: Any) -> int:
     from bendmap.naming import MAX_SECTIONS
     from bendmap.planning.sections_insertion import sections_insertion_steps
     from bendmap.planning.sections_registry import (
+        PLANNING_CALIBRATION_WRAP,
         SECTIONS_PLANNERS,
         cached_sections_map,
         cached_sections_release,
         get_sections_planner,
         needs_release,
         plan_sections,
+        with_calibration_wrap,
     )
     from bendmap.robot import default_robot
 
@@ -91,6 +93,10 @@ def run_sections(args: argparse.Namespace, ops: list[str], path: Any) -> int:
         smap = cached_sections_release(desc, _cache_folder())
     else:
         smap = cached_sections_map(desc, _cache_folder())
+    wrap = getattr(args, "calibration_wrap", None)
+    if wrap is not None or not ops:  # a MAP.json keeps its own setting unless told
+        on = PLANNING_CALIBRATION_WRAP if wrap is None else wrap == "on"
+        smap = with_calibration_wrap(smap, on)
     plan = plan_sections(name, path, smap, desc, step_mm=args.step_mm, verify=not args.no_twin,
                          approach=args.approach)
     files = []  # rendered first, written together: a failure leaves none of them

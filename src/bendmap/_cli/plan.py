@@ -116,6 +116,10 @@ def register(subparsers: Any) -> None:
                    "each step, or only before moves that unload the bend; with --sections also "
                    "relax-insert: every section relaxed before the robot advances (default: the "
                    "planner's own: direct for algorithm1, auto for actuator)")
+    p.add_argument("--calibration-wrap", choices=("on", "off"), default=None,
+                   help="with --sections: take every joint's load at its section's calibration "
+                   "wrap in the composed map (default: on for the map fitted from twin sweeps, "
+                   "the MAP.json's own setting otherwise)")
     p.add_argument("--execute", choices=("open-loop", "closed-loop"), default="open-loop",
                    help="how the twin executes the plan for the `reached` scores: the planned "
                    "tensions as they are, or closed on the measured angles "
@@ -130,7 +134,7 @@ def register(subparsers: Any) -> None:
     _add_path_args(e)
     e.add_argument("--planner", help=argparse.SUPPRESS)  # refused with a message
     e.set_defaults(func=run, sections=None, list_planners=False, no_twin=True, approach=None,
-                   execute="open-loop")
+                   execute="open-loop", calibration_wrap=None)
     p.evaluate = e
 
 
@@ -269,6 +273,9 @@ def run(args: argparse.Namespace) -> int:
     if args.approach == "relax-insert" and args.sections is None:
         raise DataError("--approach relax-insert relaxes the sections of a multi-section robot "
                         "before it advances: give --sections S, or one of direct, relax, auto")
+    if getattr(args, "calibration_wrap", None) is not None and args.sections is None:
+        raise DataError("--calibration-wrap sets the composed map of a multi-section robot: "
+                        "give --sections S")
     if args.evaluate:
         return _evaluate(args)
     ops = list(args.operands)

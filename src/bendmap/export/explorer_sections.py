@@ -58,6 +58,10 @@ def explorer_data_from_sections_map(sections_map: SectionsMap, *,
     if not isinstance(sections_map, SectionsMap):
         raise DataError("explore: explorer_data_from_sections_map takes a SectionsMap; got "
                         f"{type(sections_map).__name__}")
+    if sections_map.calibration_wrap:
+        raise DataError("explore: the page computes the composed map without the "
+                        "calibration-wrap correction; explore the map with calibration_wrap "
+                        "false")
     from bendmap import __version__
 
     first = sections_map.section_maps[0]

@@ -33,10 +33,14 @@ from bendmap.statics.sections import SectionsMap
 
 __all__ = ["SECTIONS_PLANNERS", "SMOOTH_MAX_DT_G", "get_sections_planner",
            "cached_sections_map", "cached_sections_release", "plan_sections",
-           "needs_release"]
+           "needs_release", "PLANNING_CALIBRATION_WRAP", "with_calibration_wrap"]
 
 #: Largest tension change per step of the ``sections-warm-smooth`` planner [gf].
 SMOOTH_MAX_DT_G = 400.0
+#: Whether a planning map fitted from twin sweeps (no MAP.json) takes every joint's pair at its
+#: section's calibration wrap (:mod:`bendmap.statics.section_wrap`): on, since it lowered
+#: ``sections-history``'s reached rss on all four benchmark paths (``docs/planning.md``).
+PLANNING_CALIBRATION_WRAP = True
 
 SECTIONS_PLANNERS: dict[str, tuple[str, Callable[..., SectionsPlan]]] = {
     "sections-algorithm1": ("the paper's Algorithm 1 generalised: 17 x 17 grid over the origin "
@@ -77,6 +81,19 @@ _RELEASE_PLANNERS = ("sections-history",)
 def needs_release(name: str) -> bool:
     """Whether planner ``name`` needs the releasing branches (:func:`cached_sections_release`)."""
     return name in _RELEASE_PLANNERS
+
+
+def with_calibration_wrap(smap: object, on: bool) -> object:
+    """``smap`` (a :class:`SectionsMap` or a :class:`SectionsRelease`) with its map's
+    ``calibration_wrap`` set to ``on`` (the same object when it already is). The setting is
+    not part of the fit, so a cached map serves both."""
+    if isinstance(smap, SectionsRelease):
+        if smap.smap.calibration_wrap == on:
+            return smap
+        return SectionsRelease(dataclasses.replace(smap.smap, calibration_wrap=on), smap.branches)
+    if not isinstance(smap, SectionsMap):
+        raise DataError(f"with_calibration_wrap takes a sections map, got {type(smap).__name__}")
+    return smap if smap.calibration_wrap == on else dataclasses.replace(smap, calibration_wrap=on)
 
 
 def _fit_from_twin(desc: RobotDescription, smap: SectionsMap | None = None) -> SectionsRelease:

@@ -37,14 +37,15 @@ SECTIONS_SCHEMA_VERSION = 2
 _READ_VERSIONS = (1, 2)
 _KNOWN_V1 = ("schema", "schema_version", "n_sections", "arm_mm", "mu", "fit_rms_deg",
              "section_maps")
-_KNOWN_V2 = (*_KNOWN_V1, "release_joints")
+_KNOWN_V2 = (*_KNOWN_V1, "release_joints", "calibration_wrap")
 
 
 def sections_map_to_dict(smap: SectionsMap, release: SectionsRelease | None = None
                          ) -> dict[str, Any]:
     """The JSON-ready content of a multi-section map (version 2): every section's map in the
-    statics-map form, the arms [mm], ``mu``, the fit's RMS residual (null when not fitted) and
-    the releasing branches of ``release`` (its map must be ``smap``; null without)."""
+    statics-map form, the arms [mm], ``mu``, the fit's RMS residual (null when not fitted),
+    the releasing branches of ``release`` (its map must be ``smap``; null without) and
+    ``calibration_wrap`` (a file without it reads as false)."""
     if release is not None and release.smap is not smap:
         raise DataError("sections_map_to_dict: the releasing branches belong to another map")
     rms = smap.fit_rms_deg
@@ -52,7 +53,8 @@ def sections_map_to_dict(smap: SectionsMap, release: SectionsRelease | None = No
             "n_sections": smap.n_sections, "arm_mm": list(smap.arm_mm), "mu": smap.mu,
             "fit_rms_deg": rms if math.isfinite(rms) else None,
             "section_maps": [map_to_dict(m) for m in smap.section_maps],
-            "release_joints": None if release is None else joints_to_list(release.branches)}
+            "release_joints": None if release is None else joints_to_list(release.branches),
+            "calibration_wrap": bool(smap.calibration_wrap)}
 
 
 def sections_map_from_dict(d: Any, *, source: str = "<memory>") -> SectionsMap:
@@ -94,9 +96,12 @@ def _read(d: Any, source: str) -> tuple[SectionsMap, SectionsRelease | None]:
     joints = d.get("release_joints")
     branches = None if joints is None else joints_from_list(
         f, f.check(joints, "release_joints", "list"), "release_joints")
+    # absent (files written before it): off, the map's old behaviour
+    wrap = f.check(d["calibration_wrap"], "calibration_wrap", "bool") if "calibration_wrap" in d \
+        else False
     try:
         smap = SectionsMap(maps, arms, f.get(d, "mu", "", "float"),
-                           float("nan") if rms is None else rms)
+                           float("nan") if rms is None else rms, wrap)
     except DataError as exc:
         raise DataError(f"{source}: {exc}") from None
     try:

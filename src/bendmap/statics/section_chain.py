@@ -26,7 +26,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from bendmap.errors import DataError
 from bendmap.statics.section_pass import first_stair_scalar, theta_from_pass
+from bendmap.statics.section_wrap import pair_at_calibration_wrap
 from bendmap.statics.unitmap import UnitMap
 
 Floats = NDArray[np.float64]
@@ -58,16 +60,31 @@ def _tables_of(um: UnitMap) -> _UnitTables:
 
 @dataclass(frozen=True, eq=False)
 class SectionChain:
-    """Unit maps of every section (distal first), arms [mm] and the capstan ``mu`` [-]."""
+    """Unit maps of every section (distal first), arms [mm] and the capstan ``mu`` [-].
+
+    ``calibration_wrap``: take every joint's pair at its section's calibration wrap
+    (:mod:`bendmap.statics.section_wrap`; the forward only); ``full_units``: every section's
+    whole unit list when ``units`` holds only the distal units of some (a chain of the joints
+    outside a channel), so that the calibration wrap counts the units inside too.
+    """
 
     units: tuple[tuple[UnitMap, ...], ...]
     arm_mm: tuple[float, ...]
     mu: float
+    calibration_wrap: bool = False
+    full_units: tuple[tuple[UnitMap, ...], ...] | None = None
     section_of_joint: tuple[int, ...] = field(init=False)
     starts: tuple[int, ...] = field(init=False)
     _tables: tuple[_UnitTables, ...] = field(init=False, repr=False)
+    _proximal: tuple[tuple[UnitMap, ...], ...] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
+        full = self.units if self.full_units is None else self.full_units
+        if len(full) < len(self.units) or any(len(f) < len(u) for f, u in
+                                              zip(full, self.units, strict=False)):
+            raise DataError("SectionChain: full_units must hold every section's whole unit list")
+        object.__setattr__(self, "_proximal", tuple(tuple(full[j][i + 1:]) for j, u in
+                                                    enumerate(self.units) for i in range(len(u))))
         sec = tuple(j for j, u in enumerate(self.units) for _ in u)
         object.__setattr__(self, "section_of_joint", sec)
         object.__setattr__(self, "starts", tuple(np.cumsum((0,) + tuple(
@@ -106,7 +123,14 @@ def _passes(chain: SectionChain, tl: Floats, ts: Floats, jacobian: bool
     """Angles (Q, J) and d theta / d T_s (Q, J, S, or (Q, J, 0) without ``jacobian``) at
     the ramp's tendon directions (:func:`ramp_directions`)."""
     args = (chain.joint_maps(), chain.section_of_joint, chain.arm_mm, chain.mu)
-    return theta_from_pass(*args, tl, ts, ramp_directions(chain, tl, ts), jacobian)
+    hook = None
+    if chain.calibration_wrap:
+        prox, mu = chain._proximal, chain.mu
+
+        def hook(m: int, ts_eq: Floats, tl_eq: Floats, w: Floats) -> tuple[Floats, Floats]:
+            return pair_at_calibration_wrap(prox[m], mu, ts_eq, tl_eq, w)
+
+    return theta_from_pass(*args, tl, ts, ramp_directions(chain, tl, ts), jacobian, hook)
 
 
 def theta_from_chain(chain: SectionChain, tl: Floats, ts: Floats) -> Floats:
@@ -250,6 +274,9 @@ def forward_jacobian_scalar(chain: SectionChain, tl: list[float], ts: list[float
     (e.g. the previous Newton iterate's angles). NaN angles where a joint is outside its
     section's levels.
     """
+    if chain.calibration_wrap:
+        raise DataError("forward_jacobian_scalar: the calibration-wrap correction has no "
+                        "Jacobian; the inverse needs a map with calibration_wrap=False")
     guess = guess if guess is not None else [math.nan] * chain.n_joints
     theta, dtheta = _pass_scalar(chain, tl, ts, _ramp_directions_scalar(chain, tl, ts), guess)
     bends = _bends(chain, theta)

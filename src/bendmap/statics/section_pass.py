@@ -20,18 +20,19 @@ Units: tensions [gf], angles [deg], wraps [rad], arms [mm].
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
+from bendmap.errors import DataError
 from bendmap.statics.kernel import LevelKernel
 from bendmap.statics.unitmap import UnitMap
 
 Floats = NDArray[np.float64]
 
 __all__ = ["theta_from_pass", "unit_theta_partials", "unit_theta", "first_stair",
-           "first_stair_scalar", "section_side"]
+           "first_stair_scalar", "section_side", "PairHook"]
 
 _DEG = np.pi / 180.0
 
@@ -179,11 +180,21 @@ def _load_derivatives(arm: Floats, j: int, mu: float, h: Floats, c: Floats, cj: 
     return (d_n + d_m / arm[j]) / 2, (d_n - d_m / arm[j]) / 2
 
 
+#: ``pair_hook(m, ts_eq, tl_eq, w)``: a joint's equivalent pair (Q,) [gf] moved by a model
+#: term, ``w`` (Q,) the wrap [rad] inside its section proximal of joint ``m``.
+PairHook = Callable[[int, Floats, Floats, Floats], tuple[Floats, Floats]]
+
+
 def theta_from_pass(maps: Sequence[UnitMap], section_of_joint: Sequence[int],
                     arm_mm: Sequence[float], mu: float, tl: Floats, ts: Floats, h: Floats,
-                    jacobian: bool = False) -> tuple[Floats, Floats]:
+                    jacobian: bool = False, pair_hook: PairHook | None = None
+                    ) -> tuple[Floats, Floats]:
     """Angles (Q, J) [deg] of one pass at fixed directions ``h`` (Q, S), and d theta / d T_s
-    (Q, J, S) [deg/gf] with ``jacobian=True`` (else an empty (Q, J, 0) array)."""
+    (Q, J, S) [deg/gf] with ``jacobian=True`` (else an empty (Q, J, 0) array). ``pair_hook``
+    moves every joint's equivalent pair (:mod:`bendmap.statics.section_wrap`; no Jacobian)."""
+    if jacobian and pair_hook is not None:
+        raise DataError("the composed pass has no Jacobian with a pair correction "
+                        "(calibration_wrap): use the forward only")
     q, n_j, n_s = len(tl), len(maps), tl.shape[1]
     arm = np.asarray(arm_mm, float)
     c_all = _prefix(arm, tl, ts, h)
@@ -203,6 +214,8 @@ def theta_from_pass(maps: Sequence[UnitMap], section_of_joint: Sequence[int],
             fs = _factors(mu, entry, wrap - entry, side)
             mom, nor = _loads(cj, fs)
         ts_eq, tl_eq = (nor + mom / arm[j]) / 2, (nor - mom / arm[j]) / 2
+        if pair_hook is not None:
+            ts_eq, tl_eq = pair_hook(m, ts_eq, tl_eq, wrap - entry)
         lo, hi = np.minimum(ts_eq, tl_eq), np.maximum(ts_eq, tl_eq)
         sgn = np.sign(ts_eq - tl_eq)
         th = unit_theta(maps[m], lo, hi)

@@ -157,7 +157,8 @@ class SectionsRelease:
                     break
                 secs.append(u[:left])
                 left -= len(u)
-            chains.append(SectionChain(tuple(secs), self.smap.arm_mm[:len(secs)], self.smap.mu))
+            chains.append(SectionChain(tuple(secs), self.smap.arm_mm[:len(secs)], self.smap.mu,
+                                       self.smap.calibration_wrap, units[:len(secs)]))
         object.__setattr__(self, "_free_chains", tuple(chains))
 
     @property

@@ -70,18 +70,24 @@ class SectionsMap:
         Fitted capstan coefficient [-] (0: no propagation losses).
     fit_rms_deg : float
         RMS angle residual of the coupling fit [deg] (NaN when not fitted).
+    calibration_wrap : bool
+        Take every joint's pair at its section's calibration wrap
+        (:mod:`bendmap.statics.section_wrap`; forward only, the inverse refuses it). Off: the
+        in-section wrap is taken as the calibration's, as before.
     """
 
     section_maps: tuple[StaticsMap, ...]
     arm_mm: tuple[float, ...]
     mu: float = 0.0
     fit_rms_deg: float = float("nan")
+    calibration_wrap: bool = False
     chain: SectionChain = field(init=False, repr=False)
 
     def __repr__(self) -> str:
         units = tuple(max(m.sizes()) for m in self.section_maps)
+        wrap = ", calibration_wrap=True" if self.calibration_wrap else ""
         return (f"SectionsMap(sections={len(self.section_maps)}, units_per_section={units}, "
-                f"arm_mm={self.arm_mm}, mu={self.mu:.4g})")
+                f"arm_mm={self.arm_mm}, mu={self.mu:.4g}{wrap})")
 
     def __post_init__(self) -> None:
         if len(self.section_maps) != len(self.arm_mm) or not self.section_maps:
@@ -96,7 +102,7 @@ class SectionsMap:
             units.append([m.unit_map(k, u, "bend") for u in unit_names(k)])
         object.__setattr__(self, "_units", tuple(tuple(u) for u in units))
         object.__setattr__(self, "chain", SectionChain(self._units, tuple(  # type: ignore[attr-defined]
-            float(a) for a in self.arm_mm), float(self.mu)))
+            float(a) for a in self.arm_mm), float(self.mu), bool(self.calibration_wrap)))
 
     @property
     def n_sections(self) -> int:
