@@ -47,11 +47,14 @@ PATHS = {
 SCALING_PATH = (200.0, 130.0)
 
 
-def timed_plan(name, path, smap, desc):
+def timed_plan(name, path, smap, desc, **options):
     """The plan and its CPU seconds (its ``plan_seconds`` is the wall time); ``smap`` is a
-    :class:`SectionsRelease` (its ``smap`` is given to the map-only planners)."""
+    :class:`SectionsRelease` (its ``smap`` is given to the map-only planners); ``options`` go
+    to ``sections-history``."""
     c0 = time.process_time()
-    plan = get_sections_planner(name)(path, smap if needs_release(name) else smap.smap, desc)
+    kw = options if name == "sections-history" else {}
+    plan = get_sections_planner(name)(path, smap if needs_release(name) else smap.smap, desc,
+                                      **kw)
     return plan, time.process_time() - c0
 
 
@@ -60,28 +63,42 @@ def _mean(v):
     return sum(v) / len(v) if v else math.nan
 
 
+def depth_split(plan, first=24):
+    """Mean reached rss [mm] over the steps with a unit outside up to step ``first`` and after."""
+    rows = [(s.step, s.reached.rss_mm) for s in plan.steps if s.n_outside]
+    return (_mean([r for k, r in rows if k <= first]), _mean([r for k, r in rows if k > first]))
+
+
+def history_options(args):
+    """The opt-in options of ``sections-history`` the command line sets."""
+    return {"onset_shift": args.onset_shift} if args.onset_shift else {}
+
+
 def planners_table(args, cache):
     desc = default_robot(args.sections)
     smap = with_calibration_wrap(cached_sections_release(desc, cache),
                                      args.calibration_wrap == "on")
     print(f"{args.sections} sections, {len(desc.unit_names)} units"
-          + f", calibration_wrap {args.calibration_wrap}")
+          + f", calibration_wrap {args.calibration_wrap}"
+          + (f", onset_shift {args.onset_shift:g}" if args.onset_shift else ""))
     print("| path | planner | planned | reached " + " / ".join(APPROACHES)
-          + " | reached (own) | free-joint bound | plan wall [s] | plan CPU [s] |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+          + " | reached (own) | own, steps 1-24 / 25-48 | free-joint bound | plan wall [s] | "
+          "plan CPU [s] |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for pname in args.paths.split(","):
         path = PATHS[pname]()
         bound = sections_free_joint_bound(path, desc)
         for name in args.planners.split(","):
-            plan, cpu = timed_plan(name, path, smap, desc)
+            plan, cpu = timed_plan(name, path, smap, desc, **history_options(args))
             plan = plan.with_bound(list(bound))
-            reached = {a: verify_sections_plan(plan, path, desc, approach=a).summary()
-                       ["reached_mean_rss_mm"] for a in APPROACHES}
+            verified = {a: verify_sections_plan(plan, path, desc, approach=a) for a in APPROACHES}
+            reached = {a: v.summary()["reached_mean_rss_mm"] for a, v in verified.items()}
             own = str(plan.info.get("approach", "auto"))
             sm = plan.summary()
+            split = " / ".join(f"{v:.2f}" for v in depth_split(verified[own]))
             print(f"| {pname} | {name} | {sm['mean_rss_mm']:.2f} | "
                   + " / ".join(f"{r:.2f}" for r in reached.values())
-                  + f" | {reached[own]:.2f} ({own}) | {sm['bound_mean_rss_mm']:.2f} | "
+                  + f" | {reached[own]:.2f} ({own}) | {split} | {sm['bound_mean_rss_mm']:.2f} | "
                   f"{sm['plan_seconds']:.1f} | {cpu:.1f} |", flush=True)
 
 
@@ -100,7 +117,7 @@ def scaling_table(args, cache):
                                      args.calibration_wrap == "on")
         cells = []
         for name in names:
-            plan, c = timed_plan(name, path, smap, desc)
+            plan, c = timed_plan(name, path, smap, desc, **history_options(args))
             cpu[name].append(c)
             cells.append(f"{plan.summary()['mean_rss_mm']:.2f} / {plan.plan_seconds:.1f} / {c:.1f}")
         print(f"| {s} | {3 * s} | {len(plan.steps)} | " + " | ".join(cells) + " |", flush=True)
@@ -121,6 +138,9 @@ def main() -> int:
                     default="on" if PLANNING_CALIBRATION_WRAP else "off",
                     help="the composed map's calibration-wrap correction (statics.section_wrap; "
                     "default: bendmap plan's)")
+    ap.add_argument("--onset-shift", type=float, default=0.0,
+                    help="sections-history's opt-in onset_shift (deep steps scored at the map "
+                    "with every joint slipping earlier and later by this fraction)")
     args = ap.parse_args()
     cache = Path(os.environ.get("BENDMAP_CACHE", Path.home() / ".cache")) / "bendmap"
     if args.scaling:

@@ -34,9 +34,11 @@ from bendmap.planning.sections_bound import (  # noqa: E402
 )
 from bendmap.planning.sections_oracle import ORACLE_VARIANTS, SCALES_G, floor_from_plan  # noqa: E402
 from bendmap.planning.sections_registry import (  # noqa: E402
+    PLANNING_CALIBRATION_WRAP,
     cached_sections_release,
     get_sections_planner,
     needs_release,
+    with_calibration_wrap,
 )
 from bendmap.planning.sections_verify import verify_sections_plan  # noqa: E402
 from bendmap.robot import default_robot  # noqa: E402
@@ -50,13 +52,18 @@ def main() -> int:
     ap.add_argument("--start", default="sections-history")
     ap.add_argument("--sections", type=int, default=4)
     ap.add_argument("--json", type=Path, help="also write every step's figures here")
+    ap.add_argument("--calibration-wrap", choices=("on", "off"),
+                    default="on" if PLANNING_CALIBRATION_WRAP else "off",
+                    help="the start plan's map: the calibration-wrap correction "
+                    "(default: bendmap plan's)")
     ap.add_argument("--scales", default="", help="the search's move sizes [g], comma-separated "
                     "(default: sections_oracle.SCALES_G)")
     args = ap.parse_args()
     dump: dict[str, dict[str, list[float]]] = {}
     cache = Path(os.environ.get("BENDMAP_CACHE", Path.home() / ".cache")) / "bendmap"
     desc = default_robot(args.sections)
-    rel = cached_sections_release(desc, cache)
+    rel = with_calibration_wrap(cached_sections_release(desc, cache),
+                                args.calibration_wrap == "on")
     variants = args.variants.split(",")
     scales = (tuple(float(v) for v in args.scales.split(",")) if args.scales else SCALES_G)
     print(f"{args.sections} sections, {len(desc.unit_names)} units; start plan {args.start}; "

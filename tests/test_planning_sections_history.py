@@ -147,3 +147,22 @@ def test_the_calibration_wrap_is_set_on_a_copy_of_the_cached_fit(sections2_relea
     assert pred == pytest.approx(np.array([s.theta_deg for s in plan.steps]), abs=1e-9)
     off = predicted_theta_from_plan(rel, steps, x, "relax-insert")
     assert np.abs(off - pred).max() > 0.5  # the joints leaving the channel slip earlier
+
+
+def test_onset_shift_scores_the_deep_steps_on_shifted_maps_and_reports_the_nominal(
+        sections2_release):
+    desc, rel = sections2_release
+    base = sections_history_planner(ARC, rel, desc, step_mm=STEP_MM)
+    plan = sections_history_planner(ARC, rel, desc, step_mm=STEP_MM, onset_shift=0.05,
+                                    shift_from_sections=1)
+    assert plan.info["onset_shift"] == 0.05 and "onset_shift" not in base.info
+    steps = sections_insertion_steps(ARC, desc, step_mm=STEP_MM)
+    x = np.array([s.tl_g + s.ts_g for s in plan.steps])
+    pred = predicted_theta_from_plan(rel, steps, x, "relax-insert")
+    assert pred == pytest.approx(np.array([s.theta_deg for s in plan.steps]), abs=1e-9)
+    assert np.abs(x - np.array([s.tl_g + s.ts_g for s in base.steps])).max() > 1.0
+    same = sections_history_planner(ARC, rel, desc, step_mm=STEP_MM, onset_shift=0.05,
+                                    shift_from_sections=3)  # two sections: no deep step
+    assert [s.ts_g for s in same.steps] == [s.ts_g for s in base.steps]
+    with pytest.raises(DataError, match="onset_shift=-0.1 is outside 0..0.5"):
+        sections_history_planner(ARC, rel, desc, step_mm=STEP_MM, onset_shift=-0.1)

@@ -96,3 +96,21 @@ def test_excess_is_the_own_pair_without_propagation(sections2_release):
     assert d[0, 3] == pytest.approx(600.0 * arm[0] / arm[1])
 
 
+
+
+def test_onset_shift_makes_the_joints_slip_earlier_or_later(sections2_release):
+    from bendmap.statics.section_release import SectionsRelease
+
+    _, rel = sections2_release
+    ts = np.linspace(300.0, 1200.0, 91)
+    tl = np.full((len(ts), 2), 300.0)
+    x = np.column_stack([ts, np.full(len(ts), 300.0)])
+    nominal = rel.forward_free(tl, x)
+    early = SectionsRelease(rel.smap, rel.branches, 0.05).forward_free(tl, x)
+    late = SectionsRelease(rel.smap, rel.branches, -0.05).forward_free(tl, x)
+    assert (early[:, :3] >= nominal[:, :3] - 1e-9).all() and (early > nominal + 1.0).any()
+    assert (late[:, :3] <= nominal[:, :3] + 1e-9).all() and (late < nominal - 1.0).any()
+    assert SectionsRelease(rel.smap, rel.branches, 0.0).forward_free(tl, x) == pytest.approx(
+        nominal, abs=0.0)
+    with pytest.raises(DataError, match="onset_shift=0.6 is outside -0.5..0.5"):
+        SectionsRelease(rel.smap, rel.branches, 0.6)

@@ -107,8 +107,10 @@ def pattern_moves(x: np.ndarray, free: np.ndarray, scale: float, n_random: int,
 
 def _step(rel: SectionsRelease, st: SectionsStep, desc: RobotDescription, prev_x: np.ndarray,
           theta: np.ndarray, seed_x: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-          rng: np.random.Generator, n_sub: int) -> tuple[np.ndarray, np.ndarray]:
-    """The best command (2 S,) of one step and its predicted angles (J,)."""
+          rng: np.random.Generator, n_sub: int,
+          shifted: tuple[SectionsRelease, ...] = ()) -> tuple[np.ndarray, np.ndarray]:
+    """The best command (2 S,) of one step and its predicted angles (J,); with ``shifted``
+    maps, each candidate's cost is the mean over ``rel`` and them."""
     base = [seed_x, prev_x] + [prev_x + a * (seed_x - prev_x) for a in _BLEND]
     cands = np.clip(np.vstack(base), lo, hi)
     free = np.flatnonzero(hi - lo > 1e-9)
@@ -118,6 +120,9 @@ def _step(rel: SectionsRelease, st: SectionsStep, desc: RobotDescription, prev_x
             cands = np.clip(pattern_moves(best_x, free, scale, _N_RANDOM, rng), lo, hi)
         th = _predict(rel, st.n_outside, prev_x, theta, cands, n_sub)
         c = _cost(st, th, desc)
+        for other in shifted:
+            c = c + _cost(st, _predict(other, st.n_outside, prev_x, theta, cands, n_sub), desc)
+        c = c / (1 + len(shifted))
         i = int(np.argmin(c))
         if c[i] < best_c:
             best_x, best_th, best_c = cands[i], th[i], float(c[i])
@@ -163,12 +168,22 @@ def sections_history_planner(path: ReferencePath, smap: object, desc: RobotDescr
                              step_mm: float | None = None,
                              tension_limit_g: float = TENSION_LIMIT_G, n_sub: int = 8,
                              approach: str = "relax-insert", seed: int = 0,
+                             onset_shift: float = 0.0, shift_from_sections: int = 3,
                              name: str = "sections-history") -> SectionsPlan:
     """Plan step after step on the history-aware forward (module docstring); ``smap`` is a
-    :class:`~bendmap.statics.section_release.SectionsRelease` of ``desc``."""
+    :class:`~bendmap.statics.section_release.SectionsRelease` of ``desc``.
+
+    ``onset_shift`` > 0 (opt-in, default 0): at the steps with at least
+    ``shift_from_sections`` sections out, every candidate is also predicted with every joint
+    slipping earlier and later (``SectionsRelease(onset_shift=+-s)``) and scored by the mean
+    of the three (a command whose joints sit at the map's onset edges scores worse)."""
     start = time.perf_counter()
     rel = _check_release(smap)
     _check_approach(approach, name)
+    if not 0.0 <= onset_shift < 0.5:
+        raise DataError(f"onset_shift={onset_shift!r} is outside 0..0.5")
+    shifted = () if not onset_shift else tuple(
+        SectionsRelease(rel.smap, rel.branches, s) for s in (onset_shift, -onset_shift))
     seed_plan = sections_ftl_planner(path, rel.smap, desc, step_mm=step_mm,
                                      tension_limit_g=tension_limit_g, seed=seed)
     steps = sections_insertion_steps(path, desc, step_mm=step_mm)
@@ -184,11 +199,15 @@ def sections_history_planner(path: ReferencePath, smap: object, desc: RobotDescr
         seed_x = np.array(ps.tl_g + ps.ts_g)
         if st.n_outside:
             prev, theta = _approach(rel, approach, n_before, st.n_outside, prev, theta, n_sub)
-            prev, theta = _step(rel, st, desc, prev, theta, seed_x, lo[k], hi[k], rng, n_sub)
+            deep = shifted if st.n_active >= shift_from_sections else ()
+            prev, theta = _step(rel, st, desc, prev, theta, seed_x, lo[k], hi[k], rng, n_sub,
+                                deep)
         else:
             prev = seed_x
         n_before = st.n_outside
         rows.append(sections_plan_step(rel.smap, st, prev[:s], prev[s:], unit, theta))
     info: dict[str, float | str] = {"tension_limit_g": tension_limit_g, "prediction": "history",
                                     "n_sub": float(n_sub), "approach": approach}
+    if onset_shift:
+        info["onset_shift"] = float(onset_shift)
     return SectionsPlan(name, desc.unit_names, tuple(rows), time.perf_counter() - start, info)

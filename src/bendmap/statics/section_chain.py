@@ -66,6 +66,9 @@ class SectionChain:
     (:mod:`bendmap.statics.section_wrap`; the forward only); ``full_units``: every section's
     whole unit list when ``units`` holds only the distal units of some (a chain of the joints
     outside a channel), so that the calibration wrap counts the units inside too.
+    ``onset_shift``: every joint's equivalent pair spread by ``(1 + s, 1 - s)`` (larger,
+    smaller tension; after the calibration wrap): a joint slips earlier for ``s > 0``, later
+    for ``s < 0``, as with less or more friction (a planner's perturbation; forward only).
     """
 
     units: tuple[tuple[UnitMap, ...], ...]
@@ -73,6 +76,7 @@ class SectionChain:
     mu: float
     calibration_wrap: bool = False
     full_units: tuple[tuple[UnitMap, ...], ...] | None = None
+    onset_shift: float = 0.0
     section_of_joint: tuple[int, ...] = field(init=False)
     starts: tuple[int, ...] = field(init=False)
     _tables: tuple[_UnitTables, ...] = field(init=False, repr=False)
@@ -124,11 +128,17 @@ def _passes(chain: SectionChain, tl: Floats, ts: Floats, jacobian: bool
     the ramp's tendon directions (:func:`ramp_directions`)."""
     args = (chain.joint_maps(), chain.section_of_joint, chain.arm_mm, chain.mu)
     hook = None
-    if chain.calibration_wrap:
-        prox, mu = chain._proximal, chain.mu
+    if chain.calibration_wrap or chain.onset_shift:
+        prox, mu, wrap, s = chain._proximal, chain.mu, chain.calibration_wrap, chain.onset_shift
 
         def hook(m: int, ts_eq: Floats, tl_eq: Floats, w: Floats) -> tuple[Floats, Floats]:
-            return pair_at_calibration_wrap(prox[m], mu, ts_eq, tl_eq, w)
+            if wrap:
+                ts_eq, tl_eq = pair_at_calibration_wrap(prox[m], mu, ts_eq, tl_eq, w)
+            if not s:
+                return ts_eq, tl_eq
+            pos = ts_eq >= tl_eq
+            return (np.where(pos, ts_eq * (1 + s), ts_eq * (1 - s)),
+                    np.where(pos, tl_eq * (1 - s), tl_eq * (1 + s)))
 
     return theta_from_pass(*args, tl, ts, ramp_directions(chain, tl, ts), jacobian, hook)
 
@@ -274,7 +284,7 @@ def forward_jacobian_scalar(chain: SectionChain, tl: list[float], ts: list[float
     (e.g. the previous Newton iterate's angles). NaN angles where a joint is outside its
     section's levels.
     """
-    if chain.calibration_wrap:
+    if chain.calibration_wrap or chain.onset_shift:
         raise DataError("forward_jacobian_scalar: the calibration-wrap correction has no "
                         "Jacobian; the inverse needs a map with calibration_wrap=False")
     guess = guess if guess is not None else [math.nan] * chain.n_joints

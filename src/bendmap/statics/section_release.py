@@ -139,13 +139,22 @@ def release_branch_from_sweeps(sweeps: Sweeps, n_units: int, unit: str) -> Relea
 
 @dataclass(frozen=True, eq=False)
 class SectionsRelease:
-    """A composed map with a releasing branch per joint (distal first)."""
+    """A composed map with a releasing branch per joint (distal first).
+
+    ``onset_shift`` (default 0) perturbs :meth:`forward_free` only (its joints slip earlier
+    for > 0; :class:`~bendmap.statics.section_chain.SectionChain`): a planner's view of a robot
+    with less or more joint friction than the map's. It is not written to a map file.
+    """
 
     smap: SectionsMap
     branches: tuple[ReleaseBranch, ...]
+    onset_shift: float = 0.0
 
     def __post_init__(self) -> None:
         n = sum(self.smap.units_per_section)
+        if not -0.5 < self.onset_shift < 0.5:
+            raise DataError(f"SectionsRelease: onset_shift={self.onset_shift!r} is outside "
+                            "-0.5..0.5")
         if len(self.branches) != n:
             raise DataError(f"SectionsRelease: {len(self.branches)} releasing branches for a "
                             f"map of {n} units")
@@ -158,7 +167,8 @@ class SectionsRelease:
                 secs.append(u[:left])
                 left -= len(u)
             chains.append(SectionChain(tuple(secs), self.smap.arm_mm[:len(secs)], self.smap.mu,
-                                       self.smap.calibration_wrap, units[:len(secs)]))
+                                       self.smap.calibration_wrap, units[:len(secs)],
+                                       float(self.onset_shift)))
         object.__setattr__(self, "_free_chains", tuple(chains))
 
     @property
