@@ -90,7 +90,8 @@ def with_calibration_wrap(smap: object, on: bool) -> object:
     if isinstance(smap, SectionsRelease):
         if smap.smap.calibration_wrap == on:
             return smap
-        return SectionsRelease(dataclasses.replace(smap.smap, calibration_wrap=on), smap.branches)
+        return SectionsRelease(dataclasses.replace(smap.smap, calibration_wrap=on), smap.branches,
+                               smap.onset_shift)
     if not isinstance(smap, SectionsMap):
         raise DataError(f"with_calibration_wrap takes a sections map, got {type(smap).__name__}")
     return smap if smap.calibration_wrap == on else dataclasses.replace(smap, calibration_wrap=on)

@@ -7,7 +7,8 @@ lower the pair the unit itself carries (the larger tendon, hauled in, loses tens
 anchor; the smaller, paid out, gains). So a distal unit's observed onset, in entry tensions, sits
 above the onset it would have with its in-section neighbours straight, and more so at high T_l
 where they bend more before it (on the twin's four sections: the distal unit's onset ratio
-``T_s / T_l`` grows from 1.49 to 1.69 over the levels; taken at the joint it is flat, 1.42-1.50).
+``T_s / T_l`` at the entry climbs over the levels, 1.49-1.70 on s3; taken at the joint it is
+flat, 1.42-1.50).
 
 The composed map without this correction assumes the in-section wrap proximal of a joint is the
 one of the calibration (``exp(-mu (h - c) w)`` only corrects a pair's direction). In a robot
