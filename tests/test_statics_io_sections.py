@@ -51,8 +51,7 @@ def test_version_2_holds_the_releasing_branches_bit_for_bit(sections2_release, t
 def test_version_1_is_still_read_and_has_no_branches(sections2_release, tmp_path):
     _, rel = sections2_release
     doc = sections_map_to_dict(rel.smap, rel)
-    v1 = ({k: v for k, v in doc.items() if k not in ("release_joints", "calibration_wrap")}
-          | {"schema_version": 1})
+    v1 = {k: v for k, v in doc.items() if k != "release_joints"} | {"schema_version": 1}
     p = tmp_path / "v1.json"
     p.write_text(json.dumps(v1))
     smap = load_sections_map(p)
@@ -107,9 +106,10 @@ def test_version_2_keeps_the_calibration_wrap_and_reads_a_file_without_it_as_off
     tl, ts = np.full((10, 2), 300.0), np.linspace(400, 1400, 20).reshape(10, 2)
     assert np.array_equal(back.forward_free(tl, ts, 1), on.forward_free(tl, ts, 1))
     doc = sections_map_to_dict(rel.smap, rel)
-    assert doc["calibration_wrap"] is False
-    old = {k: v for k, v in doc.items() if k != "calibration_wrap"}  # written before the field
-    p.write_text(json.dumps(old))
+    assert "calibration_wrap" not in doc  # off: the file as before the field
+    p.write_text(json.dumps(doc))
+    assert not load_sections_map(p).calibration_wrap
+    p.write_text(json.dumps(doc | {"calibration_wrap": False}))
     assert not load_sections_map(p).calibration_wrap
     p.write_text(json.dumps(doc | {"calibration_wrap": "yes"}))
     with pytest.raises(DataError, match="wrap.json.*calibration_wrap"):

@@ -45,16 +45,18 @@ def sections_map_to_dict(smap: SectionsMap, release: SectionsRelease | None = No
     """The JSON-ready content of a multi-section map (version 2): every section's map in the
     statics-map form, the arms [mm], ``mu``, the fit's RMS residual (null when not fitted),
     the releasing branches of ``release`` (its map must be ``smap``; null without) and
-    ``calibration_wrap`` (a file without it reads as false)."""
+    ``calibration_wrap`` where it is on (a file without it reads as false)."""
     if release is not None and release.smap is not smap:
         raise DataError("sections_map_to_dict: the releasing branches belong to another map")
     rms = smap.fit_rms_deg
-    return {"schema": SECTIONS_SCHEMA, "schema_version": SECTIONS_SCHEMA_VERSION,
-            "n_sections": smap.n_sections, "arm_mm": list(smap.arm_mm), "mu": smap.mu,
-            "fit_rms_deg": rms if math.isfinite(rms) else None,
-            "section_maps": [map_to_dict(m) for m in smap.section_maps],
-            "release_joints": None if release is None else joints_to_list(release.branches),
-            "calibration_wrap": bool(smap.calibration_wrap)}
+    doc = {"schema": SECTIONS_SCHEMA, "schema_version": SECTIONS_SCHEMA_VERSION,
+           "n_sections": smap.n_sections, "arm_mm": list(smap.arm_mm), "mu": smap.mu,
+           "fit_rms_deg": rms if math.isfinite(rms) else None,
+           "section_maps": [map_to_dict(m) for m in smap.section_maps],
+           "release_joints": None if release is None else joints_to_list(release.branches)}
+    if smap.calibration_wrap:  # written only when on: a map without it reads in older bendmaps
+        doc["calibration_wrap"] = True
+    return doc
 
 
 def sections_map_from_dict(d: Any, *, source: str = "<memory>") -> SectionsMap:
