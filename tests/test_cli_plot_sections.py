@@ -147,7 +147,9 @@ def test_without_a_map_the_twin_map_is_fitted_once_then_read_from_the_cache(
     assert len(list((tmp_path / "bendmap").glob("sections-map-*.json"))) == 1
     from bendmap.robot import default_robot
 
-    theta = smap.forward([400.0, 400.0], [1500.0, 900.0]).theta_deg
+    # the map bendmap plan --sections uses: the cached fit with the planning default's wrap
+    planning = registry.with_calibration_wrap(smap, registry.PLANNING_CALIBRATION_WRAP)
+    theta = planning.forward([400.0, 400.0], [1500.0, 900.0]).theta_deg
     expected = section_xy_from_theta(default_robot(2), theta)
     for run in drawn:
         assert len(run) == 2

@@ -95,9 +95,14 @@ def _sections_map(args: argparse.Namespace) -> Any:
                         "for the shape")
     from bendmap._cli._plan_sections import _cache_folder
     from bendmap._cli._sections import robot_from_args
-    from bendmap.planning.sections_registry import cached_sections_map
+    from bendmap.planning.sections_registry import (
+        PLANNING_CALIBRATION_WRAP,
+        cached_sections_map,
+        with_calibration_wrap,
+    )
 
-    return cached_sections_map(robot_from_args(args), _cache_folder())
+    return with_calibration_wrap(cached_sections_map(robot_from_args(args), _cache_folder()),
+                                 PLANNING_CALIBRATION_WRAP)
 
 
 def _tensions(args: argparse.Namespace, n: int) -> tuple[list[float], list[float]]:
