@@ -154,6 +154,10 @@ def main() -> int:
     print(f"rss from rest, map / twin: all {r[:, 1].mean():.2f} / {r[:, 2].mean():.2f}; steps "
           f">= {args.from_step}: {r[r[:, 0] >= args.from_step, 1].mean():.2f} / "
           f"{r[r[:, 0] >= args.from_step, 2].mean():.2f} mm")
+    early = ~deep
+    print(f"joint angle error twin - map, RMS: steps < {args.from_step} "
+          f"{np.sqrt(np.mean(a[early, 5] ** 2)):.2f}, steps >= {args.from_step} "
+          f"{np.sqrt(np.mean(a[deep, 5] ** 2)):.2f} deg")
     print("| steps | map regime | crossing sections | joints | mean abs err [deg] | "
           "share of sum sq err | mean twin - map [deg] |")
     print("| --- | --- | --- | --- | --- | --- | --- |")
