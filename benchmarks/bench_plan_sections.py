@@ -71,7 +71,9 @@ def depth_split(plan, first=24):
 
 def history_options(args):
     """The opt-in options of ``sections-history`` the command line sets."""
-    out: dict[str, float | int] = {"onset_shift": args.onset_shift} if args.onset_shift else {}
+    out: dict[str, float | int | str] = ({"onset_shift": args.onset_shift,
+                                          "shift_sides": args.shift_sides}
+                                         if args.onset_shift else {})
     if args.n_sub:
         out["n_sub"] = args.n_sub
     if args.seed:
@@ -85,7 +87,8 @@ def planners_table(args, cache):
                                      args.calibration_wrap == "on")
     print(f"{args.sections} sections, {len(desc.unit_names)} units"
           + f", calibration_wrap {args.calibration_wrap}"
-          + (f", onset_shift {args.onset_shift:g}" if args.onset_shift else "")
+          + (f", onset_shift {args.onset_shift:g} ({args.shift_sides})" if args.onset_shift
+             else "")
           + (f", n_sub {args.n_sub}" if args.n_sub else "")
           + (f", seed {args.seed}" if args.seed else ""))
     print("| path | planner | planned | reached " + " / ".join(APPROACHES)
@@ -148,6 +151,8 @@ def main() -> int:
     ap.add_argument("--onset-shift", type=float, default=0.0,
                     help="sections-history's opt-in onset_shift (deep steps scored at the map "
                     "with every joint slipping earlier and later by this fraction)")
+    ap.add_argument("--shift-sides", choices=("both", "earlier"), default="both",
+                    help="with --onset-shift: score on both shifted maps or only the earlier one")
     ap.add_argument("--seed", type=int, default=0,
                     help="sections-history's seed (its random moves and its sections-ftl seed)")
     ap.add_argument("--n-sub", type=int, default=0,

@@ -166,3 +166,10 @@ def test_onset_shift_scores_the_deep_steps_on_shifted_maps_and_reports_the_nomin
     assert [s.ts_g for s in same.steps] == [s.ts_g for s in base.steps]
     with pytest.raises(DataError, match="onset_shift=-0.1 is outside 0..0.5"):
         sections_history_planner(ARC, rel, desc, step_mm=STEP_MM, onset_shift=-0.1)
+    early = sections_history_planner(ARC, rel, desc, step_mm=STEP_MM, onset_shift=0.05,
+                                     shift_from_sections=1, shift_sides="earlier")
+    assert early.info["shift_sides"] == "earlier" and plan.info["shift_sides"] == "both"
+    assert np.abs(np.array([s.tl_g + s.ts_g for s in early.steps]) - x).max() > 1.0
+    with pytest.raises(DataError, match="unknown shift_sides 'later'; valid: both, earlier"):
+        sections_history_planner(ARC, rel, desc, step_mm=STEP_MM, onset_shift=0.05,
+                                 shift_sides="later")

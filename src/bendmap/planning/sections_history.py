@@ -169,6 +169,7 @@ def sections_history_planner(path: ReferencePath, smap: object, desc: RobotDescr
                              tension_limit_g: float = TENSION_LIMIT_G, n_sub: int = 8,
                              approach: str = "relax-insert", seed: int = 0,
                              onset_shift: float = 0.0, shift_from_sections: int = 3,
+                             shift_sides: str = "both",
                              name: str = "sections-history") -> SectionsPlan:
     """Plan step after step on the history-aware forward (module docstring); ``smap`` is a
     :class:`~bendmap.statics.section_release.SectionsRelease` of ``desc``.
@@ -176,14 +177,18 @@ def sections_history_planner(path: ReferencePath, smap: object, desc: RobotDescr
     ``onset_shift`` > 0 (opt-in, default 0): at the steps with at least
     ``shift_from_sections`` sections out, every candidate is also predicted with every joint
     slipping earlier and later (``SectionsRelease(onset_shift=+-s)``) and scored by the mean
-    of the three (a command whose joints sit at the map's onset edges scores worse)."""
+    of the three (a command whose joints sit at the map's onset edges scores worse);
+    ``shift_sides="earlier"``: only the map whose joints slip earlier, the mean of the two."""
     start = time.perf_counter()
     rel = _check_release(smap)
     _check_approach(approach, name)
     if not 0.0 <= onset_shift < 0.5:
         raise DataError(f"onset_shift={onset_shift!r} is outside 0..0.5")
+    sides = {"both": (onset_shift, -onset_shift), "earlier": (onset_shift,)}
+    if shift_sides not in sides:
+        raise DataError(f"unknown shift_sides {shift_sides!r}; valid: {', '.join(sides)}")
     shifted = () if not onset_shift else tuple(
-        SectionsRelease(rel.smap, rel.branches, s) for s in (onset_shift, -onset_shift))
+        SectionsRelease(rel.smap, rel.branches, s) for s in sides[shift_sides])
     seed_plan = sections_ftl_planner(path, rel.smap, desc, step_mm=step_mm,
                                      tension_limit_g=tension_limit_g, seed=seed)
     steps = sections_insertion_steps(path, desc, step_mm=step_mm)
@@ -210,4 +215,5 @@ def sections_history_planner(path: ReferencePath, smap: object, desc: RobotDescr
                                     "n_sub": float(n_sub), "approach": approach}
     if onset_shift:
         info["onset_shift"] = float(onset_shift)
+        info["shift_sides"] = shift_sides
     return SectionsPlan(name, desc.unit_names, tuple(rows), time.perf_counter() - start, info)
