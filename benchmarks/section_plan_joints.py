@@ -3,6 +3,7 @@
     python benchmarks/section_plan_joints.py [--path transoral] [--planner sections-history]
         [--from-step 25] [--min-deg 2] [--schedule X.npy] [--calibration-wrap on|off]
     python benchmarks/section_plan_joints.py --onsets
+    python benchmarks/section_plan_joints.py --reached [--min-deg 3]
 
 For every step of the plan (``--schedule``: a saved (K, 2 S) schedule instead of planning),
 each joint outside the channel, brought from rest (every section at ``T_s = T_l = 200 g``, the
@@ -82,6 +83,36 @@ def onset_ratios(rel):
             print(f"| s{j + 1} | {u} | {r.min():.2f}-{r.max():.2f} | {rj.min():.2f}-{rj.max():.2f} |")
 
 
+def reached_against_predicted(rel, path, desc, steps, plan, from_step, min_deg):
+    """The plan verified on the twin (relax-insert): every outside joint whose reached angle is
+    off its predicted one (the plan's, history-aware) by more than ``min_deg``, and the squared
+    error split by whether the prediction holds the joint off its bending branch."""
+    from bendmap.planning.sections_verify import verify_sections_plan
+
+    s = desc.n_sections
+    ver = verify_sections_plan(plan, path, desc, approach="relax-insert")
+    print(f"reached (relax-insert) {ver.summary()['reached_mean_rss_mm']:.2f} mm")
+    print("| step | joint | predicted [deg] | reached [deg] | bending forward [deg] |")
+    print("| --- | --- | --- | --- | --- |")
+    rows = []
+    for k, (st, p) in enumerate(zip(steps, ver.steps, strict=True)):
+        if k + 1 < from_step or not st.n_outside:
+            continue
+        x = np.array([p.tl_g + p.ts_g])
+        tb = np.nan_to_num(rel.forward_free(x[:, :s], x[:, s:], st.n_outside)[0])
+        for m in range(st.n_outside):
+            pred, got = p.theta_deg[m], p.reached.theta_deg[m]
+            rows.append((got - pred, abs(pred - tb[m]) > 0.3))
+            if abs(got - pred) > min_deg:
+                print(f"| {k + 1} | {rel.smap.unit_names[m]} | {pred:.2f} | {got:.2f} | "
+                      f"{tb[m]:.2f} |")
+    e = np.array([r[0] for r in rows])
+    held = np.array([r[1] for r in rows])
+    for lab, sel in (("held off the bending branch", held), ("on the bending branch", ~held)):
+        print(f"{lab}: {int(sel.sum())} joint-steps, share of the squared error "
+              f"{np.sum(e[sel] ** 2) / np.sum(e ** 2):.2f}")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--path", default="transoral", choices=sorted(PATHS))
@@ -93,6 +124,9 @@ def main() -> int:
     ap.add_argument("--calibration-wrap", choices=("on", "off"),
                     default="on" if PLANNING_CALIBRATION_WRAP else "off",
                     help="the composed map's calibration-wrap correction (default: bendmap plan's)")
+    ap.add_argument("--reached", action="store_true",
+                    help="verify the plan on the twin and print the joints it reaches off its "
+                    "prediction (with its history), then stop")
     ap.add_argument("--onsets", action="store_true",
                     help="print the units' onset ratios at the entry and at the joint, and stop")
     args = ap.parse_args()
@@ -115,6 +149,9 @@ def main() -> int:
         x = np.array([p.tl_g + p.ts_g for p in plan.steps])
         if args.save:
             np.save(args.save, x)
+        if args.reached:
+            reached_against_predicted(rel, path, desc, steps, plan, args.from_step, args.min_deg)
+            return 0
     joints = twin_joints(desc)
     maps = rel.smap.chain.joint_maps()
     names = rel.smap.unit_names
