@@ -124,3 +124,52 @@ def test_map_cache_is_refitted_when_the_twin_is_recalibrated(sections2_release, 
     reg.cached_sections_release(desc, tmp_path)
     assert len(calls) == 2  # refitted, not served from the old twin's file
     assert len(list(tmp_path.iterdir())) == 2
+
+
+def test_the_calibration_wrap_is_set_on_a_copy_of_the_cached_fit(sections2_release):
+    """The wrap is a setting of the forward, not of the fit: the same cached map serves both,
+    and the history planner plans on the map it is given (its angles are that map's
+    prediction of its schedule)."""
+    from bendmap.planning.sections_registry import with_calibration_wrap
+
+    desc, rel = sections2_release
+    on = with_calibration_wrap(rel, True)
+    assert on.smap.calibration_wrap and not rel.smap.calibration_wrap
+    assert on.branches is rel.branches and with_calibration_wrap(on, True) is on
+    assert with_calibration_wrap(rel.smap, True).calibration_wrap
+    assert with_calibration_wrap(rel.smap, False) is rel.smap
+    with pytest.raises(DataError, match="with_calibration_wrap takes a sections map, got dict"):
+        with_calibration_wrap({}, True)
+    plan = sections_history_planner(ARC, on, desc, step_mm=STEP_MM)
+    steps = sections_insertion_steps(ARC, desc, step_mm=STEP_MM)
+    x = np.array([s.tl_g + s.ts_g for s in plan.steps])
+    pred = predicted_theta_from_plan(on, steps, x, "relax-insert")
+    assert pred == pytest.approx(np.array([s.theta_deg for s in plan.steps]), abs=1e-9)
+    off = predicted_theta_from_plan(rel, steps, x, "relax-insert")
+    assert np.abs(off - pred).max() > 0.5  # the joints leaving the channel slip earlier
+
+
+def test_onset_shift_scores_the_deep_steps_on_shifted_maps_and_reports_the_nominal(
+        sections2_release):
+    desc, rel = sections2_release
+    base = sections_history_planner(ARC, rel, desc, step_mm=STEP_MM)
+    plan = sections_history_planner(ARC, rel, desc, step_mm=STEP_MM, onset_shift=0.05,
+                                    shift_from_sections=1)
+    assert plan.info["onset_shift"] == 0.05 and "onset_shift" not in base.info
+    steps = sections_insertion_steps(ARC, desc, step_mm=STEP_MM)
+    x = np.array([s.tl_g + s.ts_g for s in plan.steps])
+    pred = predicted_theta_from_plan(rel, steps, x, "relax-insert")
+    assert pred == pytest.approx(np.array([s.theta_deg for s in plan.steps]), abs=1e-9)
+    assert np.abs(x - np.array([s.tl_g + s.ts_g for s in base.steps])).max() > 1.0
+    same = sections_history_planner(ARC, rel, desc, step_mm=STEP_MM, onset_shift=0.05,
+                                    shift_from_sections=3)  # two sections: no deep step
+    assert [s.ts_g for s in same.steps] == [s.ts_g for s in base.steps]
+    with pytest.raises(DataError, match="onset_shift=-0.1 is outside 0..0.5"):
+        sections_history_planner(ARC, rel, desc, step_mm=STEP_MM, onset_shift=-0.1)
+    early = sections_history_planner(ARC, rel, desc, step_mm=STEP_MM, onset_shift=0.05,
+                                     shift_from_sections=1, shift_sides="earlier")
+    assert early.info["shift_sides"] == "earlier" and plan.info["shift_sides"] == "both"
+    assert np.abs(np.array([s.tl_g + s.ts_g for s in early.steps]) - x).max() > 1.0
+    with pytest.raises(DataError, match="unknown shift_sides 'later'; valid: both, earlier"):
+        sections_history_planner(ARC, rel, desc, step_mm=STEP_MM, onset_shift=0.05,
+                                 shift_sides="later")
