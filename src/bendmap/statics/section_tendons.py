@@ -1,5 +1,5 @@
 """The tendons' stuck tensions along a commanded ramp: a quasi-static simulation in the
-composed map's own forward (``docs/multisection.md``, issue 12's ninth pass).
+composed map's own forward (``docs/history/multisection.md``, issue 12's ninth pass).
 
 :func:`~bendmap.statics.section_release.theta_from_history` follows a ramp with a play
 operator on every joint's angle, but takes every tendon on the edge of its capstan band that
