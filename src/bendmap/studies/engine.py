@@ -4,7 +4,7 @@
 connects to a running scheduler (``tcp://HOST:8786``) within a timeout, so an unreachable
 address is a one-line :class:`~bendmap.errors.DataError` after a few seconds, never a hang.
 The LocalCluster's workers are spawned with :func:`worker_environ`: Dask's own settings plus
-glibc's ``MALLOC_MMAP_THRESHOLD_`` (docs/studies.md, "sixth pass": Dask's
+glibc's ``MALLOC_MMAP_THRESHOLD_`` (docs/history/studies.md, "sixth pass": Dask's
 ``MALLOC_TRIM_THRESHOLD_`` freezes the mmap threshold at 128 KiB, and every larger numpy
 temporary then costs an mmap, fresh zeroed pages and an munmap: 9 % of a study's CPU), and
 with Dask's monitors and profiler slowed or off (:data:`LOCAL_CLUSTER_CONFIG`).
@@ -46,7 +46,7 @@ WORKER_MMAP_THRESHOLD_B = 4 * 2**20
 #: thread's stack every 10 ms), the memory monitors every second instead of every 100 ms, the
 #: system monitor every 5 s instead of 0.5 s and the event-loop tick every second instead of
 #: 20 ms. Together about a fifth of a study's CPU per robot in all its processes
-#: (docs/studies.md, "seventh pass"); the rows do not depend on them. A remote cluster
+#: (docs/history/studies.md, "seventh pass"); the rows do not depend on them. A remote cluster
 #: (``--scheduler``) keeps its own configuration.
 LOCAL_CLUSTER_CONFIG: dict[str, Any] = {
     "distributed.worker.profile.enabled": False,
