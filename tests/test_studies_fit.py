@@ -17,7 +17,7 @@ from bendmap.studies.protocol import PAPER_PROTOCOL, StudyProtocol
 from bendmap.studies.scatter import params_from_scatter, robot_seeds
 from bendmap.twin.params import shipped_twin_params
 
-# bounds (docs/studies.md, "The fast fit, re-measured on the re-calibrated twin";
+# bounds (docs/studies.md, "On the re-calibrated twin";
 # `python3 benchmarks/fit_drift.py`): measured maxima on the reference sweeps (20.9 g,
 # 1.8e-5, 0.75 %, 3 of 84 curves) and on robots 0-7 of seed 1 (27.8 g, 1.7e-5, 0.48 %, 5-10
 # of 84), with some headroom; the exact fit (`bendmap fit`) and the fast fit both use the
