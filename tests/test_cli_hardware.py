@@ -126,7 +126,7 @@ def test_calibrate_tracker_on_the_lab_bench_with_the_vendor_library_mocked(tmp_p
     from pathlib import Path
 
     from bendmap.hardware.angles import theta_from_frame
-    from bendmap.hardware.protocols import TrackerFrame
+    from bendmap.hardware.samples import TrackerFrame
     from bendmap.hardware.sim import SimTendonState, SimTracker
     from hw_fakes import VendorTracker, install_vendor
     from sim_robots import LinearRobot

@@ -12,8 +12,8 @@ from bendmap.hardware.angles import (
     save_calibration,
     theta_from_frame,
 )
-from bendmap.hardware.protocols import SensorPose, TrackerFrame
 from bendmap.hardware.quaternions import quat_mean, swing_deg_from_quat, twist_deg_from_quat
+from bendmap.hardware.samples import SensorPose, TrackerFrame
 
 UNITS = ("distal", "middle", "proximal")
 PLANE_NORMAL = np.array([0.3, -0.2, 0.93])  # bending-plane normal in the tracker frame

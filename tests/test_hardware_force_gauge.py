@@ -3,7 +3,7 @@ import serial
 
 from bendmap.errors import DataError, DeviceError
 from bendmap.hardware.force_gauge import SerialForceGauge
-from bendmap.hardware.protocols import ForceCalibration
+from bendmap.hardware.samples import ForceCalibration
 from hw_fakes import FakeGauge
 
 

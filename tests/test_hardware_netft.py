@@ -7,7 +7,7 @@ import pytest
 
 from bendmap.errors import DeviceError
 from bendmap.hardware.netft import NetFTSensor, rdt_record_from_bytes, rdt_request
-from bendmap.hardware.protocols import ForceCalibration
+from bendmap.hardware.samples import ForceCalibration
 
 
 class FakeNetFT:

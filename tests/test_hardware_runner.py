@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from bendmap.errors import DataError, DeviceError
-from bendmap.hardware.protocols import SensorPose, TrackerFrame
 from bendmap.hardware.recorder import AcquisitionPlan, PlannedSweep, SweepRecorder
 from bendmap.hardware.resume import resume_state
 from bendmap.hardware.runner import Bench, ExperimentRunner
 from bendmap.hardware.safety import AcquisitionFault, RunSettings
+from bendmap.hardware.samples import SensorPose, TrackerFrame
 from bendmap.hardware.sim import SimTracker, sim_bench
 from bendmap.hardware.tl_source import HangingWeights
 from bendmap.sweeps.io import read_sweeps

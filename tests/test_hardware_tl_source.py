@@ -3,7 +3,7 @@
 import pytest
 
 from bendmap.errors import DataError, DeviceError
-from bendmap.hardware.protocols import ActuatorStatus, TensionSample
+from bendmap.hardware.samples import ActuatorStatus, TensionSample
 from bendmap.hardware.tension import TensionLoop
 from bendmap.hardware.tl_source import ActuatorTlSource, HangingWeights
 

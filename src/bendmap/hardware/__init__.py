@@ -19,21 +19,18 @@ from bendmap.hardware.angles import (
     theta_from_frame,
 )
 from bendmap.hardware.config import BenchConfig, load_config
-from bendmap.hardware.protocols import (
-    ActuatorStatus,
-    ForceCalibration,
-    SensorPose,
-    TendonActuator,
-    TensionSample,
-    TensionSensor,
-    TlSource,
-    Tracker,
-    TrackerFrame,
-)
+from bendmap.hardware.protocols import TendonActuator, TensionSensor, TlSource, Tracker
 from bendmap.hardware.recorder import AcquisitionPlan, PlannedSweep, SweepRecorder
 from bendmap.hardware.resume import resume_state
 from bendmap.hardware.runner import Bench, ExperimentRunner, ProgressEvent, RunReport
 from bendmap.hardware.safety import AcquisitionFault, FaultReport, RunSettings
+from bendmap.hardware.samples import (
+    ActuatorStatus,
+    ForceCalibration,
+    SensorPose,
+    TensionSample,
+    TrackerFrame,
+)
 from bendmap.hardware.tension import TensionLoop
 
 __all__ = [

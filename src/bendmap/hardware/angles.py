@@ -29,7 +29,6 @@ import numpy as np
 
 from bendmap.errors import DataError
 from bendmap.fileio import atomic_write_json
-from bendmap.hardware.protocols import TrackerFrame
 from bendmap.hardware.quaternions import (
     quat_conjugate,
     quat_mean,
@@ -37,6 +36,7 @@ from bendmap.hardware.quaternions import (
     swing_deg_from_quat,
     twist_deg_from_quat,
 )
+from bendmap.hardware.samples import TrackerFrame
 
 __all__ = [
     "BASE_SENSOR",

@@ -11,7 +11,7 @@ port handle.
 ``get_frame()`` returns ``(port_handles, time_stamps, frame_numbers, tracking, quality)``;
 with quaternions each tracking entry is a ``1 x 7`` row ``(qw, qx, qy, qz, x, y, z)``
 [mm], all NaN (quality NaN) for a tool that is missing or disabled. Such a row becomes a
-missing :class:`~bendmap.hardware.protocols.SensorPose`, never a pose of zeros. Frames are
+missing :class:`~bendmap.hardware.samples.SensorPose`, never a pose of zeros. Frames are
 time-stamped by the tracker's frame number (60 Hz), as NDI advises; ``host_time_s`` is the
 host's monotonic clock.
 """
@@ -26,7 +26,8 @@ from typing import Any
 import numpy as np
 
 from bendmap.errors import DataError, DeviceError, require
-from bendmap.hardware.protocols import DeviceContext, SensorPose, TrackerFrame
+from bendmap.hardware.protocols import DeviceContext
+from bendmap.hardware.samples import SensorPose, TrackerFrame
 
 __all__ = ["AuroraTracker", "aurora_settings"]
 

@@ -16,9 +16,10 @@ from typing import TYPE_CHECKING, Any
 from bendmap.errors import BendmapError, DataError
 from bendmap.hardware.angles import BASE_SENSOR, load_calibration
 from bendmap.hardware.config import BenchConfig, ConfigSection
-from bendmap.hardware.protocols import ForceCalibration, TendonActuator, TensionSensor, TlSource
+from bendmap.hardware.protocols import TendonActuator, TensionSensor, TlSource
 from bendmap.hardware.recorder import AcquisitionPlan, PlannedSweep
 from bendmap.hardware.runner import Bench
+from bendmap.hardware.samples import ForceCalibration
 from bendmap.hardware.tension import TensionLoop
 from bendmap.naming import MAX_UNITS, unit_names
 from bendmap.robot import Robot

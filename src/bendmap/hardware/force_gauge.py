@@ -16,7 +16,8 @@ from dataclasses import replace
 from typing import Any
 
 from bendmap.errors import DataError, DeviceError
-from bendmap.hardware.protocols import DeviceContext, ForceCalibration, TensionSample
+from bendmap.hardware.protocols import DeviceContext
+from bendmap.hardware.samples import ForceCalibration, TensionSample
 from bendmap.hardware.serial_line import SerialLine
 
 __all__ = ["SerialForceGauge", "DEFAULT_LINE_REGEX"]

@@ -24,7 +24,8 @@ from collections.abc import Callable
 from typing import Any
 
 from bendmap.errors import DataError, DeviceError
-from bendmap.hardware.protocols import ActuatorStatus, DeviceContext
+from bendmap.hardware.protocols import DeviceContext
+from bendmap.hardware.samples import ActuatorStatus
 from bendmap.hardware.serial_line import SerialLine
 
 __all__ = ["GrblGuide", "parse_status", "GRBL_ERRORS", "GRBL_ALARMS"]

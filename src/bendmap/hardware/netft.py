@@ -25,7 +25,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 from bendmap.errors import DataError, DeviceError
-from bendmap.hardware.protocols import DeviceContext, ForceCalibration, TensionSample
+from bendmap.hardware.protocols import DeviceContext
+from bendmap.hardware.samples import ForceCalibration, TensionSample
 
 __all__ = [
     "RDT_HEADER",

@@ -30,16 +30,16 @@ from bendmap.hardware.angles import (
     AngleCalibration,
     calibration_from_frames,
 )
-from bendmap.hardware.protocols import (
+from bendmap.hardware.protocols import DeviceContext
+from bendmap.hardware.quaternions import quat_from_axis_angle, quat_multiply
+from bendmap.hardware.runner import Bench
+from bendmap.hardware.samples import (
     ActuatorStatus,
-    DeviceContext,
     ForceCalibration,
     SensorPose,
     TensionSample,
     TrackerFrame,
 )
-from bendmap.hardware.quaternions import quat_from_axis_angle, quat_multiply
-from bendmap.hardware.runner import Bench
 from bendmap.hardware.tension import TensionLoop
 from bendmap.robot import Robot
 

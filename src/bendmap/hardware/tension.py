@@ -12,7 +12,8 @@ import math
 from dataclasses import dataclass
 
 from bendmap.errors import DataError, DeviceError
-from bendmap.hardware.protocols import TendonActuator, TensionSample, TensionSensor
+from bendmap.hardware.protocols import TendonActuator, TensionSensor
+from bendmap.hardware.samples import TensionSample
 
 __all__ = ["TensionLoop"]
 
