@@ -18,7 +18,7 @@ import _bench  # noqa: F401  (puts the tree's src first)
 import numpy as np
 
 from bendmap.reference import reference_sweeps
-from bendmap.statics.fitting import FitSettings
+from bendmap.statics.fit_settings import FitSettings
 from bendmap.statics.map import map_from_sweeps
 from bendmap.studies.fit import drift_from_maps, fit_settings
 from bendmap.studies.montecarlo import MonteCarloConfig, calibrate, robot_row

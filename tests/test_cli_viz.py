@@ -108,7 +108,7 @@ def test_plot_plan_and_shape(tmp_path, capsys):
 def cubic_map_json(tmp_path_factory):
     """A map of the 1-unit reference sweeps fitted with cubics only (the default picks 3-5)."""
     from bendmap.reference import reference_sweeps
-    from bendmap.statics.fitting import FitSettings
+    from bendmap.statics.fit_settings import FitSettings
     from bendmap.statics.io import save_map
     from bendmap.statics.map import map_from_sweeps
 

@@ -9,7 +9,7 @@ from bendmap.errors import DataError, InfeasibleError
 from bendmap.naming import unit_names
 from bendmap.reference import reference_map, reference_sweeps
 from bendmap.statics.curve import ts_from_curve
-from bendmap.statics.fitting import FitSettings
+from bendmap.statics.fit_settings import FitSettings
 from bendmap.statics.map import REASONS, map_from_sweeps, sweeps_sha256
 from bendmap.sweeps.table import Sweeps, concat_sweeps
 from synth_sweeps import cubic_for, sweeps_of
@@ -313,7 +313,7 @@ def test_repr_is_short_and_says_what_is_inside(smap):
 
 
 def test_release_settings_keep_the_orders_the_samples_allow():
-    from bendmap.statics.fitting import FitSettings
+    from bendmap.statics.fit_settings import FitSettings
     from bendmap.statics.map import release_settings
 
     st = FitSettings()  # orders 3, 4, 5: 7 samples for order 5

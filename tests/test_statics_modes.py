@@ -8,7 +8,7 @@ import pytest
 from bendmap.errors import DataError, InfeasibleError
 from bendmap.naming import unit_names
 from bendmap.reference import reference_map
-from bendmap.statics.fitting import FitSettings
+from bendmap.statics.fit_settings import FitSettings
 from bendmap.statics.map import map_from_sweeps
 from bendmap.statics.modes import Solution, given_from_pairs, solve
 from synth_sweeps import cubic_for, sweeps_of

@@ -9,7 +9,7 @@ import pytest
 
 from bendmap.errors import DataError
 from bendmap.reference import reference_sweeps
-from bendmap.statics.fitting import FitSettings
+from bendmap.statics.fit_settings import FitSettings
 from bendmap.statics.map import map_from_sweeps
 from bendmap.studies.fit import FITS, RECENTRE_HALVINGS, drift_from_maps, fit_settings
 from bendmap.studies.montecarlo import MonteCarloConfig, calibrate, robot_row

@@ -56,7 +56,7 @@ def _onset_tables(smap, sweeps) -> dict[str, dict[str, np.ndarray]]:
 
 
 def cmd_fit(args) -> int:
-    from bendmap.statics.fitting import FitSettings
+    from bendmap.statics.fit_settings import FitSettings
     from bendmap.statics.io import save_map
     from bendmap.statics.map import map_from_sweeps
     from bendmap.sweeps.io import read_sweeps

@@ -116,7 +116,7 @@ def _fit_inputs() -> str:
     key, so a cache filled by the old twin is never served."""
     import json
 
-    from bendmap.statics.fitting import FitSettings
+    from bendmap.statics.fit_settings import FitSettings
     from bendmap.sweeps.onset import OnsetSettings
     from bendmap.twin.generate import REFERENCE_SEED
     from bendmap.twin.noise import DEFAULT_NOISE

@@ -23,7 +23,7 @@ from bendmap.errors import DataError
 from bendmap.fileio import atomic_write_json, json_from_file
 from bendmap.naming import check_direction, check_n_units, check_unit
 from bendmap.statics.curve import CurveFit, Piece
-from bendmap.statics.fitting import LEGACY_MONOTONE_SOLVER, FitSettings
+from bendmap.statics.fit_settings import LEGACY_MONOTONE_SOLVER, FitSettings
 from bendmap.statics.map import StaticsMap, UnitMap
 from bendmap.statics.mapcheck import check_unit_map
 from bendmap.statics.unitmap import LEVEL_FIELDS

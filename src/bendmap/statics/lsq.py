@@ -135,7 +135,7 @@ def monotone_lstsq(x: Floats, y: Floats, p: int, *, min_slope: float,
 
     ``solver``: ``slsqp`` (this function's default; SciPy's SLSQP from the unconstrained
     fit, which can stop short of the optimum: what maps written before ``nnls`` became
-    :class:`~bendmap.statics.fitting.FitSettings`' default used) or ``nnls`` (the exact
+    :class:`~bendmap.statics.fit_settings.FitSettings`' default used) or ``nnls`` (the exact
     optimum as least-distance programming, :func:`_ldp_lstsq`; about 10x faster, and the same
     bits whatever the BLAS thread count; ``bendmap fit``, the studies and the shipped maps).
     Returns ``(beta, rss)``, or None when the constrained problem does not converge.

@@ -24,7 +24,8 @@ from numpy.typing import ArrayLike
 from bendmap.errors import DataError
 from bendmap.naming import check_direction, check_n_units, check_unit, unit_names
 from bendmap.statics.curve import CurveFit
-from bendmap.statics.fitting import FitSettings, fit_curve
+from bendmap.statics.fit_settings import FitSettings
+from bendmap.statics.fitting import fit_curve
 from bendmap.statics.modes import Solution, solve
 from bendmap.statics.unitmap import LEVEL_FIELDS, REASONS, UnitMap
 from bendmap.sweeps.onset import OnsetSettings, branch_from_sweep, onsets_of_level

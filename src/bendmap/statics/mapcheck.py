@@ -28,7 +28,7 @@ from bendmap.errors import DataError
 from bendmap.hysteresis.branchmap import RANGE_FIELDS, UnitBranches
 from bendmap.hysteresis.surface import SurfaceFit
 from bendmap.statics.curve import CurveFit, dts_dtheta_from_curve, ts_from_curve
-from bendmap.statics.fitting import CRITERIA
+from bendmap.statics.fit_settings import CRITERIA
 from bendmap.statics.unitmap import UnitMap
 
 __all__ = ["MAX_TENSION_G", "MAX_ANGLE_DEG", "check_unit_map", "check_unit_branches"]

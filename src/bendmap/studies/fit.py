@@ -1,6 +1,6 @@
 """How a study fits each robot's statics map: ``exact`` or ``fast`` (``--fit``).
 
-``exact`` is what ``bendmap fit`` does (:class:`~bendmap.statics.fitting.FitSettings`
+``exact`` is what ``bendmap fit`` does (:class:`~bendmap.statics.fit_settings.FitSettings`
 defaults). ``fast`` refines each two-piece breakpoint by one parabola step through the
 breakpoint grid's three best residuals instead of the bounded Brent search
 (``refine_breakpoint="parabola"``): about 10 fewer least-squares solves per curve; and it
@@ -25,7 +25,7 @@ import numpy as np
 from bendmap.errors import DataError
 from bendmap.hysteresis._halving import HALVINGS
 from bendmap.statics.curve import ts_from_curve
-from bendmap.statics.fitting import FitSettings
+from bendmap.statics.fit_settings import FitSettings
 
 __all__ = ["FITS", "RECENTRE_HALVINGS", "fit_settings", "FitDrift", "drift_from_maps"]
 
