@@ -21,8 +21,9 @@ from bench_seating import ramps_call
 
 from bendmap.twin.params import load_twin_params, shipped_twin_params
 from bendmap.twin.robot import TwinRobot
-from bendmap.validation.protocol import ValidationSettings, run_validation
+from bendmap.validation.protocol import run_validation
 from bendmap.validation.runs import methods_for_sweeps
+from bendmap.validation.settings import ValidationSettings
 
 
 def main() -> None:

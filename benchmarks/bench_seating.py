@@ -20,8 +20,9 @@ from bendmap.twin.batch import theta_from_ramps
 from bendmap.twin.model import joint_set_from_params
 from bendmap.twin.params import load_twin_params
 from bendmap.twin.robot import TwinRobot
-from bendmap.validation.protocol import ValidationSettings, run_validation
+from bendmap.validation.protocol import run_validation
 from bendmap.validation.runs import methods_for_sweeps
+from bendmap.validation.settings import ValidationSettings
 
 
 def ramps_call(p, chains):

@@ -123,8 +123,9 @@ def joint_steps_rows(repeat: int) -> list[dict[str, object]]:
 
 
 def validate_rows(repeat: int) -> list[dict[str, object]]:
-    from bendmap.validation.protocol import ValidationSettings, run_validation
+    from bendmap.validation.protocol import run_validation
     from bendmap.validation.runs import method_for, robot_for
+    from bendmap.validation.settings import ValidationSettings
 
     rows = []
     settings = ValidationSettings(approach="mixed")

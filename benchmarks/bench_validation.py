@@ -14,8 +14,9 @@ import time
 import _bench  # noqa: F401  (puts src on sys.path)
 from _bench import emit, row
 
-from bendmap.validation.protocol import ValidationSettings, run_validation
+from bendmap.validation.protocol import run_validation
 from bendmap.validation.runs import methods_for_sweeps, robot_for
+from bendmap.validation.settings import ValidationSettings
 
 
 def main() -> None:

@@ -116,7 +116,8 @@ def validation_pct(p: TwinParams, smap: object, sizes: list[int], seeds: list[in
     times ``noise_scale``; every seed a new assembly): % error of each seed, per size."""
     from bendmap.hysteresis.methods import PaperMethod
     from bendmap.twin.robot import TwinRobot
-    from bendmap.validation.protocol import ValidationSettings, run_validation
+    from bendmap.validation.protocol import run_validation
+    from bendmap.validation.settings import ValidationSettings
 
     method = PaperMethod(smap)
     noise = noise.scaled(noise_scale)
@@ -138,8 +139,9 @@ def bendmap_pct(p: TwinParams, sizes: list[int], seeds: list[int],
     % error over the seeds per (size, approach)."""
     from bendmap.twin.generate import sweeps_from_twin
     from bendmap.twin.robot import TwinRobot
-    from bendmap.validation.protocol import ValidationSettings, run_validation
+    from bendmap.validation.protocol import run_validation
     from bendmap.validation.runs import methods_for_sweeps
+    from bendmap.validation.settings import ValidationSettings
 
     method = methods_for_sweeps(sweeps_from_twin(p, noise=noise if ref is None else ref))[1]
     return {(n, ap): float(np.mean([run_validation(TwinRobot(n, p, noise=noise, seed=s),

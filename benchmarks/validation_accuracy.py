@@ -24,8 +24,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 from bendmap.published import PUBLISHED_VALIDATION
-from bendmap.validation.protocol import ValidationSettings, run_validation
+from bendmap.validation.protocol import run_validation
 from bendmap.validation.runs import methods_for_sweeps
+from bendmap.validation.settings import ValidationSettings
 
 
 def _run(methods, sizes, approaches, seeds, noise):

@@ -9,8 +9,9 @@ from bendmap.control.target import ClosedLoopController
 from bendmap.errors import DataError, DeviceError
 from bendmap.twin.noise import DEFAULT_NOISE, NoiseModel
 from bendmap.twin.robot import TwinRobot
-from bendmap.validation.protocol import ValidationSettings, run_validation
+from bendmap.validation.protocol import run_validation
 from bendmap.validation.runs import methods_for_sweeps
+from bendmap.validation.settings import ValidationSettings
 
 
 @pytest.fixture(scope="module")

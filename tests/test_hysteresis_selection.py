@@ -15,7 +15,8 @@ from bendmap.hysteresis.selection import (
 from bendmap.hysteresis.surface import SurfaceFit
 from bendmap.statics.io_hysteresis import save_hysteresis_map
 from bendmap.statics.map import map_from_sweeps
-from bendmap.validation.protocol import ValidationSettings, run_validation
+from bendmap.validation.protocol import run_validation
+from bendmap.validation.settings import ValidationSettings
 from robot_doubles import FrictionRobot, double_sweeps
 
 

@@ -30,8 +30,8 @@ def smap():
 @pytest.fixture(scope="module")
 def small_validation():
     """The protocol on a reduced grid (the full one runs in the demo), both methods."""
-    from bendmap.validation.protocol import ValidationSettings
     from bendmap.validation.runs import demo_validation
+    from bendmap.validation.settings import ValidationSettings
 
     return demo_validation(seed=0, sizes=(2,), approaches=("bend", "mixed"),
                            settings=ValidationSettings(theta_deg=(12.0,), tl_g=(400.0,)))

@@ -51,7 +51,8 @@ from bendmap.planning.standard import PlannedPath
 from bendmap.report.build import build_sections
 from bendmap.report.document import write_report
 from bendmap.report.inputs import ReportInputs
-from bendmap.validation.protocol import ValidationResult, ValidationRow, ValidationSettings
+from bendmap.validation.result import ValidationResult, ValidationRow
+from bendmap.validation.settings import ValidationSettings
 
 rows = tuple(ValidationRow(n_units=1, unit="unit", approach="bend", repetition=0,
                            theta_target_deg=th, tl_g=400.0, ts_g=900.0, branch="bend",

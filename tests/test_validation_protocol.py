@@ -1,4 +1,5 @@
-"""The validation protocol, its options, summaries and files."""
+"""The validation protocol and its files (its settings: test_validation_settings.py; rows and
+summaries: test_validation_result.py)."""
 
 import json
 import math
@@ -17,15 +18,8 @@ from bendmap.validation.io import (
     result_to_dict,
     write_result,
 )
-from bendmap.validation.protocol import (
-    PAPER_THETA_DEG,
-    PAPER_TL_G,
-    ValidationRow,
-    ValidationSettings,
-    check_approach,
-    run_validation,
-    summary_from_rows,
-)
+from bendmap.validation.protocol import run_validation
+from bendmap.validation.settings import ValidationSettings, check_approach
 from robot_doubles import ExactBendStatics, FrictionRobot, double_sweeps
 
 FAST = dict(settle_samples=1, window_samples=4)
@@ -35,13 +29,6 @@ FAST = dict(settle_samples=1, window_samples=4)
 def coarse_map():
     """A map from coarse, noisy sweeps: its own interpolation error is not negligible."""
     return hysteresis_map_from_sweeps(double_sweeps(2, step_g=40.0, noise_deg=0.08, seed=3))
-
-
-def test_defaults_are_the_papers_grid():
-    s = ValidationSettings()
-    assert s.theta_deg == PAPER_THETA_DEG == (8.0, 12.0, 16.0)
-    assert s.tl_g == PAPER_TL_G == (150.0, 400.0, 800.0)
-    assert s.approach == "bend" and s.repetitions == 1
 
 
 def test_noise_free_errors_are_the_maps_own_prediction_error(coarse_map):
@@ -100,28 +87,6 @@ def test_protocol_sequence_settle_and_window():
     assert slept == [1.5]
 
 
-def test_summary_means_and_sample_standard_deviations():
-    def row(err, pct, status="ok"):
-        return ValidationRow(n_units=1, unit="unit", approach="bend", repetition=0,
-                             theta_target_deg=10.0, tl_g=400.0, ts_g=900.0, branch="bend",
-                             theta_start_deg=0.0, theta_measured_deg=10.0 + err,
-                             abs_error_deg=err, pct_error=pct, status=status)
-
-    nan = float("nan")
-    rows = [row(1.0, 10.0), row(2.0, 20.0), row(4.0, 40.0), row(nan, nan, "above_max")]
-    s = summary_from_rows(rows)
-    # by hand: mean 7/3, sum of squared deviations (16 + 1 + 25) / 9 over n - 1 = 2
-    assert s["mean_abs_error_deg"] == pytest.approx(7 / 3)
-    assert s["std_abs_error_deg"] == pytest.approx(math.sqrt(42 / 9 / 2))
-    assert s["mean_pct_error"] == pytest.approx(70 / 3)
-    assert s["std_pct_error"] == pytest.approx(10 * math.sqrt(42 / 9 / 2))
-    assert s["max_abs_error_deg"] == 4.0
-    assert (s["n_points"], s["n_not_commanded"]) == (3, 1)
-    one = summary_from_rows(rows[:1])
-    assert (one["mean_abs_error_deg"], one["std_abs_error_deg"]) == (1.0, 0.0)
-    assert math.isnan(summary_from_rows(rows[3:])["mean_abs_error_deg"])
-
-
 def test_points_not_commanded_are_recorded_not_dropped():
     robot = FrictionRobot(1)
     res = run_validation(robot, PaperMethod(ExactBendStatics(robot)),
@@ -130,26 +95,6 @@ def test_points_not_commanded_are_recorded_not_dropped():
     assert math.isnan(res.rows[1].theta_measured_deg)
     summ = res.summary()
     assert summ["n_points"] == 1 and summ["n_not_commanded"] == 1
-
-
-@pytest.mark.parametrize("kw, match", [
-    (dict(theta_deg=()), "theta_deg must hold at least one value"),
-    (dict(theta_deg=(8, 25)), r"theta_deg: value 25 out of range 1e-09..19.1 deg"),
-    (dict(theta_deg=(8, 8)), "theta_deg: values repeat"),
-    (dict(theta_deg="abc"), "theta_deg must be a list of numbers"),
-    (dict(tl_g=(-5,)), r"tl_g: value -5 out of range"),
-    (dict(approach="sideways"), "unknown approach 'sideways'; valid: bend, release, mixed, "
-                                "sequence"),
-    (dict(repetitions=0), r"repetitions must be an integer in 1..100, got 0"),
-    (dict(repetitions=1.5), r"repetitions must be an integer in 1..100"),
-    (dict(settle_samples=-1), r"settle_samples must be an integer in 0..1000"),
-    (dict(window_samples=0), r"window_samples must be an integer in 1..10000"),
-    (dict(overshoot_deg=0.0), r"overshoot_deg must be in 0..10"),
-    (dict(settle_s=float("nan")), r"settle_s must be in 0..60"),
-])
-def test_every_option_is_validated(kw, match):
-    with pytest.raises(DataError, match=match):
-        ValidationSettings(**kw)
 
 
 def test_unknown_unit_method_and_approach_names():
@@ -253,9 +198,3 @@ def test_sequence_visits_up_and_back_down_without_relaxing():
     assert [r.abs_error_deg < 1e-6 for r in paper.rows] == [True, True, True, False, False]
     assert robot.calls.count(("relax",)) == 2  # the constructor's and the sequence's
     assert set(paper.approach_summaries()) == {"sequence"}
-
-
-def test_validation_row_is_keyword_only():
-    with pytest.raises(TypeError, match="positional"):
-        ValidationRow(1, "unit", "bend", 0, 10.0, 400.0, 900.0, "bend", 0.0,  # type: ignore[misc]
-                      10.0, 0.0, 0.0)

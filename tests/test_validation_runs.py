@@ -8,8 +8,9 @@ from bendmap.hysteresis.branchmap import hysteresis_map_from_sweeps
 from bendmap.hysteresis.methods import BendmapMethod, PaperMethod
 from bendmap.statics.io_hysteresis import save_hysteresis_map
 from bendmap.sweeps.io import write_sweeps
-from bendmap.validation.protocol import ValidationSettings, run_validation
+from bendmap.validation.protocol import run_validation
 from bendmap.validation.runs import method_for, methods_for_sweeps, robot_for
+from bendmap.validation.settings import ValidationSettings
 from robot_doubles import FrictionRobot, double_sweeps
 
 

@@ -43,7 +43,9 @@ _export("bendmap.twin.robot", "TwinRobot")
 _export("bendmap.twin.generate", "sweeps_from_twin")
 _export("bendmap.hysteresis.branchmap", "HysteresisMap", "hysteresis_map_from_sweeps")
 _export("bendmap.hysteresis.commander", "Commander", "UnreachableError")
-_export("bendmap.validation.protocol", "ValidationSettings", "ValidationResult", "run_validation")
+_export("bendmap.validation.settings", "ValidationSettings")
+_export("bendmap.validation.result", "ValidationResult")
+_export("bendmap.validation.protocol", "run_validation")
 _export("bendmap.planning", "arc_path", "s_curve_path", "polyline_path", "spline_path",
         "read_path_csv", "algorithm1", "actuator_planner", "smooth_planner", "free_joint_bound",
         "get_planner", "planner_names", "verify_plan", "Plan", "PlanStep")

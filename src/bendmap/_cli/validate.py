@@ -39,7 +39,7 @@ def grid_from_text(text: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
 def register(subparsers: Any) -> None:
     """Add the ``validate`` subcommand."""
     from bendmap.hysteresis.methods import METHODS
-    from bendmap.validation.protocol import APPROACHES
+    from bendmap.validation.settings import APPROACHES
 
     p = subparsers.add_parser(
         "validate", help="run the validation protocol (Tables 4-6) on the digital twin",
@@ -103,8 +103,8 @@ def run(args: argparse.Namespace) -> int:
     """Run ``bendmap validate``."""
     from bendmap.hysteresis.methods import check_method
     from bendmap.naming import check_n_units, check_unit
-    from bendmap.validation.protocol import ValidationSettings, check_approach
     from bendmap.validation.runs import method_for, robot_for
+    from bendmap.validation.settings import ValidationSettings, check_approach
 
     if args.sections is not None or args.robot_file is not None:
         from bendmap._cli._validate_sections import run_sections

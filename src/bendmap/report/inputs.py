@@ -22,7 +22,7 @@ from bendmap.sweeps.table import Sweeps
 if TYPE_CHECKING:
     from bendmap.planning.standard import PlannedPath
     from bendmap.robot import RobotDescription
-    from bendmap.validation.protocol import ValidationResult
+    from bendmap.validation.result import ValidationResult
     from bendmap.validation.sections import SectionValidationResult
 
 __all__ = ["RESULT_FIELDS", "OPTIONAL_FIELDS", "SectionsResults", "ReportInputs"]

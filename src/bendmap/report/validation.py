@@ -1,7 +1,7 @@
 """Report section and figures of the validation protocol (Tables 4-6, both methods).
 
 :func:`validation_section` renders validation runs computed before
-(:class:`bendmap.validation.protocol.ValidationResult` values; for the report and the demo,
+(:class:`bendmap.validation.result.ValidationResult` values; for the report and the demo,
 :func:`bendmap.validation.runs.demo_validation` on the digital twin, seeded, for 1, 2 and 3
 units, bending and mixed approaches, the paper's method and bendmap's); it runs nothing itself.
 """
@@ -22,7 +22,7 @@ from bendmap.viz.data import validation_columns
 from bendmap.viz.results import plot_validation_grid
 
 if TYPE_CHECKING:
-    from bendmap.validation.protocol import ValidationResult
+    from bendmap.validation.result import ValidationResult
 
 __all__ = ["validation_section"]
 

@@ -17,7 +17,7 @@ from bendmap.errors import DataError
 from bendmap.hysteresis.methods import check_method
 from bendmap.planning.registry import get_planner
 from bendmap.twin.generate import PAPER_TL_LEVELS_G
-from bendmap.validation.protocol import (
+from bendmap.validation.settings import (
     PAPER_THETA_DEG,
     PAPER_TL_G,
     ValidationSettings,

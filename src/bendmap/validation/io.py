@@ -2,7 +2,7 @@
 
 - :func:`write_result` writes ``<stem>.csv``, ``<stem>.json`` and ``<stem>.md`` atomically;
   :func:`read_result_csv` and :func:`read_result_json` read them back into an equal
-  :class:`~bendmap.validation.protocol.ValidationResult` (floats are written with ``repr``, NaN as an
+  :class:`~bendmap.validation.result.ValidationResult` (floats are written with ``repr``, NaN as an
   empty CSV field or JSON ``null``).
 - :func:`render_markdown`: the analogue of the paper's Tables 4-6, per-point rows, then the
   average and standard deviation (ddof = 1) per unit and over all units.
@@ -25,7 +25,8 @@ from typing import Any
 from bendmap.errors import DataError
 from bendmap.fileio import atomic_write_many, csv_text, folder_for_output, text_table
 from bendmap.published import PUBLISHED_VALIDATION
-from bendmap.validation.protocol import ValidationResult, ValidationRow, ValidationSettings
+from bendmap.validation.result import ValidationResult, ValidationRow
+from bendmap.validation.settings import ValidationSettings
 
 __all__ = ["SCHEMA", "ROW_COLUMNS", "result_to_csv_text", "result_to_dict", "write_result",
            "read_result_csv", "read_result_json", "result_from_dict", "render_markdown",

@@ -28,7 +28,9 @@ from bendmap.statics.map import StaticsMap
 from bendmap.sweeps.io import read_sweeps
 from bendmap.sweeps.table import Sweeps
 from bendmap.validation.io import paper_comparison, render_markdown
-from bendmap.validation.protocol import ValidationResult, ValidationSettings, run_validation
+from bendmap.validation.protocol import run_validation
+from bendmap.validation.result import ValidationResult
+from bendmap.validation.settings import ValidationSettings
 
 __all__ = ["ROBOTS", "robot_for", "bench_robot_for", "closed_loop_method", "method_for",
            "methods_for_sweeps", "methods_from_files", "run_methods", "demo_validation", "demo_report"]

@@ -149,7 +149,7 @@ def shapes_from_tensions(statics_map: Any, n_units: int, tl_g: float,
 def validation_columns(result: Any) -> dict[str, np.ndarray]:
     """The commanded trials (status ``ok``) of one validation result as columns.
 
-    ``result`` is a :class:`bendmap.validation.protocol.ValidationResult`; the columns
+    ``result`` is a :class:`bendmap.validation.result.ValidationResult`; the columns
     ``unit, theta_target_deg, theta_measured_deg, tl_g, approach`` (per row: how the target was
     approached, ``bend`` or ``release``) are those :func:`bendmap.viz.results.plot_validation`
     takes.
