@@ -17,7 +17,7 @@ import numpy as np
 from _bench import emit, old_vs_new, row
 
 from bendmap.twin.batch import theta_from_ramps
-from bendmap.twin.model import joint_set_from_params
+from bendmap.twin.joints import joint_set_from_params
 from bendmap.twin.params import load_twin_params
 from bendmap.twin.robot import TwinRobot
 from bendmap.validation.protocol import run_validation

@@ -35,7 +35,7 @@ from bendmap.twin.batch import increments_of_ramps, theta_from_ramps
 from bendmap.twin.calibrate import error_table
 from bendmap.twin.chain import step_joints, theta_from_history
 from bendmap.twin.generate import reference_sweeps_text, sweeps_from_twin
-from bendmap.twin.model import joint_set_from_params
+from bendmap.twin.joints import joint_set_from_params
 from bendmap.twin.params import shipped_twin_params
 from bendmap.twin.robot import TwinRobot
 

@@ -27,7 +27,7 @@ from bendmap.statics.curve import ts_from_curve
 from bendmap.statics.map import map_from_sweeps
 from bendmap.twin.branch import BendEvents, bend_events, ts_at_theta_from_events
 from bendmap.twin.generate import sweeps_from_twin
-from bendmap.twin.model import joint_set_from_params
+from bendmap.twin.joints import joint_set_from_params
 from bendmap.twin.noise import NOISE_FREE
 from bendmap.twin.params import shipped_twin_params
 

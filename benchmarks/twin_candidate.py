@@ -54,7 +54,7 @@ from bendmap import published  # noqa: E402
 from bendmap.published import PUBLISHED_VALIDATION  # noqa: E402
 from bendmap.twin.branch import bend_events  # noqa: E402
 from bendmap.twin.calibrate import error_table  # noqa: E402
-from bendmap.twin.model import joint_set_from_params  # noqa: E402
+from bendmap.twin.joints import joint_set_from_params  # noqa: E402
 from bendmap.twin.noise import DEFAULT_NOISE, REASSEMBLED_NOISE, NoiseModel, load_noise  # noqa: E402
 from bendmap.twin.params import TwinParams, load_twin_params, shipped_twin_params  # noqa: E402
 

@@ -7,7 +7,7 @@ import pytest
 from bendmap.errors import DataError
 from bendmap.twin.batch import increments_of_ramps, theta_from_ramps
 from bendmap.twin.chain import step_joints, theta_from_history
-from bendmap.twin.model import joint_set_from_params
+from bendmap.twin.joints import joint_set_from_params
 from bendmap.twin.noise import DEFAULT_NOISE, scatter_from_noise
 from bendmap.twin.params import shipped_twin_params
 from bendmap.twin.robot import TwinRobot

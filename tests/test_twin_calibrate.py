@@ -19,7 +19,7 @@ from bendmap.twin.calibrate import (
     vector_from_params,
 )
 from bendmap.twin.chain import theta_from_history
-from bendmap.twin.model import joint_set_from_params
+from bendmap.twin.joints import joint_set_from_params
 from bendmap.twin.params import TwinParams, shipped_twin_params
 from bendmap.twin.robot import TwinRobot
 from bendmap.twin.targets import paper_targets

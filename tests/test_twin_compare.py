@@ -5,7 +5,7 @@ import numpy as np
 from bendmap.reference import reference_sweeps
 from bendmap.twin.chain import theta_from_history
 from bendmap.twin.compare import ansys_check, onset_comparison, onset_comparison_text
-from bendmap.twin.model import joint_set_from_params
+from bendmap.twin.joints import joint_set_from_params
 from bendmap.twin.params import shipped_twin_params
 
 

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from bendmap.errors import DataError
+from bendmap.twin.joints import joint_set_from_params
 from bendmap.twin.lockstep import LockstepRobot, joint_set_from_sets, run_in_lockstep
-from bendmap.twin.model import joint_set_from_params
 from bendmap.twin.noise import DEFAULT_NOISE
 from bendmap.twin.params import shipped_twin_params
 from bendmap.twin.robot import TwinRobot

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from bendmap.twin.chain import step_joints, step_load_theta_deg, theta_from_history
+from bendmap.twin.joints import joint_set_from_params
 from bendmap.twin.model import (
     breakaway_limit_nmm,
     friction_limits_nmm,
     joint_loads,
-    joint_set_from_params,
     regimes_from_state,
     rod_energy_nmm,
     rod_moment_nmm,

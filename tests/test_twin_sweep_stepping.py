@@ -10,7 +10,7 @@ from bendmap.naming import unit_names
 from bendmap.sweeps.columns import sweeps_from_columns
 from bendmap.twin.chain import step_joints
 from bendmap.twin.generate import sweeps_from_twin
-from bendmap.twin.model import joint_set_from_params
+from bendmap.twin.joints import joint_set_from_params
 from bendmap.twin.noise import (
     DEFAULT_NOISE,
     NOISE_FREE,

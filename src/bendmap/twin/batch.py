@@ -34,10 +34,10 @@ import numpy as np
 from bendmap._compiled import compiled
 from bendmap.errors import DataError
 from bendmap.twin.chain import StepResult
+from bendmap.twin.joints import JointSet
 from bendmap.twin.kernel import theta_from_ramps_compiled
 from bendmap.twin.model import (
     _TOL,
-    JointSet,
     friction_limits_nmm,
     joint_loads,
     rod_moment_nmm,
@@ -118,7 +118,7 @@ def theta_from_ramps(js: JointSet, chains: Sequence[int], theta_deg: np.ndarray,
     ----------
     js : JointSet
         The joints of every chain, chain by chain (as
-        :func:`~bendmap.twin.model.joint_set_from_params` flattens them), shape (J,).
+        :func:`~bendmap.twin.joints.joint_set_from_params` flattens them), shape (J,).
     chains : sequence of int
         Number of joints of each chain (C chains, adding up to J).
     theta_deg : array (J,)

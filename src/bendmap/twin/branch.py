@@ -23,8 +23,8 @@ import numpy as np
 
 from bendmap.errors import InfeasibleError
 from bendmap.naming import N_PER_G
+from bendmap.twin.joints import JointSet
 from bendmap.twin.model import (
-    JointSet,
     _land,
     friction_limits_nmm,
     joint_loads,

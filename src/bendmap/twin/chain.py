@@ -15,7 +15,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from bendmap.errors import DataError
-from bendmap.twin.model import JointSet, joint_loads, settle
+from bendmap.twin.joints import JointSet
+from bendmap.twin.model import joint_loads, settle
 
 __all__ = ["StepResult", "step_joints", "theta_from_history", "step_load_theta_deg"]
 

@@ -8,7 +8,7 @@ from bendmap import published
 from bendmap.fileio import text_table
 from bendmap.twin.branch import bend_events
 from bendmap.twin.chain import step_load_theta_deg, theta_from_history
-from bendmap.twin.model import joint_set_from_params
+from bendmap.twin.joints import joint_set_from_params
 from bendmap.twin.params import TwinParams, shipped_twin_params
 
 __all__ = ["ANSYS_CASES", "ansys_check", "onset_comparison", "onset_comparison_text"]

@@ -19,7 +19,7 @@ from bendmap.sweeps.columns import sweeps_from_generated_columns
 from bendmap.sweeps.io import sweeps_to_csv_text
 from bendmap.sweeps.table import Sweeps
 from bendmap.twin.chain import step_joints
-from bendmap.twin.model import joint_set_from_params
+from bendmap.twin.joints import joint_set_from_params
 from bendmap.twin.noise import (
     DEFAULT_NOISE,
     NoiseModel,

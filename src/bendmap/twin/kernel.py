@@ -30,7 +30,7 @@ import numpy as np
 
 from bendmap._compiled import BACKENDS, backend
 from bendmap.errors import DataError, require
-from bendmap.twin.model import JointSet
+from bendmap.twin.joints import JointSet
 
 __all__ = ["BACKENDS", "backend", "compiled_ramps", "theta_from_ramps_compiled",
            "sweep_samples_compiled"]

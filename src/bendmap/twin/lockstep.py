@@ -30,7 +30,7 @@ import numpy as np
 from bendmap.errors import DataError
 from bendmap.twin.batch import theta_from_ramps
 from bendmap.twin.chain import StepResult
-from bendmap.twin.model import JointSet
+from bendmap.twin.joints import JointSet
 from bendmap.twin.noise import NOISE_FREE, NoiseModel
 from bendmap.twin.params import TwinParams
 from bendmap.twin.robot import TwinRobot

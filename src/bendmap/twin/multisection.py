@@ -18,7 +18,8 @@ import numpy as np
 
 from bendmap.errors import DataError
 from bendmap.robot import RobotDescription
-from bendmap.twin.model import JointSet, joint_set_from_params, settle
+from bendmap.twin.joints import JointSet, joint_set_from_params
+from bendmap.twin.model import settle
 from bendmap.twin.noise import NOISE_FREE, NoiseModel, scatter_from_noise
 from bendmap.twin.params import TwinParams, shipped_twin_params
 from bendmap.twin.propagation import (

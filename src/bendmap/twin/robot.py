@@ -9,7 +9,8 @@ from bendmap.naming import check_n_units, unit_names
 from bendmap.sweeps.table import TENSION_RANGE_G
 from bendmap.twin.batch import theta_from_ramps
 from bendmap.twin.chain import StepResult, step_joints
-from bendmap.twin.model import JointSet, joint_set_from_params, regimes_from_state
+from bendmap.twin.joints import JointSet, joint_set_from_params
+from bendmap.twin.model import regimes_from_state
 from bendmap.twin.noise import (
     NOISE_FREE,
     NoiseModel,

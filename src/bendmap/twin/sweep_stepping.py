@@ -27,8 +27,9 @@ import numpy as np
 
 from bendmap._compiled import compiled
 from bendmap.twin.batch import _first_slips
+from bendmap.twin.joints import JointSet
 from bendmap.twin.kernel import sweep_samples_compiled
-from bendmap.twin.model import JointSet, settle
+from bendmap.twin.model import settle
 
 __all__ = ["SweepSamples", "sweep_samples"]
 

@@ -21,7 +21,7 @@ import numpy as np
 from bendmap import published
 from bendmap.naming import unit_names
 from bendmap.twin.branch import bend_events, ts_at_theta_from_events
-from bendmap.twin.model import joint_set_from_params
+from bendmap.twin.joints import joint_set_from_params
 from bendmap.twin.params import TwinParams
 
 __all__ = ["Targets", "Prediction", "paper_targets", "prediction_from_params", "TABLES"]
