@@ -8,14 +8,10 @@ import pytest
 from bendmap.cli import main
 from bendmap.errors import DataError
 from bendmap.hardware.aurora import AuroraTracker
-from bendmap.hardware.build import (
-    devices_from_config,
-    lab_bench_from_config,
-    plan_from_config,
-    sim_bench_from_config,
-)
+from bendmap.hardware.build import devices_from_config, plan_from_config, sim_bench_from_config
 from bendmap.hardware.config import config_from_dict, load_config
 from bendmap.hardware.grbl import GrblGuide
+from bendmap.hardware.lab import lab_bench_from_config
 from bendmap.hardware.netft import NetFTSensor
 from bendmap.hardware.tl_source import HangingWeights
 from test_cli import _env

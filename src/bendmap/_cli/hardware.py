@@ -101,8 +101,9 @@ class _Progress:
 
 def run_acquire(args: argparse.Namespace) -> int:
     """``bendmap acquire``."""
-    from bendmap.hardware.build import lab_bench_from_config, plan_from_config, sim_bench_from_config
+    from bendmap.hardware.build import plan_from_config, sim_bench_from_config
     from bendmap.hardware.config import load_config
+    from bendmap.hardware.lab import lab_bench_from_config
     from bendmap.hardware.recorder import SweepRecorder
     from bendmap.hardware.resume import resume_state
     from bendmap.hardware.runner import ExperimentRunner
@@ -194,7 +195,7 @@ def run_calibrate(args: argparse.Namespace) -> int:
             "calibrating the simulated tracker (%d units)", n)
         cal = sim_bench_from_config(cfg, n).calibration
     else:
-        from bendmap.hardware.build import tracker_from_config
+        from bendmap.hardware.lab import tracker_from_config
         from bendmap.naming import unit_names
 
         known = cfg.section("tracker").number("known_bend_deg", 19.1, lo=1.0, hi=25.0)
@@ -221,13 +222,9 @@ def run_calibrate(args: argparse.Namespace) -> int:
 
 def run_devices(args: argparse.Namespace) -> int:
     """``bendmap devices``."""
-    from bendmap.hardware.build import (
-        devices_from_config,
-        extras_installed,
-        lab_devices_from_config,
-        probe_device,
-    )
+    from bendmap.hardware.build import devices_from_config, extras_installed, probe_device
     from bendmap.hardware.config import load_config
+    from bendmap.hardware.lab import lab_devices_from_config
 
     extras = extras_installed()
     devices: list[dict[str, str]] = []

@@ -1,5 +1,7 @@
-"""Acquisition: device interfaces, drivers, bending angles from poses, simulated devices, the
-experiment runner, its crash-safe recorder and resuming an interrupted file (:mod:`.resume`).
+"""Acquisition: device interfaces (:mod:`.protocols`) and the readings they return
+(:mod:`.samples`), drivers, bending angles from poses, simulated devices, the benches built from
+a configuration (real: :mod:`.lab`; simulated, the plan and the device listing: :mod:`.build`),
+the experiment runner, its crash-safe recorder and resuming an interrupted file (:mod:`.resume`).
 
 Importing this package touches no hardware and imports no optional extra; each driver imports
 its vendor library (``bendmap[aurora]``, ``bendmap[serial]``) only when it is opened. The

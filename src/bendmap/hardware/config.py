@@ -130,8 +130,9 @@ class BenchConfig:
     """A validated bench configuration.
 
     ``tracker``, ``tension``, ``actuator``, ``tl_source`` and ``sim`` stay as
-    :class:`ConfigSection` objects; :mod:`bendmap.hardware.build` reads (and checks) them when it
-    builds the devices, so a simulated run does not need a complete lab section.
+    :class:`ConfigSection` objects; :mod:`bendmap.hardware.build` (the simulated bench) and
+    :mod:`bendmap.hardware.lab` (the real devices) read (and check) them when they build the
+    devices, so a simulated run does not need a complete lab section.
     """
 
     source: str

@@ -43,8 +43,9 @@ def bench_robot_for(config: str | os.PathLike[str], n_units: int, *, sim: bool =
     """A :class:`bendmap.hardware.bench_robot.BenchRobot` for the bench of ``config``
     (``sim``: its simulated bench), opened; the caller closes it (T_s released)."""
     from bendmap.hardware.bench_robot import BenchRobot
-    from bendmap.hardware.build import lab_bench_from_config, sim_bench_from_config
+    from bendmap.hardware.build import sim_bench_from_config
     from bendmap.hardware.config import load_config
+    from bendmap.hardware.lab import lab_bench_from_config
 
     cfg = load_config(config, sim=sim)
     bench = sim_bench_from_config(cfg, n_units) if sim else lab_bench_from_config(cfg, n_units)
