@@ -10,11 +10,12 @@ import types
 import pytest
 
 from bendmap.hardware.aurora import AuroraTracker
+from bendmap.hardware.bench import Bench
 from bendmap.hardware.grbl import GrblGuide
 from bendmap.hardware.netft import NetFTSensor
 from bendmap.hardware.recorder import AcquisitionPlan, PlannedSweep, SweepRecorder
 from bendmap.hardware.resume import resume_state
-from bendmap.hardware.runner import Bench, ExperimentRunner
+from bendmap.hardware.runner import ExperimentRunner
 from bendmap.hardware.safety import AcquisitionFault, RunSettings
 from bendmap.hardware.samples import ForceCalibration
 from bendmap.hardware.sim import SimTendonState, SimTracker, sim_bench

@@ -6,7 +6,7 @@ import pytest
 from bendmap.errors import DataError, DeviceError
 from bendmap.hardware.recorder import AcquisitionPlan, PlannedSweep, SweepRecorder
 from bendmap.hardware.resume import resume_state
-from bendmap.hardware.runner import Bench, ExperimentRunner
+from bendmap.hardware.runner import ExperimentRunner
 from bendmap.hardware.safety import AcquisitionFault, RunSettings
 from bendmap.hardware.samples import SensorPose, TrackerFrame
 from bendmap.hardware.sim import SimTracker, sim_bench
@@ -253,10 +253,3 @@ def test_realtime_pacing_sleeps_one_period_per_sample(tmp_path):
     ExperimentRunner(plan, settings, rec, _quiet, clock=lambda: now[0], sleep=sleep).run()
     rec.close()
     assert slept == [0.5] * len(read_sweeps(tmp_path / "s.csv", min_samples=1))
-
-
-def test_bench_rejects_calibration_of_another_size():
-    b = _quiet(1)
-    with pytest.raises(DataError, match=r"calibration is for units \('unit',\), the robot has "
-                                        r"\('distal', 'proximal'\)"):
-        Bench(2, b.tracker, b.sensor, b.actuator, b.tl_source, b.loop, b.calibration, 0.0)

@@ -20,11 +20,12 @@ from bendmap.hardware.angles import (
     save_calibration,
     theta_from_frame,
 )
+from bendmap.hardware.bench import Bench
 from bendmap.hardware.config import BenchConfig, load_config
 from bendmap.hardware.protocols import TendonActuator, TensionSensor, TlSource, Tracker
 from bendmap.hardware.recorder import AcquisitionPlan, PlannedSweep, SweepRecorder
 from bendmap.hardware.resume import resume_state
-from bendmap.hardware.runner import Bench, ExperimentRunner, ProgressEvent, RunReport
+from bendmap.hardware.runner import ExperimentRunner, ProgressEvent, RunReport
 from bendmap.hardware.safety import AcquisitionFault, FaultReport, RunSettings
 from bendmap.hardware.samples import (
     ActuatorStatus,

@@ -2,7 +2,7 @@
 
 The validation protocol, plan verification and closed-loop control (:mod:`bendmap.control`)
 take a ``Robot``; this adapter gives them the bench (tracker + T_s tension loop + T_l source,
-:class:`~bendmap.hardware.runner.Bench`, real or simulated), so the twin and the bench are the
+:class:`~bendmap.hardware.bench.Bench`, real or simulated), so the twin and the bench are the
 same call (``bendmap validate --robot bench --config BENCH.toml [--sim]``).
 
 - :meth:`BenchRobot.apply` refuses a T_s above the tension limit before moving, then ramps
@@ -28,7 +28,7 @@ import numpy as np
 
 from bendmap.errors import DataError, DeviceError
 from bendmap.hardware.angles import theta_from_frame
-from bendmap.hardware.runner import Bench
+from bendmap.hardware.bench import Bench
 from bendmap.hardware.safety import (
     AcquisitionFault,
     FaultReport,
@@ -42,7 +42,7 @@ __all__ = ["BenchRobot"]
 
 
 class BenchRobot:
-    """A :class:`bendmap.robot.Robot` over a :class:`~bendmap.hardware.runner.Bench`.
+    """A :class:`bendmap.robot.Robot` over a :class:`~bendmap.hardware.bench.Bench`.
 
     Parameters
     ----------

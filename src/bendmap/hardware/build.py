@@ -16,9 +16,9 @@ from typing import Any
 
 from bendmap.errors import BendmapError, DataError
 from bendmap.hardware.angles import load_calibration
+from bendmap.hardware.bench import Bench
 from bendmap.hardware.config import BenchConfig, ConfigSection
 from bendmap.hardware.recorder import AcquisitionPlan, PlannedSweep
-from bendmap.hardware.runner import Bench
 from bendmap.robot import Robot
 
 __all__ = [

@@ -15,9 +15,9 @@ from typing import TYPE_CHECKING, Any
 
 from bendmap.errors import DataError
 from bendmap.hardware.angles import BASE_SENSOR, load_calibration
+from bendmap.hardware.bench import Bench
 from bendmap.hardware.config import BenchConfig, ConfigSection
 from bendmap.hardware.protocols import TendonActuator, TensionSensor, TlSource
-from bendmap.hardware.runner import Bench
 from bendmap.hardware.samples import ForceCalibration
 from bendmap.hardware.tension import TensionLoop
 from bendmap.naming import MAX_UNITS, unit_names

@@ -26,8 +26,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from bendmap.errors import DataError, DeviceError
-from bendmap.hardware.angles import AngleCalibration, AngleReading, theta_from_frame
-from bendmap.hardware.protocols import TendonActuator, TensionSensor, TlSource, Tracker
+from bendmap.hardware.angles import AngleReading, theta_from_frame
+from bendmap.hardware.bench import Bench
 from bendmap.hardware.recorder import (
     AcquisitionPlan,
     PlannedSweep,
@@ -45,40 +45,9 @@ from bendmap.hardware.safety import (
     signals_deferred,
     terminate_raises,
 )
-from bendmap.hardware.tension import TensionLoop
 from bendmap.naming import unit_names
 
-__all__ = ["Bench", "ProgressEvent", "RunReport", "ExperimentRunner"]
-
-
-@dataclass
-class Bench:
-    """The devices of one robot size, their calibration and the guide's safe position [mm]."""
-
-    n_units: int
-    tracker: Tracker
-    sensor: TensionSensor
-    actuator: TendonActuator
-    tl_source: TlSource
-    loop: TensionLoop
-    calibration: AngleCalibration
-    safe_position_mm: float
-
-    def __post_init__(self) -> None:
-        names = unit_names(self.n_units)
-        if self.calibration.unit_names != names:
-            raise DataError(f"tracker calibration is for units {self.calibration.unit_names}, the "
-                            f"robot has {names}; calibrate the tracker for n_units={self.n_units}")
-
-    def open(self) -> None:
-        """Open every device (tracker, sensor, guide, T_l source)."""
-        for d in (self.tracker, self.sensor, self.actuator, self.tl_source):
-            d.open()
-
-    def close(self) -> None:
-        """Close every device, last opened first."""
-        for d in (self.tl_source, self.actuator, self.sensor, self.tracker):
-            d.close()
+__all__ = ["ProgressEvent", "RunReport", "ExperimentRunner"]
 
 
 @dataclass(frozen=True)

@@ -30,9 +30,9 @@ from bendmap.hardware.angles import (
     AngleCalibration,
     calibration_from_frames,
 )
+from bendmap.hardware.bench import Bench
 from bendmap.hardware.protocols import DeviceContext
 from bendmap.hardware.quaternions import quat_from_axis_angle, quat_multiply
-from bendmap.hardware.runner import Bench
 from bendmap.hardware.samples import (
     ActuatorStatus,
     ForceCalibration,
