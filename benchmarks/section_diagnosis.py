@@ -47,12 +47,9 @@ from bendmap.statics.sections import SectionsMap
 from bendmap.twin.noise import DEFAULT_NOISE, NOISE_FREE, NoiseModel
 from bendmap.twin.propagation import PropagationParams
 from bendmap.twin.section_robot import MultiSectionTwin
-from bendmap.validation.sections import (
-    _target_seed,
-    calibrated_sections_map,
-    targets_for,
-    ts_for_target,
-)
+from bendmap.validation.section_calibration import calibrated_sections_map
+from bendmap.validation.section_targets import targets_for
+from bendmap.validation.sections import _target_seed, ts_for_target
 
 
 def _bends(desc, tl, ts, prop, noise, seed, start=None):  # type: ignore[no-untyped-def]

@@ -26,14 +26,9 @@ import numpy as np
 from bendmap.errors import InfeasibleError
 from bendmap.robot import default_robot
 from bendmap.statics.sections import SectionsMap
-from bendmap.validation.sections import (
-    COMMANDED,
-    SECTION_TARGETS,
-    SectionTarget,
-    calibrated_sections_map,
-    run_section_validation,
-    ts_for_target,
-)
+from bendmap.validation.section_calibration import calibrated_sections_map
+from bendmap.validation.section_targets import SECTION_TARGETS, SectionTarget
+from bendmap.validation.sections import COMMANDED, run_section_validation, ts_for_target
 
 #: The documented search set per section [gf], distal first (s4 reaches further: it carries
 #: every distal tendon).

@@ -2,7 +2,7 @@
 
 For every S the composed map is calibrated once from simulated sweeps of the default robot
 (S sections of three paper units, the twin's default noise and tendon-friction scatter), then
-both methods run the documented grid (:data:`bendmap.validation.sections.SECTION_TARGETS`) on
+both methods run the documented grid (:data:`bendmap.validation.section_targets.SECTION_TARGETS`) on
 fresh seeded twins (the same seeds for both). Prints the mean errors per S and method (averaged
 over the seeds' commanded rows) and the issue-12 ratios: composed(S=4) / composed(S=1) (target
 <= 1.5) and isolated / composed at S = 4 (target >= 2), then the composed mean per target
@@ -44,12 +44,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 from bendmap.robot import default_robot
 from bendmap.validation.section_breakdown import RatioBreakdown, ratio_breakdown_from_results
-from bendmap.validation.sections import (
-    COMMANDED,
+from bendmap.validation.section_calibration import (
     calibrated_sections_map,
     calibrated_sections_release,
-    run_section_validation,
 )
+from bendmap.validation.sections import COMMANDED, run_section_validation
 
 
 def main() -> None:

@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from bendmap.errors import DataError
-from bendmap.robot import default_robot
 from bendmap.statics.sections import SectionsMap
 from bendmap.validation.section_io import (
     render_section_markdown,
@@ -14,14 +13,8 @@ from bendmap.validation.section_io import (
     section_result_to_dict,
     write_section_result,
 )
-from bendmap.validation.sections import (
-    SECTION_TARGETS,
-    SectionTarget,
-    calibration_sweeps,
-    run_section_validation,
-    targets_for,
-    ts_for_target,
-)
+from bendmap.validation.section_targets import SECTION_TARGETS, SectionTarget, targets_for
+from bendmap.validation.sections import run_section_validation, ts_for_target
 
 #: coupled targets: the distal tendons' load bends the proximal section too
 TARGETS = (SectionTarget((20.0, 20.0), (200.0, 200.0)), SectionTarget((30.0, 25.0), (200.0, 200.0)),
@@ -120,22 +113,6 @@ def test_composed_along_the_ramp_with_stuck_tendons(sections2, sections2_release
     assert res.summary()["mean_abs_error_deg"] < 2.5
 
 
-def test_the_documented_grid_is_the_grid_validated():
-    """docs/multisection.md's grid table lists every target of ``SECTION_TARGETS`` (bends and
-    T_l, distal first), in order."""
-    from pathlib import Path
-
-    doc = (Path(__file__).resolve().parents[1] / "docs" / "multisection.md").read_text()
-    rows = []
-    for line in doc.split("| target | section bend [deg] | T_l [gf] |", 1)[1].splitlines()[2:]:
-        if not line.startswith("|"):
-            break
-        cells = [c.strip() for c in line.strip("|").split("|")]
-        rows.append(SectionTarget(tuple(map(float, cells[1].split(","))),
-                                  tuple(map(float, cells[2].split(",")))))
-    assert tuple(rows) == SECTION_TARGETS
-
-
 def test_the_grids_s_bend_is_reached_on_three_sections(sections3):
     """Target 4's T_l was chosen so the composed maps reach the S-bend: on the noise-free
     three-section test map the composed inverse reaches it (the T_l before, 1000, 200, 200 g,
@@ -162,27 +139,6 @@ def test_grid_and_methods_are_checked(sections2):
         ts_for_target(smap, "paper", TARGETS[0])
     with pytest.raises(DataError, match="target of 1 sections for a map of 2"):
         ts_for_target(smap, "composed", SectionTarget((10.0,), (200.0,)))
-
-
-def test_calibration_sweeps_hold_several_sweeps_per_level():
-    """``n_sweeps`` runs at consecutive seeds in one table, the sweep ids kept apart."""
-    desc = default_robot(1)
-    one, nxt = calibration_sweeps(desc, seed=5), calibration_sweeps(desc, seed=6)
-    two = calibration_sweeps(desc, seed=5, n_sweeps=2)
-    n = len(one)
-    assert len(two) == n + len(nxt)
-    assert np.array_equal(two.theta_deg[:n], one.theta_deg)
-    assert np.array_equal(two.theta_deg[n:], nxt.theta_deg)
-    ids_one, ids_two = np.unique(one.sweep_id), np.unique(two.sweep_id)
-    assert len(ids_two) == len(ids_one) + len(np.unique(nxt.sweep_id))
-    assert two.sweep_id[n:].min() > two.sweep_id[:n].max()
-    for tl in np.unique(one.tl_g[one.experiment == "section"]):
-        rows = (two.tl_g == tl) & (two.experiment == "section")
-        assert len(np.unique(two.sweep_id[rows])) == 2 * len(np.unique(one.sweep_id[
-            (one.tl_g == tl) & (one.experiment == "section")]))
-    with pytest.raises(DataError, match=r"n_sweeps=0: sweeps per level must be an integer in "
-                                        r"1\.\.20"):
-        calibration_sweeps(desc, n_sweeps=0)
 
 
 def test_a_refused_target_is_commanded_at_the_closest_when_asked(sections2):

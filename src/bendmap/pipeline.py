@@ -96,7 +96,8 @@ def sections_results(seed: int = DEMO_SEED) -> Any:
     from bendmap.statics.sections import sections_map_from_sweeps
     from bendmap.twin.section_robot import MultiSectionTwin
     from bendmap.twin.section_sweeps import section_sweeps_from_twin
-    from bendmap.validation.sections import SECTION_METHODS, run_section_validation, targets_for
+    from bendmap.validation.section_targets import targets_for
+    from bendmap.validation.sections import SECTION_METHODS, run_section_validation
 
     twin = MultiSectionTwin(default_robot(len(SHAPE_TL_G)), seed=seed)
     twin.apply(SHAPE_TL_G, SHAPE_TL_G)

@@ -11,17 +11,14 @@ def run_sections(args: argparse.Namespace) -> int:
     from bendmap.errors import DataError
     from bendmap.naming import check_n_sections
     from bendmap.robot import default_robot
+    from bendmap.validation.section_calibration import calibrated_sections_map
     from bendmap.validation.section_io import (
         render_section_markdown,
         section_comparison,
         section_result_to_dict,
         write_section_result,
     )
-    from bendmap.validation.sections import (
-        calibrated_sections_map,
-        check_section_method,
-        run_section_validation,
-    )
+    from bendmap.validation.sections import check_section_method, run_section_validation
 
     if args.robot != "twin":
         raise DataError(f"--robot {args.robot}: multi-section validation runs on the twin only "

@@ -20,32 +20,29 @@ Targets a method cannot command are recorded with the reason and left out of the
 with ``closest=True`` they are commanded at the best T_s the method found (the inverse's
 ``closest``, or the commander's best route), recorded with status ``closest`` and counted in
 the averages: every target then weighs in, reached or not.
-The maps are calibrated once per robot from simulated sweeps (:func:`calibrated_sections_map`,
-cached within a run). Files and tables: :mod:`bendmap.validation.section_io`.
+The target grid is in :mod:`bendmap.validation.section_targets`; the maps are calibrated once
+per robot from simulated sweeps (:mod:`bendmap.validation.section_calibration`, cached within a
+run). Files and tables: :mod:`bendmap.validation.section_io`.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field, replace
-from functools import lru_cache
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from bendmap.errors import DataError, InfeasibleError
-from bendmap.naming import check_n_sections
 from bendmap.robot import RobotDescription, default_robot
 from bendmap.statics.section_commander import SectionsState, command_from_state
-from bendmap.statics.section_release import SectionsRelease, sections_release_from_sweeps
-from bendmap.statics.sections import SectionsMap, sections_map_from_sweeps
-from bendmap.sweeps.table import Sweeps
+from bendmap.statics.section_release import SectionsRelease
+from bendmap.statics.sections import SectionsMap
+from bendmap.validation.section_targets import SectionTarget, targets_for
 
-__all__ = ["SECTION_METHODS", "SECTION_TARGETS", "SectionTarget", "SectionValidationRow",
-           "SectionValidationResult", "targets_for", "ts_for_target", "calibrated_sections_map",
-           "run_section_validation", "check_section_method", "SOLVE_TOL_DEG",
-           "calibrated_sections_release", "RAMP_SUB_STEPS", "calibration_sweeps", "COMMANDED"]
+__all__ = ["SECTION_METHODS", "SectionValidationRow", "SectionValidationResult", "ts_for_target",
+           "run_section_validation", "check_section_method", "SOLVE_TOL_DEG", "RAMP_SUB_STEPS",
+           "COMMANDED"]
 
 #: Methods accepted by ``bendmap validate --sections S --method``.
 SECTION_METHODS: tuple[str, ...] = ("composed", "isolated")
@@ -59,63 +56,12 @@ RAMP_SUB_STEPS = 8
 COMMANDED: tuple[str, ...] = ("ok", "closest")
 
 
-@dataclass(frozen=True)
-class SectionTarget:
-    """One target of the grid: a bend per section [deg] and a T_l per section [gf], distal
-    first, for four sections (a robot of S sections takes the first S of each)."""
-
-    section_bend_deg: tuple[float, ...]
-    tl_g: tuple[float, ...]
-
-    def __post_init__(self) -> None:
-        b, t = tuple(map(float, self.section_bend_deg)), tuple(map(float, self.tl_g))
-        if not b or len(b) != len(t):
-            raise DataError(f"SectionTarget: {len(b)} bends and {len(t)} T_l values; give one "
-                            "of each per section")
-        if any(not (math.isfinite(v) and 0 < abs(v) <= 60) for v in b):
-            raise DataError(f"SectionTarget: section_bend_deg {list(b)} must be in "
-                            "-60..60 deg, not 0")
-        if any(not (math.isfinite(v) and 0 < v <= 5000) for v in t):
-            raise DataError(f"SectionTarget: tl_g {list(t)} must be in (0, 5000] g")
-        object.__setattr__(self, "section_bend_deg", b)
-        object.__setattr__(self, "tl_g", t)
-
-    def first(self, n_sections: int) -> SectionTarget:
-        """The target of the first ``n_sections`` sections (a longer robot repeats the
-        pattern: section ``j`` takes entry ``j mod len``)."""
-        idx = [j % len(self.tl_g) for j in range(int(n_sections))]
-        return SectionTarget(tuple(self.section_bend_deg[j] for j in idx),
-                             tuple(self.tl_g[j] for j in idx))
-
-
-#: The documented grid (``docs/multisection.md``): both bending sides, mixed magnitudes, a C
-#: shape, a graded bend and S-bends. The T_l of a section that bends negative is the larger
-#: tendon; where the distal tendons' load passes through, a proximal section may need its own
-#: T_l raised to be reachable at all. Target 4's T_l is the lowest-sum one that the composed
-#: maps of three calibration draws all reach at S = 1..4 (``benchmarks/section_grid_tl.py``;
-#: it was 1000, 200, 200, 500 g, refused at S = 3 and 4 on the re-calibrated twin).
-SECTION_TARGETS: tuple[SectionTarget, ...] = (
-    SectionTarget((20.0, 20.0, 20.0, 20.0), (200.0, 200.0, 200.0, 200.0)),
-    SectionTarget((30.0, 25.0, 20.0, 15.0), (200.0, 200.0, 200.0, 200.0)),
-    SectionTarget((-20.0, -20.0, -20.0, -20.0), (500.0, 200.0, 200.0, 200.0)),
-    SectionTarget((15.0, 25.0, 35.0, 40.0), (200.0, 200.0, 200.0, 200.0)),
-    SectionTarget((-30.0, -25.0, 20.0, 25.0), (1000.0, 500.0, 1000.0, 1000.0)),
-)
-
-
 def check_section_method(method: str) -> str:
     """Validate a section-validation method name and return it."""
     if method not in SECTION_METHODS:
         raise DataError(f"unknown method {method!r} for a multi-section robot; valid: "
                         f"{', '.join(SECTION_METHODS)}")
     return method
-
-
-def targets_for(n_sections: int, targets: Sequence[SectionTarget] = SECTION_TARGETS
-                ) -> tuple[SectionTarget, ...]:
-    """The grid for a robot of ``n_sections`` sections (the first sections of every target)."""
-    n = check_n_sections(n_sections)
-    return tuple(t.first(n) for t in targets)
 
 
 @dataclass(frozen=True)
@@ -199,50 +145,6 @@ def ts_for_target(smap: SectionsMap, method: str, target: SectionTarget,
     return np.array([SectionsMap((m,), (a,), 0.0).ts_from_section_bend(
         bend[j:j + 1], tl[j:j + 1], tol_deg=SOLVE_TOL_DEG)[0]
         for j, (m, a) in enumerate(zip(smap.section_maps, smap.arm_mm, strict=True))])
-
-
-def calibrated_sections_map(description: RobotDescription, seed: int | None = None,
-                            n_sweeps: int = 1) -> SectionsMap:
-    """The composed map of ``description``, calibrated from simulated sweeps of the twin
-    (default noise and scatter; ``seed`` default: the reference dataset's; ``n_sweeps`` sweeps
-    per level, :func:`calibration_sweeps`), cached."""
-    return _calibrated(description, seed, n_sweeps)[0]
-
-
-def calibrated_sections_release(description: RobotDescription, seed: int | None = None,
-                                n_sweeps: int = 1) -> SectionsRelease:
-    """:func:`calibrated_sections_map` with the releasing branches of the same sweeps."""
-    return _calibrated(description, seed, n_sweeps)[1]
-
-
-def calibration_sweeps(description: RobotDescription, seed: int | None = None,
-                       n_sweeps: int = 1) -> Sweeps:
-    """The calibration sweeps of ``description``: ``n_sweeps`` runs of both experiments
-    (:func:`~bendmap.twin.section_sweeps.section_sweeps_from_twin`, seeds ``seed``,
-    ``seed + 1``, ..., default the reference dataset's) in one table, every run's sweep ids
-    after the previous run's, so that every T_l level holds ``n_sweeps`` sweeps."""
-    from bendmap.sweeps.table import concat_sweeps
-    from bendmap.twin.generate import REFERENCE_SEED
-    from bendmap.twin.section_sweeps import section_sweeps_from_twin
-
-    if isinstance(n_sweeps, bool) or not isinstance(n_sweeps, int) or not 1 <= n_sweeps <= 20:
-        raise DataError(f"n_sweeps={n_sweeps!r}: sweeps per level must be an integer in 1..20")
-    first = REFERENCE_SEED if seed is None else int(seed)
-    parts, offset = [], 0
-    for k in range(n_sweeps):
-        sw = section_sweeps_from_twin(description, seed=first + k)
-        ids = sw.sweep_id - sw.sweep_id.min() + offset
-        offset = int(ids.max()) + 1
-        parts.append(replace(sw, sweep_id=ids))
-    return parts[0] if n_sweeps == 1 else concat_sweeps(parts, source=parts[0].source)
-
-
-@lru_cache(maxsize=8)
-def _calibrated(description: RobotDescription, seed: int | None, n_sweeps: int
-                ) -> tuple[SectionsMap, SectionsRelease]:
-    sweeps = calibration_sweeps(description, seed, n_sweeps)
-    smap = sections_map_from_sweeps(sweeps, description.hole_radius_mm)
-    return smap, sections_release_from_sweeps(sweeps, smap)
 
 
 def _refused(exc: InfeasibleError, n: int, closest: bool) -> tuple[np.ndarray, str]:

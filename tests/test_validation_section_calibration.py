@@ -1,0 +1,29 @@
+"""The multi-section validation's calibration sweeps (``bendmap.validation.section_calibration``)."""
+
+import numpy as np
+import pytest
+
+from bendmap.errors import DataError
+from bendmap.robot import default_robot
+from bendmap.validation.section_calibration import calibration_sweeps
+
+
+def test_calibration_sweeps_hold_several_sweeps_per_level():
+    """``n_sweeps`` runs at consecutive seeds in one table, the sweep ids kept apart."""
+    desc = default_robot(1)
+    one, nxt = calibration_sweeps(desc, seed=5), calibration_sweeps(desc, seed=6)
+    two = calibration_sweeps(desc, seed=5, n_sweeps=2)
+    n = len(one)
+    assert len(two) == n + len(nxt)
+    assert np.array_equal(two.theta_deg[:n], one.theta_deg)
+    assert np.array_equal(two.theta_deg[n:], nxt.theta_deg)
+    ids_one, ids_two = np.unique(one.sweep_id), np.unique(two.sweep_id)
+    assert len(ids_two) == len(ids_one) + len(np.unique(nxt.sweep_id))
+    assert two.sweep_id[n:].min() > two.sweep_id[:n].max()
+    for tl in np.unique(one.tl_g[one.experiment == "section"]):
+        rows = (two.tl_g == tl) & (two.experiment == "section")
+        assert len(np.unique(two.sweep_id[rows])) == 2 * len(np.unique(one.sweep_id[
+            (one.tl_g == tl) & (one.experiment == "section")]))
+    with pytest.raises(DataError, match=r"n_sweeps=0: sweeps per level must be an integer in "
+                                        r"1\.\.20"):
+        calibration_sweeps(desc, n_sweeps=0)
