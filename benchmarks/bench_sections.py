@@ -26,7 +26,8 @@ from _bench import emit, old_vs_new, row
 from bench_sections_baseline import old_theta_from_chain
 
 from bendmap.robot import default_robot
-from bendmap.statics.section_chain import start_ts_scalar, theta_from_chain
+from bendmap.statics.section_chain import theta_from_chain
+from bendmap.statics.section_chain_scalar import start_ts_scalar
 from bendmap.statics.section_newton import newton_scalar
 from bendmap.statics.sections import sections_map_from_sweeps
 from bendmap.twin.noise import NOISE_FREE

@@ -76,7 +76,7 @@ def test_closest_is_the_best_point_newton_or_the_searches_stood_at(smap, monkeyp
     that one lies outside the calibrated levels for the first query, NaN bends, and is 0.6
     deg^2 worse for the second)."""
     import bendmap.statics.sections as sections_module
-    from bendmap.statics.section_chain import start_ts_scalar
+    from bendmap.statics.section_chain_scalar import start_ts_scalar
     from bendmap.statics.section_newton import newton_scalar
 
     seen: list[np.ndarray] = []
@@ -169,7 +169,8 @@ def test_json_round_trip_bit_for_bit(smap, tmp_path):
 def test_forward_is_one_pass_at_the_ramp_directions(smap):
     """The batched forward (numpy ramp directions, one vectorised pass) equals the one-query
     plain-Python path (its own directions and pass) query by query."""
-    from bendmap.statics.section_chain import forward_jacobian_scalar, ramp_directions
+    from bendmap.statics.section_chain import ramp_directions
+    from bendmap.statics.section_chain_scalar import forward_jacobian_scalar
 
     rng = np.random.default_rng(0)
     tl = rng.uniform(150, 450, (400, 2))
@@ -211,7 +212,7 @@ def test_ramp_directions_are_the_twins_tendon_motion(smap, tl, ts):
 
 
 def test_scalar_path_matches_forward_and_its_jacobian_finite_differences(smap):
-    from bendmap.statics.section_chain import forward_jacobian_scalar
+    from bendmap.statics.section_chain_scalar import forward_jacobian_scalar
 
     tl, ts = [400.0, 400.0], [1100.0, 900.0]
     theta, bends, jac = forward_jacobian_scalar(smap.chain, tl, ts)
@@ -229,7 +230,8 @@ def test_repr_is_short(smap):
 
 
 def test_batched_jacobian_equals_the_scalar_path(smap):
-    from bendmap.statics.section_chain import forward_jacobian_scalar, theta_jacobian_from_chain
+    from bendmap.statics.section_chain import theta_jacobian_from_chain
+    from bendmap.statics.section_chain_scalar import forward_jacobian_scalar
 
     rng = np.random.default_rng(1)
     tl = rng.uniform(150, 450, (60, 2))
@@ -319,7 +321,8 @@ def test_a_pair_moving_against_its_sections_side_is_scaled_inside_the_section(sm
     (h = +1 against s1's side -1): inside s1 its pair is scaled by ``exp(-mu (h - c) w)``,
     so s1's distal joints carry more negative moment than the entry rule says; the scalar
     path, its Jacobian and the batched Jacobian agree with it."""
-    from bendmap.statics.section_chain import forward_jacobian_scalar, theta_jacobian_from_chain
+    from bendmap.statics.section_chain import theta_jacobian_from_chain
+    from bendmap.statics.section_chain_scalar import forward_jacobian_scalar
 
     tl, ts = np.array([700.0, 200.0]), np.array([450.0, 1300.0])
     theta, h, side = _written_out(smap, tl, ts)

@@ -3,9 +3,9 @@ T_s of every section, :meth:`bendmap.statics.sections.SectionsMap.ts_from_sectio
 for step.
 
 ``sectionsInverse(bend, tl)`` runs, as Python does: the start of
-:func:`~bendmap.statics.section_chain.start_ts_scalar` per section; the damped Newton method
+:func:`~bendmap.statics.section_chain_scalar.start_ts_scalar` per section; the damped Newton method
 of ``sections._newton`` on the exact Jacobian (a port of
-:func:`~bendmap.statics.section_chain.forward_jacobian_scalar`: the loads, capstan factors and
+:func:`~bendmap.statics.section_chain_scalar.forward_jacobian_scalar`: the loads, capstan factors and
 wraps differentiated base outward, own slopes floored at 2e-3 deg/g, steps clipped to
 400 g, up to 12 halvings, 40 iterations); where it stalls, ``SectionsMap._search``
 (finite-difference Jacobians of 0.5 g, dead-band walk of 100 g, 2-norm condition number by a
@@ -37,7 +37,7 @@ const pyMax = (v) => v.reduce((m, x) => (x > m ? x : m));  // Python's max(): Na
 const npMax = (v) => (v.some((x) => x !== x) ? NaN : Math.max(...v));  // numpy's max
 const zeros = (n) => new Array(n).fill(0.0);
 
-// one unit at the pair (lo, hi): [theta, dtheta/dlo, dtheta/dhi] (section_chain._unit_scalar)
+// one unit at the pair (lo, hi): [theta, dtheta/dlo, dtheta/dhi] (section_chain_scalar._unit_scalar)
 function unitScalar(q, lo, hi) {
   const e = E[q.sec], T = e.T, m = q.m, l0 = T.map_l0[m], nl = T.map_nl[m];
   if (!(lo >= T.tl[l0] && lo <= T.tl[l0 + nl - 1]) || hi !== hi) return [NaN, 0.0, 0.0];

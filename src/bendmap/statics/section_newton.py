@@ -15,12 +15,8 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from bendmap.statics.section_chain import (
-    SectionChain,
-    forward_jacobian_scalar,
-    theta_from_chain,
-    theta_jacobian_from_chain,
-)
+from bendmap.statics.section_chain import SectionChain, theta_from_chain, theta_jacobian_from_chain
+from bendmap.statics.section_chain_scalar import forward_jacobian_scalar
 
 Floats = NDArray[np.float64]
 

@@ -13,7 +13,7 @@ joint's moment and normal force are sums of prefix sums over the pairs (``a T_s`
 ``T_s``, ``T_l`` per direction), computed once per pass: a joint costs a few (Q,) operations
 however many pairs cross it. The Jacobian (d theta / d T_s, forward mode through the loads,
 the capstan factors and both wraps; directions and sides held fixed) follows the scalar path
-:func:`bendmap.statics.section_chain.forward_jacobian_scalar`.
+:func:`bendmap.statics.section_chain_scalar.forward_jacobian_scalar`.
 
 Units: tensions [gf], angles [deg], wraps [rad], arms [mm].
 """

@@ -33,11 +33,8 @@ from scipy.optimize import brentq, minimize_scalar
 from bendmap.errors import DataError, InfeasibleError
 from bendmap.naming import section_unit_names, unit_names
 from bendmap.statics.map import StaticsMap, map_from_sweeps
-from bendmap.statics.section_chain import (
-    SectionChain,
-    start_ts_scalar,
-    theta_from_chain,
-)
+from bendmap.statics.section_chain import SectionChain, theta_from_chain
+from bendmap.statics.section_chain_scalar import start_ts_scalar
 from bendmap.statics.section_newton import MAX_ITER, newton_scalar, ts_from_bends_batched
 from bendmap.statics.unitmap import UnitMap
 from bendmap.sweeps.sections import coupling_samples, section_sweeps, units_per_section_of
