@@ -4,7 +4,7 @@ import pytest
 
 from bendmap.errors import DataError
 from bendmap.hardware.bench import Bench
-from bendmap.hardware.sim import sim_bench
+from bendmap.hardware.sim_bench import sim_bench
 from sim_robots import LinearRobot
 
 

@@ -3,7 +3,7 @@ import pytest
 from bendmap.errors import DataError
 from bendmap.hardware.bench_robot import BenchRobot
 from bendmap.hardware.safety import AcquisitionFault, RunSettings
-from bendmap.hardware.sim import sim_bench
+from bendmap.hardware.sim_bench import sim_bench
 from bendmap.robot import Robot
 from bendmap.twin.robot import TwinRobot
 

@@ -68,7 +68,7 @@ def test_bad_toml_and_missing_file(tmp_path):
 
 def _save_tracker_calibration(path):
     from bendmap.hardware.angles import save_calibration
-    from bendmap.hardware.sim import sim_bench
+    from bendmap.hardware.sim_bench import sim_bench
     from sim_robots import LinearRobot
 
     save_calibration(path, sim_bench(LinearRobot(3)).calibration)

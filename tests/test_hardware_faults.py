@@ -18,7 +18,8 @@ from bendmap.hardware.resume import resume_state
 from bendmap.hardware.runner import ExperimentRunner
 from bendmap.hardware.safety import AcquisitionFault, RunSettings
 from bendmap.hardware.samples import ForceCalibration
-from bendmap.hardware.sim import SimTendonState, SimTracker, sim_bench
+from bendmap.hardware.sim import SimTendonState, SimTracker
+from bendmap.hardware.sim_bench import sim_bench
 from hw_fakes import FakeGrbl, VendorTracker
 from sim_robots import LinearRobot
 

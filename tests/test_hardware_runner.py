@@ -9,7 +9,8 @@ from bendmap.hardware.resume import resume_state
 from bendmap.hardware.runner import ExperimentRunner
 from bendmap.hardware.safety import AcquisitionFault, RunSettings
 from bendmap.hardware.samples import SensorPose, TrackerFrame
-from bendmap.hardware.sim import SimTracker, sim_bench
+from bendmap.hardware.sim import SimTracker
+from bendmap.hardware.sim_bench import sim_bench
 from bendmap.hardware.tl_source import HangingWeights
 from bendmap.sweeps.io import read_sweeps
 from sim_robots import LinearRobot

@@ -22,7 +22,8 @@ from bendmap.hardware.safety import (
     signals_deferred,
     terminate_raises,
 )
-from bendmap.hardware.sim import SimGuide, sim_bench
+from bendmap.hardware.sim import SimGuide
+from bendmap.hardware.sim_bench import sim_bench
 from sim_robots import JammedRobot, LinearRobot
 
 SETTINGS = RunSettings(ramp_rate_g_per_s=40.0, sample_period_s=1.0, realtime=False,

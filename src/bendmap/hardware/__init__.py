@@ -6,8 +6,9 @@ the experiment runner, its crash-safe recorder and resuming an interrupted file 
 Importing this package touches no hardware and imports no optional extra; each driver imports
 its vendor library (``bendmap[aurora]``, ``bendmap[serial]``) only when it is opened. The
 drivers live in their modules: :mod:`~bendmap.hardware.aurora`, :mod:`~bendmap.hardware.netft`,
-:mod:`~bendmap.hardware.force_gauge`, :mod:`~bendmap.hardware.grbl`; the simulated bench in
-:mod:`~bendmap.hardware.sim`. See ``docs/acquisition.md``.
+:mod:`~bendmap.hardware.force_gauge`, :mod:`~bendmap.hardware.grbl`; the simulated devices in
+:mod:`~bendmap.hardware.sim`, the simulated bench of them in :mod:`~bendmap.hardware.sim_bench`.
+See ``docs/acquisition.md``.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 tension loop on the guide, the tracker calibration and the guide's safe position.
 
 Built from a configuration by :mod:`bendmap.hardware.lab` (real) or
-:mod:`bendmap.hardware.build` / :mod:`bendmap.hardware.sim` (simulated); driven by the
+:mod:`bendmap.hardware.build` / :mod:`bendmap.hardware.sim_bench` (simulated); driven by the
 experiment runner (:mod:`bendmap.hardware.runner`) and as a robot by
 :mod:`bendmap.hardware.bench_robot`.
 """

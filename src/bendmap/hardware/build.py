@@ -112,7 +112,7 @@ def sim_bench_from_config(cfg: BenchConfig, n_units: int) -> Bench:
     The force sensor's noise and resolution default to the twin's noise model (its
     ``force_sd_g`` and ``force_resolution_g``).
     """
-    from bendmap.hardware.sim import sim_bench
+    from bendmap.hardware.sim_bench import sim_bench
 
     s = _sim_section(cfg)
     seed = s.integer("seed", 0, lo=0)
