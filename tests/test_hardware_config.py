@@ -8,14 +8,10 @@ import pytest
 from bendmap.cli import main
 from bendmap.errors import DataError
 from bendmap.hardware.aurora import AuroraTracker
-from bendmap.hardware.build import (
-    devices_from_config,
-    lab_bench_from_config,
-    plan_from_config,
-    sim_bench_from_config,
-)
+from bendmap.hardware.build import devices_from_config, plan_from_config, sim_bench_from_config
 from bendmap.hardware.config import config_from_dict, load_config
 from bendmap.hardware.grbl import GrblGuide
+from bendmap.hardware.lab import lab_bench_from_config
 from bendmap.hardware.netft import NetFTSensor
 from bendmap.hardware.tl_source import HangingWeights
 from test_cli import _env
@@ -72,7 +68,7 @@ def test_bad_toml_and_missing_file(tmp_path):
 
 def _save_tracker_calibration(path):
     from bendmap.hardware.angles import save_calibration
-    from bendmap.hardware.sim import sim_bench
+    from bendmap.hardware.sim_bench import sim_bench
     from sim_robots import LinearRobot
 
     save_calibration(path, sim_bench(LinearRobot(3)).calibration)

@@ -28,7 +28,9 @@ from bendmap.statics.map import StaticsMap
 from bendmap.sweeps.io import read_sweeps
 from bendmap.sweeps.table import Sweeps
 from bendmap.validation.io import paper_comparison, render_markdown
-from bendmap.validation.protocol import ValidationResult, ValidationSettings, run_validation
+from bendmap.validation.protocol import run_validation
+from bendmap.validation.result import ValidationResult
+from bendmap.validation.settings import ValidationSettings
 
 __all__ = ["ROBOTS", "robot_for", "bench_robot_for", "closed_loop_method", "method_for",
            "methods_for_sweeps", "methods_from_files", "run_methods", "demo_validation", "demo_report"]
@@ -41,8 +43,9 @@ def bench_robot_for(config: str | os.PathLike[str], n_units: int, *, sim: bool =
     """A :class:`bendmap.hardware.bench_robot.BenchRobot` for the bench of ``config``
     (``sim``: its simulated bench), opened; the caller closes it (T_s released)."""
     from bendmap.hardware.bench_robot import BenchRobot
-    from bendmap.hardware.build import lab_bench_from_config, sim_bench_from_config
+    from bendmap.hardware.build import sim_bench_from_config
     from bendmap.hardware.config import load_config
+    from bendmap.hardware.lab import lab_bench_from_config
 
     cfg = load_config(config, sim=sim)
     bench = sim_bench_from_config(cfg, n_units) if sim else lab_bench_from_config(cfg, n_units)
