@@ -128,7 +128,8 @@ def _control(overrides: dict[str, Any]) -> Iterator[None]:
 
 def _overrides(items: list[str]) -> dict[str, Any]:
     """``NAME=VALUE`` pairs (integers stay integers; true / false are booleans; ``N:V,N:V``
-    or nothing is a tuple of (size, value) pairs, as ``sure_loose_by_units=3:0.6``)."""
+    or nothing is a tuple of (size, value) pairs, as ``sure_loose_by_units=3:0.6``; anything
+    else not a number stays a word, as ``score_feed_forward=moved``)."""
     out: dict[str, Any] = {}
     for item in items:
         name, _, value = item.partition("=")
@@ -137,8 +138,13 @@ def _overrides(items: list[str]) -> dict[str, Any]:
                               (pair.split(":") for pair in value.split(",") if pair))
         elif value.lower() in ("true", "false"):
             out[name] = value.lower() == "true"
+        elif value.lstrip("-").isdigit():
+            out[name] = int(value)
         else:
-            out[name] = int(value) if value.lstrip("-").isdigit() else float(value)
+            try:
+                out[name] = float(value)
+            except ValueError:
+                out[name] = value  # a word, as score_feed_forward=moved
     return out
 
 

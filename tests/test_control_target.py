@@ -312,3 +312,33 @@ def test_the_particles_prior_knows_the_assembly_and_learns_it(bendmap_method):
         ControlSettings(assembly_sd_deg=4.0)
     with pytest.raises(DataError, match=r"carry_assembly must be true or false, got 'yes'"):
         ControlSettings(carry_assembly="yes")  # type: ignore[arg-type]
+
+
+def test_the_feed_forward_from_above_is_weighed_on_the_particles(bendmap_method):
+    """A reassembled chain (seed 2: the distal joint's clearance 0.07x the calibrated one),
+    the distal unit bent to the map's maximum at T_l = 400 g, then asked for 16 deg from
+    above: the map's release lands 2 deg below and the joint stays there (``step_floor``); with
+    ``score_feed_forward="moved"`` the particles, weighted by the readings of the way up, send
+    a path of their own in its place and it reaches the target. The way up started relaxed
+    and is commanded as before (not weighed)."""
+    from bendmap.twin.noise import REASSEMBLED_NOISE
+
+    hi = float(bendmap_method.hmap.branches(2, "distal").theta_range_deg(400.0, "bend")[1])
+    out, sent = {}, {}
+    for mode in ("off", "moved"):
+        robot = RecordingTwin(2, noise=REASSEMBLED_NOISE, seed=2)
+        ctl = _controller(bendmap_method, 2, score_feed_forward=mode)
+        _start(robot, ctl, 400.0)
+        up = ctl.reach(robot, "distal", hi, 400.0)
+        n_up = len(robot.commands)
+        out[mode] = ctl.reach(robot, "distal", 16.0, 400.0)
+        assert up.commands == n_up - 1  # the relaxed start's (T_l, T_l), then the way up
+        sent[mode] = robot.commands[:n_up], robot.commands[n_up]
+    assert sent["off"][0] == sent["moved"][0]  # the way up: the same commands
+    assert sent["off"][1] != sent["moved"][1]  # from above: the particles' first command
+    assert out["off"].reason == "step_floor" and out["off"].error_deg < -1.5
+    assert out["moved"].reached and out["moved"].commands <= 4
+    assert len(out["moved"].history) == out["moved"].commands  # a detour's first point: NaN
+    with pytest.raises(DataError, match=r"score_feed_forward must be one of off, moved, "
+                                        r"always, got 'yes'"):
+        ControlSettings(score_feed_forward="yes")

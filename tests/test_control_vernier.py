@@ -3,7 +3,12 @@ import pytest
 
 from bendmap.control.particles import ParticleChain
 from bendmap.control.settings import ControlSettings
-from bendmap.control.vernier import best_path, candidate_paths
+from bendmap.control.vernier import (
+    best_path,
+    candidate_paths,
+    feed_forward_candidates,
+    scored_feed_forward,
+)
 from bendmap.errors import DataError
 from bendmap.sweeps.table import TENSION_RANGE_G
 
@@ -140,3 +145,46 @@ def test_strict_after_worse_makes_every_threshold_strict_once_a_correction_lande
     assert off.sure_rule(0, 3, worse=True)(1) == off.sure_loose_for(3)  # off: ignored
     with pytest.raises(DataError, match=r"strict_after_worse must be true or false, got 1"):
         ControlSettings(strict_after_worse=1)  # type: ignore[arg-type]
+
+
+def test_the_feed_forward_stands_unless_the_particles_find_a_likelier_path():
+    # one unit at T_l = 400 g bent to T_s = 1500 g (13.3 deg); the target is where the
+    # particles predict a release to 800 g lands (10.0 deg): a feed-forward that releases
+    # onto T_l lands 7 deg below it and is replaced; the release to 800 g itself stands
+    pc = ParticleChain(1, n_particles=40, seed=0)
+    pc.reset(400.0)
+    pc.advance(400.0, 1500.0)
+    now = float(pc.theta_deg @ pc.weights)
+    good = ((400.0, 800.0),)
+    target = float(pc.predict([good])[0, :, 0] @ pc.weights)
+    assert target < now - 2.0  # a release
+    paths = feed_forward_candidates(((400.0, 400.0),), 400.0, 1500.0, 1600.0)
+    assert all(p[-1][0] == 400.0 and 400.0 <= p[-1][1] <= 1600.0 for p in paths)
+    bad = ((400.0, 400.0),)
+    chosen = scored_feed_forward(pc, bad, paths, 0, target, 0.1, target - now, ts_cap_g=1600.0)
+    assert tuple(chosen) != bad
+    err = np.abs(pc.predict([bad, chosen])[:, :, 0] - target) @ pc.weights
+    assert err[1] < err[0] - 0.1
+    kept = scored_feed_forward(pc, good, feed_forward_candidates(good, 400.0, 1500.0, 1600.0),
+                               0, target, 0.1, target - now, ts_cap_g=1600.0)
+    assert tuple(kept) == good  # no path is likelier to hit by the margin
+
+
+def test_from_above_a_cross_cost_keeps_the_release_from_landing_below_the_target():
+    # one unit at T_l = 400 g bent to T_s = 1500 g (13.3 deg), 11.9 deg asked for: among
+    # releases to 850-1000 g, the cross cost picks one that lands below the target for
+    # less of the weight than the plain score does (a joint released low may lock there)
+    below = {}
+    for cost in (0.0, 1.0):
+        pc = ParticleChain(1, n_particles=40, seed=0)
+        pc.reset(400.0)
+        pc.advance(400.0, 1500.0)
+        now = float(pc.theta_deg @ pc.weights)
+        paths = [((400.0, float(ts)),) for ts in range(850, 1001, 5)]
+        p = best_path(pc, paths, 0, 11.9, 0.1, 11.9 - now, ts_cap_g=1600.0, sure=0.5,
+                      cross_cost=cost)
+        assert p is not None
+        below[cost] = float((pc.predict([p])[0, :, 0] < 11.9 - 0.1) @ pc.weights)
+    assert below[1.0] < below[0.0] and below[1.0] <= 0.5
+    with pytest.raises(DataError, match=r"release_cross_cost must be in 0..5, got -1"):
+        ControlSettings(release_cross_cost=-1.0)

@@ -17,7 +17,7 @@ from types import MappingProxyType
 from bendmap.errors import DataError
 from bendmap.twin.noise import DEFAULT_NOISE, REASSEMBLED_NOISE, NoiseModel
 
-__all__ = ["ControlSettings", "TargetResult", "REASONS"]
+__all__ = ["ControlSettings", "TargetResult", "REASONS", "SCORE_FEED_FORWARD"]
 
 #: Why a target ends: reached, or the reason it was not.
 REASONS: tuple[str, ...] = (
@@ -33,6 +33,10 @@ REASONS: tuple[str, ...] = (
     "tl_range",       # T_l outside the calibrated levels
     "infeasible",     # any other reason the map gives
 )
+
+
+#: When the feed-forward is weighed on the particles (``ControlSettings.score_feed_forward``).
+SCORE_FEED_FORWARD: tuple[str, ...] = ("off", "moved", "always")
 
 
 def _check(name: str, value: float, lo: float, hi: float) -> None:
@@ -118,6 +122,18 @@ class ControlSettings:
         A new trial keeps the particles' assembly shifts as the last trial's readings weighted
         them (the chain is the same assembly in every trial), instead of drawing them from the
         prior again (:class:`~bendmap.control.particles.ParticleChain`).
+    score_feed_forward : {"off", "moved", "always"}
+        Weigh the feed-forward's own command on the particles before sending it, against the
+        candidate paths from the present state (:func:`bendmap.control.vernier.scored_feed_forward`:
+        replaced only where the particles find a path likelier to hit): ``"moved"`` once the
+        trial has moved (a target reached from the state a previous one left: from above, or
+        the next of a sequence; the default, measured in docs/control.md), ``"always"`` also
+        from the relaxed start; ``"off"``: the map's feed-forward as it is (the loop before).
+    release_cross_cost : float
+        From above the target, a path's probability of landing below it (by more than the
+        tolerance) is taken off its score times this, and such landings count ``1 + x`` times
+        in its expected |error| (``cross_cost`` of :func:`bendmap.control.vernier.best_path`):
+        a released joint that lands low may lock there (0: off, the loop before; 0..5).
     """
 
     tolerance_deg: float = 0.1
@@ -142,6 +158,8 @@ class ControlSettings:
     strict_after_worse: bool = True
     assembly_sd_deg: float = REASSEMBLED_NOISE.assembly_clearance_sd_deg
     carry_assembly: bool = True
+    score_feed_forward: str = "moved"
+    release_cross_cost: float = 0.0
 
     def __post_init__(self) -> None:
         for name, lo, hi in (("max_commands", 1, 100), ("settle_samples", 0, 1000),
@@ -165,10 +183,14 @@ class ControlSettings:
         _check("sure_loose", self.sure_loose, 0.0, 1.0)
         _check("ess_floor", self.ess_floor, 0.0, 1.0)
         _check("assembly_sd_deg", self.assembly_sd_deg, 0.0, 3.0)
+        _check("release_cross_cost", self.release_cross_cost, 0.0, 5.0)
         for name in ("strict_after_worse", "carry_assembly"):
             if not isinstance(getattr(self, name), bool):
                 raise DataError(f"ControlSettings.{name} must be true or false, got "
                                 f"{getattr(self, name)!r}")
+        if self.score_feed_forward not in SCORE_FEED_FORWARD:
+            raise DataError(f"ControlSettings.score_feed_forward must be one of "
+                            f"{', '.join(SCORE_FEED_FORWARD)}, got {self.score_feed_forward!r}")
         self._check_by_units()
 
     def _check_by_units(self) -> None:

@@ -26,14 +26,19 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from bendmap.control.faults import PLAUSIBLE_DEG, guarded_reading
 from bendmap.control.particles import ParticleChain, Path
 from bendmap.control.settings import REASONS, ControlSettings, TargetResult
-from bendmap.control.vernier import best_path, candidate_paths
+from bendmap.control.vernier import (
+    best_path,
+    candidate_paths,
+    feed_forward_candidates,
+    scored_feed_forward,
+)
 from bendmap.errors import InfeasibleError
 from bendmap.hysteresis.branchmap import HysteresisMap, UnitBranches
 from bendmap.hysteresis.commander import Command, Commander
@@ -219,13 +224,33 @@ class ClosedLoopController:
         sure = s.sure_rule(t.n, self.n_units, worse=t.worse)
         args = (self.particles, self.units.index(t.unit), t.theta, s.tolerance_deg,
                 t.theta - t.meas[t.unit])
+        cross = s.release_cross_cost
         path = best_path(args[0], candidate_paths(t.tl, t.ts_now, t.cap, detours=detours),
-                         *args[1:], ts_cap_g=t.cap, sure=sure)
+                         *args[1:], ts_cap_g=t.cap, sure=sure, cross_cost=cross)
         if path is None and detours and self.n_units <= s.dip_units:
             # the last resort before giving up: a T_l dip (vernier.candidate_paths)
             dips = [p for p in candidate_paths(t.tl, t.ts_now, t.cap, dips=True) if len(p) > 1]
-            path = best_path(args[0], dips, *args[1:], ts_cap_g=t.cap, sure=sure)
+            path = best_path(args[0], dips, *args[1:], ts_cap_g=t.cap, sure=sure,
+                             cross_cost=cross)
         return path
+
+    def _scored_feed_forward(self, ff: Command, cap: float) -> Path | None:
+        """The particles' path in place of the feed-forward ``ff`` (``score_feed_forward``:
+        :func:`~bendmap.control.vernier.scored_feed_forward`), or None to send ``ff``."""
+        s, st = self.settings, self.commander.state
+        if (self.particles is None or s.score_feed_forward == "off" or ff.relax_first
+                or ff.branch == "hold" or (s.score_feed_forward == "moved" and st.relaxed)):
+            return None
+        tl, ts_now = ff.tl_g, self.particles.tensions_g[1]
+        ff_path = tuple((p_tl, min(max(p_ts, p_tl), cap)) for p_tl, p_ts in ff.steps)
+        err = ff.theta_target_deg - st.theta_deg[ff.unit]
+        paths = feed_forward_candidates(ff_path, tl, ts_now, cap,
+                                        detours=2 <= s.max_commands)
+        path = scored_feed_forward(self.particles, ff_path, paths, self.units.index(ff.unit),
+                                   ff.theta_target_deg, s.tolerance_deg, err, ts_cap_g=cap,
+                                   sure=s.sure_rule(0, self.n_units),
+                                   cross_cost=s.release_cross_cost)
+        return None if tuple(path) == ff_path else path
 
     def _short_at_cap(self, t: _Trial) -> bool:
         """True when the particles predict that even T_s at the cap lands below the target."""
@@ -288,14 +313,26 @@ class ClosedLoopController:
             reason = exc.reason if exc.reason in REASONS else "infeasible"
             return TargetResult(unit=unit, theta_target_deg=theta, tl_g=tl, ts_g=math.nan,
                                 theta_deg={}, commands=0, reason=reason, message=str(exc))
-        n = self._apply_feed_forward(robot, ff, cap)
         seen: list[tuple[float, ...]] = []
-        meas = self._read(robot, read, seen)
-        self.commander.commit(ff, meas)
+        path = self._scored_feed_forward(ff, cap)
+        if path is None:
+            n = self._apply_feed_forward(robot, ff, cap)
+            meas = self._read(robot, read, seen)
+            self.commander.commit(ff, meas)
+        else:  # the particles' choice in place of the map's
+            ts0 = self.particles.tensions_g[1] if self.particles is not None else math.nan
+            for point in path:
+                self._apply(robot, *point)
+            n = len(path)
+            meas = self._read(robot, read, seen)
+            way = "bend" if path[-1][1] > ts0 else "release"
+            self._commit(ff.unit, theta, tl, path[-1][1], way, meas)
+            ff = replace(ff, ts_g=path[-1][1], branch=way, steps=tuple(path))
         t = _Trial(ff.unit, theta, tl, br, cap, meas, min(max(ff.ts_g, tl), cap), ff.branch, n,
                    seen)
         if t.branch != "hold":
             self._learn(br, tl, t.ts_now, t.branch, meas[t.unit])
+        t.hist.extend((ts, math.nan) for _, ts in ff.steps[:-1] if path is not None)
         t.hist.append((t.ts_now, meas[t.unit]))
         while (stop := self._stop(t)) is None:
             if self.particles is not None:

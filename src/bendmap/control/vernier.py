@@ -20,7 +20,7 @@ import numpy as np
 from bendmap.control.particles import ParticleChain, Path
 from bendmap.sweeps.table import TENSION_RANGE_G
 
-__all__ = ["candidate_paths", "best_path"]
+__all__ = ["candidate_paths", "best_path", "scored_feed_forward", "feed_forward_candidates"]
 
 #: Offsets of the candidates, as fractions of the present normal force ``T_s + T_l`` (the
 #: stick band and the steps grow with it).
@@ -103,13 +103,19 @@ def _refined(paths: Sequence[Path], scale: float, ts_cap_g: float) -> list[Path]
 
 
 def _scores(pc: ParticleChain, paths: Sequence[Path], unit_index: int, theta_deg: float,
-            tolerance_deg: float, error_now_deg: float, detour_cost: float, n_sample: int
-            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+            tolerance_deg: float, error_now_deg: float, detour_cost: float, n_sample: int,
+            cross_cost: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     idx, w = pc.sample(n_sample)
-    err = np.abs(pc.predict(paths, idx)[:, :, unit_index] - theta_deg)  # (K, S)
+    signed = pc.predict(paths, idx)[:, :, unit_index] - theta_deg  # (K, S)
+    err = np.abs(signed)
     hit = (err <= tolerance_deg) @ w
     score = hit - detour_cost * np.array([len(p) - 1 for p in paths])
     closer = (err < abs(error_now_deg) - 0.5 * tolerance_deg) @ w
+    if cross_cost > 0 and error_now_deg < 0:
+        # from above: a landing below the target (a joint that may lock there) costs more
+        below = signed < -tolerance_deg
+        score = score - cross_cost * (below @ w)
+        err = err * np.where(below, 1.0 + cross_cost, 1.0)
     return score, hit, err @ w, closer
 
 
@@ -120,7 +126,8 @@ def _joined(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...]) -> tuple[np.nd
 def best_path(pc: ParticleChain, paths: Sequence[Path], unit_index: int, theta_deg: float,
               tolerance_deg: float, error_now_deg: float, *, detour_cost: float = 0.15,
               max_points: int = 2, ts_cap_g: float = math.inf, n_sample: int = 24,
-              sure: float | Callable[[int], float] = 0.8) -> Path | None:
+              sure: float | Callable[[int], float] = 0.8, cross_cost: float = 0.0
+              ) -> Path | None:
     """The path most likely to land ``unit_index`` within ``tolerance_deg`` of ``theta_deg``.
 
     Score: probability of a hit (particle weights) minus ``detour_cost`` per extra set-point;
@@ -131,7 +138,11 @@ def best_path(pc: ParticleChain, paths: Sequence[Path], unit_index: int, theta_d
     may depend on the path's number of set-points (a callable of it): the budget it leaves
     (:meth:`bendmap.control.settings.ControlSettings.sure_from_left`). Where none is likely to
     hit (< 0.2), the one of smallest expected |error|, if that beats the present |error| by
-    half the tolerance; else None.
+    half the tolerance; else None. ``cross_cost`` (0: off): from above the target
+    (``error_now_deg < 0``) the probability of landing below it by more than the tolerance
+    is taken off the score times ``cross_cost``, and such a landing's |error| counts
+    ``1 + cross_cost`` times in the expected |error|: a released joint that lands low may
+    lock there, one that stays high can be released further.
     """
     singles = [p for p in paths if len(p) == 1]
     detours = [p for p in paths if 1 < len(p) <= max_points]
@@ -139,7 +150,8 @@ def best_path(pc: ParticleChain, paths: Sequence[Path], unit_index: int, theta_d
         singles, detours = detours, []
     if not singles:
         return None
-    args = (unit_index, theta_deg, tolerance_deg, error_now_deg, detour_cost, n_sample)
+    args = (unit_index, theta_deg, tolerance_deg, error_now_deg, detour_cost, n_sample,
+            cross_cost)
     scored = [singles]
     cols: tuple[np.ndarray, ...] = _scores(pc, singles, *args)
     if detours and cols[0].max() < 1.0 - detour_cost:
@@ -161,6 +173,57 @@ def best_path(pc: ParticleChain, paths: Sequence[Path], unit_index: int, theta_d
     k = int(np.argmin(np.where(trusted, mean_err, np.inf)))
     ok = bool(trusted[k]) and mean_err[k] < abs(error_now_deg) - 0.5 * tolerance_deg
     return every[k] if ok else None
+
+
+#: Single T_s set-points around the feed-forward's (``feed_forward_candidates``), as fractions
+#: of the normal force ``T_s + T_l`` at the feed-forward's end.
+_AROUND_FF = (-0.14, -0.09, -0.055, -0.03, -0.012, 0.012, 0.03, 0.055, 0.09, 0.14)
+
+
+def feed_forward_candidates(ff: Path, tl_g: float, ts_now_g: float, ts_cap_g: float, *,
+                            detours: bool = True) -> list[Path]:
+    """The alternatives :func:`scored_feed_forward` weighs against the feed-forward ``ff``:
+    :func:`candidate_paths` from the present state (``ts_now_g`` at ``tl_g``) and single T_s
+    set-points around the feed-forward's last one (inside ``[T_l, cap]``)."""
+    ts_ff = float(ff[-1][1])
+    scale = ts_ff + tl_g
+    out = candidate_paths(tl_g, ts_now_g, ts_cap_g, detours=detours)
+    seen = set(out)
+    for d in _AROUND_FF:
+        p: Path = ((float(tl_g), float(min(max(ts_ff + d * scale, tl_g), ts_cap_g))),)
+        if p not in seen and p[0][1] != ts_now_g:
+            seen.add(p)
+            out.append(p)
+    return out
+
+
+def scored_feed_forward(pc: ParticleChain, ff: Path, paths: Sequence[Path], unit_index: int,
+                        theta_deg: float, tolerance_deg: float, error_now_deg: float, *,
+                        margin: float = 0.1, detour_cost: float = 0.15,
+                        ts_cap_g: float = math.inf, n_sample: int = 24,
+                        sure: float | Callable[[int], float] = 0.8, cross_cost: float = 0.0
+                        ) -> Path:
+    """The feed-forward ``ff`` (a tension path from the present state), or the path the
+    particles prefer to it.
+
+    :func:`best_path` chooses among ``ff`` and ``paths``; its choice replaces ``ff`` only
+    where, on one sample of the particles, it is more likely to land within ``tolerance_deg``
+    by ``margin`` (the score of :func:`best_path`: probability of a hit minus ``detour_cost``
+    per extra set-point), or, where neither is likely to hit (< 0.2), its expected |error| is
+    lower by ``tolerance_deg`` (``cross_cost``: as in :func:`best_path`). The map's
+    feed-forward stands unless the readings so far say it lands worse.
+    """
+    ff = tuple((float(tl), float(ts)) for tl, ts in ff)
+    best = best_path(pc, [ff, *paths], unit_index, theta_deg, tolerance_deg, error_now_deg,
+                     detour_cost=detour_cost, ts_cap_g=ts_cap_g, n_sample=n_sample, sure=sure,
+                     cross_cost=cross_cost)
+    if best is None or tuple(best) == ff:
+        return ff
+    score, hit, mean_err, _ = _scores(pc, [ff, best], unit_index, theta_deg, tolerance_deg,
+                                      error_now_deg, detour_cost, n_sample, cross_cost)
+    likelier = score[1] >= score[0] + margin
+    nearer = hit.max() < 0.2 and mean_err[1] < mean_err[0] - tolerance_deg
+    return best if likelier or nearer else ff
 
 
 def chain_cost(theta_deg: np.ndarray, target_deg: np.ndarray) -> np.ndarray:
