@@ -13,7 +13,8 @@ the loop before the per-size thresholds and three-unit dips; ``ess_floor=0 sure_
 sure_loose_by_units=``: the untempered loop with the fixed rule; ``strict_after_worse=false``:
 the loop before the strict-after-worse rule; ``assembly_sd_deg=0``: the particles without
 the assembly prior, the loop before it; ``carry_assembly=false``: the assembly drawn afresh
-every trial; for side-by-side runs). The closed loop's mean
+every trial; ``score_feed_forward=off``: the feed-forward sent unweighed, the loop before it;
+``release_cross_cost=0.5``: the cross cost tried; for side-by-side runs). The closed loop's mean
 is printed with three decimals (a cell can sit at the 1.0 % target's edge).
 ``--diagnose`` adds, per case, the particles' median effective sample size and the stuck
 targets a candidate path would land closer on the true twin. Each line ends with
