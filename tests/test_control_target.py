@@ -342,3 +342,24 @@ def test_the_feed_forward_from_above_is_weighed_on_the_particles(bendmap_method)
     with pytest.raises(DataError, match=r"score_feed_forward must be one of off, moved, "
                                         r"always, got 'yes'"):
         ControlSettings(score_feed_forward="yes")
+
+
+@pytest.mark.parametrize("mode, weighed", [("off", 0), ("moved", 0), ("always", 1)])
+def test_from_the_relaxed_start_only_always_weighs_the_feed_forward(bendmap_method, monkeypatch,
+                                                                    mode, weighed):
+    # one bend trial from the relaxed start; the particles' scoring is counted, not changed
+    from bendmap.control import target
+
+    calls = []
+    real = target.scored_feed_forward
+
+    def counted(pc, ff, *args, **kw):
+        calls.append(ff)
+        return real(pc, ff, *args, **kw)
+
+    monkeypatch.setattr(target, "scored_feed_forward", counted)
+    robot = TwinRobot(1, noise=DEFAULT_NOISE, seed=0)
+    ctl = _controller(bendmap_method, 1, score_feed_forward=mode)
+    _start(robot, ctl, 400.0)
+    ctl.reach(robot, "unit", 12.0, 400.0)
+    assert len(calls) == weighed
