@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from bendmap.twin.batch import theta_from_ramps
-from bendmap.twin.model import JointSet, joint_set_from_params
+from bendmap.twin.joints import JointSet, joint_set_from_params
 from bendmap.twin.noise import (
     DEFAULT_NOISE,
     NoiseModel,

@@ -25,11 +25,9 @@ from __future__ import annotations
 import numpy as np
 
 from bendmap.naming import N_PER_G
-from bendmap.twin.joints import JointSet, joint_set_from_params
+from bendmap.twin.joints import JointSet
 
-# JointSet and joint_set_from_params live in bendmap.twin.joints; re-exported here for the
-# importers of their old path (bendmap.control.particles).
-__all__ = ["JointSet", "REGIMES", "joint_set_from_params", "rod_moment_nmm", "rod_energy_nmm",
+__all__ = ["REGIMES", "rod_moment_nmm", "rod_energy_nmm",
            "wedge_moment_nmm", "theta_from_rod_moment", "joint_loads", "friction_limits_nmm",
            "breakaway_limit_nmm", "static_limit_nmm", "seat_factor", "seat_factor_from_antagonist",
            "settle", "regimes_from_state"]
