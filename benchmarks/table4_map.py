@@ -10,21 +10,40 @@ Tables 4 / 5 / 6 T_s rel. RMS with the map's linear rule and with least-squares 
 of degree 1-3 in T_l through every level's value at the point's theta, and PCHIP, on the
 reference sweeps and on ``--sweep-seeds`` other draws of them.
 
+With ``--fit KEY=VALUE ...`` (repeatable: one variant of
+:class:`~bendmap.statics.fit_settings.FitSettings` per ``--fit``), every draw is also refitted
+with each variant and the map's own rule (linear across the levels) is scored: Tables 4 / 5 / 6
+T_s rel. RMS per draw, their mean over all draws and over the other draws, and the draws where
+a variant beats the default fit; the same for the map against the noise-free twin at Table 4's
+points (whether a variant follows the robot more closely or only moves towards the paper);
+then the R^2 of the reference draw's bending curves, per 1-unit level and as the mean per
+robot size, beside the paper's means (0.9961 / 0.9939 / 0.9914), and the map of noise-free
+sweeps against the paper. The reference draw is refitted as
+:func:`bendmap.reference.reference_map` fits it (clipped at the unit's stop), the other draws
+as this script has always fitted them (not clipped). Values: ``orders=3,4,5``,
+``piecewise=false``, numbers and names as the field takes them.
+
     python3 benchmarks/table4_map.py [--sweep-seeds 1 2 3 4 5 6 7 8]
+        [--fit criterion=bic --fit orders=3,4,5,6,7 ...]
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 
 import _bench  # noqa: F401  (puts the tree's src first)
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
 from bendmap import published
-from bendmap.reference import reference_map
+from bendmap.errors import DataError
+from bendmap.geometry import PAPER_UNIT
+from bendmap.reference import reference_map, reference_sweeps
 from bendmap.statics.curve import ts_from_curve
+from bendmap.statics.fit_settings import FitSettings
 from bendmap.statics.map import map_from_sweeps
+from bendmap.sweeps.table import Sweeps
 from bendmap.twin.branch import BendEvents, bend_events, ts_at_theta_from_events
 from bendmap.twin.generate import sweeps_from_twin
 from bendmap.twin.joints import joint_set_from_params
@@ -104,15 +123,115 @@ def points_table(p, smap, clean) -> None:
               for k, tl in enumerate(levels)))
 
 
+def fit_settings_from_pairs(pairs: list[str]) -> FitSettings:
+    """FitSettings from ``KEY=VALUE`` strings (ValueError naming the key and the valid ones)."""
+    base = FitSettings()
+    fields = {f.name for f in dataclasses.fields(FitSettings)}
+    kw: dict[str, object] = {}
+    for pair in pairs:
+        key, sep, text = pair.partition("=")
+        if not sep or key not in fields:
+            raise ValueError(f"--fit {pair!r}: expected KEY=VALUE with KEY one of "
+                             f"{', '.join(sorted(fields))}")
+        default = getattr(base, key)
+        try:
+            if isinstance(default, tuple):
+                kw[key] = tuple(int(v) for v in text.split(","))
+            elif isinstance(default, bool):
+                if text.lower() not in ("true", "false"):
+                    raise ValueError("true or false")
+                kw[key] = text.lower() == "true"
+            else:
+                kw[key] = type(default)(text)
+        except ValueError as exc:
+            kind = "comma-separated integers" if isinstance(default, tuple) else \
+                type(default).__name__
+            raise ValueError(f"--fit {pair!r}: {key} takes {kind} ({exc})") from None
+    return dataclasses.replace(base, **kw)  # type: ignore[arg-type]
+
+
+def fit_label(st: FitSettings) -> str:
+    """The fields of ``st`` that differ from the default fit, as KEY=VALUE."""
+    base = FitSettings()
+    diff = [f"{k}={','.join(map(str, v)) if isinstance(v, tuple) else v}"
+            for k in (f.name for f in dataclasses.fields(FitSettings))
+            if (v := getattr(st, k)) != getattr(base, k)]
+    return " ".join(diff) or "default"
+
+
+def rms_against_twin(p, smap) -> float:
+    """Rel. RMS [%] of the map's T_s (its own rule) against the noise-free 1-unit twin's at
+    Table 4's points: how closely the map follows the robot its sweeps come from."""
+    pub = published.inverse_statics_table(1)
+    tls, ths = sorted(set(pub["tl_g"].tolist())), sorted(set(pub["theta_target_deg"].tolist()))
+    tw = twin_ts(p, tls, ths)
+    rel = [ts_by_rule(smap, 1, "unit", th, tl, RULES[0]) / tw[i, j] - 1
+           for i, tl in enumerate(tls) for j, th in enumerate(ths)]
+    return float(100 * np.sqrt(np.mean(np.square(rel))))
+
+
+def fit_variants_tables(p, sweeps: list[tuple[str, Sweeps, float | None]],
+                        variants: list[FitSettings]) -> None:
+    """Tables 4 / 5 / 6 rel. RMS of every draw refitted with each variant, the maps against
+    the noise-free twin at Table 4's points, and R^2."""
+    rows = [FitSettings(), *variants]
+    clean = sweeps_from_twin(p, noise=NOISE_FREE)
+    got = {}  # variant index -> array (draw, table 4 / 5 / 6 against the paper, 4 against the twin)
+    r2 = {}
+    clean_rms = {}
+    for i, st in enumerate(rows):
+        maps = [map_from_sweeps(sw, st, stop_deg=stop) for _, sw, stop in sweeps]
+        got[i] = np.array([[*rms_by_rule(m, RULES[0]), rms_against_twin(p, m)] for m in maps])
+        r2[i] = maps[0]
+        clean_rms[i] = rms_by_rule(map_from_sweeps(clean, st), RULES[0])
+    names = [name for name, _, _ in sweeps]
+    titles = [f"Table {t} T_s rel. RMS [%] against the paper" for t in (4, 5, 6)] + [
+        "Table 4's points, T_s rel. RMS [%] against the noise-free twin (not the paper)"]
+    for t, title in enumerate(titles):
+        print(f"\n{title}, the map's rule, each draw refitted:\n")
+        print("| fit settings | " + " | ".join(names) + f" | mean of {len(names)} | mean of "
+              f"the {len(names) - 1} others | draws better than default |")
+        print("| --- |" + " ---: |" * (len(names) + 3))
+        for i, st in enumerate(rows):
+            v = got[i][:, t]
+            better = "-" if i == 0 else f"{int(np.sum(v < got[0][:, t]))} of {len(v)}"
+            print(f"| {fit_label(st)} | " + " | ".join(f"{x:.2f}" for x in v)
+                  + f" | {v.mean():.2f} | {v[1:].mean() if len(v) > 1 else float('nan'):.2f} "
+                  f"| {better} |", flush=True)
+    print(f"\nR^2 of the {names[0]} draw's bending curves: per 1-unit T_l level, and the mean "
+          "per robot size (the paper: 0.9961 / 0.9939 / 0.9914); and the map of noise-free sweeps "
+          "against the paper:\n")
+    um = r2[0].unit_map(1, "unit")
+    print("| fit settings | " + " | ".join(f"{tl:g} g" for tl in um.levels_g)
+          + " | mean 1 / 2 / 3 units | map of noise-free sweeps, Tables 4 / 5 / 6 [%] |")
+    print("| --- |" + " ---: |" * (len(um.levels_g) + 2))
+    for i, st in enumerate(rows):
+        m = r2[i]
+        per = [c.r2 for c in m.unit_map(1, "unit").curves]
+        means = [np.mean([c.r2 for u in m.unit_maps if u.n_units == n and u.direction == "bend"
+                          for c in u.curves]) for n in (1, 2, 3)]
+        print(f"| {fit_label(st)} | " + " | ".join(f"{x:.4f}" for x in per) + " | "
+              + " / ".join(f"{x:.4f}" for x in means) + " | "
+              + " / ".join(f"{x:.2f}" for x in clean_rms[i]) + " |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sweep-seeds", type=int, nargs="*", default=[1, 2, 3, 4, 5, 6, 7, 8])
+    ap.add_argument("--fit", nargs="+", action="append", default=[], metavar="KEY=VALUE",
+                    help="a FitSettings variant to refit every draw with (repeatable)")
     args = ap.parse_args()
+    try:
+        variants = [fit_settings_from_pairs(v) for v in args.fit]
+    except (ValueError, DataError) as exc:
+        ap.error(str(exc))
     p = shipped_twin_params()
     smap = reference_map()
     points_table(p, smap, map_from_sweeps(sweeps_from_twin(p, sizes=(1,), noise=NOISE_FREE)))
-    draws = [("reference", smap)] + [(f"draw {s}", map_from_sweeps(sweeps_from_twin(p, seed=s)))
-                                     for s in args.sweep_seeds]
+    sweeps: list[tuple[str, Sweeps, float | None]] = [
+        ("reference", reference_sweeps(), PAPER_UNIT.max_bend_deg)] + [
+        (f"draw {s}", sweeps_from_twin(p, seed=s), None) for s in args.sweep_seeds]
+    draws = [("reference", smap)] + [(name, map_from_sweeps(sw)) for name, sw, _ in sweeps[1:]]
     print("\n| rule across T_l levels | reference Tables 4 / 5 / 6 [%] | other draws, Table 4 "
           "mean / max [%] | other draws, Tables 5 / 6 mean [%] | draws where Table 4 is "
           "better than linear |")
@@ -126,6 +245,8 @@ def main() -> None:
               + (f"{other[:, 0].mean():.2f} / {other[:, 0].max():.2f} | "
                  f"{other[:, 1].mean():.2f} / {other[:, 2].mean():.2f} | "
                  f"{better} of {len(other)} |" if len(other) else "| | |"), flush=True)
+    if variants:
+        fit_variants_tables(p, sweeps, variants)
 
 
 if __name__ == "__main__":
