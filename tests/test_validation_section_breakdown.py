@@ -104,3 +104,8 @@ def test_bad_input_is_refused():
     no_seed = SectionValidationResult(2, "composed", "twin", RUNS[0].rows, {})
     with pytest.raises(DataError, match="without its seed"):
         ratio_breakdown_from_results(BASE, [no_seed, RUNS[1]])
+    with pytest.raises(DataError, match="results: seed 0 given twice"):
+        ratio_breakdown_from_results(BASE, [RUNS[0], RUNS[0]])
+    isolated = [SectionValidationResult(1, "isolated", "twin", r.rows, r.meta) for r in BASE]
+    with pytest.raises(DataError, match="methods composed, isolated: give one method"):
+        ratio_breakdown_from_results(isolated, RUNS)

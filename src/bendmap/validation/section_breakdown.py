@@ -83,11 +83,14 @@ def _rows(results: Sequence[SectionValidationResult], name: str
     """(target, section, seed, signed error) of every commanded row of ``results``."""
     if not results:
         raise DataError(f"{name}: no validation results given")
-    out = []
+    out, seeds = [], set()
     for res in results:
         if "seed" not in res.meta:
             raise DataError(f"{name}: a result without its seed in meta")
         seed = int(res.meta["seed"])
+        if seed in seeds:
+            raise DataError(f"{name}: seed {seed} given twice (one result per seed)")
+        seeds.add(seed)
         out += [(r.target, r.section, seed, r.bend_measured_deg - r.bend_target_deg)
                 for r in res.rows if r.status in COMMANDED]
     if not out:
@@ -113,6 +116,9 @@ def ratio_breakdown_from_results(base: Sequence[SectionValidationResult],
         raise DataError(f"results of {sorted(sizes)} sections against a base of "
                         f"{sorted({r.n_sections for r in base})}: give one robot size each, "
                         "the base of one section")
+    methods = sorted({r.method for r in (*base, *results)})
+    if len(methods) != 1:
+        raise DataError(f"base and results of methods {', '.join(methods)}: give one method")
     b_rows, rows = _rows(base, "base"), _rows(results, "results")
     if sorted({s for _, _, s, _ in b_rows}) != sorted({s for _, _, s, _ in rows}):
         raise DataError("base and results must hold the same seeds")
