@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from bendmap.errors import DataError
+from bendmap.errors import DataError, InfeasibleError
 from bendmap.statics.sections import SectionsMap
 from bendmap.validation.section_io import (
     render_section_markdown,
@@ -121,6 +121,9 @@ def test_the_grids_s_bend_is_reached_on_three_sections(sections3):
     ts = ts_for_target(smap, "composed", targets_for(3)[4])
     np.testing.assert_allclose(smap.forward(targets_for(3)[4].tl_g, ts).section_bend_deg,
                                targets_for(3)[4].section_bend_deg, atol=0.05 + 1e-9)
+    before = SectionTarget(targets_for(3)[4].section_bend_deg, (1000.0, 200.0, 200.0))
+    with pytest.raises(InfeasibleError):
+        ts_for_target(smap, "composed", before)
 
 
 def test_grid_and_methods_are_checked(sections2):
