@@ -75,7 +75,7 @@ def test_the_inverse_refuses_a_map_with_the_correction(sections2):
     _, smap = sections2
     on = dataclasses.replace(smap, calibration_wrap=True)
     assert "calibration_wrap=True" in repr(on)
-    with pytest.raises(DataError, match="calibration"):
+    with pytest.raises(DataError, match="^sections inverse: .*calibration_wrap=False"):
         on.ts_from_section_bend([10.0, 5.0], [300.0, 300.0])
     with pytest.raises(DataError, match="calibration"):
         on.ts_from_section_bends([[10.0, 5.0]], [300.0, 300.0])

@@ -150,8 +150,9 @@ def forward_jacobian_scalar(chain: SectionChain, tl: list[float], ts: list[float
     section's levels.
     """
     if chain.calibration_wrap or chain.onset_shift:
-        raise DataError("forward_jacobian_scalar: the calibration-wrap correction has no "
-                        "Jacobian; the inverse needs a map with calibration_wrap=False")
+        raise DataError("sections inverse: this map has the calibration-wrap correction (or an "
+                        "onset shift) on, which has no Jacobian; the inverse needs a map with "
+                        "calibration_wrap=False (a MAP.json from bendmap fit)")
     guess = guess if guess is not None else [math.nan] * chain.n_joints
     theta, dtheta = _pass_scalar(chain, tl, ts, _ramp_directions_scalar(chain, tl, ts), guess)
     bends = _bends(chain, theta)
