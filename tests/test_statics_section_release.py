@@ -96,8 +96,6 @@ def test_excess_is_the_own_pair_without_propagation(sections2_release):
     assert d[0, 3] == pytest.approx(600.0 * arm[0] / arm[1])
 
 
-
-
 def test_onset_shift_makes_the_joints_slip_earlier_or_later(sections2_release):
     from bendmap.statics.section_release import SectionsRelease
 
