@@ -12,6 +12,8 @@ prints S = 4 / S = 1 beside each other.
 
     python3 benchmarks/section_grid_tl.py --target 4 --calibration-seeds 20250630 20250631 20250632
     python3 benchmarks/section_grid_tl.py --target 4 --validate --seeds 0 1 2
+    python3 benchmarks/section_grid_tl.py --target 4 --validate --present-tl 1000 200 200 500
+        # the old grid's row beside the re-chosen one (the eleventh pass's comparison)
 """
 
 from __future__ import annotations
@@ -73,8 +75,15 @@ def main() -> None:
     ap.add_argument("--validate", action="store_true",
                     help="validate the present and the re-chosen grid on every draw")
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    ap.add_argument("--present-tl", type=float, nargs=4, metavar="TL_G",
+                    help="the T_l [gf] (distal first) to start from and validate as 'present' "
+                         "instead of the grid's (e.g. 1000 200 200 500, target 4's T_l before "
+                         "the grid change)")
     args = ap.parse_args()
     base = SECTION_TARGETS[args.target]
+    if args.present_tl is not None:
+        base = SectionTarget(base.section_bend_deg, tuple(args.present_tl))
+    present = tuple(base if i == args.target else t for i, t in enumerate(SECTION_TARGETS))
     t0 = time.perf_counter()
     maps = {(c, s): calibrated_sections_map(default_robot(s), c)
             for c in args.calibration_seeds for s in (1, 2, 3, 4)}
@@ -106,7 +115,7 @@ def main() -> None:
           f"target {args.target} at S = 4 [deg] |\n| --- | --- | ---: | ---: | ---: | ---: |")
     for c in args.calibration_seeds:
         by_s = {s: maps[c, s] for s in (1, 4)}
-        for name, g in (("present", SECTION_TARGETS), ("re-chosen", grid)):
+        for name, g in (("present", present), ("re-chosen", grid)):
             r1, r4, ratio, tgt4 = _ratio(by_s, g, args.target, args.seeds)
             print(f"| {c} | {name} | {r1:.2f} | {r4:.2f} | {ratio:.2f} | {tgt4:.2f} |",
                   flush=True)
