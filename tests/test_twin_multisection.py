@@ -124,3 +124,52 @@ def test_the_multi_section_twin_refuses_an_assembly_scatter_it_does_not_model():
     with pytest.raises(DataError, match="no assembly scatter"):
         section_sweeps_from_twin(default_robot(2), noise=REASSEMBLED_NOISE)
     MultiSectionTwin(default_robot(2), noise=DEFAULT_NOISE, seed=1)  # the default noise runs
+
+
+def _ramp_end_deg(**stepping):
+    """s1 and s2 of the noise-free two-section twin from rest at 400 g to T_s 850 / 500 g
+    (the path of docs/multisection.md, "The twin's increments"), one move."""
+    from bendmap.twin.multisection import joints_from_description, move_sections, relaxed_state
+
+    joints = joints_from_description(default_robot(2), propagation=PropagationParams(mu_sd=0.0),
+                                     rng=np.random.default_rng(0))
+    state = relaxed_state(joints, np.full((1, 2, 2), 400.0))
+    target = np.array([[[400.0, 850.0], [400.0, 500.0]]])
+    return move_sections(joints, state, target, **stepping).theta_deg[0]
+
+
+def test_the_end_state_converges_as_the_increments_shrink():
+    ref = _ramp_end_deg(step_g=0.125)
+    errors = [np.max(np.abs(_ramp_end_deg(step_g=h) - ref)) for h in (10.0, 2.0, 0.5)]
+    assert errors[0] > 0.2  # a coarse increment lands the slips elsewhere
+    assert errors[0] > errors[1] > errors[2]
+    assert errors[2] < 0.1
+
+
+def test_refined_slips_land_where_fine_increments_do():
+    fine = _ramp_end_deg(step_g=0.25)
+    coarse = _ramp_end_deg(step_g=10.0)
+    refined = _ramp_end_deg(step_g=10.0, refine_g=0.25)
+    assert np.max(np.abs(coarse - fine)) > 0.2
+    np.testing.assert_allclose(refined, fine, atol=0.01)
+    np.testing.assert_array_equal(_ramp_end_deg(step_g=10.0, refine_g=None), coarse)
+
+
+def test_refine_is_opt_in_on_the_twin_and_checked():
+    th = {}
+    for refine in (None, 0.25):
+        r = MultiSectionTwin(default_robot(2), propagation=PropagationParams(mu_sd=0.0),
+                             step_g=10.0, refine_g=refine)
+        r.apply(400, 400)  # straight from rest: nothing moves
+        r.apply(400, [850, 500])
+        th[refine] = np.array(list(r.true_theta_deg().values()))
+    np.testing.assert_array_equal(th[None], _ramp_end_deg(step_g=10.0))
+    np.testing.assert_allclose(th[0.25], _ramp_end_deg(step_g=0.25), atol=0.01)
+    with pytest.raises(DataError, match=r"refine_g must be in \(0, 50\] g \(or None\), got 0"):
+        MultiSectionTwin(default_robot(2), refine_g=0)
+    from bendmap.twin.multisection import joints_from_description, move_sections, relaxed_state
+
+    joints = joints_from_description(default_robot(2))
+    state = relaxed_state(joints, np.full((1, 2, 2), 400.0))
+    with pytest.raises(DataError, match=r"refine_g must be > 0 \(or None\), got -1"):
+        move_sections(joints, state, state.act_g, refine_g=-1.0)

@@ -153,14 +153,27 @@ def relaxed_state(joints: SectionJoints, act_g: np.ndarray,
 
 
 def move_sections(joints: SectionJoints, state: SectionState, act_g: np.ndarray, *,
-                  step_g: float = 1.0, clamp: np.ndarray | None = None) -> SectionState:
+                  step_g: float = 1.0, clamp: np.ndarray | None = None,
+                  refine_g: float | None = None) -> SectionState:
     """Move every tension from ``state.act_g`` to ``act_g`` along a straight line, in
-    increments of at most ``step_g`` [gf] in every tension."""
+    increments of at most ``step_g`` [gf] in every tension.
+
+    ``refine_g`` (opt-in; default None: every increment as it is): an increment in which a
+    joint slips is redone from its start in sub-increments of at most ``refine_g`` [gf], so
+    each slip breaks away within ``refine_g`` of its threshold instead of within ``step_g``
+    (the end states converge as the increments shrink, ``docs/multisection.md``, "The twin's
+    increments"); quiet increments keep ``step_g``.
+    """
     if not step_g > 0:
         raise DataError(f"step_g must be > 0, got {step_g!r}")
+    if refine_g is not None and not refine_g > 0:
+        raise DataError(f"refine_g must be > 0 (or None), got {refine_g!r}")
     target = np.broadcast_to(np.asarray(act_g, float), state.act_g.shape)
     start = state.act_g
     k = max(1, int(np.ceil(np.max(np.abs(target - start), initial=0.0) / step_g)))
     for f in np.arange(1, k + 1) / k:
-        state = step_sections(joints, state, start + f * (target - start), clamp)
+        new = step_sections(joints, state, start + f * (target - start), clamp)
+        if refine_g is not None and refine_g < step_g and new.slipped.any():
+            new = move_sections(joints, state, new.act_g, step_g=refine_g, clamp=clamp)
+        state = new
     return state

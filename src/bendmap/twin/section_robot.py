@@ -53,12 +53,18 @@ class MultiSectionTwin:
     seed : int, optional
     step_g : float
         Largest tension increment of a slow move [gf].
+    refine_g : float, optional
+        Opt-in (default None: off): an increment in which a joint slips is redone in
+        sub-increments of at most ``refine_g`` [gf]
+        (:func:`bendmap.twin.multisection.move_sections`), so the end state is that of fine
+        increments at the cost of refining only where something slips.
     """
 
     def __init__(self, description: RobotDescription | None = None,
                  params: TwinParams | None = None, *,
                  propagation: PropagationParams | None = None, noise: NoiseModel = NOISE_FREE,
-                 seed: int | None = None, step_g: float = 2.0) -> None:
+                 seed: int | None = None, step_g: float = 2.0,
+                 refine_g: float | None = None) -> None:
         self._desc = default_robot() if description is None else description
         self._params = params
         self._prop = PropagationParams() if propagation is None else propagation
@@ -67,6 +73,9 @@ class MultiSectionTwin:
         if not 0 < step_g <= 50:
             raise DataError(f"step_g must be in (0, 50] g, got {step_g!r}")
         self._step_g = float(step_g)
+        if refine_g is not None and not 0 < refine_g <= 50:
+            raise DataError(f"refine_g must be in (0, 50] g (or None), got {refine_g!r}")
+        self._refine_g = None if refine_g is None else float(refine_g)
         self._act = np.zeros((self._desc.n_sections, 2))
         self._joints: SectionJoints
         self._state: SectionState
@@ -97,7 +106,8 @@ class MultiSectionTwin:
         n = self._desc.n_sections
         target = np.stack([check_section_tensions(tl_g, n, "tl_g"),
                            check_section_tensions(ts_g, n, "ts_g")], axis=1)
-        self._state = move_sections(self._joints, self._state, target[None], step_g=self._step_g)
+        self._state = move_sections(self._joints, self._state, target[None], step_g=self._step_g,
+                                    refine_g=self._refine_g)
         self._act = target
 
     def true_theta_deg(self) -> dict[str, float]:
