@@ -11,7 +11,8 @@ end state is compared with the same path at ``--ref-step`` g (default 1/16 g).
 
 ``table``: per schedule and stepping, the largest increment actually taken [g], the largest
 per-joint difference from the reference at the path's end and at the end of any of its legs
-(the plan: after any of its steps) [deg], the per-joint differences at the end (distal first) and
+(the plan: after any of its steps) [deg], how many legs end with a joint more than 0.3 deg
+off, the per-joint differences at the end (distal first) and
 the run's time [s] (load-dependent). The opt-in ``refine_g`` of ``move_sections`` (an
 increment where a joint slips is redone in sub-increments of at most ``refine_g``) is run
 at ``step_g`` 10 and 2 g.
@@ -94,17 +95,24 @@ def _vec(d: np.ndarray) -> str:
     return " ".join(f"{v:+.2f}" for v in d)
 
 
+def _off(d: np.ndarray) -> str:
+    """How many legs end with a joint more than STAIR_DEG off, of how many."""
+    return f"{int(np.sum(np.max(np.abs(d), axis=1) > STAIR_DEG))} of {len(d)}"
+
+
 def table(plan: Path | None, ref_step: float) -> None:
     print("| schedule | stepping | largest increment [g] | max abs diff, end [deg] | "
-          "max abs diff, any leg's end [deg] | end, per joint, distal first [deg] | s |")
-    print("| --- | --- | ---: | ---: | ---: | --- | ---: |")
+          "max abs diff, any leg's end [deg] | legs off > 0.3 deg | "
+          "end, per joint, distal first [deg] | s |")
+    print("| --- | --- | ---: | ---: | ---: | ---: | --- | ---: |")
     for name, legs in schedules(plan).items():
         s = legs.shape[1]
         ref, _ = end_theta_deg(s, legs, step_g=ref_step)
         finer, _ = end_theta_deg(s, legs, step_g=ref_step / 2)
         print(f"| {name} | reference {ref_step:g} g against {ref_step / 2:g} g | "
               f"{ref_step:g} | {np.max(np.abs(finer[-1] - ref[-1])):.3f} | "
-              f"{np.max(np.abs(finer - ref)):.3f} | {_vec(finer[-1] - ref[-1])} | |")
+              f"{np.max(np.abs(finer - ref)):.3f} | {_off(finer - ref)} | "
+              f"{_vec(finer[-1] - ref[-1])} | |")
         runs: list[tuple[str, int, float, float | None]]
         runs = [(f"1 apply, step_g {h:g}", 1, h, None) for h in STEPS_G]
         runs += [(f"{n} applies, step_g 2", n, 2.0, None) for n in APPLIES[1:]]
@@ -115,8 +123,9 @@ def table(plan: Path | None, ref_step: float) -> None:
             sec = time.perf_counter() - t0
             d = th - ref
             print(f"| {name} | {label} | {big:.3g} | {np.max(np.abs(d[-1])):.3f} | "
-                  f"{np.max(np.abs(d)):.3f} | {_vec(d[-1])} | {sec:.2f} |", flush=True)
-        print(f"| {name} | reference end angles | | | | {_vec(ref[-1])} | |")
+                  f"{np.max(np.abs(d)):.3f} | {_off(d)} | {_vec(d[-1])} | {sec:.2f} |",
+                  flush=True)
+        print(f"| {name} | reference end angles | | | | | {_vec(ref[-1])} | |")
 
 
 def scan(ref_step: float) -> None:
