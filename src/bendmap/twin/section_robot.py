@@ -56,8 +56,9 @@ class MultiSectionTwin:
     refine_g : float, optional
         Opt-in (default None: off): an increment in which a joint slips is redone in
         sub-increments of at most ``refine_g`` [gf]
-        (:func:`bendmap.twin.multisection.move_sections`), so the end state is that of fine
-        increments at the cost of refining only where something slips.
+        (:func:`bendmap.twin.multisection.move_sections`): the states converge as with fine
+        increments, refined only where something slips (``docs/multisection.md``, "The twin's
+        increments").
     """
 
     def __init__(self, description: RobotDescription | None = None,
