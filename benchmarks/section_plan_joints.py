@@ -22,16 +22,9 @@ of sections whose tendons cross the joint. ``--onsets``: every unit's observed o
 from __future__ import annotations
 
 import argparse
-import os
-import sys
-from pathlib import Path
 
+import _bench  # noqa: F401  (puts the tree's src first)
 import numpy as np
-
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / "src"))
-sys.path.insert(0, str(HERE))
-
 from bench_plan_sections import PATHS  # noqa: E402
 
 from bendmap.naming import N_PER_G  # noqa: E402
@@ -40,6 +33,7 @@ from bendmap.planning.sections_insertion import REST_TL_G, sections_insertion_st
 from bendmap.planning.sections_registry import (  # noqa: E402
     PLANNING_CALIBRATION_WRAP,
     cached_sections_release,
+    default_cache_folder,
     get_sections_planner,
     needs_release,
     with_calibration_wrap,
@@ -130,7 +124,7 @@ def main() -> int:
     ap.add_argument("--onsets", action="store_true",
                     help="print the units' onset ratios at the entry and at the joint, and stop")
     args = ap.parse_args()
-    cache = Path(os.environ.get("BENDMAP_CACHE", Path.home() / ".cache")) / "bendmap"
+    cache = default_cache_folder()
     desc = default_robot(4)
     rel = with_calibration_wrap(cached_sections_release(desc, cache),
                                 args.calibration_wrap == "on")

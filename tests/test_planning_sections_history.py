@@ -173,3 +173,17 @@ def test_onset_shift_scores_the_deep_steps_on_shifted_maps_and_reports_the_nomin
     with pytest.raises(DataError, match="unknown shift_sides 'later'; valid: both, earlier"):
         sections_history_planner(ARC, rel, desc, step_mm=STEP_MM, onset_shift=0.05,
                                  shift_sides="later")
+
+
+def test_the_default_cache_folder_follows_bendmap_cache_then_xdg(monkeypatch, tmp_path):
+    from pathlib import Path
+
+    from bendmap.planning.sections_registry import default_cache_folder
+
+    monkeypatch.setenv("BENDMAP_CACHE", str(tmp_path / "b"))
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "x"))
+    assert default_cache_folder() == tmp_path / "b" / "bendmap"
+    monkeypatch.delenv("BENDMAP_CACHE")
+    assert default_cache_folder() == tmp_path / "x" / "bendmap"
+    monkeypatch.delenv("XDG_CACHE_HOME")
+    assert default_cache_folder() == Path.home() / ".cache" / "bendmap"

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import os
-from pathlib import Path
 from typing import Any
 
 from bendmap._cli._common import print_json
@@ -14,11 +12,6 @@ from bendmap.errors import DataError
 DEFAULT_SECTIONS_PLANNER = "sections-history"
 #: The default with a MAP.json (a sections-map file has no releasing branches).
 DEFAULT_SECTIONS_PLANNER_WITH_MAP = "sections-ftl"
-
-
-def _cache_folder() -> Path:
-    root = os.environ.get("BENDMAP_CACHE") or os.environ.get("XDG_CACHE_HOME")
-    return Path(root) / "bendmap" if root else Path.home() / ".cache" / "bendmap"
 
 
 def _figure_format(fig_path: str) -> str:
@@ -51,6 +44,7 @@ def run_sections(args: argparse.Namespace, ops: list[str], path: Any) -> int:
         SECTIONS_PLANNERS,
         cached_sections_map,
         cached_sections_release,
+        default_cache_folder,
         get_sections_planner,
         needs_release,
         plan_sections,
@@ -90,9 +84,9 @@ def run_sections(args: argparse.Namespace, ops: list[str], path: Any) -> int:
         if n != s:
             raise DataError(f"{ops[0]}: a map of {n} sections; --sections is {s}")
     elif needs_release(name):
-        smap = cached_sections_release(desc, _cache_folder())
+        smap = cached_sections_release(desc, default_cache_folder())
     else:
-        smap = cached_sections_map(desc, _cache_folder())
+        smap = cached_sections_map(desc, default_cache_folder())
     wrap = getattr(args, "calibration_wrap", None)
     if wrap is not None or not ops:  # a MAP.json keeps its own setting unless told
         on = PLANNING_CALIBRATION_WRAP if wrap is None else wrap == "on"

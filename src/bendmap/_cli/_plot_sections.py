@@ -93,15 +93,15 @@ def _sections_map(args: argparse.Namespace) -> Any:
     if args.sections is None and not args.robot_file:
         raise DataError("plot sections: give MAP.json, --sections S or --robot-file ROBOT.toml "
                         "for the shape")
-    from bendmap._cli._plan_sections import _cache_folder
     from bendmap._cli._sections import robot_from_args
     from bendmap.planning.sections_registry import (
         PLANNING_CALIBRATION_WRAP,
         cached_sections_map,
+        default_cache_folder,
         with_calibration_wrap,
     )
 
-    return with_calibration_wrap(cached_sections_map(robot_from_args(args), _cache_folder()),
+    return with_calibration_wrap(cached_sections_map(robot_from_args(args), default_cache_folder()),
                                  PLANNING_CALIBRATION_WRAP)
 
 

@@ -33,7 +33,8 @@ from bendmap.statics.sections import SectionsMap
 
 __all__ = ["SECTIONS_PLANNERS", "SMOOTH_MAX_DT_G", "get_sections_planner",
            "cached_sections_map", "cached_sections_release", "plan_sections",
-           "needs_release", "PLANNING_CALIBRATION_WRAP", "with_calibration_wrap"]
+           "needs_release", "PLANNING_CALIBRATION_WRAP", "with_calibration_wrap",
+           "default_cache_folder"]
 
 #: Largest tension change per step of the ``sections-warm-smooth`` planner [gf].
 SMOOTH_MAX_DT_G = 400.0
@@ -126,6 +127,13 @@ def _fit_inputs() -> str:
     twin = json.dumps(dict_from_params(shipped_twin_params()), sort_keys=True)
     return "|".join((twin, repr(PropagationParams()), repr(DEFAULT_NOISE), str(REFERENCE_SEED),
                      repr(FitSettings()), repr(OnsetSettings())))
+
+
+def default_cache_folder() -> Path:
+    """The folder of the planners' cached maps: ``$BENDMAP_CACHE/bendmap``, else
+    ``$XDG_CACHE_HOME/bendmap``, else ``~/.cache/bendmap``."""
+    root = os.environ.get("BENDMAP_CACHE") or os.environ.get("XDG_CACHE_HOME")
+    return Path(root) / "bendmap" if root else Path.home() / ".cache" / "bendmap"
 
 
 def _cache_key(desc: RobotDescription) -> str:
