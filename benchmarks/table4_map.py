@@ -8,7 +8,8 @@ level values), the shipped reference map, and the map fitted to noise-free sweep
 map's level values against the twin's (each level is one sweep, one trial's scatter). Then
 Tables 4 / 5 / 6 T_s rel. RMS with the map's linear rule and with least-squares polynomials
 of degree 1-3 in T_l through every level's value at the point's theta, and PCHIP, on the
-reference sweeps and on ``--sweep-seeds`` other draws of them.
+reference sweeps and on ``--sweep-seeds`` other draws of them, and where the reference draw's
+Table 4 falls among the other draws' (mean, sd, percentiles, how many meet 5 %).
 
 With ``--fit KEY=VALUE ...`` (repeatable: one variant of
 :class:`~bendmap.statics.fit_settings.FitSettings` per ``--fit``), every draw is also refitted
@@ -245,6 +246,14 @@ def main() -> None:
               + (f"{other[:, 0].mean():.2f} / {other[:, 0].max():.2f} | "
                  f"{other[:, 1].mean():.2f} / {other[:, 2].mean():.2f} | "
                  f"{better} of {len(other)} |" if len(other) else "| | |"), flush=True)
+    if len(base) > 1:
+        t4 = np.array([b[0] for b in base[1:]])
+        rank = int(np.sum(t4 < base[0][0]))
+        print(f"\nTable 4 of the map (linear rule) over the {len(t4)} other draws: mean "
+              f"{t4.mean():.2f} %, sd {t4.std(ddof=1) if len(t4) > 1 else 0.0:.2f}, percentiles "
+              "5 / 50 / 95 " + " / ".join(f"{q:.2f}" for q in np.percentile(t4, [5, 50, 95]))
+              + f" %; {int(np.sum(t4 <= 5.0))} of {len(t4)} at or under 5 %; the reference draw "
+              f"({base[0][0]:.2f} %) is above {rank} of them", flush=True)
     if variants:
         fit_variants_tables(p, sweeps, variants)
 
