@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from bendmap.control.method import ClosedLoopMethod
-from bendmap.control.settings import ControlSettings, TargetResult
+from bendmap.control.settings import ControlSettings
 from bendmap.control.target import ClosedLoopController
 from bendmap.errors import DataError, DeviceError
 from bendmap.twin.noise import DEFAULT_NOISE, NoiseModel
@@ -127,7 +127,7 @@ def test_implausible_reading_relaxes_and_raises(bendmap_method):
     assert robot.tensions_g[1] == robot.tensions_g[0]  # relaxed: T_s back to T_l
 
 
-def test_settings_and_results_are_validated():
+def test_settings_are_validated():
     with pytest.raises(DataError, match=r"max_commands must be an integer in 1..100, got 0"):
         ControlSettings(max_commands=0)
     with pytest.raises(DataError, match=r"tolerance_deg must be in"):
@@ -140,9 +140,6 @@ def test_settings_and_results_are_validated():
         ControlSettings(ess_floor=2.0)
     with pytest.raises(DataError, match=r"tempered_units must be an integer in 1..3, got 0"):
         ControlSettings(tempered_units=0)
-    with pytest.raises(DataError, match=r"TargetResult.reason 'lost'"):
-        TargetResult(unit="unit", theta_target_deg=1.0, tl_g=1.0, ts_g=1.0, theta_deg={},
-                     commands=0, reason="lost")
 
 
 class FaultyTracker(TwinRobot):

@@ -2,8 +2,9 @@
 tracker's angles as feedback.
 
 - :mod:`.settings`: :class:`~bendmap.control.settings.ControlSettings` (tolerance, command
-  budget, averaging window, dead band, tension limits) and the typed
-  :class:`~bendmap.control.settings.TargetResult` (reached or not, and why);
+  budget, averaging window, dead band, tension limits);
+- :mod:`.result`: the typed :class:`~bendmap.control.result.TargetResult` (reached or not,
+  and why: :data:`~bendmap.control.result.REASONS`);
 - :mod:`.target`: :class:`~bendmap.control.target.ClosedLoopController`, one target of one unit
   on any :class:`bendmap.robot.Robot` (the twin or a bench): command, settle, measure, correct;
 - :mod:`.faults`: a lost frame, an implausible or a frozen reading stops, relaxes, reports;

@@ -15,7 +15,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from bendmap.control.settings import TargetResult
+from bendmap.control.result import TargetResult
 from bendmap.control.target import ClosedLoopController
 from bendmap.control.vernier import best_chain_path, candidate_paths, chain_cost
 from bendmap.errors import InfeasibleError

@@ -13,7 +13,8 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
-from bendmap.control.settings import ControlSettings, TargetResult
+from bendmap.control.result import TargetResult
+from bendmap.control.settings import ControlSettings
 from bendmap.control.target import ClosedLoopController
 from bendmap.hysteresis.branchmap import HysteresisMap
 from bendmap.hysteresis.commander import ChainState, Command

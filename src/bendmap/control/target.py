@@ -32,7 +32,8 @@ import numpy as np
 
 from bendmap.control.faults import PLAUSIBLE_DEG, guarded_reading
 from bendmap.control.particles import ParticleChain, Path
-from bendmap.control.settings import REASONS, ControlSettings, TargetResult
+from bendmap.control.result import REASONS, TargetResult
+from bendmap.control.settings import ControlSettings
 from bendmap.control.vernier import (
     best_path,
     candidate_paths,
