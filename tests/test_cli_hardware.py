@@ -4,7 +4,7 @@ import re
 import pytest
 
 from bendmap.cli import main
-from bendmap.hardware.angles import load_calibration
+from bendmap.hardware.angle_calibration import load_calibration
 from bendmap.sweeps.io import read_sweeps
 
 CONFIG = """

@@ -67,7 +67,7 @@ def test_bad_toml_and_missing_file(tmp_path):
 
 
 def _save_tracker_calibration(path):
-    from bendmap.hardware.angles import save_calibration
+    from bendmap.hardware.angle_calibration import save_calibration
     from bendmap.hardware.sim_bench import sim_bench
     from sim_robots import LinearRobot
 

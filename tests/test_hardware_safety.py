@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from bendmap.errors import DataError
-from bendmap.hardware.angles import calibration_from_frames
+from bendmap.hardware.angle_calibration import calibration_from_frames
 from bendmap.hardware.recorder import AcquisitionPlan, PlannedSweep, SweepRecorder
 from bendmap.hardware.resume import resume_state
 from bendmap.hardware.runner import ExperimentRunner

@@ -180,7 +180,7 @@ def _frames(tracker: Any, k: int, pose: str, done: int) -> list[Any]:
 
 def run_calibrate(args: argparse.Namespace) -> int:
     """``bendmap calibrate-tracker``."""
-    from bendmap.hardware.angles import calibration_from_frames, save_calibration
+    from bendmap.hardware.angle_calibration import calibration_from_frames, save_calibration
     from bendmap.hardware.build import sim_bench_from_config
     from bendmap.hardware.config import load_config
 

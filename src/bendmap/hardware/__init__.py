@@ -1,5 +1,6 @@
 """Acquisition: device interfaces (:mod:`.protocols`) and the readings they return
-(:mod:`.samples`), drivers, bending angles from poses, simulated devices, the benches built from
+(:mod:`.samples`), drivers, bending angles from poses (:mod:`.angles`) and their calibration
+(:mod:`.angle_calibration`), simulated devices, the benches built from
 a configuration (real: :mod:`.lab`; simulated, the plan and the device listing: :mod:`.build`),
 the experiment runner, its crash-safe recorder and resuming an interrupted file (:mod:`.resume`).
 
@@ -13,14 +14,13 @@ See ``docs/acquisition.md``.
 
 from __future__ import annotations
 
-from bendmap.hardware.angles import (
+from bendmap.hardware.angle_calibration import (
     AngleCalibration,
-    AngleReading,
     calibration_from_frames,
     load_calibration,
     save_calibration,
-    theta_from_frame,
 )
+from bendmap.hardware.angles import AngleReading, theta_from_frame
 from bendmap.hardware.bench import Bench
 from bendmap.hardware.config import BenchConfig, load_config
 from bendmap.hardware.protocols import TendonActuator, TensionSensor, TlSource, Tracker

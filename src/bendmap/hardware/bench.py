@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from bendmap.errors import DataError
-from bendmap.hardware.angles import AngleCalibration
+from bendmap.hardware.angle_calibration import AngleCalibration
 from bendmap.hardware.protocols import TendonActuator, TensionSensor, TlSource, Tracker
 from bendmap.hardware.tension import TensionLoop
 from bendmap.naming import unit_names

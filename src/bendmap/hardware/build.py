@@ -15,7 +15,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from bendmap.errors import BendmapError, DataError
-from bendmap.hardware.angles import load_calibration
+from bendmap.hardware.angle_calibration import load_calibration
 from bendmap.hardware.bench import Bench
 from bendmap.hardware.config import BenchConfig, ConfigSection
 from bendmap.hardware.recorder import AcquisitionPlan, PlannedSweep

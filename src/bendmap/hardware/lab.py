@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from bendmap.errors import DataError
-from bendmap.hardware.angles import BASE_SENSOR, load_calibration
+from bendmap.hardware.angle_calibration import BASE_SENSOR, load_calibration
 from bendmap.hardware.bench import Bench
 from bendmap.hardware.config import BenchConfig, ConfigSection
 from bendmap.hardware.protocols import TendonActuator, TensionSensor, TlSource

@@ -11,7 +11,8 @@ device implements the same protocol as its real counterpart:
 - :class:`SimTracker`: sensor poses built from the robot's measured joint angles
   (``Robot.measure_theta_deg``, which carries the twin's own noise model), with seeded mounting
   rotations of each sensor, a base reference sensor and a tilted bending plane, so the angles
-  must come back through :mod:`bendmap.hardware.angles` and its calibration;
+  must come back through :mod:`bendmap.hardware.angles` and its calibration
+  (:mod:`bendmap.hardware.angle_calibration`);
 - :class:`SimWeights` (:class:`~bendmap.hardware.protocols.TlSource`): hanging a new weight
   relaxes the robot and sets the guide where T_s = T_l, the start state of a sweep (what
   the operator does on the bench).
@@ -28,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bendmap.errors import DataError, DeviceError
-from bendmap.hardware.angles import BASE_SENSOR
+from bendmap.hardware.angle_calibration import BASE_SENSOR
 from bendmap.hardware.protocols import DeviceContext
 from bendmap.hardware.quaternions import quat_from_axis_angle, quat_multiply
 from bendmap.hardware.samples import (

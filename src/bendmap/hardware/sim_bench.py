@@ -6,7 +6,7 @@ on the guide, and the tracker calibrated as an operator would on the bench
 
 from __future__ import annotations
 
-from bendmap.hardware.angles import AngleCalibration, calibration_from_frames
+from bendmap.hardware.angle_calibration import AngleCalibration, calibration_from_frames
 from bendmap.hardware.bench import Bench
 from bendmap.hardware.sim import SimGuide, SimTendonState, SimTensionSensor, SimTracker, SimWeights
 from bendmap.hardware.tension import TensionLoop
