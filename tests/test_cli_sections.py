@@ -129,6 +129,18 @@ def test_plan_sections_reads_a_fitted_map_and_checks_its_size(capsys, fitted):
     assert re.search(r"map\.json: a map of 5 sections; --sections is 2", err)
 
 
+@pytest.mark.parametrize("radius_mm", [60, 200])
+def test_plan_sections_refuses_a_map_of_another_robot_in_one_line(capsys, fitted, radius_mm):
+    """`plan --sections 5` plans the default robot (5 x 3 paper units); a map of 5 x 2 units
+    was planned for it (a path too short for 15 units, or a traceback on a long one)."""
+    _, mp = fitted
+    code, _, err = _run(capsys, "plan", "--sections", 5, mp, "--arc-radius", radius_mm,
+                        "--no-twin")
+    assert code == 2 and len(err.splitlines()) == 1, err
+    assert re.search(r"map\.json: a map of sections of 2,2,2,2,2 units; bendmap plan --sections 5 "
+                     r"plans the default robot \(5 sections of 3 paper units\)", err)
+    assert "load_robot_file(ROBOT.toml)" in err and "Traceback" not in err
+
 def test_inverse_from_rest_then_from_state_on_the_5x2_robot(capsys, fitted, tmp_path):
     """``inverse --from-rest`` writes the predicted state; ``--from-state`` starts from it;
     both are the library's commander on the map file's releasing branches.

@@ -34,6 +34,19 @@ def section_figure_bytes(desc: Any, path: Any, plan: Any, fig_path: str) -> byte
     return figure_bytes(axes[0].figure, suffix, dpi=150)
 
 
+def _check_default_robot(map_path: str, smap: Any, desc: Any) -> None:
+    """Refuse a MAP.json whose sections are not those of ``desc`` (``default_robot(S)``: the
+    command line plans only the default robot, whose geometry the map file does not hold)."""
+    k = tuple(getattr(smap, "smap", smap).units_per_section)
+    if k != tuple(desc.units_per_section):
+        raise DataError(
+            f"{map_path}: a map of sections of {','.join(map(str, k))} units; bendmap plan "
+            f"--sections {desc.n_sections} plans the default robot ({desc.n_sections} sections of "
+            f"{desc.units_per_section[0]} paper units) and takes no ROBOT.toml: plan a robot of "
+            "your own from Python, bendmap.planning.sections_registry.plan_sections(planner, "
+            "path, load_sections_map(MAP.json), load_robot_file(ROBOT.toml))")
+
+
 def run_sections(args: argparse.Namespace, ops: list[str], path: Any) -> int:
     """Plan for ``default_robot(args.sections)``, verify on the twin, print or write."""
     from bendmap.fileio import atomic_write_many
@@ -68,7 +81,6 @@ def run_sections(args: argparse.Namespace, ops: list[str], path: Any) -> int:
     if args.figure:
         _figure_format(args.figure)  # a bad file type fails before the fit
     desc = default_robot(s)
-    sections_insertion_steps(path, desc, step_mm=args.step_mm)  # bad paths fail before the fit
     smap: object
     if ops:
         from bendmap.statics.io_sections import load_sections_map, load_sections_release
@@ -83,10 +95,11 @@ def run_sections(args: argparse.Namespace, ops: list[str], path: Any) -> int:
             n = len(one.section_maps)
         if n != s:
             raise DataError(f"{ops[0]}: a map of {n} sections; --sections is {s}")
-    elif needs_release(name):
-        smap = cached_sections_release(desc, default_cache_folder())
-    else:
-        smap = cached_sections_map(desc, default_cache_folder())
+        _check_default_robot(ops[0], smap, desc)
+    sections_insertion_steps(path, desc, step_mm=args.step_mm)  # bad paths fail before the fit
+    if not ops:
+        smap = (cached_sections_release if needs_release(name) else cached_sections_map)(
+            desc, default_cache_folder())
     wrap = getattr(args, "calibration_wrap", None)
     if wrap is not None or not ops:  # a MAP.json keeps its own setting unless told
         on = PLANNING_CALIBRATION_WRAP if wrap is None else wrap == "on"
