@@ -1,5 +1,8 @@
 """``bendmap validate``: options, errors, output formats."""
 
+import argparse
+from pathlib import Path
+
 import pytest
 
 from bendmap._cli.validate import grid_from_text
@@ -131,3 +134,35 @@ def test_validate_sections_bad_input(capsys, argv, message):
     assert main(["validate", *argv]) == 2
     err = capsys.readouterr().err
     assert err.startswith("bendmap validate: error: ") and message in err
+
+
+ROBOT_5X2 = str(Path(__file__).resolve().parents[1] / "examples" / "robot_5x2.toml")
+
+
+@pytest.mark.parametrize("argv, given", [
+    (["map.json", "--sections", "2"], "MAP.json"),
+    (["--robot-file", ROBOT_5X2, "--grid", "8,12x200", "--approach", "mixed"],
+     "--grid, --approach"),
+    (["--sections", "2", "--units", "3", "--sweeps", "sweeps.csv"], "--units, --sweeps"),
+])
+def test_validate_sections_refuses_the_options_it_does_not_use(capsys, argv, given):
+    """They were ignored: a MAP.json, a grid or sweeps of one's own gave the numbers of the
+    twin-calibrated map on the section grid, without a word."""
+    assert main(["validate", *argv]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"bendmap validate: error: {given}: not used by the multi-section "
+                          "validation (the composed map is calibrated from simulated sweeps")
+    assert err.count("\n") == 1
+
+
+def test_validate_sections_unused_options_have_the_parsers_defaults():
+    from bendmap._cli._validate_sections import UNUSED
+    from bendmap.cli import build_parser
+
+    parser = build_parser()
+    args = parser.parse_args(["validate", "--sections", "2"])
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    spellings = {s for a in sub.choices["validate"]._actions for s in a.option_strings}
+    for attr, spelling, default in UNUSED:
+        assert getattr(args, attr) == default, attr
+        assert spelling == "MAP.json" or spelling in spellings

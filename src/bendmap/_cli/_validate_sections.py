@@ -4,11 +4,37 @@ from __future__ import annotations
 
 import argparse
 
+from bendmap.errors import DataError
+
+#: Options of ``bendmap validate`` that the section-bend validation does not use, with their
+#: defaults: given with --sections or --robot-file they are refused (they were ignored).
+UNUSED = (("map", "MAP.json", None), ("units", "--units", None), ("unit", "--unit", None),
+          ("grid", "--grid", None), ("approach", "--approach", "bend"),
+          ("sweeps", "--sweeps", None), ("no_recentre", "--no-recentre", False),
+          ("config", "--config", None), ("sim", "--sim", False),
+          ("noise_scale", "--noise-scale", 1.0), ("repetitions", "--repetitions", 1),
+          ("overshoot_deg", "--overshoot-deg", 3.0), ("settle_s", "--settle-s", 0.0),
+          ("settle_samples", "--settle-samples", 5), ("tolerance_deg", "--tolerance-deg", 0.1),
+          ("max_commands", "--max-commands", 8))
+
+
+def check_unused(args: argparse.Namespace) -> None:
+    """Refuse, in one line, the options of one-section validation given with --sections or
+    --robot-file: the composed map is calibrated from the twin's own simulated sweeps and the
+    targets are the grid of ``validation.section_targets``."""
+    given = [spelling for attr, spelling, default in UNUSED
+             if getattr(args, attr, default) != default]
+    if given:
+        raise DataError(
+            f"{', '.join(given)}: not used by the multi-section validation (the composed map is "
+            "calibrated from simulated sweeps of the robot, the targets are the documented "
+            "section grid; it takes --method composed|isolated, --seed, --noise-free, "
+            "--window-samples, --json, -o; docs/multisection.md)")
+
 
 def run_sections(args: argparse.Namespace) -> int:
     """Calibrate the composed map from simulated sweeps, run ``--method`` on the seeded twin."""
     from bendmap._cli._common import print_json
-    from bendmap.errors import DataError
     from bendmap.naming import check_n_sections
     from bendmap.robot import default_robot
     from bendmap.validation.section_calibration import calibrated_sections_map
@@ -23,6 +49,7 @@ def run_sections(args: argparse.Namespace) -> int:
     if args.robot != "twin":
         raise DataError(f"--robot {args.robot}: multi-section validation runs on the twin only "
                         "(no multi-section bench driver yet); valid: twin")
+    check_unused(args)
     method = check_section_method("composed" if args.method is None else args.method)
     if not (isinstance(args.seed, int) and 0 <= args.seed < 2**32):
         raise DataError(f"seed must be an integer in 0..{2**32 - 1}, got {args.seed!r}")
