@@ -166,3 +166,15 @@ def test_validate_sections_unused_options_have_the_parsers_defaults():
     for attr, spelling, default in UNUSED:
         assert getattr(args, attr) == default, attr
         assert spelling == "MAP.json" or spelling in spellings
+
+
+def test_validate_help_says_where_the_bendmap_method_reads_its_releasing_branches(capsys):
+    """With a statics MAP.json of one's own, the bendmap method's releasing branches come from
+    --sweeps (the embedded reference sweeps without it): the help says so."""
+    with pytest.raises(SystemExit):
+        main(["validate", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "builds its releasing branches from --sweeps: give the sweeps the map was fitted " \
+           "from, or the embedded reference sweeps are used" in text
+    assert "with a statics MAP.json the bendmap method's releasing branches" in text
+    assert "takes --method composed|isolated, --seed, --noise-free, --window-samples" in text

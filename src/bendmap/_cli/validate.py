@@ -42,13 +42,19 @@ def register(subparsers: Any) -> None:
     from bendmap.validation.settings import APPROACHES
 
     p = subparsers.add_parser(
-        "validate", help="run the validation protocol (Tables 4-6) on the digital twin",
+        "validate", help="run the validation protocol (Tables 4-6) on the digital twin or a "
+        "bench",
         description="Bring the robot to the relaxed start state, apply T_l, command T_s for "
         "each target (theta, T_l) with the chosen method, measure theta and tabulate the "
-        "errors, as in Section 3.1 of the paper. MAP.json: a statics map (paper method) or "
-        "a hysteresis map (bendmap method); without it both are built from --sweeps or the "
-        "embedded reference sweeps.")
-    add_map(p, "statics or hysteresis map (default: both built from the sweeps)")
+        "errors, as in Section 3.1 of the paper. MAP.json: a statics map (bendmap fit; the "
+        "paper method, and the bendmap method, which builds its releasing branches from "
+        "--sweeps: give the sweeps the map was fitted from, or the embedded reference sweeps "
+        "are used) or a hysteresis map (bendmap method); without it both are built from "
+        "--sweeps or the embedded reference sweeps. --sections/--robot-file: the multi-section "
+        "validation, which takes --method composed|isolated, --seed, --noise-free, "
+        "--window-samples, --json and -o.")
+    add_map(p, "statics or hysteresis map (default: both built from the sweeps; with a "
+            "statics map the bendmap method still reads --sweeps)")
     p.add_argument("--robot", default="twin", choices=ROBOTS,
                    help="robot to validate against: twin, or bench (with --config; default twin)")
     p.add_argument("--config", metavar="BENCH.toml", help="--robot bench: bench configuration")
@@ -73,7 +79,8 @@ def register(subparsers: Any) -> None:
                    help=f"inverse statics: {', '.join(METHODS)} (default bendmap); with "
                    f"--sections: {', '.join(SECTION_METHODS)} (default composed)")
     p.add_argument("--sweeps", metavar="SWEEPS.csv",
-                   help="sweeps to build the maps from (default: the embedded reference)")
+                   help="sweeps to build the maps from, and with a statics MAP.json the "
+                   "bendmap method's releasing branches (default: the embedded reference)")
     p.add_argument("--no-recentre", action="store_true",
                    help="bendmap method: do not re-centre commands on the offset measured in "
                    "the present trial")
