@@ -57,8 +57,6 @@ def test_tour_commands_run_as_written(tmp_path, monkeypatch, capsys):
     assert any((tmp_path / "firmware").glob("*.c"))
 
 
-@pytest.mark.parametrize("name", ["conventions", "statics", "twin", "validation", "planning",
-                                  "acquisition", "figures", "export"])
-def test_linked_docs_exist(name):
-    assert f"docs/{name}.md" in README
-    assert (ROOT / "docs" / f"{name}.md").exists()
+@pytest.mark.parametrize("name", sorted(p.stem for p in (ROOT / "docs").glob("*.md")))
+def test_every_docs_page_is_linked_from_the_readme(name):
+    assert f"[`docs/{name}.md`](docs/{name}.md)" in README
