@@ -60,3 +60,14 @@ def test_tour_commands_run_as_written(tmp_path, monkeypatch, capsys):
 @pytest.mark.parametrize("name", sorted(p.stem for p in (ROOT / "docs").glob("*.md")))
 def test_every_docs_page_is_linked_from_the_readme(name):
     assert f"[`docs/{name}.md`](docs/{name}.md)" in README
+
+
+def test_readme_names_every_optional_extra():
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        import tomli as tomllib
+    extras = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"]
+    section = README.split("## Optional extras", 1)[1].split("\n## ", 1)[0]
+    for name in extras:
+        assert f"`bendmap[{name}]`" in section, name
