@@ -111,3 +111,19 @@ def test_toml_syntax_error(tmp_path):
     f.write_text("sections = = 3\n")
     with pytest.raises(DataError, match=r"bad\.toml: not valid TOML"):
         load_robot_file(f)
+
+
+def test_conventions_page_lists_every_unit_field_with_its_default():
+    """docs/conventions.md "Robot files" is where a newcomer finds the [unit] fields of
+    ROBOT.toml: the table holds every UnitGeometry field, in order, with its default."""
+    import dataclasses
+    import re
+    from pathlib import Path
+
+    from bendmap.geometry import UnitGeometry
+
+    page = (Path(__file__).resolve().parents[1] / "docs" / "conventions.md").read_text()
+    table = page.split("### Robot files", 1)[1].split("\n\n")[1]
+    rows = re.findall(r"^\| `(\w+)` \| ([\d.]+) \|", table, flags=re.M)
+    assert [(f.name, f.default) for f in dataclasses.fields(UnitGeometry)] \
+        == [(name, float(v)) for name, v in rows]
