@@ -271,3 +271,40 @@ def test_solve_refuses_a_multi_section_map(sections2, tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "sections.json: a multi-section map; solve takes a " \
         "single-section statics map (for sections use inverse --section-bend or forward)" in err
+
+
+@pytest.fixture(scope="module")
+def one_section_csv(tmp_path_factory):
+    path = tmp_path_factory.mktemp("fit_sections") / "s1.csv"
+    assert main(["simulate", "--sections", "1", "--record-every", "30", "--noise", "none",
+                 "-o", str(path)]) == 0
+    return path
+
+
+@pytest.mark.parametrize("argv, given", [
+    (["--criterion", "bic"], "--criterion"), (["--no-piecewise", "--stop-deg", "17"],
+                                              "--no-piecewise, --stop-deg")])
+def test_fit_refuses_the_settings_multi_section_sweeps_do_not_use(capsys, one_section_csv,
+                                                                  tmp_path, argv, given):
+    out = tmp_path / "m.json"
+    code, _, err = run(capsys, "fit", str(one_section_csv), "-o", str(out), *argv)
+    assert code == 2 and err.count("\n") == 1 and not out.exists()
+    assert f"s1.csv: multi-section sweeps; {given} not used: each section's map is fitted " \
+           "with the default settings" in err
+
+
+def test_fit_refuses_a_robot_file_for_one_section_sweeps(capsys, small_csv, tmp_path):
+    robot = Path(__file__).resolve().parents[1] / "examples" / "robot_5x2.toml"
+    out = tmp_path / "m.json"
+    code, _, err = run(capsys, "fit", str(small_csv), "--robot-file", str(robot), "-o", str(out))
+    assert code == 2 and err.count("\n") == 1 and not out.exists()
+    assert "one_unit.csv: sweeps of one section (no section column); --robot-file is for " \
+           "multi-section sweeps" in err
+
+
+def test_fit_help_says_which_robot_file(capsys):
+    with pytest.raises(SystemExit):
+        main(["fit", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "give them the --robot-file they were simulated or acquired with" in text
+    assert "without it the arms of paper units, whatever robot the sweeps are of" in text

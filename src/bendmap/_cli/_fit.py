@@ -55,6 +55,27 @@ def _onset_tables(smap, sweeps) -> dict[str, dict[str, np.ndarray]]:
     return out
 
 
+def _check_options_for(sweeps, args) -> None:
+    """Refuse the options that the kind of sweeps in the file does not use (they were ignored):
+    the fit settings and the stop for multi-section sweeps (each section's map is fitted with
+    the default settings), ``--robot-file`` for the sweeps of one section."""
+    from bendmap.errors import DataError
+
+    if sweeps.section is None:
+        if getattr(args, "robot_file", None):
+            raise DataError(f"{args.sweeps}: sweeps of one section (no section column); "
+                            "--robot-file is for multi-section sweeps (bendmap simulate "
+                            "--robot-file), leave it out")
+        return
+    given = [o for o, on in (("--criterion", args.criterion != "aicc"),
+                             ("--no-piecewise", bool(args.no_piecewise)),
+                             ("--stop-deg", args.stop_deg is not None)) if on]
+    if given:
+        raise DataError(f"{args.sweeps}: multi-section sweeps; {', '.join(given)} not used: "
+                        "each section's map is fitted with the default settings (give the "
+                        "robot with --robot-file ROBOT.toml, or leave them out)")
+
+
 def cmd_fit(args) -> int:
     from bendmap.statics.fit_settings import FitSettings
     from bendmap.statics.io import save_map
@@ -62,6 +83,7 @@ def cmd_fit(args) -> int:
     from bendmap.sweeps.io import read_sweeps
 
     sweeps = read_sweeps(args.sweeps)
+    _check_options_for(sweeps, args)
     if sweeps.section is not None:
         from bendmap._cli._sections import fit_sections
 

@@ -75,7 +75,10 @@ def _add_batch_args(p: argparse.ArgumentParser, columns: str) -> None:
 def register(subparsers) -> None:
     """Add the ``fit``, ``inverse``, ``forward`` and ``solve`` parsers."""
     p = subparsers.add_parser("fit", help="fit a statics map to a sweep CSV file",
-                              description="Detect onsets, fit the curves and save the map.")
+                              description="Detect onsets, fit the curves and save the map. "
+                              "Multi-section sweeps (a section column: bendmap simulate "
+                              "--sections/--robot-file) give a sections map; give them the "
+                              "--robot-file they were simulated or acquired with.")
     p.add_argument("sweeps", metavar="SWEEPS.csv", help="sweep table (bendmap.sweeps format)")
     add_out(p, "MAP.json", "the map file to write", required=True)
     p.add_argument("--criterion", choices=("aicc", "bic", "cv"), default="aicc",
@@ -83,7 +86,8 @@ def register(subparsers) -> None:
     p.add_argument("--no-piecewise", action="store_true", help="never use two pieces")
     p.add_argument("--json", action="store_true", help="machine-readable summary")
     p.add_argument("--robot-file", default=None, metavar="ROBOT.toml",
-                   help="multi-section sweeps: the robot (its tendon arms; default: paper units)")
+                   help="multi-section sweeps: the robot they come from (its tendon arms; "
+                   "without it the arms of paper units, whatever robot the sweeps are of)")
     p.add_argument("--stop-deg", type=float, default=None, metavar="DEG",
                    help="the joints' mechanical stop [deg]: no calibrated angle range passes it "
                    "(default: the paper unit's 19.1)")
