@@ -197,3 +197,15 @@ def test_plot_sweeps_honours_or_refuses_tl(sweeps_csv, tmp_path, capsys, monkeyp
                  str(tmp_path / "x.png")]) == 2
     assert "--tl 123: no 1-unit sweeps at T_l 123 g; levels: " in capsys.readouterr().err
     assert not (tmp_path / "x.png").exists()
+
+
+def test_figures_page_names_every_plot_kind():
+    """docs/figures.md lists the KINDs of `bendmap plot` (it had left out `sections`)."""
+    import re
+    from pathlib import Path
+
+    from bendmap._cli.viz import PLOT_KINDS
+
+    page = (Path(__file__).resolve().parents[1] / "docs" / "figures.md").read_text()
+    listed = page.split("with KIND one of ", 1)[1].split("(see", 1)[0]
+    assert tuple(re.findall(r"`(\w+)`", listed)) == PLOT_KINDS
