@@ -74,3 +74,16 @@ def test_simulate_rejects_bad_units(tmp_path, capsys, units):
     assert err == (f"bendmap simulate: error: --units must be comma-separated integers, got "
                    f"{units!r}; valid: 1..12\n")
     assert not out.exists()
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--units", "1,2"], "--units 1,2: a multi-section robot's units are per section"),
+    (["--params", "twin.json"], "--params twin.json: the multi-section sweeps run the shipped "
+                                "twin parameters"),
+])
+def test_simulate_sections_refuses_the_options_it_ignored(argv, message, tmp_path, capsys):
+    out = tmp_path / "s.csv"
+    assert main(["simulate", "--sections", "1", "--record-every", "30", "-o", str(out),
+                 *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1 and not out.exists()

@@ -22,8 +22,9 @@ def register(subparsers: Any) -> None:
         "T_l level, T_s rises from T_l until every unit is at the stop, then falls back. "
         "Writes a sweep CSV (bendmap.sweeps.table format).")
     add_out(s, "SWEEPS.csv", "the sweep file to write", required=True)
-    s.add_argument("--units", default="1,2,3", metavar="N,N,..",
-                   help="robot sizes, comma separated (default 1,2,3)")
+    s.add_argument("--units", default=None, metavar="N,N,..",
+                   help="robot sizes, comma separated (default 1,2,3; a multi-section robot "
+                   "has its own)")
     s.add_argument("--tl", default=None, metavar="G,G,..",
                    help="T_l levels [g] (default the paper's 100,200,300,500,700,900,1000)")
     s.add_argument("--seed", type=int, default=None, metavar="N",
@@ -35,7 +36,8 @@ def register(subparsers: Any) -> None:
                    help="multiply every noise level (default 1)")
     s.add_argument("--record-every", type=float, default=6.0, metavar="G",
                    help="T_s travel between samples [g] (default 6)")
-    s.add_argument("--params", metavar="PARAMS.json", help="twin parameters (default: shipped)")
+    s.add_argument("--params", metavar="PARAMS.json",
+                   help="twin parameters (default: shipped; one section only)")
     s.add_argument("--sections", type=int, default=None, metavar="S",
                    help="a multi-section robot of S sections of three paper units: per-section "
                    "and coupling sweeps (docs/multisection.md)")
@@ -69,6 +71,17 @@ def _params(path: str | None) -> Any:
     return shipped_twin_params() if path is None else load_twin_params(path)
 
 
+def _refuse_for_sections(args: argparse.Namespace) -> None:
+    """``--units`` and ``--params`` with --sections/--robot-file, which ignored them."""
+    if args.units is not None:
+        raise DataError(f"--units {args.units}: a multi-section robot's units are per section: "
+                        "--sections S (three paper units each) or units_per_section / units in "
+                        "--robot-file; leave --units out")
+    if args.params is not None:
+        raise DataError(f"--params {args.params}: the multi-section sweeps run the shipped twin "
+                        "parameters; leave --params out")
+
+
 def run_simulate(args: argparse.Namespace) -> int:
     from bendmap.sweeps.io import write_sweeps
     from bendmap.twin.generate import PAPER_TL_LEVELS_G, REFERENCE_SEED, sweeps_from_twin
@@ -77,8 +90,9 @@ def run_simulate(args: argparse.Namespace) -> int:
     if args.sections is not None or args.robot_file is not None:
         from bendmap._cli._sections import run_simulate_sections
 
+        _refuse_for_sections(args)
         return run_simulate_sections(args)
-    sizes = sizes_from_text(args.units, "--units")
+    sizes = sizes_from_text("1,2,3" if args.units is None else args.units, "--units")
     levels = PAPER_TL_LEVELS_G if args.tl is None else tuple(floats_from_text(args.tl, "--tl"))
     seed = REFERENCE_SEED if args.seed is None else args.seed
     sw = sweeps_from_twin(_params(args.params), sizes=sizes, tl_levels_g=levels,
