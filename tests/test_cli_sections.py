@@ -205,3 +205,25 @@ def test_simulate_refuses_the_reassembled_noise_for_sections_in_one_line(capsys,
     code, _, err = _run(capsys, "simulate", "--sections", 2, "--noise", "reassembled", "-o", out)
     assert code == 2 and not out.exists()
     assert len(err.strip().splitlines()) == 1 and "no assembly scatter" in err
+
+
+@pytest.mark.parametrize("argv, given", [
+    (("forward", "{map}", "--units", 2, "--tl", 300, "--ts", "700,600,500,450,400"), "--units"),
+    (("inverse", "{map}", "--unit", "middle", "--theta", 12, "--section-bend", "15,15,15,15,15",
+      "--tl", 300, "--extrapolate", "--direction", "release"),
+     "--unit, --theta, --extrapolate, --direction"),
+])
+def test_single_section_options_on_a_sections_map_are_refused(capsys, fitted, argv, given):
+    """They were ignored: `forward MAP --units 2` said --ts had too few values, `inverse` with
+    --unit/--theta answered the section bends."""
+    _, mp = fitted
+    code, out, err = _run(capsys, *(str(mp) if a == "{map}" else a for a in argv))
+    assert code == 2 and out == "" and len(err.splitlines()) == 1
+    assert f"error: {given}: not used with a sections map ({mp}): give one value per " \
+           "section" in err
+
+
+def test_section_bend_on_a_statics_map_is_refused(capsys):
+    code, _, err = _run(capsys, "inverse", "--units", 3, "--unit", "middle", "--theta", 12,
+                        "--tl", 400, "--section-bend", "5,5")
+    assert code == 2 and "--section-bend: only for a sections map" in err

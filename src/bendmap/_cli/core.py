@@ -185,6 +185,28 @@ def _batch_or_check(args, smap, kind: str, needed: tuple[str, ...]) -> int | Non
     return run_batch(args, smap, kind)
 
 
+def _refuse_other_kind(args, smap) -> None:
+    """Refuse the options of the other kind of map (they were ignored): ``--units``, ``--unit``,
+    ``--theta``, ``--extrapolate`` and ``--direction release`` with a sections map,
+    ``--section-bend`` with a statics map."""
+    from bendmap.statics.sections import SectionsMap
+
+    if isinstance(smap, SectionsMap):
+        given = [flag for flag, on in (
+            ("--units", getattr(args, "units", None) is not None),
+            ("--unit", getattr(args, "unit", None) is not None),
+            ("--theta", getattr(args, "theta", None) is not None),
+            ("--extrapolate", bool(getattr(args, "extrapolate", False))),
+            ("--direction", getattr(args, "direction", "bend") != "bend")) if on]
+        if given:
+            raise DataError(f"{', '.join(given)}: not used with a sections map ({args.map}): "
+                            "give one value per section, distal first (--section-bend, --tl, "
+                            "--ts); leave them out")
+    elif getattr(args, "section_bend", None) is not None:
+        raise DataError("--section-bend: only for a sections map (bendmap fit of multi-section "
+                        "sweeps); for a statics map give --units, --unit and --theta")
+
+
 def cmd_inverse(args) -> int:
     from bendmap.statics.sections import SectionsMap
 
@@ -195,6 +217,7 @@ def cmd_inverse(args) -> int:
             if given:
                 raise DataError(f"{flag}: only for a multi-section map (bendmap fit of "
                                 "multi-section sweeps)")
+    _refuse_other_kind(args, smap)
     done = _batch_or_check(args, smap, "inverse", ("tl",))
     if done is not None:
         return done
@@ -240,6 +263,7 @@ def cmd_forward(args) -> int:
     from bendmap.statics.sections import SectionsMap
 
     smap = _load_any(args.map)
+    _refuse_other_kind(args, smap)
     done = _batch_or_check(args, smap, "forward", ("tl", "ts"))
     if done is not None:
         return done
