@@ -227,3 +227,19 @@ def test_section_bend_on_a_statics_map_is_refused(capsys):
     code, _, err = _run(capsys, "inverse", "--units", 3, "--unit", "middle", "--theta", 12,
                         "--tl", 400, "--section-bend", "5,5")
     assert code == 2 and "--section-bend: only for a sections map" in err
+
+
+def test_the_example_robot_files_own_commands_run(capsys, fitted):
+    """The forward and inverse commands in the header of examples/robot_5x2.toml run on its
+    fitted map (its inverse asked 8 deg per section, inside the onset gaps: exit 2)."""
+    import shlex
+
+    _, mp = fitted
+    lines = [ln.lstrip("# ").strip() for ln in ROBOT.read_text().splitlines()
+             if ln.startswith("#   bendmap forward") or ln.startswith("#   bendmap inverse")]
+    assert len(lines) == 2
+    for line in lines:
+        argv = [str(mp) if a == "map_5x2.json" else a for a in shlex.split(line)[1:]]
+        code, out, err = _run(capsys, *argv)
+        assert code == 0, (line, err)
+        assert len(json.loads(out)["ts_g"]) == 5
