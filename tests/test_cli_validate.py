@@ -178,3 +178,30 @@ def test_validate_help_says_where_the_bendmap_method_reads_its_releasing_branche
            "from, or the embedded reference sweeps are used" in text
     assert "with a statics MAP.json the bendmap method's releasing branches" in text
     assert "takes --method composed|isolated, --seed, --noise-free, --window-samples" in text
+
+
+def _section_result(statuses):
+    from bendmap.validation.sections import SectionValidationResult, SectionValidationRow
+
+    rows = [SectionValidationRow(target=t, section=j, tl_g=200.0, ts_g=500.0,
+                                 bend_target_deg=20.0, bend_measured_deg=19.5,
+                                 abs_error_deg=0.5, pct_error=2.5, status=st)
+            for t, st in enumerate(statuses) for j in (1, 2)]
+    return SectionValidationResult(n_sections=2, method="composed", robot="twin", rows=rows)
+
+
+def test_validate_sections_warns_when_targets_were_not_commanded(caplog):
+    """A robot of one's own may reach few targets of the section grid (5 x 2 paper-like
+    units: 4 of 5 refused; 2,2,2,2,4 units: all 5): the averages then hide it."""
+    import logging
+
+    from bendmap._cli._validate_sections import _warn_not_commanded
+
+    with caplog.at_level(logging.WARNING, logger="bendmap.cli"):
+        _warn_not_commanded(_section_result(["ok", "closest", "ok"]))
+        assert caplog.records == []
+        _warn_not_commanded(_section_result(["ok", "infeasible", "closest", "infeasible"]))
+    (record,) = caplog.records
+    assert record.getMessage().startswith(
+        "warning: 2 of 4 targets of the section grid were not commanded (targets 1, 3: the "
+        "method found no T_s that reaches them); the averages are over the others only.")

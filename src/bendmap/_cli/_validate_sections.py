@@ -3,8 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import logging
+from typing import Any
 
 from bendmap.errors import DataError
+
+log = logging.getLogger("bendmap.cli")
 
 #: Options of ``bendmap validate`` that the section-bend validation does not use, with their
 #: defaults: given with --sections or --robot-file they are refused (they were ignored).
@@ -30,6 +34,21 @@ def check_unused(args: argparse.Namespace) -> None:
             "calibrated from simulated sweeps of the robot, the targets are the documented "
             "section grid; it takes --method composed|isolated, --seed, --noise-free, "
             "--window-samples, --json, -o; docs/multisection.md)")
+
+
+def _warn_not_commanded(result: Any) -> None:
+    """A ``warning:`` line (stderr; ``-q`` hides it) when targets of the grid were not
+    commanded: their rows say "(infeasible)", and the averages cover only the others."""
+    from bendmap.validation.sections import COMMANDED
+
+    targets = sorted({r.target for r in result.rows})
+    missed = sorted({r.target for r in result.rows if r.status not in COMMANDED})
+    if missed:
+        log.warning(f"warning: {len(missed)} of {len(targets)} targets of the section grid "
+                    f"were not commanded (targets {', '.join(map(str, missed))}: the method found no "
+                    "T_s that reaches them); the averages are over the others only. The "
+                    "grid (bendmap.validation.section_targets, 15..40 deg per section) was "
+                    "chosen for sections of three paper units")
 
 
 def run_sections(args: argparse.Namespace) -> int:
@@ -66,6 +85,7 @@ def run_sections(args: argparse.Namespace) -> int:
     result = run_section_validation(smap, method, description=desc, seed=args.seed,
                                     noise_free=args.noise_free,
                                     window_samples=args.window_samples, robot_name=args.robot)
+    _warn_not_commanded(result)
     if args.out:
         write_section_result(result, args.out)
     if args.json:
