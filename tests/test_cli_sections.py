@@ -129,6 +129,18 @@ def test_plan_sections_reads_a_fitted_map_and_checks_its_size(capsys, fitted):
     assert re.search(r"map\.json: a map of 5 sections; --sections is 2", err)
 
 
+@pytest.mark.parametrize("radius_mm", [60, 200])
+def test_plan_sections_refuses_a_map_of_another_robot_in_one_line(capsys, fitted, radius_mm):
+    """`plan --sections 5` plans the default robot (5 x 3 paper units); a map of 5 x 2 units
+    was planned for it (a path too short for 15 units, or a traceback on a long one)."""
+    _, mp = fitted
+    code, _, err = _run(capsys, "plan", "--sections", 5, mp, "--arc-radius", radius_mm,
+                        "--no-twin")
+    assert code == 2 and len(err.splitlines()) == 1, err
+    assert re.search(r"map\.json: a map of sections of 2,2,2,2,2 units; bendmap plan --sections 5 "
+                     r"plans the default robot \(5 sections of 3 paper units\)", err)
+    assert "load_robot_file(ROBOT.toml)" in err and "Traceback" not in err
+
 def test_inverse_from_rest_then_from_state_on_the_5x2_robot(capsys, fitted, tmp_path):
     """``inverse --from-rest`` writes the predicted state; ``--from-state`` starts from it;
     both are the library's commander on the map file's releasing branches.
@@ -193,3 +205,41 @@ def test_simulate_refuses_the_reassembled_noise_for_sections_in_one_line(capsys,
     code, _, err = _run(capsys, "simulate", "--sections", 2, "--noise", "reassembled", "-o", out)
     assert code == 2 and not out.exists()
     assert len(err.strip().splitlines()) == 1 and "no assembly scatter" in err
+
+
+@pytest.mark.parametrize("argv, given", [
+    (("forward", "{map}", "--units", 2, "--tl", 300, "--ts", "700,600,500,450,400"), "--units"),
+    (("inverse", "{map}", "--unit", "middle", "--theta", 12, "--section-bend", "15,15,15,15,15",
+      "--tl", 300, "--extrapolate", "--direction", "release"),
+     "--unit, --theta, --extrapolate, --direction"),
+])
+def test_single_section_options_on_a_sections_map_are_refused(capsys, fitted, argv, given):
+    """They were ignored: `forward MAP --units 2` said --ts had too few values, `inverse` with
+    --unit/--theta answered the section bends."""
+    _, mp = fitted
+    code, out, err = _run(capsys, *(str(mp) if a == "{map}" else a for a in argv))
+    assert code == 2 and out == "" and len(err.splitlines()) == 1
+    assert f"error: {given}: not used with a sections map ({mp}): give one value per " \
+           "section" in err
+
+
+def test_section_bend_on_a_statics_map_is_refused(capsys):
+    code, _, err = _run(capsys, "inverse", "--units", 3, "--unit", "middle", "--theta", 12,
+                        "--tl", 400, "--section-bend", "5,5")
+    assert code == 2 and "--section-bend: only for a sections map" in err
+
+
+def test_the_example_robot_files_own_commands_run(capsys, fitted):
+    """The forward and inverse commands in the header of examples/robot_5x2.toml run on its
+    fitted map (its inverse asked 8 deg per section, inside the onset gaps: exit 2)."""
+    import shlex
+
+    _, mp = fitted
+    lines = [ln.lstrip("# ").strip() for ln in ROBOT.read_text().splitlines()
+             if ln.startswith("#   bendmap forward") or ln.startswith("#   bendmap inverse")]
+    assert len(lines) == 2
+    for line in lines:
+        argv = [str(mp) if a == "map_5x2.json" else a for a in shlex.split(line)[1:]]
+        code, out, err = _run(capsys, *argv)
+        assert code == 0, (line, err)
+        assert len(json.loads(out)["ts_g"]) == 5

@@ -1,5 +1,8 @@
 """``bendmap validate``: options, errors, output formats."""
 
+import argparse
+from pathlib import Path
+
 import pytest
 
 from bendmap._cli.validate import grid_from_text
@@ -131,3 +134,74 @@ def test_validate_sections_bad_input(capsys, argv, message):
     assert main(["validate", *argv]) == 2
     err = capsys.readouterr().err
     assert err.startswith("bendmap validate: error: ") and message in err
+
+
+ROBOT_5X2 = str(Path(__file__).resolve().parents[1] / "examples" / "robot_5x2.toml")
+
+
+@pytest.mark.parametrize("argv, given", [
+    (["map.json", "--sections", "2"], "MAP.json"),
+    (["--robot-file", ROBOT_5X2, "--grid", "8,12x200", "--approach", "mixed"],
+     "--grid, --approach"),
+    (["--sections", "2", "--units", "3", "--sweeps", "sweeps.csv"], "--units, --sweeps"),
+])
+def test_validate_sections_refuses_the_options_it_does_not_use(capsys, argv, given):
+    """They were ignored: a MAP.json, a grid or sweeps of one's own gave the numbers of the
+    twin-calibrated map on the section grid, without a word."""
+    assert main(["validate", *argv]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"bendmap validate: error: {given}: not used by the multi-section "
+                          "validation (the composed map is calibrated from simulated sweeps")
+    assert err.count("\n") == 1
+
+
+def test_validate_sections_unused_options_have_the_parsers_defaults():
+    from bendmap._cli._validate_sections import UNUSED
+    from bendmap.cli import build_parser
+
+    parser = build_parser()
+    args = parser.parse_args(["validate", "--sections", "2"])
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    spellings = {s for a in sub.choices["validate"]._actions for s in a.option_strings}
+    for attr, spelling, default in UNUSED:
+        assert getattr(args, attr) == default, attr
+        assert spelling == "MAP.json" or spelling in spellings
+
+
+def test_validate_help_says_where_the_bendmap_method_reads_its_releasing_branches(capsys):
+    """With a statics MAP.json of one's own, the bendmap method's releasing branches come from
+    --sweeps (the embedded reference sweeps without it): the help says so."""
+    with pytest.raises(SystemExit):
+        main(["validate", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "builds its releasing branches from --sweeps: give the sweeps the map was fitted " \
+           "from, or the embedded reference sweeps are used" in text
+    assert "with a statics MAP.json the bendmap method's releasing branches" in text
+    assert "takes --method composed|isolated, --seed, --noise-free, --window-samples" in text
+
+
+def _section_result(statuses):
+    from bendmap.validation.sections import SectionValidationResult, SectionValidationRow
+
+    rows = [SectionValidationRow(target=t, section=j, tl_g=200.0, ts_g=500.0,
+                                 bend_target_deg=20.0, bend_measured_deg=19.5,
+                                 abs_error_deg=0.5, pct_error=2.5, status=st)
+            for t, st in enumerate(statuses) for j in (1, 2)]
+    return SectionValidationResult(n_sections=2, method="composed", robot="twin", rows=rows)
+
+
+def test_validate_sections_warns_when_targets_were_not_commanded(caplog):
+    """A robot of one's own may reach few targets of the section grid (5 x 2 paper-like
+    units: 4 of 5 refused; 2,2,2,2,4 units: all 5): the averages then hide it."""
+    import logging
+
+    from bendmap._cli._validate_sections import _warn_not_commanded
+
+    with caplog.at_level(logging.WARNING, logger="bendmap.cli"):
+        _warn_not_commanded(_section_result(["ok", "closest", "ok"]))
+        assert caplog.records == []
+        _warn_not_commanded(_section_result(["ok", "infeasible", "closest", "infeasible"]))
+    (record,) = caplog.records
+    assert record.getMessage().startswith(
+        "warning: 2 of 4 targets of the section grid were not commanded (targets 1, 3: the "
+        "method found no T_s that reaches them); the averages are over the others only.")

@@ -75,7 +75,10 @@ def _add_batch_args(p: argparse.ArgumentParser, columns: str) -> None:
 def register(subparsers) -> None:
     """Add the ``fit``, ``inverse``, ``forward`` and ``solve`` parsers."""
     p = subparsers.add_parser("fit", help="fit a statics map to a sweep CSV file",
-                              description="Detect onsets, fit the curves and save the map.")
+                              description="Detect onsets, fit the curves and save the map. "
+                              "Multi-section sweeps (a section column: bendmap simulate "
+                              "--sections/--robot-file) give a sections map; give them the "
+                              "--robot-file they were simulated or acquired with.")
     p.add_argument("sweeps", metavar="SWEEPS.csv", help="sweep table (bendmap.sweeps format)")
     add_out(p, "MAP.json", "the map file to write", required=True)
     p.add_argument("--criterion", choices=("aicc", "bic", "cv"), default="aicc",
@@ -83,7 +86,8 @@ def register(subparsers) -> None:
     p.add_argument("--no-piecewise", action="store_true", help="never use two pieces")
     p.add_argument("--json", action="store_true", help="machine-readable summary")
     p.add_argument("--robot-file", default=None, metavar="ROBOT.toml",
-                   help="multi-section sweeps: the robot (its tendon arms; default: paper units)")
+                   help="multi-section sweeps: the robot they come from (its tendon arms; "
+                   "without it the arms of paper units, whatever robot the sweeps are of)")
     p.add_argument("--stop-deg", type=float, default=None, metavar="DEG",
                    help="the joints' mechanical stop [deg]: no calibrated angle range passes it "
                    "(default: the paper unit's 19.1)")
@@ -181,6 +185,28 @@ def _batch_or_check(args, smap, kind: str, needed: tuple[str, ...]) -> int | Non
     return run_batch(args, smap, kind)
 
 
+def _refuse_other_kind(args, smap) -> None:
+    """Refuse the options of the other kind of map (they were ignored): ``--units``, ``--unit``,
+    ``--theta``, ``--extrapolate`` and ``--direction release`` with a sections map,
+    ``--section-bend`` with a statics map."""
+    from bendmap.statics.sections import SectionsMap
+
+    if isinstance(smap, SectionsMap):
+        given = [flag for flag, on in (
+            ("--units", getattr(args, "units", None) is not None),
+            ("--unit", getattr(args, "unit", None) is not None),
+            ("--theta", getattr(args, "theta", None) is not None),
+            ("--extrapolate", bool(getattr(args, "extrapolate", False))),
+            ("--direction", getattr(args, "direction", "bend") != "bend")) if on]
+        if given:
+            raise DataError(f"{', '.join(given)}: not used with a sections map ({args.map}): "
+                            "give one value per section, distal first (--section-bend, --tl, "
+                            "--ts); leave them out")
+    elif getattr(args, "section_bend", None) is not None:
+        raise DataError("--section-bend: only for a sections map (bendmap fit of multi-section "
+                        "sweeps); for a statics map give --units, --unit and --theta")
+
+
 def cmd_inverse(args) -> int:
     from bendmap.statics.sections import SectionsMap
 
@@ -191,6 +217,7 @@ def cmd_inverse(args) -> int:
             if given:
                 raise DataError(f"{flag}: only for a multi-section map (bendmap fit of "
                                 "multi-section sweeps)")
+    _refuse_other_kind(args, smap)
     done = _batch_or_check(args, smap, "inverse", ("tl",))
     if done is not None:
         return done
@@ -236,6 +263,7 @@ def cmd_forward(args) -> int:
     from bendmap.statics.sections import SectionsMap
 
     smap = _load_any(args.map)
+    _refuse_other_kind(args, smap)
     done = _batch_or_check(args, smap, "forward", ("tl", "ts"))
     if done is not None:
         return done
