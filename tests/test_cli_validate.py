@@ -205,3 +205,32 @@ def test_validate_sections_warns_when_targets_were_not_commanded(caplog):
     assert record.getMessage().startswith(
         "warning: 2 of 4 targets of the section grid were not commanded (targets 1, 3: the "
         "method found no T_s that reaches them); the averages are over the others only.")
+
+
+def test_validate_sections_runs_the_grid_of_a_section_grid_file(tmp_path, capsys):
+    """--section-grid GRID.csv: the validation commands that file's targets (the bend and T_l
+    of every row), not the documented grid."""
+    import json
+
+    grid = tmp_path / "grid.csv"
+    grid.write_text("target,section,section_bend_deg,tl_g\n0,1,18.5,300\n1,1,-16,400\n")
+    assert main(["validate", "--sections", "1", "--section-grid", str(grid), "--noise-free",
+                 "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["rows"]
+    assert [(r["target"], r["bend_target_deg"], r["tl_g"]) for r in rows] == \
+        [(0, 18.5, 300.0), (1, -16.0, 400.0)]
+    assert all(r["status"] == "ok" and r["abs_error_deg"] < 2.0 for r in rows)
+
+
+def test_validate_section_grid_names_the_file_and_line_of_a_bad_row(tmp_path, capsys):
+    grid = tmp_path / "grid.csv"
+    grid.write_text("target,section,section_bend_deg,tl_g\n0,2,18.5,300\n")
+    assert main(["validate", "--sections", "1", "--section-grid", str(grid)]) == 2
+    err = capsys.readouterr().err
+    assert f"{grid}: line 2: column section: '2' must be an integer in 1..1" in err
+
+
+def test_validate_section_grid_needs_a_multi_section_robot(capsys):
+    assert main(["validate", "--units", "1", "--section-grid", "grid.csv"]) == 2
+    assert "--section-grid: section-bend targets need --sections S or --robot-file" in \
+        capsys.readouterr().err

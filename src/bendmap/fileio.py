@@ -22,7 +22,7 @@ from bendmap.errors import DataError
 
 __all__ = ["text_from_file", "json_from_file", "toml_from_file", "csv_rows_from_text",
            "atomic_write_text", "atomic_write_json", "atomic_write_bytes", "atomic_write_many",
-           "folder_for_output",
+           "folder_for_output", "read_numbered_rows", "finite_cell",
            "sha256_of_file", "text_table", "csv_text"]
 
 
@@ -89,6 +89,33 @@ def csv_rows_from_text(text: str, source: str) -> Iterator[tuple[int, list[str]]
         if row[0].lstrip().startswith("#"):
             continue
         yield reader.line_num, row
+
+
+def read_numbered_rows(path: str | os.PathLike[str], *, what: str, empty_hint: str = ""
+                       ) -> tuple[str, int, list[str], list[tuple[int, list[str]]]]:
+    """``(name, header_line, header, rows)`` of a CSV file; ``rows`` are ``(line, fields)``.
+
+    ``what`` names the file in errors (``"path file"``); ``empty_hint`` is added to the error
+    of an empty file.
+    """
+    name = str(path)
+    numbered = list(csv_rows_from_text(text_from_file(path, what), name))
+    if not numbered:
+        raise DataError(f"{name}: empty {what}{empty_hint}")
+    header_line, header = numbered[0]
+    return name, header_line, [h.strip() for h in header], numbered[1:]
+
+
+def finite_cell(name: str, lineno: int, col: str, raw: str) -> float:
+    """The cell ``raw`` of column ``col`` as a finite float, or a DataError naming it."""
+    raw = raw.strip()
+    try:
+        value = float(raw)
+    except ValueError:
+        raise DataError(f"{name}: line {lineno}: column {col}: not a number: {raw!r}") from None
+    if not math.isfinite(value):
+        raise DataError(f"{name}: line {lineno}: column {col}: must be finite, got {raw!r}")
+    return value
 
 
 def toml_from_file(path: str | os.PathLike[str], what: str) -> dict[str, Any]:

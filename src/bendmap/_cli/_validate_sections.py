@@ -32,8 +32,9 @@ def check_unused(args: argparse.Namespace) -> None:
         raise DataError(
             f"{', '.join(given)}: not used by the multi-section validation (the composed map is "
             "calibrated from simulated sweeps of the robot, the targets are the documented "
-            "section grid; it takes --method composed|isolated, --seed, --noise-free, "
-            "--window-samples, --json, -o; docs/multisection.md)")
+            "section grid or --section-grid GRID.csv; it takes --method composed|isolated, "
+            "--seed, --noise-free, "
+            "--window-samples, --section-grid, --json, -o; docs/multisection.md)")
 
 
 def _warn_not_commanded(result: Any) -> None:
@@ -46,9 +47,9 @@ def _warn_not_commanded(result: Any) -> None:
     if missed:
         log.warning(f"warning: {len(missed)} of {len(targets)} targets of the section grid "
                     f"were not commanded (targets {', '.join(map(str, missed))}: the method found no "
-                    "T_s that reaches them); the averages are over the others only. The "
-                    "grid (bendmap.validation.section_targets, 15..40 deg per section) was "
-                    "chosen for sections of three paper units")
+                    "T_s that reaches them); the averages are over the others only. Give "
+                    "targets the robot reaches with --section-grid GRID.csv "
+                    "(docs/multisection.md)")
 
 
 def run_sections(args: argparse.Namespace) -> int:
@@ -81,8 +82,13 @@ def run_sections(args: argparse.Namespace) -> int:
                             f"({desc.n_sections} sections)")
     else:
         desc = default_robot(check_n_sections(args.sections))
+    from bendmap.validation.section_targets import targets_for_robot, targets_from_csv
+
+    targets = targets_for_robot(desc) if args.section_grid is None else \
+        targets_from_csv(args.section_grid, desc.n_sections)
     smap = calibrated_sections_map(desc)
-    result = run_section_validation(smap, method, description=desc, seed=args.seed,
+    result = run_section_validation(smap, method, description=desc, targets=targets,
+                                    seed=args.seed,
                                     noise_free=args.noise_free,
                                     window_samples=args.window_samples, robot_name=args.robot)
     _warn_not_commanded(result)

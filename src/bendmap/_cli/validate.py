@@ -52,7 +52,7 @@ def register(subparsers: Any) -> None:
         "are used) or a hysteresis map (bendmap method); without it both are built from "
         "--sweeps or the embedded reference sweeps. --sections/--robot-file: the multi-section "
         "validation, which takes --method composed|isolated, --seed, --noise-free, "
-        "--window-samples, --json and -o.")
+        "--window-samples, --section-grid, --json and -o.")
     add_map(p, "statics or hysteresis map (default: both built from the sweeps; with a "
             "statics map the bendmap method still reads --sweeps)")
     p.add_argument("--robot", default="twin", choices=ROBOTS,
@@ -73,6 +73,11 @@ def register(subparsers: Any) -> None:
     p.add_argument("--unit", action="append", metavar="NAME",
                    help="validate only this unit (repeatable; default: every unit)")
     p.add_argument("--grid", metavar="DEG,..xG,..", help=HELP_GRID)
+    p.add_argument("--section-grid", metavar="GRID.csv",
+                   help="with --sections/--robot-file: the section-bend targets, columns "
+                   "target,section,section_bend_deg,tl_g, sections 1..S distal first (default: "
+                   "the documented grid, each section's bends scaled by its reach; "
+                   "docs/multisection.md)")
     p.add_argument("--approach", default="bend", choices=APPROACHES,
                    help="how targets are approached (default bend)")
     p.add_argument("--method", default=None, choices=METHODS + SECTION_METHODS,
@@ -119,6 +124,9 @@ def run(args: argparse.Namespace) -> int:
         return run_sections(args)
     if args.units is None:
         raise DataError("validate: give --units N (one section) or --sections S")
+    if args.section_grid is not None:
+        raise DataError("--section-grid: section-bend targets need --sections S or --robot-file "
+                        "ROBOT.toml; a one-section robot takes --grid THETAS x T_LS")
     method_name = check_method("bendmap" if args.method is None else args.method)
     check_approach(args.approach)
     n_units = check_n_units(args.units)
