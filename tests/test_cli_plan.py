@@ -333,3 +333,28 @@ def test_plan_sections_calibration_wrap_defaults(extra, with_file, want, section
     (smap,) = seen
     assert smap.smap.calibration_wrap is want
     assert not rel.smap.calibration_wrap  # the cached fit itself is left as it is
+
+
+def test_plan_without_sections_refuses_a_sections_map_saying_to_add_sections(
+        sections2_map_file, capsys):
+    """A multi-section map given without --sections: one line that says to add it (it was a
+    schema error naming the one-section map's schema)."""
+    assert main(["plan", str(sections2_map_file), "--arc-radius", "70", "--no-twin"]) == 2
+    err = capsys.readouterr().err
+    assert err == (f"bendmap plan: error: {sections2_map_file}: a multi-section map (2 sections); "
+                   "plan it with --sections 2\n")
+
+
+def test_plan_help_names_the_sections_planners_defaults(capsys):
+    from bendmap._cli._plan_sections import (
+        DEFAULT_SECTIONS_PLANNER,
+        DEFAULT_SECTIONS_PLANNER_WITH_MAP,
+    )
+
+    with pytest.raises(SystemExit):
+        main(["plan", "--help"])
+    import re
+
+    text = re.sub(r"-\s+", "-", " ".join(capsys.readouterr().out.split()))  # argparse wraps at "-"
+    assert f"(default {DEFAULT_SECTIONS_PLANNER}, {DEFAULT_SECTIONS_PLANNER_WITH_MAP} with a " \
+           "MAP.json)" in text

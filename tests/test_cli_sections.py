@@ -243,3 +243,27 @@ def test_the_example_robot_files_own_commands_run(capsys, fitted):
         code, out, err = _run(capsys, *argv)
         assert code == 0, (line, err)
         assert len(json.loads(out)["ts_g"]) == 5
+
+
+def test_a_refused_inverse_says_the_closest_tensions_and_the_bends_they_give(capsys, fitted):
+    """8 deg per section sits in the 2-unit sections' onset gaps at 300 g: the one-line refusal
+    names the closest T_s the inverse found, and forward at that T_s gives the bends it names."""
+    _, mp = fitted
+    code, _, err = _run(capsys, "inverse", mp, "--section-bend", "8,8,8,8,8", "--tl", "300")
+    assert code == 2 and err.count("\n") == 1
+    m = re.search(r"closest found: --ts ([\d,]+) bends the sections ([-\d., ]+) deg", err)
+    assert m, err
+    code, out, _ = _run(capsys, "forward", mp, "--tl", "300", "--ts", m.group(1), "--json")
+    assert code == 0
+    said = [float(v) for v in m.group(2).split(",")]
+    np.testing.assert_allclose(json.loads(out)["section_bend_deg"], said, atol=0.15)
+    assert max(abs(b - 8.0) for b in said) > 0.01  # not a target it reached
+
+
+def test_one_section_robot_messages_say_one_section(capsys, tmp_path):
+    sw, mp = tmp_path / "s1.csv", tmp_path / "m1.json"
+    code, out, _ = _run(capsys, "simulate", "--sections", "1", "-o", sw, "--record-every", "30",
+                        "--noise", "none")
+    assert code == 0 and out.endswith("(1 section) to " + str(sw) + "\n")
+    code, out, _ = _run(capsys, "fit", sw, "-o", mp)
+    assert code == 0 and out.startswith("sections map: 1 section, no coupling to fit\n")

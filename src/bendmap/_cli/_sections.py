@@ -15,6 +15,8 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+import numpy as np
+
 from bendmap._cli._common import floats_from_text, print_json
 from bendmap.errors import DataError
 
@@ -57,7 +59,8 @@ def run_simulate_sections(args: argparse.Namespace) -> int:
     write_sweeps(args.out, sw, comments=(
         f"bendmap simulate: robot {desc.name!r}, {desc.n_sections} sections of "
         f"{','.join(map(str, desc.units_per_section))} units, seed {seed}, noise {args.noise}",))
-    print(f"wrote {len(sw)} rows ({desc.n_sections} sections) to {args.out}")
+    print(f"wrote {len(sw)} rows ({desc.n_sections} section{'s' * (desc.n_sections != 1)}) "
+          f"to {args.out}")
     return 0
 
 
@@ -91,8 +94,10 @@ def fit_sections(args: argparse.Namespace, sweeps: Any) -> int:
     if args.json:
         print_json(out)
     else:
-        print(f"sections map: {smap.n_sections} sections, mu = {smap.mu:.4f} (coupling fit "
-              f"RMS {smap.fit_rms_deg:.3f} deg)"
+        coupling = (f"mu = {smap.mu:.4f} (coupling fit RMS {smap.fit_rms_deg:.3f} deg)"
+                    if smap.n_sections > 1 else "no coupling to fit")
+        print(f"sections map: {smap.n_sections} section{'s' * (smap.n_sections != 1)}, "
+              f"{coupling}"
               + ("" if has_release else "; no release sweeps, so no releasing branches "
                  "(inverse --from-state needs them)") + f"\nwrote {args.out}")
     return 0
@@ -137,13 +142,32 @@ def inverse_sections(args: argparse.Namespace, smap: Any) -> int:
     if args.state_out is not None:
         raise DataError("--state-out: give --from-state STATE.json or --from-rest (the inverse "
                         "alone answers from rest on the bending branches and predicts no state)")
-    ts = smap.ts_from_section_bend(bend, tl).tolist()
+    ts = _ts_or_closest(smap, bend, tl)
     if args.json:
         print_json({"ts_g": ts, "tl_g": tl, "section_bend_deg": bend})
         return 0
     for j in range(n):
         print(f"s{j + 1}: T_s = {ts[j]:.2f} g  (T_l = {tl[j]:g} g, bend {bend[j]:g} deg)")
     return 0
+
+
+def _ts_or_closest(smap: Any, bend: list[float], tl: list[float]) -> list[float]:
+    """The inverse's T_s; a refusal says, in its one line, the closest T_s the inverse found
+    and the section bends the map gives there (it said only that none was found)."""
+    from bendmap.errors import InfeasibleError
+
+    try:
+        return [float(v) for v in smap.ts_from_section_bend(bend, tl)]
+    except InfeasibleError as exc:
+        best = (exc.closest or {}).get("ts_g")
+        if best is None or not np.all(np.isfinite(best)):
+            raise
+        got = smap.forward(tl, best, errors="nan").section_bend_deg
+        raise InfeasibleError(
+            f"{exc}; closest found: --ts {','.join(f'{v:.0f}' for v in best)} bends the "
+            f"sections {', '.join(f'{v:.1f}' for v in got)} deg (a section bend inside its "
+            "units' onset gaps or past their stops is out of reach: ask another bend or T_l)",
+            reason=exc.reason, closest=exc.closest) from None
 
 
 def _command_sections(args: argparse.Namespace, bend: list[float], tl: list[float]) -> int:

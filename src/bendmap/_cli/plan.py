@@ -103,7 +103,8 @@ def register(subparsers: Any) -> None:
     p.add_argument("--planner", default=None, metavar="NAME",
                    choices=PLANNER_NAMES + SECTIONS_PLANNER_NAMES,
                    help=f"planner: {', '.join(PLANNER_NAMES)} (default algorithm1); with "
-                   f"--sections: {', '.join(SECTIONS_PLANNER_NAMES)} (default sections-warm); "
+                   f"--sections: {', '.join(SECTIONS_PLANNER_NAMES)} (default sections-history, "
+                   "sections-ftl with a MAP.json); "
                    "see --list-planners")
     p.add_argument("--list-planners", action="store_true", help="print the planner names and exit")
     p.add_argument("--sections", type=int, default=None, metavar="S",
@@ -194,6 +195,21 @@ def _check_map_sizes(statics: Any, map_name: str, n_units: int) -> None:
 
 
 _load_statics = statics_map_from_arg
+
+
+def _one_section_map(path: str | None) -> Any:
+    """The statics map of ``path`` (the reference map without one); a multi-section map is
+    refused in one line that says to add ``--sections`` (its schema error said nothing of it)."""
+    if path is None:
+        return _load_statics(None)
+    from bendmap.statics.io_sections import load_any_map
+    from bendmap.statics.sections import SectionsMap
+
+    got = load_any_map(path)
+    if isinstance(got, SectionsMap):
+        raise DataError(f"{path}: a multi-section map ({got.n_sections} sections); plan it with "
+                        f"--sections {got.n_sections}")
+    return got
 
 
 def _figure_bytes(plan: Any, path: Any, fig_path: str) -> bytes:
@@ -296,7 +312,7 @@ def run(args: argparse.Namespace) -> int:
                         f"S, or one of {', '.join(PLANNER_NAMES)}")
     planner = get_planner(args.planner or "algorithm1")
     path = _reference_path(args)
-    statics = _load_statics(ops[0] if ops else None)
+    statics = _one_section_map(ops[0] if ops else None)
     _check_map_sizes(statics, ops[0] if ops else "the reference map", args.units)
     plan = planner(path, statics, n_units=args.units, step_mm=args.step_mm)
     plan, note = _verified(plan, path, args)
