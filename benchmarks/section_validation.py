@@ -29,6 +29,13 @@ each target and the largest trials with their seeds.
 
     python3 benchmarks/section_validation.py --sections 1 4 --seeds 0 1 2 3 4 5 6 7 8 9 \
         --closest --breakdown
+
+``--refine-g G`` / ``--calibration-refine-g G`` (``off``: not refined): the trial twin's and
+the calibration sweeps' increments in which a joint slips redone in sub-increments of at most
+G [gf] (``run_section_validation(refine_g=)``, ``calibrated_sections_map(refine_g=)``; defaults
+``TRIAL_REFINE_G`` and ``CALIBRATION_REFINE_G``, ``docs/multisection.md``, "The twin's
+increments"). ``calibration [s]``: the map's calibration (sweeps and fit, cached within a
+run: the first method of each S pays it); ``time [s]``: each method's trials over the seeds.
 """
 
 from __future__ import annotations
@@ -45,10 +52,21 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 from bendmap.robot import default_robot
 from bendmap.validation.section_breakdown import RatioBreakdown, ratio_breakdown_from_results
 from bendmap.validation.section_calibration import (
+    CALIBRATION_REFINE_G,
     calibrated_sections_map,
     calibrated_sections_release,
 )
-from bendmap.validation.sections import COMMANDED, run_section_validation
+from bendmap.validation.sections import COMMANDED, TRIAL_REFINE_G, run_section_validation
+
+
+def _refine(text: str) -> float | None:
+    """``--refine-g`` value: a sub-increment > 0 [gf], or ``off``."""
+    if text.lower() in ("off", "none"):
+        return None
+    value = float(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"refine_g must be > 0 or 'off', got {text!r}")
+    return value
 
 
 def main() -> None:
@@ -66,27 +84,38 @@ def main() -> None:
                     help="calibration sweeps per T_l level (seeds from --calibration-seed on)")
     ap.add_argument("--breakdown", action="store_true",
                     help="where the composed error goes against 1.5 x S = 1 (needs S = 1)")
+    ap.add_argument("--refine-g", type=_refine, default=TRIAL_REFINE_G,
+                    help="trial twin's sub-increment where a joint slips [gf] or 'off' "
+                         f"(default {TRIAL_REFINE_G})")
+    ap.add_argument("--calibration-refine-g", type=_refine, default=CALIBRATION_REFINE_G,
+                    help="calibration sweeps' sub-increment where a joint slips [gf] or 'off' "
+                         f"(default {CALIBRATION_REFINE_G})")
     args = ap.parse_args()
+    print(f"trial refine_g {args.refine_g}, calibration refine_g {args.calibration_refine_g}\n")
     table: dict[tuple[int, str], dict[str, float]] = {}
     by_seed: dict[tuple[int, str], list] = {}
     per_target: dict[str, dict[int, list]] = {}
     print("| S | method | mean abs. error [deg] | mean % error | max [deg] | points | not "
-          "commanded | mu fitted | time [s] |")
-    print("| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+          "commanded | mu fitted | calibration [s] | time [s] |")
+    print("| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
     for s in args.sections:
         desc = default_robot(s)
         t0 = time.perf_counter()
-        smap = calibrated_sections_map(desc, args.calibration_seed, args.sweeps_per_level)
+        cal = (args.calibration_seed, args.sweeps_per_level, args.calibration_refine_g)
+        smap = calibrated_sections_map(desc, *cal)
         runs = [("composed", "composed", None, False), ("isolated", "isolated", None, False)]
-        rel = calibrated_sections_release(desc, args.calibration_seed, args.sweeps_per_level)
+        rel = calibrated_sections_release(desc, *cal)
+        t_cal = time.perf_counter() - t0
         if args.ramp:
             runs.append(("composed, ramp", "composed", rel, False))
         if args.stuck_tendons:
             runs.append(("composed, ramp, stuck", "composed", rel, True))
         for name, method, release, stuck in runs:
+            t1 = time.perf_counter()
             by_seed[s, name] = [run_section_validation(
                 smap, method, description=desc, seed=seed, release=release,
-                stuck_tendons=stuck, closest=args.closest) for seed in args.seeds]
+                stuck_tendons=stuck, closest=args.closest, refine_g=args.refine_g)
+                for seed in args.seeds]
             rows = [r for res in by_seed[s, name] for r in res.rows]
             ok = [r for r in rows if r.status in COMMANDED]
             n_closest = sum(r.status == "closest" for r in rows)
@@ -98,8 +127,8 @@ def main() -> None:
                 per_target.setdefault(name, {})[s] = rows
             print(f"| {s} | {name} | {a.mean():.2f} | {p.mean():.1f} | {a.max():.2f} | "
                   f"{len(ok)}{f' ({n_closest} closest)' if n_closest else ''} | "
-                  f"{len(rows) - len(ok)} | {smap.mu:.3f} | "
-                  f"{time.perf_counter() - t0:.0f} |", flush=True)
+                  f"{len(rows) - len(ok)} | {smap.mu:.3f} | {t_cal:.1f} | "
+                  f"{time.perf_counter() - t1:.1f} |", flush=True)
     for name in per_target:
         if (1, name) in table and (4, name) in table:
             r1 = table[4, name]["abs"] / table[1, name]["abs"]

@@ -90,3 +90,51 @@ def test_multi_section_tables_bend_both_ways_within_25_deg():
         sweeps_from_columns(_cols() | {"theta_deg": [-12.0] * 10})
     with pytest.raises(DataError, match=r"value -26\.0 is outside -25\.\.25 deg"):
         sweeps_from_columns(neg | {"theta_deg": [-26.0] * 10})
+
+
+#: two sections of two units, one coupling level: six sims, capped at 700 g so that every
+#: stepping turns at the same T_s and the tables' rows pair up one to one
+SMALL = RobotDescription((Section(2, tl_levels_g=(100.0, 300.0)),
+                          Section(2, tl_levels_g=(100.0, 300.0))))
+
+
+def _small(**kw):
+    from bendmap.twin.noise import NOISE_FREE
+    from bendmap.twin.propagation import PropagationParams
+
+    return section_sweeps_from_twin(SMALL, coupling_tl_g=(300.0,), noise=NOISE_FREE,
+                                    propagation=PropagationParams(mu_sd=0.0), seed=0,
+                                    record_every_g=12.0, max_ts_g=700.0, **kw)
+
+
+@pytest.fixture(scope="module")
+def small_steps():
+    return {"coarse": _small(step_g=4.0), "refined": _small(step_g=4.0, refine_g=1.0),
+            "fine": _small(step_g=1.0)}
+
+
+def test_refined_sweeps_record_the_fine_stepping_at_the_coarse_spacing(small_steps):
+    """``refine_g``: the slipping increments redone finely give the curves of a uniformly fine
+    stepping, sampled at the same ``record_every_g``; the plain coarse stepping is off by a
+    fraction of a stair."""
+    coarse, refined, fine = small_steps["coarse"], small_steps["refined"], small_steps["fine"]
+    assert len(refined) == len(fine) == len(coarse)
+    for sw in (coarse, refined):
+        assert np.array_equal(sw.ts_g, fine.ts_g) and np.array_equal(sw.unit, fine.unit)
+        assert np.array_equal(sw.direction, fine.direction)
+    assert refined.theta_deg.max() > 10  # the sections bend through their stairs
+    assert np.max(np.abs(coarse.theta_deg - fine.theta_deg)) > 0.3
+    np.testing.assert_allclose(refined.theta_deg, fine.theta_deg, atol=0.01)
+    # the samples stay every record_every_g of travel
+    bend = (refined.direction == "bend") & (refined.sweep_id == 0)
+    assert set(np.round(np.diff(np.unique(refined.host_time_s[bend])) * 10.0, 6)) == {12.0}
+
+
+def test_refine_is_off_by_default_and_checked(small_steps):
+    off = _small(step_g=4.0, refine_g=None)
+    assert np.array_equal(off.theta_deg, small_steps["coarse"].theta_deg)
+    assert not np.array_equal(off.theta_deg, small_steps["refined"].theta_deg)
+    for bad in (0.0, -1.0, 5.0):
+        with pytest.raises(DataError, match=r"refine_g must be in \(0, step_g = 4\] g \(or "
+                                            rf"None\), got {bad!r}"):
+            _small(step_g=4.0, refine_g=bad)

@@ -27,3 +27,15 @@ def test_calibration_sweeps_hold_several_sweeps_per_level():
     with pytest.raises(DataError, match=r"n_sweeps=0: sweeps per level must be an integer in "
                                         r"1\.\.20"):
         calibration_sweeps(desc, n_sweeps=0)
+
+
+def test_calibration_sweeps_pass_their_refinement_to_the_sweeps():
+    """``refine_g`` reaches the sweep generator (None: its plain increments)."""
+    from bendmap.twin.section_sweeps import section_sweeps_from_twin
+
+    desc = default_robot(1)
+    refined = calibration_sweeps(desc, seed=5, refine_g=1.0)
+    assert np.array_equal(refined.theta_deg,
+                          section_sweeps_from_twin(desc, seed=5, refine_g=1.0).theta_deg)
+    plain = section_sweeps_from_twin(desc, seed=5)
+    assert len(refined) != len(plain) or not np.array_equal(refined.theta_deg, plain.theta_deg)

@@ -113,6 +113,30 @@ def test_composed_along_the_ramp_with_stuck_tendons(sections2, sections2_release
     assert res.summary()["mean_abs_error_deg"] < 2.5
 
 
+def test_the_trial_twin_refines_its_slipping_increments(sections2):
+    """``refine_g``: the trials' twin redoes the increments in which a joint slips in
+    sub-increments, so a noise-free trial lands where a uniformly fine stepping of the same
+    command lands (its plain 2 g increments are off by a fraction of a stair); ``meta`` says
+    which."""
+    from bendmap.twin.propagation import PropagationParams
+    from bendmap.twin.section_robot import MultiSectionTwin
+
+    robot, smap = sections2
+    res = {r: run_section_validation(smap, "composed", description=robot, targets=TARGETS,
+                                     seed=3, noise_free=True, refine_g=r) for r in (None, 0.25)}
+    assert [r.ts_g for r in res[0.25].rows] == [r.ts_g for r in res[None].rows]
+    fine = []
+    for i, t in enumerate(TARGETS):
+        twin = MultiSectionTwin(robot, propagation=PropagationParams(mu_sd=0.0), step_g=0.25)
+        twin.apply(t.tl_g, t.tl_g)
+        twin.relax()
+        twin.apply(t.tl_g, [r.ts_g for r in res[None].rows if r.target == i])
+        fine += twin.section_bend_deg()
+    np.testing.assert_allclose([r.bend_measured_deg for r in res[0.25].rows], fine, atol=0.1)
+    assert np.max(np.abs([r.bend_measured_deg for r in res[None].rows] - np.array(fine))) > 0.5
+    assert res[0.25].meta["refine_g"] == 0.25 and res[None].meta["refine_g"] is None
+
+
 def test_the_grids_s_bend_is_reached_on_three_sections(sections3):
     """Target 4's T_l was chosen so the composed maps reach the S-bend: on the noise-free
     three-section test map the composed inverse reaches it (the T_l before, 1000, 200, 200 g,

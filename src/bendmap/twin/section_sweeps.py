@@ -12,9 +12,15 @@ Two experiments, run together as one batch of simulated robots (``docs/multisect
   tension propagation of the composed map (:mod:`bendmap.statics.sections`).
 
 Samples are taken every ``record_every_g`` of T_s travel through the twin's sensor models.
+T_s moves in increments of ``step_g``; with ``refine_g`` an increment in which a joint of a
+robot slips is redone for that robot in sub-increments of at most ``refine_g``, as
+:func:`bendmap.twin.multisection.move_sections` does, so that its slips break within
+``refine_g`` of their thresholds (``docs/multisection.md``, "The twin's increments").
 """
 
 from __future__ import annotations
+
+from dataclasses import fields, replace
 
 import numpy as np
 
@@ -24,7 +30,14 @@ from bendmap.robot import RobotDescription
 from bendmap.sweeps.columns import sweeps_from_columns
 from bendmap.sweeps.table import Sweeps
 from bendmap.twin.generate import REFERENCE_SEED
-from bendmap.twin.multisection import SectionState, joints_from_description, relaxed_state, step_sections
+from bendmap.twin.multisection import (
+    SectionJoints,
+    SectionState,
+    joints_from_description,
+    move_sections,
+    relaxed_state,
+    step_sections,
+)
 from bendmap.twin.noise import DEFAULT_NOISE, NoiseModel, force_readings_g, theta_readings_deg
 from bendmap.twin.params import TwinParams
 from bendmap.twin.propagation import PropagationParams
@@ -51,6 +64,40 @@ def _plan(desc: RobotDescription, coupling_tl_g: tuple[float, ...], bias_g: floa
     return sims
 
 
+def _joints_of_rows(joints: SectionJoints, rows: np.ndarray) -> SectionJoints:
+    """The joints of the robots ``rows`` of a batch (their scatter and ``mu`` kept)."""
+    jsets = []
+    for j, js in enumerate(joints.jsets):
+        n = joints.layout.units_per_section[j]
+        idx = (rows[:, None] * n + np.arange(n)).ravel()
+        per_joint = {f.name: getattr(js, f.name)[idx] for f in fields(js)
+                     if isinstance(getattr(js, f.name), np.ndarray)}
+        jsets.append(replace(js, **per_joint))
+    return SectionJoints(joints.layout, tuple(jsets), joints.mu[rows], len(rows))
+
+
+def _state_of_rows(state: SectionState, rows: np.ndarray) -> SectionState:
+    return SectionState(**{k: getattr(state, k)[rows] for k in _STATE_FIELDS})
+
+
+def _refined_step(joints: SectionJoints, before: SectionState, after: SectionState,
+                  clamp: np.ndarray, refine_g: float) -> SectionState:
+    """``after`` (one increment from ``before``) with every robot in which a joint slipped
+    moved again from ``before`` in sub-increments of at most ``refine_g``."""
+    rows = np.flatnonzero(after.slipped.any(1))
+    if not len(rows):
+        return after
+    sub = move_sections(_joints_of_rows(joints, rows), _state_of_rows(before, rows),
+                        after.act_g[rows], step_g=refine_g, clamp=clamp[rows])
+    out = {k: getattr(after, k).copy() for k in _STATE_FIELDS}
+    for k in _STATE_FIELDS:
+        out[k][rows] = getattr(sub, k)
+    return SectionState(**out)
+
+
+_STATE_FIELDS = tuple(f.name for f in fields(SectionState))
+
+
 def section_sweeps_from_twin(desc: RobotDescription, params: TwinParams | None = None, *,
                              propagation: PropagationParams | None = None,
                              noise: NoiseModel = DEFAULT_NOISE, seed: int = REFERENCE_SEED,
@@ -58,14 +105,21 @@ def section_sweeps_from_twin(desc: RobotDescription, params: TwinParams | None =
                              coupling_tl_g: tuple[float, ...] = COUPLING_TL_G,
                              coupling_bias_g: float = COUPLING_BIAS_G,
                              record_every_g: float = 6.0, step_g: float = 2.0,
-                             max_ts_g: float = 12000.0, overtravel_g: float = 30.0) -> Sweeps:
+                             max_ts_g: float = 12000.0, overtravel_g: float = 30.0,
+                             refine_g: float | None = None) -> Sweeps:
     """Simulate both experiments and return one multi-section sweep table.
 
     Parameters as :func:`bendmap.twin.generate.sweeps_from_twin` (tensions [gf]); ``seed``
     fixes the trial scatter and the sensor noise (the same seed gives the same table).
+    ``refine_g`` (default None: every increment of ``step_g`` as it is): an increment in which
+    a joint of a robot slips is redone for that robot in sub-increments of at most
+    ``refine_g`` [gf] (module docstring); the samples stay every ``record_every_g``.
     """
     if step_g <= 0 or record_every_g < step_g:
         raise DataError(f"need 0 < step_g <= record_every_g, got {step_g!r}, {record_every_g!r}")
+    if refine_g is not None and not 0 < refine_g <= step_g:
+        raise DataError(f"refine_g must be in (0, step_g = {step_g:g}] g (or None), "
+                        f"got {refine_g!r}")
     sims = _plan(desc, tuple(coupling_tl_g), float(coupling_bias_g), tuple(experiments))
     rng = np.random.default_rng(seed)
     b, n_sec = len(sims), desc.n_sections
@@ -116,7 +170,8 @@ def section_sweeps_from_twin(desc: RobotDescription, params: TwinParams | None =
         act = act.copy()
         act[np.arange(b), drive, 1] = ts
         travel += np.where(phase < 2, step_g, 0.0)
-        state = step_sections(joints, state, act, clamp)
+        new = step_sections(joints, state, act, clamp)
+        state = new if refine_g is None else _refined_step(joints, state, new, clamp, refine_g)
         at_stop = np.where(own, np.abs(state.theta_deg) >= max_deg - 1e-9, True).all(1)
         past = np.where(up & at_stop, np.maximum(past, 0.0) + step_g, past)
         turn = up & ((past > overtravel_g) | (ts >= max_ts_g))

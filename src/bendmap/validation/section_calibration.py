@@ -16,29 +16,39 @@ from bendmap.statics.section_release import SectionsRelease, sections_release_fr
 from bendmap.statics.sections import SectionsMap, sections_map_from_sweeps
 from bendmap.sweeps.table import Sweeps
 
-__all__ = ["calibrated_sections_map", "calibrated_sections_release", "calibration_sweeps"]
+__all__ = ["CALIBRATION_REFINE_G", "calibrated_sections_map", "calibrated_sections_release",
+           "calibration_sweeps"]
+
+
+#: Sub-increment [gf] of the calibration sweeps' increments in which a joint slips
+#: (``section_sweeps_from_twin(refine_g=)``; None: the sweeps' plain 2 g increments).
+CALIBRATION_REFINE_G: float | None = None
 
 
 def calibrated_sections_map(description: RobotDescription, seed: int | None = None,
-                            n_sweeps: int = 1) -> SectionsMap:
+                            n_sweeps: int = 1, refine_g: float | None = CALIBRATION_REFINE_G
+                            ) -> SectionsMap:
     """The composed map of ``description``, calibrated from simulated sweeps of the twin
     (default noise and scatter; ``seed`` default: the reference dataset's; ``n_sweeps`` sweeps
-    per level, :func:`calibration_sweeps`), cached."""
-    return _calibrated(description, seed, n_sweeps)[0]
+    per level and ``refine_g``, :func:`calibration_sweeps`), cached."""
+    return _calibrated(description, seed, n_sweeps, refine_g)[0]
 
 
 def calibrated_sections_release(description: RobotDescription, seed: int | None = None,
-                                n_sweeps: int = 1) -> SectionsRelease:
+                                n_sweeps: int = 1, refine_g: float | None = CALIBRATION_REFINE_G
+                                ) -> SectionsRelease:
     """:func:`calibrated_sections_map` with the releasing branches of the same sweeps."""
-    return _calibrated(description, seed, n_sweeps)[1]
+    return _calibrated(description, seed, n_sweeps, refine_g)[1]
 
 
 def calibration_sweeps(description: RobotDescription, seed: int | None = None,
-                       n_sweeps: int = 1) -> Sweeps:
+                       n_sweeps: int = 1, refine_g: float | None = CALIBRATION_REFINE_G
+                       ) -> Sweeps:
     """The calibration sweeps of ``description``: ``n_sweeps`` runs of both experiments
     (:func:`~bendmap.twin.section_sweeps.section_sweeps_from_twin`, seeds ``seed``,
-    ``seed + 1``, ..., default the reference dataset's) in one table, every run's sweep ids
-    after the previous run's, so that every T_l level holds ``n_sweeps`` sweeps."""
+    ``seed + 1``, ..., default the reference dataset's; its increments refined to ``refine_g``
+    where a joint slips, None: not refined) in one table, every run's sweep ids after the
+    previous run's, so that every T_l level holds ``n_sweeps`` sweeps."""
     from bendmap.sweeps.table import concat_sweeps
     from bendmap.twin.generate import REFERENCE_SEED
     from bendmap.twin.section_sweeps import section_sweeps_from_twin
@@ -48,7 +58,7 @@ def calibration_sweeps(description: RobotDescription, seed: int | None = None,
     first = REFERENCE_SEED if seed is None else int(seed)
     parts, offset = [], 0
     for k in range(n_sweeps):
-        sw = section_sweeps_from_twin(description, seed=first + k)
+        sw = section_sweeps_from_twin(description, seed=first + k, refine_g=refine_g)
         ids = sw.sweep_id - sw.sweep_id.min() + offset
         offset = int(ids.max()) + 1
         parts.append(replace(sw, sweep_id=ids))
@@ -56,8 +66,8 @@ def calibration_sweeps(description: RobotDescription, seed: int | None = None,
 
 
 @lru_cache(maxsize=8)
-def _calibrated(description: RobotDescription, seed: int | None, n_sweeps: int
-                ) -> tuple[SectionsMap, SectionsRelease]:
-    sweeps = calibration_sweeps(description, seed, n_sweeps)
+def _calibrated(description: RobotDescription, seed: int | None, n_sweeps: int,
+                refine_g: float | None) -> tuple[SectionsMap, SectionsRelease]:
+    sweeps = calibration_sweeps(description, seed, n_sweeps, refine_g)
     smap = sections_map_from_sweeps(sweeps, description.hole_radius_mm)
     return smap, sections_release_from_sweeps(sweeps, smap)

@@ -42,7 +42,7 @@ from bendmap.validation.section_targets import SectionTarget, targets_for
 
 __all__ = ["SECTION_METHODS", "SectionValidationRow", "SectionValidationResult", "ts_for_target",
            "run_section_validation", "check_section_method", "SOLVE_TOL_DEG", "RAMP_SUB_STEPS",
-           "COMMANDED"]
+           "COMMANDED", "TRIAL_REFINE_G"]
 
 #: Methods accepted by ``bendmap validate --sections S --method``.
 SECTION_METHODS: tuple[str, ...] = ("composed", "isolated")
@@ -54,6 +54,9 @@ SOLVE_TOL_DEG = 0.05
 RAMP_SUB_STEPS = 8
 #: Row statuses the averages count: commanded as solved, or at the best T_s found.
 COMMANDED: tuple[str, ...] = ("ok", "closest")
+#: Sub-increment [gf] of the trial twin's increments in which a joint slips
+#: (``MultiSectionTwin(refine_g=)``; None: its plain 2 g increments).
+TRIAL_REFINE_G: float | None = None
 
 
 def check_section_method(method: str) -> str:
@@ -166,11 +169,13 @@ def run_section_validation(smap: SectionsMap, method: str, *,
                            targets: Sequence[SectionTarget] | None = None, seed: int = 0,
                            noise_free: bool = False, window_samples: int = 20,
                            robot_name: str = "twin", release: SectionsRelease | None = None,
-                           stuck_tendons: bool = False, closest: bool = False
-                           ) -> SectionValidationResult:
+                           stuck_tendons: bool = False, closest: bool = False,
+                           refine_g: float | None = TRIAL_REFINE_G) -> SectionValidationResult:
     """Run ``method`` on a fresh seeded twin per target (module docstring); ``release``:
     ``composed`` commands by the ramp-aware commander (:func:`ts_for_target`, with
-    ``stuck_tendons``); ``closest``: a refused target at the best T_s found."""
+    ``stuck_tendons``); ``closest``: a refused target at the best T_s found; ``refine_g``:
+    the twin's increments in which a joint slips redone in sub-increments of at most that
+    [gf] (:class:`~bendmap.twin.section_robot.MultiSectionTwin`; None: not refined)."""
     from bendmap.twin.noise import DEFAULT_NOISE, NOISE_FREE
     from bendmap.twin.propagation import PropagationParams
     from bendmap.twin.section_robot import MultiSectionTwin
@@ -195,7 +200,7 @@ def run_section_validation(smap: SectionsMap, method: str, *,
         measured = np.full(len(tl), np.nan)
         if status in COMMANDED:
             twin = MultiSectionTwin(desc, propagation=prop, noise=noise,
-                                    seed=_target_seed(seed, i))
+                                    seed=_target_seed(seed, i), refine_g=refine_g)
             twin.apply(tgt.tl_g, tgt.tl_g)
             twin.relax()
             twin.apply(tgt.tl_g, ts.tolist())
@@ -207,7 +212,8 @@ def run_section_validation(smap: SectionsMap, method: str, *,
                                              float(measured[j]), float(err),
                                              float(100 * err / abs(b)), status))
     meta: dict[str, Any] = {"seed": seed, "noise_free": bool(noise_free),
-                            "window_samples": window_samples, "mu": smap.mu}
+                            "window_samples": window_samples, "mu": smap.mu,
+                            "refine_g": refine_g}
     if release is not None and method == "composed":
         meta["composed_command"] = "ramp, stuck tendons" if stuck_tendons else "ramp"
     if closest:
