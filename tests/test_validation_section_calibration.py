@@ -30,12 +30,16 @@ def test_calibration_sweeps_hold_several_sweeps_per_level():
 
 
 def test_calibration_sweeps_pass_their_refinement_to_the_sweeps():
-    """``refine_g`` reaches the sweep generator (None: its plain increments)."""
+    """``refine_g`` reaches the sweep generator; the default (``CALIBRATION_REFINE_G``, None)
+    is the generator's plain increments."""
     from bendmap.twin.section_sweeps import section_sweeps_from_twin
+    from bendmap.validation.section_calibration import CALIBRATION_REFINE_G
 
     desc = default_robot(1)
     refined = calibration_sweeps(desc, seed=5, refine_g=1.0)
     assert np.array_equal(refined.theta_deg,
                           section_sweeps_from_twin(desc, seed=5, refine_g=1.0).theta_deg)
-    plain = section_sweeps_from_twin(desc, seed=5)
+    plain = calibration_sweeps(desc, seed=5)
+    assert CALIBRATION_REFINE_G is None
+    assert np.array_equal(plain.theta_deg, section_sweeps_from_twin(desc, seed=5).theta_deg)
     assert len(refined) != len(plain) or not np.array_equal(refined.theta_deg, plain.theta_deg)

@@ -14,7 +14,7 @@ from bendmap.validation.section_io import (
     write_section_result,
 )
 from bendmap.validation.section_targets import SECTION_TARGETS, SectionTarget, targets_for
-from bendmap.validation.sections import run_section_validation, ts_for_target
+from bendmap.validation.sections import TRIAL_REFINE_G, run_section_validation, ts_for_target
 
 #: coupled targets: the distal tendons' load bends the proximal section too
 TARGETS = (SectionTarget((20.0, 20.0), (200.0, 200.0)), SectionTarget((30.0, 25.0), (200.0, 200.0)),
@@ -135,6 +135,9 @@ def test_the_trial_twin_refines_its_slipping_increments(sections2):
     np.testing.assert_allclose([r.bend_measured_deg for r in res[0.25].rows], fine, atol=0.1)
     assert np.max(np.abs([r.bend_measured_deg for r in res[None].rows] - np.array(fine))) > 0.5
     assert res[0.25].meta["refine_g"] == 0.25 and res[None].meta["refine_g"] is None
+    default = run_section_validation(smap, "composed", description=robot, targets=TARGETS,
+                                     seed=3, noise_free=True)
+    assert TRIAL_REFINE_G is None and default == res[None]  # opt-in: the plain 2 g twin
 
 
 def test_the_grids_s_bend_is_reached_on_three_sections(sections3):
