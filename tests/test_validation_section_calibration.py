@@ -32,10 +32,11 @@ def test_calibration_sweeps_hold_several_sweeps_per_level():
 def test_calibration_sweeps_pass_their_refinement_to_the_sweeps():
     """``refine_g`` reaches the sweep generator; the default (``CALIBRATION_REFINE_G``, None)
     is the generator's plain increments."""
+    from bendmap.robot import RobotDescription, Section
     from bendmap.twin.section_sweeps import section_sweeps_from_twin
     from bendmap.validation.section_calibration import CALIBRATION_REFINE_G
 
-    desc = default_robot(1)
+    desc = RobotDescription((Section(2, tl_levels_g=(100.0, 300.0)),))  # small: 2 sweeps
     refined = calibration_sweeps(desc, seed=5, refine_g=1.0)
     assert np.array_equal(refined.theta_deg,
                           section_sweeps_from_twin(desc, seed=5, refine_g=1.0).theta_deg)
