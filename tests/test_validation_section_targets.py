@@ -91,3 +91,20 @@ def test_a_bad_section_grid_file_is_refused_naming_the_line_and_value(tmp_path, 
         targets_from_csv(path, 2)
     assert str(exc.value).startswith(str(path))
     assert message in str(exc.value)
+
+
+def test_a_scaled_grid_past_the_bend_range_is_refused_naming_the_robot_and_the_way_out():
+    """Sections of five paper units scale target 3's 40 deg to 66.7 deg, past the -60..60 deg
+    of a section target: the refusal names the robot, the section, the target and
+    --section-grid (it was SectionTarget's message, which named none of them)."""
+    from bendmap.errors import DataError
+    from bendmap.robot import RobotDescription, Section
+    from bendmap.validation.section_targets import targets_for_robot
+
+    desc = RobotDescription(tuple(Section(5) for _ in range(4)), name="four of five")
+    with pytest.raises(DataError, match=r"robot 'four of five': the documented section grid "
+                                        r"scaled to its sections' reach asks 66\.7 deg of "
+                                        r"section 4 in target 3 .*--section-grid GRID\.csv"):
+        targets_for_robot(desc)
+    assert max(abs(b) for t in targets_for_robot(RobotDescription(
+        tuple(Section(4) for _ in range(4)))) for b in t.section_bend_deg) == 53.3

@@ -91,9 +91,17 @@ def targets_for_robot(description: RobotDescription,
     base = targets_for(description.n_sections, targets)
     ref = 3 * PAPER_UNIT.max_bend_deg
     scale = [s.n_units * s.unit.max_bend_deg / ref for s in description.sections]
-    return tuple(SectionTarget(tuple(b if k == 1.0 else round(b * k, 1)
-                                     for b, k in zip(t.section_bend_deg, scale, strict=True)),
-                               t.tl_g) for t in base)
+    bends = [tuple(b if k == 1.0 else round(b * k, 1)
+                   for b, k in zip(t.section_bend_deg, scale, strict=True)) for t in base]
+    for i, bs in enumerate(bends):
+        for j, b in enumerate(bs):
+            if not 0 < abs(b) <= 60:
+                raise DataError(
+                    f"robot {description.name!r}: the documented section grid scaled to its "
+                    f"sections' reach asks {b:g} deg of section {j + 1} in target {i} (a "
+                    f"section bend must be in -60..60 deg, not 0); give a grid of its own with "
+                    "--section-grid GRID.csv (targets_from_csv)")
+    return tuple(SectionTarget(bs, t.tl_g) for bs, t in zip(bends, base, strict=True))
 
 
 def targets_from_csv(path: str | os.PathLike[str], n_sections: int
