@@ -70,6 +70,8 @@ def test_a_section_grid_file_reads_back_the_grid_it_was_written_from(tmp_path):
      "line 2: column section: '3' must be an integer in 1..2"),
     ("target,section,section_bend_deg,tl_g\n-1,1,20,200\n",
      "line 2: column target: '-1' must be an integer in 0..1000000"),
+    ("target,section,section_bend_deg,tl_g\n0,\u00b2,20,200\n",
+     "line 2: column section: '\u00b2' must be an integer in 1..2"),
     ("target,section,section_bend_deg,tl_g\n0,1,abc,200\n",
      "line 2: column section_bend_deg: not a number: 'abc'"),
     ("target,section,section_bend_deg,tl_g\n0,1,0,200\n",

@@ -127,7 +127,7 @@ def targets_from_csv(path: str | os.PathLike[str], n_sections: int
         ids = {}
         for col, lo, hi in (("target", 0, 10**6), ("section", 1, n)):
             raw = rec[col]
-            if not raw.isdigit() or not lo <= int(raw) <= hi:
+            if not (raw.isascii() and raw.isdigit()) or not lo <= int(raw) <= hi:
                 raise DataError(f"{name}: line {lineno}: column {col}: {raw!r} must be an "
                                 f"integer in {lo}..{hi}")
             ids[col] = int(raw)
