@@ -44,3 +44,25 @@ def test_calibration_sweeps_pass_their_refinement_to_the_sweeps():
     assert CALIBRATION_REFINE_G is None
     assert np.array_equal(plain.theta_deg, section_sweeps_from_twin(desc, seed=5).theta_deg)
     assert len(refined) != len(plain) or not np.array_equal(refined.theta_deg, plain.theta_deg)
+
+
+def test_the_calibration_cache_keeps_refined_and_plain_maps_apart():
+    """``refine_g`` is part of the cache key: asked after the plain map of the same robot and
+    seed, the refined map is the fit of the refined sweeps (not the plain map served again)."""
+    from bendmap.robot import RobotDescription, Section
+    from bendmap.statics.sections import sections_map_from_sweeps
+    from bendmap.validation.section_calibration import (
+        calibrated_sections_map,
+        calibrated_sections_release,
+    )
+
+    desc = RobotDescription((Section(2, tl_levels_g=(100.0, 300.0)),))
+    plain = calibrated_sections_map(desc, seed=5)
+    refined = calibrated_sections_map(desc, seed=5, refine_g=1.0)
+    assert refined is not plain
+    assert calibrated_sections_map(desc, seed=5, refine_g=1.0) is refined
+    assert calibrated_sections_release(desc, seed=5, refine_g=1.0).smap is refined
+    want = sections_map_from_sweeps(calibration_sweeps(desc, seed=5, refine_g=1.0),
+                                    desc.hole_radius_mm)
+    ts = [m.ts_from_section_bend([15.0], [200.0])[0] for m in (plain, refined, want)]
+    assert ts[1] == ts[2] and ts[0] != ts[1]
