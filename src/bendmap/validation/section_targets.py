@@ -108,7 +108,9 @@ def targets_from_csv(path: str | os.PathLike[str], n_sections: int
                      ) -> tuple[SectionTarget, ...]:
     """A section grid from a CSV file of :data:`GRID_COLUMNS` (``#`` lines are comments): one
     row per target and section, every target naming each section 1 .. ``n_sections`` once.
-    Targets keep the order of their first row. Errors name the file, line, column and value."""
+    Targets keep the order of their first row; the file's ``target`` ids only group the rows
+    (the validation numbers the targets 0, 1, .. in that order). Errors name the file, line,
+    column and value."""
     from bendmap.fileio import finite_cell, read_numbered_rows
 
     n = check_n_sections(n_sections)
