@@ -74,8 +74,13 @@ def _grid_ts(smap: SectionsMap, n_sections: int) -> np.ndarray:
 
 
 def _off(bends: np.ndarray, ref: np.ndarray) -> str:
+    """Rows off by more than OFF_DEG, the largest difference, and how many rows have no angle
+    on either side (a target neither commanded nor at a closest point), never a silent NaN."""
     d = np.abs(bends - ref)
-    return f"{int((d > OFF_DEG).sum())} of {len(d)} rows off > {OFF_DEG} deg, max {d.max():.2f}"
+    ok = np.isfinite(d)
+    big = f"{np.max(d[ok]):.2f}" if ok.any() else "-"
+    return (f"{int((d[ok] > OFF_DEG).sum())} of {int(ok.sum())} rows off > {OFF_DEG} deg, max "
+            f"{big}" + (f" ({int((~ok).sum())} rows without an angle)" if not ok.all() else ""))
 
 
 def main() -> None:
@@ -117,7 +122,10 @@ def main() -> None:
         line = f"  {r} against {ref}: {_off(bends[r], bends[ref])}"
         if ts:
             d = np.abs(ts[r] - ts[ref])
-            line += f"; T_s max {d.max():.1f} g, mean {d.mean():.1f} g"
+            ok = np.isfinite(d)
+            line += (f"; T_s max {np.max(d[ok]):.1f} g, mean {np.mean(d[ok]):.1f} g"
+                     if ok.any() else "; T_s: none to compare") + \
+                ("" if ok.all() else f" ({int((~ok).sum())} without a T_s)")
         print(line)
 
 

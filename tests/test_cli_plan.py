@@ -358,3 +358,20 @@ def test_plan_help_names_the_sections_planners_defaults(capsys):
     text = re.sub(r"-\s+", "-", " ".join(capsys.readouterr().out.split()))  # argparse wraps at "-"
     assert f"(default {DEFAULT_SECTIONS_PLANNER}, {DEFAULT_SECTIONS_PLANNER_WITH_MAP} with a " \
            "MAP.json)" in text
+
+
+def test_plan_sections_refuses_a_map_of_other_tendon_arms(sections2, tmp_path, capsys):
+    """Sections of three units but other arms passed the units check and were planned with
+    the default robot's geometry: refused in one line naming the arms."""
+    import dataclasses
+
+    from bendmap.statics.io_sections import save_sections_map
+
+    smap = dataclasses.replace(sections2[1], arm_mm=(7.0, 6.5))
+    path = tmp_path / "arms.json"
+    save_sections_map(smap, path)
+    assert main(["plan", "--sections", "2", str(path), "--arc-radius", "70", "--no-twin"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"bendmap plan: error: {path}: a map of tendon arms 7, 6.5 mm; bendmap "
+                          "plan --sections 2 plans the default robot (arms 8.5, 8.36799 mm)")
+    assert err.count("\n") == 1

@@ -87,3 +87,17 @@ def test_simulate_sections_refuses_the_options_it_ignored(argv, message, tmp_pat
                  *argv]) == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1 and not out.exists()
+
+
+@pytest.mark.parametrize("robot", [["--units", "1"], ["--sections", "1"]])
+@pytest.mark.parametrize("value", ["0", "nan", "-6", "1000", "six"])
+def test_simulate_record_every_out_of_range_is_one_line(capsys, tmp_path, robot, value):
+    """--record-every nan was a traceback for sections; 0 named the twin's step_g."""
+    with pytest.raises(SystemExit) as exc:  # an argparse type: the parser exits
+        main(["simulate", *robot, "--record-every", value, "-o", str(tmp_path / "x.csv")])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert f"--record-every: T_s travel between samples must be a number in 1..500 g, got " \
+           f"{value!r}" in err
+    assert not (tmp_path / "x.csv").exists()

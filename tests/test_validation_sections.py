@@ -214,3 +214,22 @@ def test_a_refusal_without_one_finite_t_s_per_section_stays_refused():
     ts, status = _refused(full, 2, True)
     assert status == "closest" and ts.tolist() == [900.0, 700.0]
     assert _refused(full, 2, False)[1] == "infeasible"
+
+
+def test_without_targets_the_grid_is_the_documented_one_scaled_to_the_robot(sections2):
+    """targets=None: the documented grid scaled to the robot's sections, as the command line
+    runs it (a robot of other units got the unscaled grid from the library)."""
+    import dataclasses
+
+    from bendmap.robot import RobotDescription
+    from bendmap.validation.section_targets import targets_for, targets_for_robot
+
+    robot, smap = sections2
+    short = RobotDescription(tuple(dataclasses.replace(
+        s, unit=dataclasses.replace(s.unit, max_bend_deg=15.0)) for s in robot.sections))
+    grid = targets_for_robot(short)
+    assert grid != targets_for(2)
+    res = run_section_validation(smap, "isolated", description=short, seed=0, noise_free=True)
+    got = sorted({(r.target, r.section, r.bend_target_deg) for r in res.rows})
+    assert got == sorted((i, j + 1, b) for i, t in enumerate(grid)
+                         for j, b in enumerate(t.section_bend_deg))

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+import numpy as np
+
 from bendmap._cli._common import print_json
 from bendmap.errors import DataError
 
@@ -34,10 +36,26 @@ def section_figure_bytes(desc: Any, path: Any, plan: Any, fig_path: str) -> byte
     return figure_bytes(axes[0].figure, suffix, dpi=150)
 
 
+#: How far a MAP.json's tendon arms may lie from the default robot's and still be planned
+#: with the default robot's geometry [mm] (an arm written to two decimals passes).
+ARM_TOL_MM = 0.01
+
+
 def _check_default_robot(map_path: str, smap: Any, desc: Any) -> None:
     """Refuse a MAP.json whose sections are not those of ``desc`` (``default_robot(S)``: the
-    command line plans only the default robot, whose geometry the map file does not hold)."""
-    k = tuple(getattr(smap, "smap", smap).units_per_section)
+    command line plans only the default robot, whose geometry the map file does not hold): other
+    units per section, or tendon arms more than :data:`ARM_TOL_MM` from the robot's."""
+    m = getattr(smap, "smap", smap)
+    k, arms = tuple(m.units_per_section), tuple(m.arm_mm)
+    if k == tuple(desc.units_per_section) and not np.allclose(arms, desc.hole_radius_mm,
+                                                               rtol=0, atol=ARM_TOL_MM):
+        raise DataError(
+            f"{map_path}: a map of tendon arms {', '.join(f'{a:g}' for a in arms)} mm; bendmap "
+            f"plan --sections {desc.n_sections} plans the default robot (arms "
+            f"{', '.join(f'{a:g}' for a in desc.hole_radius_mm)} mm) and takes no ROBOT.toml: "
+            "plan a robot of your own from Python, bendmap.planning.sections_registry."
+            "plan_sections(planner, path, load_sections_map(MAP.json), "
+            "load_robot_file(ROBOT.toml))")
     if k != tuple(desc.units_per_section):
         raise DataError(
             f"{map_path}: a map of sections of {','.join(map(str, k))} units; bendmap plan "

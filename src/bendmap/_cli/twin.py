@@ -14,6 +14,20 @@ from bendmap._cli._common import add_out, add_units, floats_from_text, print_jso
 from bendmap.errors import DataError
 
 
+def _record_every(text: str) -> float:
+    """``--record-every G``: T_s travel between samples, a number in 1..500 g (an argparse
+    ``type``; it was checked deep in the twin, as the increment ``step_g``, or not at all)."""
+    import math
+
+    try:
+        v = float(text)
+    except ValueError:
+        v = math.nan
+    if not (math.isfinite(v) and 1.0 <= v <= 500.0):
+        raise argparse.ArgumentTypeError(f"T_s travel between samples must be a number in "
+                                         f"1..500 g, got {text!r}")
+    return v
+
 def register(subparsers: Any) -> None:
     """Add the ``simulate`` and ``twin`` parsers."""
     s = subparsers.add_parser(
@@ -34,8 +48,8 @@ def register(subparsers: Any) -> None:
                    "scatter of the validation twins (default: default)")
     s.add_argument("--noise-scale", type=float, default=1.0, metavar="X",
                    help="multiply every noise level (default 1)")
-    s.add_argument("--record-every", type=float, default=6.0, metavar="G",
-                   help="T_s travel between samples [g] (default 6)")
+    s.add_argument("--record-every", type=_record_every, default=6.0, metavar="G",
+                   help="T_s travel between samples [g], 1..500 (default 6)")
     s.add_argument("--params", metavar="PARAMS.json",
                    help="twin parameters (default: shipped; one section only)")
     s.add_argument("--sections", type=int, default=None, metavar="S",

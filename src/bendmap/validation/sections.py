@@ -38,7 +38,7 @@ from bendmap.robot import RobotDescription, default_robot
 from bendmap.statics.section_commander import SectionsState, command_from_state
 from bendmap.statics.section_release import SectionsRelease
 from bendmap.statics.sections import SectionsMap
-from bendmap.validation.section_targets import SectionTarget, targets_for
+from bendmap.validation.section_targets import SectionTarget, targets_for_robot
 
 __all__ = ["SECTION_METHODS", "SectionValidationRow", "SectionValidationResult", "ts_for_target",
            "run_section_validation", "check_section_method", "SOLVE_TOL_DEG", "RAMP_SUB_STEPS",
@@ -173,7 +173,9 @@ def run_section_validation(smap: SectionsMap, method: str, *,
                            refine_g: float | None = TRIAL_REFINE_G) -> SectionValidationResult:
     """Run ``method`` on a fresh seeded twin per target (module docstring); ``release``:
     ``composed`` commands by the ramp-aware commander (:func:`ts_for_target`, with
-    ``stuck_tendons``); ``closest``: a refused target at the best T_s found; ``refine_g``:
+    ``stuck_tendons``); ``targets``: default the documented grid scaled to the robot's
+    sections (:func:`~bendmap.validation.section_targets.targets_for_robot`; the default
+    robot's grid exactly); ``closest``: a refused target at the best T_s found; ``refine_g``:
     the twin's increments in which a joint slips redone in sub-increments of at most that
     [gf] (:class:`~bendmap.twin.section_robot.MultiSectionTwin`; None: not refined)."""
     from bendmap.twin.noise import DEFAULT_NOISE, NOISE_FREE
@@ -186,7 +188,7 @@ def run_section_validation(smap: SectionsMap, method: str, *,
     if desc.units_per_section != smap.units_per_section:
         raise DataError(f"map of sections {smap.units_per_section} for a robot of "
                         f"{desc.units_per_section} units per section")
-    grid = targets_for(desc.n_sections) if targets is None else tuple(targets)
+    grid = targets_for_robot(desc) if targets is None else tuple(targets)
     noise = NOISE_FREE if noise_free else DEFAULT_NOISE
     prop = PropagationParams(mu_sd=0.0) if noise_free else None
     starts = np.cumsum((0,) + desc.units_per_section)[:-1]
