@@ -8,8 +8,11 @@ The maps are fitted from twin sweeps once and cached (``BENDMAP_CACHE``, else ``
 The default T_l levels stop at 5 kg (``robot.MAX_DEFAULT_LEVEL_G``), so 8 sections fit too. Planning
 time is one run per planner and path: wall time and CPU time of this process (the planner
 alone, single-threaded: run with ``OMP_NUM_THREADS=1``). "reached" is the twin's mean rss
-with each approach of :func:`verify_sections_plan` (direct / auto / relax); "own" is the one
-the planner planned for (``plan.info["approach"]``, else auto: what ``bendmap plan`` reports).
+with each approach of :func:`verify_sections_plan` (direct / auto / relax / relax-insert;
+``--approaches`` a subset, "-" for the others); "own" is the one the planner planned for
+(``plan.info["approach"]``, else auto: what ``bendmap plan`` reports). ``--refine-g G|off``:
+the verification's ``refine_g`` (default: :data:`VERIFY_REFINE_G`); the last column is the
+CPU seconds of one verification.
 """
 
 from __future__ import annotations
@@ -34,7 +37,11 @@ from bendmap.planning.sections_registry import (  # noqa: E402
     needs_release,
     with_calibration_wrap,
 )
-from bendmap.planning.sections_verify import APPROACHES, verify_sections_plan  # noqa: E402
+from bendmap.planning.sections_verify import (  # noqa: E402
+    APPROACHES,
+    VERIFY_REFINE_G,
+    verify_sections_plan,
+)
 from bendmap.robot import default_robot  # noqa: E402
 
 PATHS = {
@@ -81,6 +88,15 @@ def history_options(args):
     return out
 
 
+def refine_of(text):
+    """``--refine-g``: a sub-increment [g], or ``off``."""
+    return None if text == "off" else float(text)
+
+
+def refine_label(refine_g):
+    return "off" if refine_g is None else f"{refine_g:g} g"
+
+
 def planners_table(args, cache):
     desc = default_robot(args.sections)
     smap = with_calibration_wrap(cached_sections_release(desc, cache),
@@ -90,26 +106,34 @@ def planners_table(args, cache):
           + (f", onset_shift {args.onset_shift:g} ({args.shift_sides})" if args.onset_shift
              else "")
           + (f", n_sub {args.n_sub}" if args.n_sub else "")
-          + (f", seed {args.seed}" if args.seed else ""))
+          + (f", seed {args.seed}" if args.seed else "")
+          + f"; verification refine_g {refine_label(args.refine_g)}"
+          + f"; load average {os.getloadavg()[0]:.1f}")
+    wanted = APPROACHES if args.approaches == "all" else tuple(args.approaches.split(","))
     print("| path | planner | planned | reached " + " / ".join(APPROACHES)
           + " | reached (own) | own, steps 1-24 / 25-48 | free-joint bound | plan wall [s] | "
-          "plan CPU [s] |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+          "plan CPU [s] | verify CPU per approach [s] |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for pname in args.paths.split(","):
         path = PATHS[pname]()
         bound = sections_free_joint_bound(path, desc)
         for name in args.planners.split(","):
             plan, cpu = timed_plan(name, path, smap, desc, **history_options(args))
             plan = plan.with_bound(list(bound))
-            verified = {a: verify_sections_plan(plan, path, desc, approach=a) for a in APPROACHES}
-            reached = {a: v.summary()["reached_mean_rss_mm"] for a, v in verified.items()}
             own = str(plan.info.get("approach", "auto"))
+            c0 = time.process_time()
+            verified = {a: verify_sections_plan(plan, path, desc, approach=a,
+                                                refine_g=args.refine_g)
+                        for a in APPROACHES if a in wanted or a == own}
+            v_cpu = (time.process_time() - c0) / len(verified)
+            reached = {a: v.summary()["reached_mean_rss_mm"] for a, v in verified.items()}
             sm = plan.summary()
             split = " / ".join(f"{v:.2f}" for v in depth_split(verified[own]))
             print(f"| {pname} | {name} | {sm['mean_rss_mm']:.2f} | "
-                  + " / ".join(f"{r:.2f}" for r in reached.values())
+                  + " / ".join(f"{reached[a]:.2f}" if a in reached else "-" for a in APPROACHES)
                   + f" | {reached[own]:.2f} ({own}) | {split} | {sm['bound_mean_rss_mm']:.2f} | "
-                  f"{sm['plan_seconds']:.1f} | {cpu:.1f} |", flush=True)
+                  f"{sm['plan_seconds']:.1f} | {cpu:.1f} | {v_cpu:.1f} |", flush=True)
+    print(f"load average at the end {os.getloadavg()[0]:.1f}")
 
 
 def scaling_table(args, cache):
@@ -157,6 +181,12 @@ def main() -> int:
                     help="sections-history's seed (its random moves and its sections-ftl seed)")
     ap.add_argument("--n-sub", type=int, default=0,
                     help="sections-history's sub-steps per ramp (default: the planner's, 8)")
+    ap.add_argument("--refine-g", type=refine_of, default=VERIFY_REFINE_G,
+                    help="verification's sub-increment for an increment in which a joint slips "
+                    "[g], or off (verify_sections_plan's refine_g; default: its default)")
+    ap.add_argument("--approaches", default="all",
+                    help="comma-separated approaches to verify with (the planner's own always; "
+                    "default all)")
     args = ap.parse_args()
     cache = Path(os.environ.get("BENDMAP_CACHE", Path.home() / ".cache")) / "bendmap"
     if args.scaling:

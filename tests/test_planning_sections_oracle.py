@@ -75,3 +75,25 @@ def test_floor_refuses_an_unknown_variant_and_a_plan_of_another_path(start, sect
         floor_from_plan(start, ARC, desc, variant="best", step_mm=STEP_MM)
     with pytest.raises(DataError, match="steps"):
         floor_from_plan(start, ARC, desc, step_mm=STEP_MM / 2)
+
+
+def test_refined_history_floor_is_the_refined_verification_of_its_schedule(start,
+                                                                            sections2_release):
+    """With ``refine_g``, the floor's re-runs and carried state move the twin as the refined
+    verifier does: its figures are that verification of its schedule, and the start plan's
+    are the start plan's refined reached."""
+    desc, _ = sections2_release
+    floor, plan = floor_from_plan(start, ARC, desc, variant="history", step_mm=STEP_MM,
+                                  step_g=STEP_G, scales_g=(), refine_g=5.0)
+    reached = verify_sections_plan(start, ARC, desc, step_mm=STEP_MM, step_g=STEP_G,
+                                   approach="relax-insert", refine_g=5.0)
+    assert floor.start_mean_rss_mm == pytest.approx(reached.summary()["reached_mean_rss_mm"])
+    again = verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, step_g=STEP_G,
+                                 approach="relax-insert", refine_g=5.0)
+    got = np.array([s.reached.rss_mm for s in again.steps])
+    out = np.isfinite(floor.rss_mm)
+    assert got[out] == pytest.approx(floor.rss_mm[out], abs=1e-9)
+    unrefined = verify_sections_plan(start, ARC, desc, step_mm=STEP_MM, step_g=STEP_G,
+                                     approach="relax-insert", refine_g=None)
+    assert unrefined.summary()["reached_mean_rss_mm"] != pytest.approx(
+        floor.start_mean_rss_mm, abs=1e-6)  # the refinement is in effect

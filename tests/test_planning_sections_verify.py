@@ -1,6 +1,25 @@
 import numpy as np
+import pytest
 
-from bendmap.planning.sections_verify import twin_joints
+import bendmap.twin.multisection as multisection
+from bendmap.errors import DataError
+from bendmap.planning.paths import arc_path
+from bendmap.planning.sections_history import sections_history_planner
+from bendmap.planning.sections_verify import twin_joints, verify_sections_plan
+
+ARC = arc_path(70, 90)
+STEP_MM = 17.5  # six steps of the 2-section fixture
+
+
+@pytest.fixture(scope="module")
+def plan(sections2_release):
+    desc, rel = sections2_release
+    return sections_history_planner(ARC, rel, desc, step_mm=STEP_MM)
+
+
+def _reached(plan, desc, **options):
+    v = verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, approach="relax-insert", **options)
+    return v.summary()["reached_mean_rss_mm"]
 
 
 def test_twin_joints_copies_share_the_verification_twins_tendon_friction(sections2_release):
@@ -15,3 +34,50 @@ def test_twin_joints_copies_share_the_verification_twins_tendon_friction(section
     for a, b in zip(one.jsets, many.jsets, strict=True):
         assert np.array_equal(np.tile(a.fric_mm, 5), b.fric_mm)
         assert np.array_equal(np.tile(a.rod_k, 5), b.rod_k)
+
+
+def test_refined_verification_converges_to_uniformly_fine_increments(plan, sections2_release):
+    """10 g increments refined to 1 g where a joint slips reach what uniform 1 g increments
+    reach (to 0.1 mm of mean rss), where the unrefined 10 g are more than 0.3 mm off."""
+    desc, _ = sections2_release
+    fine = _reached(plan, desc, step_g=1.0, refine_g=None)
+    refined = _reached(plan, desc, step_g=10.0, refine_g=1.0)
+    coarse = _reached(plan, desc, step_g=10.0, refine_g=None)
+    assert refined == pytest.approx(fine, abs=0.1)
+    assert abs(coarse - fine) > 0.3
+
+
+def test_refine_off_moves_the_twin_in_plain_increments(plan, sections2_release, monkeypatch):
+    """``refine_g=None`` hands every move to the twin unrefined (the stepping of the figures
+    before refinement); a ``refine_g`` reaches every move and changes what is reached."""
+    desc, _ = sections2_release
+    seen: list[object] = []
+    depth = [0]
+    plain = multisection.move_sections
+
+    def spy(*args, **kwargs):  # records the verifier's calls, not the twin's own sub-moves
+        if not depth[0]:
+            seen.append(kwargs.get("refine_g"))
+        depth[0] += 1
+        try:
+            return plain(*args, **kwargs)
+        finally:
+            depth[0] -= 1
+
+    monkeypatch.setattr(multisection, "move_sections", spy)
+    off = verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, approach="relax-insert",
+                               step_g=25.0, refine_g=None)
+    assert seen and all(r is None for r in seen)
+    seen.clear()
+    on = verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, approach="relax-insert",
+                              step_g=25.0, refine_g=5.0)
+    assert seen and all(r == 5.0 for r in seen)
+    th_off = np.array([s.reached.theta_deg for s in off.steps])
+    th_on = np.array([s.reached.theta_deg for s in on.steps])
+    assert np.abs(th_off - th_on).max() > 0.1  # the refinement changes what the twin reaches
+
+
+def test_a_bad_refine_is_refused(plan, sections2_release):
+    desc, _ = sections2_release
+    with pytest.raises(DataError, match="refine_g must be > 0"):
+        verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, refine_g=0.0)

@@ -12,8 +12,10 @@ to the command), or from the relaxed straight robot at the step's depth (``varia
 history: each step's own best shape), a pattern search over the active sections' tensions: the
 start plan's command, the previous chosen command and points between them, then rounds of axis
 and random moves (``SCALES_G``) around the best, every round one batched twin ramp over all its
-candidates. A batched ramp takes the largest candidate's increments for all, so the best few are
-re-run alone with the verifier's increments before one is chosen; the chosen state is carried on,
+candidates. A batched ramp takes the largest candidate's increments for all (and is never refined:
+``refine_g`` would redo an increment for every candidate whenever any one of them slips), so the
+best few are re-run alone with the verifier's increments (and its ``refine_g``) before one is
+chosen; the chosen state is carried on,
 so ``history``'s figures are exactly :func:`verify_sections_plan` of its schedule with
 ``relax-insert`` (tested). The start plan's command is always among the re-run ones, so every
 ``rest`` or ``static`` step is at most the start plan's from rest; a ``history`` schedule whose mean is above
@@ -40,7 +42,13 @@ from bendmap.planning.sections_insertion import (
     unit_of,
 )
 from bendmap.planning.sections_result import SectionsPlan
-from bendmap.planning.sections_verify import steps_of_plan, twin_joints, verify_sections_plan
+from bendmap.planning.sections_verify import (
+    VERIFY_REFINE_G,
+    VERIFY_STEP_G,
+    steps_of_plan,
+    twin_joints,
+    verify_sections_plan,
+)
 from bendmap.robot import RobotDescription
 from bendmap.twin.multisection import SectionJoints, SectionState, move_sections, relaxed_state
 
@@ -93,10 +101,12 @@ def _acts(x: np.ndarray) -> np.ndarray:
 
 
 class _Twin:
-    """The verification twin, one copy and batches of copies of the same joints."""
+    """The verification twin, one copy and batches of copies of the same joints; one robot is
+    moved as the verifier moves it (``refine_g``), a batch without refinement."""
 
-    def __init__(self, desc: RobotDescription, seed: int, step_g: float) -> None:
-        self.desc, self.seed, self.step_g = desc, seed, step_g
+    def __init__(self, desc: RobotDescription, seed: int, step_g: float,
+                 refine_g: float | None) -> None:
+        self.desc, self.seed, self.step_g, self.refine_g = desc, seed, step_g, refine_g
         self.one = twin_joints(desc, seed=seed)
         self._many: dict[int, SectionJoints] = {}
         self.n_ramps = 0
@@ -112,7 +122,8 @@ class _Twin:
         joints = self.one if q == 1 else self.batch(q)
         self.n_ramps += 1
         return move_sections(joints, _tile(start, q) if q > 1 else start, _acts(x),
-                             step_g=self.step_g, clamp=np.broadcast_to(clamp, (q, len(clamp))))
+                             step_g=self.step_g, clamp=np.broadcast_to(clamp, (q, len(clamp))),
+                             refine_g=self.refine_g if q == 1 else None)
 
 
 def _search(cost: Callable[[np.ndarray], np.ndarray], starts: np.ndarray, lo: np.ndarray,
@@ -184,7 +195,8 @@ def _floor_steps(twin: _Twin, steps: tuple[SectionsStep, ...], x0: np.ndarray,
         if variant != "history":
             start = relaxed_state(twin.one, rest, ~st.outside[None])
         else:
-            start = move_sections(twin.one, state, rest, step_g=twin.step_g, clamp=before[None])
+            start = move_sections(twin.one, state, rest, step_g=twin.step_g, clamp=before[None],
+                                  refine_g=twin.refine_g)
         if st.n_outside:
             xs[k], state, rss[k] = _step(twin, st, start, x0[k], x_prev, lo[k], hi[k], rng,
                                          scales_g, n_spread if variant == "static" else 0)
@@ -208,23 +220,25 @@ def _from_rest(twin: _Twin, steps: tuple[SectionsStep, ...], x: np.ndarray) -> n
 
 def floor_from_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescription, *,
                     variant: str = "history", step_mm: float | None = None, seed: int = 0,
-                    step_g: float = 10.0, scales_g: tuple[float, ...] = SCALES_G,
-                    n_spread: int = N_SOBOL) -> tuple[OracleFloor, SectionsPlan]:
+                    step_g: float = VERIFY_STEP_G, scales_g: tuple[float, ...] = SCALES_G,
+                    n_spread: int = N_SOBOL, refine_g: float | None = VERIFY_REFINE_G
+                    ) -> tuple[OracleFloor, SectionsPlan]:
     """The twin-in-the-loop floor started from ``plan`` (module docstring) and its schedule as
     a plan (for ``history`` verified ``relax-insert``: ``reached`` filled in); ``scales_g``
     the search's move sizes, one batched round each [gf]; ``n_spread`` the ``static``
-    variant's spread starts per step."""
+    variant's spread starts per step; ``step_g``, ``refine_g`` the verifier's increments
+    (:func:`verify_sections_plan`)."""
     if variant not in ORACLE_VARIANTS:
         raise DataError(f"unknown oracle variant {variant!r}; valid: {', '.join(ORACLE_VARIANTS)}")
     steps = steps_of_plan(plan, path, desc, step_mm)
-    twin = _Twin(desc, seed, step_g)
+    twin = _Twin(desc, seed, step_g, refine_g)
     x0 = np.array([p.tl_g + p.ts_g for p in plan.steps], float)
     xs, rss = _floor_steps(twin, steps, x0, variant, seed, tuple(scales_g),
                            int(n_spread))
     out = np.array([st.n_outside > 0 for st in steps])
     if variant == "history":
         ref = verify_sections_plan(plan, path, desc, step_mm=step_mm, seed=seed, step_g=step_g,
-                                   approach="relax-insert")
+                                   approach="relax-insert", refine_g=refine_g)
         start_rss = np.array([p.reached.rss_mm if p.reached and o else np.nan
                               for p, o in zip(ref.steps, out, strict=True)])
     else:
@@ -235,12 +249,14 @@ def floor_from_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescript
         xs, rss = x0, start_rss
     floor = OracleFloor(variant, xs, rss, float(np.mean(rss[out])), start_rss, start_mean,
                         fell_back, twin.n_ramps)
-    return floor, _as_plan(plan, steps, xs, rss, variant, path, desc, step_mm, seed, step_g)
+    return floor, _as_plan(plan, steps, xs, rss, variant, path, desc, step_mm, seed, step_g,
+                           refine_g)
 
 
 def _as_plan(plan: SectionsPlan, steps: tuple[SectionsStep, ...], xs: np.ndarray,
              rss: np.ndarray, variant: str, path: ReferencePath, desc: RobotDescription,
-             step_mm: float | None, seed: int, step_g: float) -> SectionsPlan:
+             step_mm: float | None, seed: int, step_g: float, refine_g: float | None
+             ) -> SectionsPlan:
     """The schedule as a plan; its planned angles are the start plan's (the oracle has no map)."""
     s = desc.n_sections
     rows = tuple(dataclasses.replace(p, tl_g=tuple(x[:s].tolist()), ts_g=tuple(x[s:].tolist()),
@@ -250,6 +266,6 @@ def _as_plan(plan: SectionsPlan, steps: tuple[SectionsStep, ...], xs: np.ndarray
     out = dataclasses.replace(plan, planner=f"oracle-{variant}", steps=rows, info=info)
     if variant == "history":
         return verify_sections_plan(out, path, desc, step_mm=step_mm, seed=seed, step_g=step_g,
-                                    approach="relax-insert")
+                                    approach="relax-insert", refine_g=refine_g)
     return out
 

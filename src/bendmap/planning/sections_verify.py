@@ -30,10 +30,16 @@ from bendmap.robot import RobotDescription
 if TYPE_CHECKING:
     from bendmap.twin.multisection import SectionJoints
 
-__all__ = ["verify_sections_plan", "APPROACHES", "planned_approach", "twin_joints", "steps_of_plan"]
+__all__ = ["verify_sections_plan", "APPROACHES", "planned_approach", "twin_joints", "steps_of_plan",
+           "VERIFY_STEP_G", "VERIFY_REFINE_G"]
 
 #: How each step's tensions are approached on the twin (see :func:`verify_sections_plan`).
 APPROACHES = ("direct", "auto", "relax", "relax-insert")
+#: The verifier's largest tension increment of a move [gf].
+VERIFY_STEP_G = 10.0
+#: The verifier's sub-increment for an increment in which a joint slips [gf] (``refine_g`` of
+#: :func:`bendmap.twin.multisection.move_sections`); None: every increment as it is.
+VERIFY_REFINE_G: float | None = None
 
 
 def planned_approach(max_dt_g: float | None) -> str:
@@ -76,8 +82,9 @@ def steps_of_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescriptio
 
 
 def verify_sections_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescription, *,
-                         step_mm: float | None = None, seed: int = 0, step_g: float = 10.0,
-                         propagation: object | None = None, approach: str = "auto"
+                         step_mm: float | None = None, seed: int = 0,
+                         step_g: float = VERIFY_STEP_G, propagation: object | None = None,
+                         approach: str = "auto", refine_g: float | None = VERIFY_REFINE_G
                          ) -> SectionsPlan:
     """The plan with ``reached`` filled in at every step (noise-free twin, fresh trial).
 
@@ -91,7 +98,11 @@ def verify_sections_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDes
     not under the previous step's tensions.
 
     ``propagation`` is a :class:`bendmap.twin.propagation.PropagationParams` (default: the
-    twin's); ``step_g`` the largest tension increment of a move [gf].
+    twin's); ``step_g`` the largest tension increment of a move [gf]; ``refine_g`` [gf] (None:
+    off) redoes every increment in which a joint slips in sub-increments of at most
+    ``refine_g`` (:func:`~bendmap.twin.multisection.move_sections`), so each slip breaks away
+    within ``refine_g`` of its threshold and the reached angles converge as with uniformly
+    fine increments (``docs/multisection.md``, "The twin's increments").
     """
     from bendmap.twin.multisection import move_sections, relaxed_state
 
@@ -110,13 +121,15 @@ def verify_sections_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDes
         unload = (new[..., 1] < act[..., 1] - 1e-9) | (new[..., 0] > act[..., 0] + 1e-9)
         if approach in ("relax", "relax-insert"):
             state = move_sections(joints, state, np.full_like(act, REST_TL_G), step_g=step_g,
-                                  clamp=before if approach == "relax-insert" else clamp)
+                                  clamp=before if approach == "relax-insert" else clamp,
+                                  refine_g=refine_g)
         elif approach == "auto" and unload.any():
             relax = act.copy()
             relax[..., 1] = np.where(unload, relax[..., 0], relax[..., 1])
-            state = move_sections(joints, state, relax, step_g=step_g, clamp=clamp)
+            state = move_sections(joints, state, relax, step_g=step_g, clamp=clamp,
+                                  refine_g=refine_g)
         act, before = new, clamp
-        state = move_sections(joints, state, act, step_g=step_g, clamp=clamp)
+        state = move_sections(joints, state, act, step_g=step_g, clamp=clamp, refine_g=refine_g)
         theta = np.where(st.outside, state.theta_deg[0], 0.0)
         sc = scores_from_theta(theta, st.insertion, unit=unit).as_dict()
         out.append(dataclasses.replace(ps, reached=Reached(tuple(theta.tolist()), **sc)))
