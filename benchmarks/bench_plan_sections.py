@@ -10,9 +10,9 @@ time is one run per planner and path: wall time and CPU time of this process (th
 alone, single-threaded: run with ``OMP_NUM_THREADS=1``). "reached" is the twin's mean rss
 with each approach of :func:`verify_sections_plan` (direct / auto / relax / relax-insert;
 ``--approaches`` a subset, "-" for the others); "own" is the one the planner planned for
-(``plan.info["approach"]``, else auto: what ``bendmap plan`` reports). ``--refine-g G|off``:
-the verification's ``refine_g`` (default: :data:`VERIFY_REFINE_G`); the last column is the
-CPU seconds of one verification.
+(``plan.info["approach"]``, else auto: what ``bendmap plan`` reports). ``--refine-g G|off``,
+``--step-g G``: the verification's ``refine_g`` and ``step_g`` (default: :data:`VERIFY_REFINE_G`,
+:data:`VERIFY_STEP_G`); the last column is the CPU seconds of one verification.
 """
 
 from __future__ import annotations
@@ -40,6 +40,7 @@ from bendmap.planning.sections_registry import (  # noqa: E402
 from bendmap.planning.sections_verify import (  # noqa: E402
     APPROACHES,
     VERIFY_REFINE_G,
+    VERIFY_STEP_G,
     verify_sections_plan,
 )
 from bendmap.robot import default_robot  # noqa: E402
@@ -107,7 +108,7 @@ def planners_table(args, cache):
              else "")
           + (f", n_sub {args.n_sub}" if args.n_sub else "")
           + (f", seed {args.seed}" if args.seed else "")
-          + f"; verification refine_g {refine_label(args.refine_g)}"
+          + f"; verification step_g {args.step_g:g} g, refine_g {refine_label(args.refine_g)}"
           + f"; load average {os.getloadavg()[0]:.1f}")
     wanted = APPROACHES if args.approaches == "all" else tuple(args.approaches.split(","))
     print("| path | planner | planned | reached " + " / ".join(APPROACHES)
@@ -123,7 +124,7 @@ def planners_table(args, cache):
             own = str(plan.info.get("approach", "auto"))
             c0 = time.process_time()
             verified = {a: verify_sections_plan(plan, path, desc, approach=a,
-                                                refine_g=args.refine_g)
+                                                step_g=args.step_g, refine_g=args.refine_g)
                         for a in APPROACHES if a in wanted or a == own}
             v_cpu = (time.process_time() - c0) / len(verified)
             reached = {a: v.summary()["reached_mean_rss_mm"] for a, v in verified.items()}
@@ -184,6 +185,8 @@ def main() -> int:
     ap.add_argument("--refine-g", type=refine_of, default=VERIFY_REFINE_G,
                     help="verification's sub-increment for an increment in which a joint slips "
                     "[g], or off (verify_sections_plan's refine_g; default: its default)")
+    ap.add_argument("--step-g", type=float, default=VERIFY_STEP_G,
+                    help="verification's largest tension increment [g] (default: its default)")
     ap.add_argument("--approaches", default="all",
                     help="comma-separated approaches to verify with (the planner's own always; "
                     "default all)")

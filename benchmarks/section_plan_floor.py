@@ -4,7 +4,7 @@ bound and ``sections-history``'s planned and reached figures.
 
     OMP_NUM_THREADS=1 python benchmarks/section_plan_floor.py [--paths transoral,arc60,arc100,s100]
         [--variants history,rest,static] [--start sections-history] [--scales 400,200,...]
-        [--refine-g G|off]
+        [--refine-g G|off] [--step-g G]
 
 Mean ``rss_mm`` over the steps with a unit outside [mm]. ``floor history``: per step the best
 command the search finds on copies of the verification twin, from the state the chosen schedule
@@ -41,7 +41,11 @@ from bendmap.planning.sections_registry import (  # noqa: E402
     needs_release,
     with_calibration_wrap,
 )
-from bendmap.planning.sections_verify import VERIFY_REFINE_G, verify_sections_plan  # noqa: E402
+from bendmap.planning.sections_verify import (  # noqa: E402
+    VERIFY_REFINE_G,
+    VERIFY_STEP_G,
+    verify_sections_plan,
+)
 from bendmap.robot import default_robot  # noqa: E402
 
 
@@ -62,6 +66,8 @@ def main() -> int:
     ap.add_argument("--refine-g", type=refine_of, default=VERIFY_REFINE_G,
                     help="the verifier's refine_g [g] or off (the floor's re-runs and carried "
                     "state, and the start plan's reached; default: verify_sections_plan's)")
+    ap.add_argument("--step-g", type=float, default=VERIFY_STEP_G,
+                    help="the verifier's step_g [g] (also the batched search's increment)")
     args = ap.parse_args()
     dump: dict[str, dict[str, list[float]]] = {}
     cache = Path(os.environ.get("BENDMAP_CACHE", Path.home() / ".cache")) / "bendmap"
@@ -72,7 +78,7 @@ def main() -> int:
     scales = (tuple(float(v) for v in args.scales.split(",")) if args.scales else SCALES_G)
     print(f"{args.sections} sections, {len(desc.unit_names)} units; start plan {args.start}; "
           f"search scales {', '.join(f'{v:g}' for v in scales)} g; "
-          f"verification refine_g {refine_label(args.refine_g)}; "
+          f"verification step_g {args.step_g:g} g, refine_g {refine_label(args.refine_g)}; "
           f"load average {os.getloadavg()[0]:.1f}")
     head = ["bound", "uniform-section bound", "planned", "reached (relax-insert)"]
     for v in variants:
@@ -87,7 +93,7 @@ def main() -> int:
         plan = plan.with_bound(list(sections_free_joint_bound(path, desc)))
         sm = plan.summary()
         ver = verify_sections_plan(plan, path, desc, approach="relax-insert",
-                                   refine_g=args.refine_g)
+                                   step_g=args.step_g, refine_g=args.refine_g)
         reached = ver.summary()
         out = [s.n_outside > 0 for s in plan.steps]
         uniform = [u for u, o in zip(sections_uniform_bound(path, desc), out, strict=True) if o]
@@ -100,7 +106,7 @@ def main() -> int:
         floors = {}
         for v in variants:
             floors[v], _ = floor_from_plan(plan, path, desc, variant=v, scales_g=scales,
-                                           refine_g=args.refine_g)
+                                           step_g=args.step_g, refine_g=args.refine_g)
             cells.append(floors[v].mean_rss_mm)
             dump[pname][v] = floors[v].rss_mm.tolist()
             dump[pname][f"{v} tensions"] = floors[v].tensions_g.tolist()

@@ -84,12 +84,12 @@ def test_refined_history_floor_is_the_refined_verification_of_its_schedule(start
     are the start plan's refined reached."""
     desc, _ = sections2_release
     floor, plan = floor_from_plan(start, ARC, desc, variant="history", step_mm=STEP_MM,
-                                  step_g=STEP_G, scales_g=(), refine_g=5.0)
+                                  step_g=STEP_G, scales_g=(), refine_g=12.5)
     reached = verify_sections_plan(start, ARC, desc, step_mm=STEP_MM, step_g=STEP_G,
-                                   approach="relax-insert", refine_g=5.0)
+                                   approach="relax-insert", refine_g=12.5)
     assert floor.start_mean_rss_mm == pytest.approx(reached.summary()["reached_mean_rss_mm"])
     again = verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, step_g=STEP_G,
-                                 approach="relax-insert", refine_g=5.0)
+                                 approach="relax-insert", refine_g=12.5)
     got = np.array([s.reached.rss_mm for s in again.steps])
     out = np.isfinite(floor.rss_mm)
     assert got[out] == pytest.approx(floor.rss_mm[out], abs=1e-9)
