@@ -79,5 +79,5 @@ def test_refine_off_moves_the_twin_in_plain_increments(plan, sections2_release, 
 
 def test_a_bad_refine_is_refused(plan, sections2_release):
     desc, _ = sections2_release
-    with pytest.raises(DataError, match="refine_g must be > 0"):
+    with pytest.raises(DataError, match=r"refine_g must be in \(0, step_g = 10\] g"):
         verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, refine_g=0.0)

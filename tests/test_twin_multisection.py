@@ -165,11 +165,17 @@ def test_refine_is_opt_in_on_the_twin_and_checked():
         th[refine] = np.array(list(r.true_theta_deg().values()))
     np.testing.assert_array_equal(th[None], _ramp_end_deg(step_g=10.0))
     np.testing.assert_allclose(th[0.25], _ramp_end_deg(step_g=0.25), atol=0.01)
-    with pytest.raises(DataError, match=r"refine_g must be in \(0, 50\] g \(or None\), got 0"):
+    with pytest.raises(DataError, match=r"refine_g must be in \(0, step_g = 2\] g \(or None\), "
+                                        r"got 0"):
         MultiSectionTwin(default_robot(2), refine_g=0)
+    with pytest.raises(DataError, match=r"refine_g must be in \(0, step_g = 2\] g .*got 5"):
+        MultiSectionTwin(default_robot(2), refine_g=5.0)  # was accepted, and never refined
     from bendmap.twin.multisection import joints_from_description, move_sections, relaxed_state
 
     joints = joints_from_description(default_robot(2))
     state = relaxed_state(joints, np.full((1, 2, 2), 400.0))
-    with pytest.raises(DataError, match=r"refine_g must be > 0 \(or None\), got -1"):
+    with pytest.raises(DataError, match=r"refine_g must be in \(0, step_g = 1\] g \(or None\), "
+                                        r"got -1"):
         move_sections(joints, state, state.act_g, refine_g=-1.0)
+    with pytest.raises(DataError, match=r"refine_g must be in \(0, step_g = 10\] g .*got 20"):
+        move_sections(joints, state, state.act_g, step_g=10.0, refine_g=20.0)  # was ignored

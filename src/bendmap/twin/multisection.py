@@ -162,12 +162,15 @@ def move_sections(joints: SectionJoints, state: SectionState, act_g: np.ndarray,
     joint slips is redone from its start in sub-increments of at most ``refine_g`` [gf], so
     each slip breaks away within ``refine_g`` of its threshold instead of within ``step_g``
     (the end states converge as the increments shrink, ``docs/multisection.md``, "The twin's
-    increments"); quiet increments keep ``step_g``.
+    increments"); quiet increments keep ``step_g``. It must lie in (0, ``step_g``], as in
+    the sweeps (:func:`~bendmap.twin.section_sweeps.section_sweeps_from_twin`) and the twin
+    (:class:`~bendmap.twin.section_robot.MultiSectionTwin`).
     """
     if not step_g > 0:
         raise DataError(f"step_g must be > 0, got {step_g!r}")
-    if refine_g is not None and not refine_g > 0:
-        raise DataError(f"refine_g must be > 0 (or None), got {refine_g!r}")
+    if refine_g is not None and not 0 < refine_g <= step_g:
+        raise DataError(f"refine_g must be in (0, step_g = {step_g:g}] g (or None), got "
+                        f"{refine_g!r}")
     target = np.broadcast_to(np.asarray(act_g, float), state.act_g.shape)
     start = state.act_g
     k = max(1, int(np.ceil(np.max(np.abs(target - start), initial=0.0) / step_g)))

@@ -74,8 +74,9 @@ class MultiSectionTwin:
         if not 0 < step_g <= 50:
             raise DataError(f"step_g must be in (0, 50] g, got {step_g!r}")
         self._step_g = float(step_g)
-        if refine_g is not None and not 0 < refine_g <= 50:
-            raise DataError(f"refine_g must be in (0, 50] g (or None), got {refine_g!r}")
+        if refine_g is not None and not 0 < refine_g <= self._step_g:
+            raise DataError(f"refine_g must be in (0, step_g = {self._step_g:g}] g (or None), "
+                            f"got {refine_g!r}")
         self._refine_g = None if refine_g is None else float(refine_g)
         self._act = np.zeros((self._desc.n_sections, 2))
         self._joints: SectionJoints
