@@ -81,3 +81,33 @@ def test_a_bad_refine_is_refused(plan, sections2_release):
     desc, _ = sections2_release
     with pytest.raises(DataError, match=r"refine_g must be in \(0, step_g = 10\] g"):
         verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, refine_g=0.0)
+
+
+def test_located_verification_converges_to_uniformly_fine_increments(plan, sections2_release):
+    """10 g increments with each slip located to 1 g reach what uniform 1 g increments reach
+    to 0.2 mm of mean rss (the unrefined 10 g: more than 0.3 mm off) and every step's angles
+    to 0.5 deg (located and uniform 1 g are each up to 0.22 / 0.41 deg from uniform 1/16 g);
+    ``locate_g=None`` is the plain stepping, bit for bit."""
+    desc, _ = sections2_release
+
+    def run(**options):
+        v = verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, approach="relax-insert",
+                                 **options)
+        return v.summary()["reached_mean_rss_mm"], np.array([s.reached.theta_deg
+                                                             for s in v.steps])
+
+    fine, th_fine = run(step_g=1.0)
+    located, th_located = run(step_g=10.0, locate_g=1.0)
+    coarse, th_coarse = run(step_g=10.0)
+    assert located == pytest.approx(fine, abs=0.2)
+    assert abs(coarse - fine) > 0.3
+    np.testing.assert_allclose(th_located, th_fine, atol=0.5)
+    assert np.array_equal(run(step_g=10.0, locate_g=None)[1], th_coarse)
+
+
+def test_a_bad_locate_is_refused(plan, sections2_release):
+    desc, _ = sections2_release
+    with pytest.raises(DataError, match=r"locate_g must be in \(0, step_g = 10\] g"):
+        verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, locate_g=0.0)
+    with pytest.raises(DataError, match=r"locate_g=1 and refine_g=1 were both given"):
+        verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, locate_g=1.0, refine_g=1.0)

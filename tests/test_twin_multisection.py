@@ -179,3 +179,87 @@ def test_refine_is_opt_in_on_the_twin_and_checked():
         move_sections(joints, state, state.act_g, refine_g=-1.0)
     with pytest.raises(DataError, match=r"refine_g must be in \(0, step_g = 10\] g .*got 20"):
         move_sections(joints, state, state.act_g, step_g=10.0, refine_g=20.0)  # was ignored
+
+
+def test_located_slips_land_where_fine_increments_do():
+    """Each slip of the 10 g increments located to 0.25 g lands where uniform 0.25 g
+    increments put it, to 0.02 deg (both are 0.02 deg from 1/32 g; plain 10 g: 0.5 deg);
+    None is the plain stepping, bit for bit."""
+    fine = _ramp_end_deg(step_g=0.25)
+    coarse = _ramp_end_deg(step_g=10.0)
+    located = _ramp_end_deg(step_g=10.0, locate_g=0.25)
+    assert np.max(np.abs(coarse - fine)) > 0.2
+    np.testing.assert_allclose(located, fine, atol=0.02)
+    np.testing.assert_array_equal(_ramp_end_deg(step_g=10.0, locate_g=None), coarse)
+    # a bisection bracket of 1/32 g from 2 g increments probes the uniform 1/32 g grid
+    np.testing.assert_allclose(_ramp_end_deg(step_g=2.0, locate_g=1 / 32),
+                               _ramp_end_deg(step_g=1 / 32), atol=1e-9)
+
+
+#: A short schedule of four sections (rest, bend, bend further, part release), distal first.
+_LEGS = np.array([[[300, 300]] * 4, [[300, 900], [300, 700], [300, 500], [300, 400]],
+                  [[300, 1300], [300, 1100], [400, 800], [300, 700]],
+                  [[300, 600], [300, 800], [400, 400], [300, 900]]], float)
+
+
+def _schedule_deg(rows=(False,), **stepping):
+    """The angles (legs, B, J) after every leg of ``_LEGS`` on the noise-free four-section
+    twin, one robot per entry of ``rows`` (True: the sections' tensions in reverse order, the
+    same largest change per leg)."""
+    from bendmap.twin.multisection import joints_from_description, move_sections, relaxed_state
+
+    legs = np.stack([_LEGS[:, ::-1] if r else _LEGS for r in rows], axis=1)
+    joints = joints_from_description(default_robot(4), propagation=PropagationParams(mu_sd=0.0),
+                                     rng=np.random.default_rng(0), batch=len(rows))
+    state = relaxed_state(joints, legs[0])
+    out = []
+    for leg in legs[1:]:
+        state = move_sections(joints, state, leg, **stepping)
+        out.append(state.theta_deg)
+    return np.array(out)
+
+
+def test_located_slips_follow_fine_increments_over_a_short_schedule():
+    """Over four sections' bend, further bend and part release, 10 g increments with located
+    slips stay within 0.05 deg of uniform 1/8 g increments after every leg (plain 10 g: more
+    than 0.5 deg off); None is the plain stepping, bit for bit."""
+    fine = _schedule_deg(step_g=0.125)
+    coarse = _schedule_deg(step_g=10.0)
+    located = _schedule_deg(step_g=10.0, locate_g=0.125)
+    assert np.max(np.abs(coarse - fine)) > 0.5
+    np.testing.assert_allclose(located, fine, atol=0.05)
+    np.testing.assert_array_equal(_schedule_deg(step_g=10.0, locate_g=None), coarse)
+
+
+def test_slips_are_located_row_by_row_in_a_batch():
+    """Robots whose slips fall at other tensions, in one batch (the increments are the
+    batch's), reach the states each reaches alone."""
+    rows = (False, True, False)
+    batch = _schedule_deg(rows, step_g=10.0, locate_g=0.25)
+    for b, r in enumerate(rows):
+        alone = _schedule_deg((r,), step_g=10.0, locate_g=0.25)[:, 0]
+        np.testing.assert_allclose(batch[:, b], alone, atol=1e-6)
+    assert np.max(np.abs(batch[:, 1] - batch[:, 0])) > 1.0  # the rows do differ
+
+
+def test_locate_is_opt_in_on_the_twin_and_checked():
+    th = {}
+    for locate in (None, 0.25):
+        r = MultiSectionTwin(default_robot(2), propagation=PropagationParams(mu_sd=0.0),
+                             step_g=10.0, locate_g=locate)
+        r.apply(400, 400)
+        r.apply(400, [850, 500])
+        th[locate] = np.array(list(r.true_theta_deg().values()))
+    np.testing.assert_array_equal(th[None], _ramp_end_deg(step_g=10.0))
+    np.testing.assert_array_equal(th[0.25], _ramp_end_deg(step_g=10.0, locate_g=0.25))
+    with pytest.raises(DataError, match=r"locate_g must be in \(0, step_g = 2\] g \(or None\), "
+                                        r"got 0"):
+        MultiSectionTwin(default_robot(2), locate_g=0)
+    with pytest.raises(DataError, match=r"locate_g=0.5 and refine_g=0.25 were both given"):
+        MultiSectionTwin(default_robot(2), locate_g=0.5, refine_g=0.25)
+    from bendmap.twin.multisection import joints_from_description, move_sections, relaxed_state
+
+    joints = joints_from_description(default_robot(2))
+    state = relaxed_state(joints, np.full((1, 2, 2), 400.0))
+    with pytest.raises(DataError, match=r"locate_g must be in \(0, step_g = 10\] g .*got 20"):
+        move_sections(joints, state, state.act_g, step_g=10.0, locate_g=20.0)

@@ -84,8 +84,8 @@ def steps_of_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescriptio
 def verify_sections_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescription, *,
                          step_mm: float | None = None, seed: int = 0,
                          step_g: float = VERIFY_STEP_G, propagation: object | None = None,
-                         approach: str = "auto", refine_g: float | None = VERIFY_REFINE_G
-                         ) -> SectionsPlan:
+                         approach: str = "auto", refine_g: float | None = VERIFY_REFINE_G,
+                         locate_g: float | None = None) -> SectionsPlan:
     """The plan with ``reached`` filled in at every step (noise-free twin, fresh trial).
 
     ``approach``: ``direct`` moves from step to step straight; ``auto`` first relaxes
@@ -102,12 +102,15 @@ def verify_sections_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDes
     off) redoes every increment in which a joint slips in sub-increments of at most
     ``refine_g`` (:func:`~bendmap.twin.multisection.move_sections`), so each slip breaks away
     within ``refine_g`` of its threshold and the reached angles converge as with uniformly
-    fine increments (``docs/multisection.md``, "The twin's increments").
+    fine increments (``docs/multisection.md``, "The twin's increments"); ``locate_g`` [gf]
+    (None: off; not with ``refine_g``) locates each slip inside an increment by bisection
+    instead (``docs/multisection.md``, "Locating the slips").
     """
-    from bendmap.twin.multisection import move_sections, relaxed_state
+    from bendmap.twin.multisection import check_locate_g, move_sections, relaxed_state
 
     if approach not in APPROACHES:
         raise DataError(f"unknown approach {approach!r}; valid: {', '.join(APPROACHES)}")
+    check_locate_g(locate_g, step_g, refine_g)
     steps = steps_of_plan(plan, path, desc, step_mm)
     unit = unit_of(desc)
     joints = twin_joints(desc, seed=seed, propagation=propagation)
@@ -122,14 +125,15 @@ def verify_sections_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDes
         if approach in ("relax", "relax-insert"):
             state = move_sections(joints, state, np.full_like(act, REST_TL_G), step_g=step_g,
                                   clamp=before if approach == "relax-insert" else clamp,
-                                  refine_g=refine_g)
+                                  refine_g=refine_g, locate_g=locate_g)
         elif approach == "auto" and unload.any():
             relax = act.copy()
             relax[..., 1] = np.where(unload, relax[..., 0], relax[..., 1])
             state = move_sections(joints, state, relax, step_g=step_g, clamp=clamp,
-                                  refine_g=refine_g)
+                                  refine_g=refine_g, locate_g=locate_g)
         act, before = new, clamp
-        state = move_sections(joints, state, act, step_g=step_g, clamp=clamp, refine_g=refine_g)
+        state = move_sections(joints, state, act, step_g=step_g, clamp=clamp, refine_g=refine_g,
+                              locate_g=locate_g)
         theta = np.where(st.outside, state.theta_deg[0], 0.0)
         sc = scores_from_theta(theta, st.insertion, unit=unit).as_dict()
         out.append(dataclasses.replace(ps, reached=Reached(tuple(theta.tolist()), **sc)))

@@ -12,7 +12,7 @@ directions and loads. Arrays: ``(B, J)`` joint angles, ``(B, S, 2)`` tensions
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
@@ -32,7 +32,7 @@ from bendmap.twin.propagation import (
 )
 
 __all__ = ["SectionJoints", "SectionState", "joints_from_description", "relaxed_state",
-           "step_sections", "move_sections"]
+           "step_sections", "move_sections", "check_locate_g"]
 
 _FIXED_POINT_ITER = 8
 _FIXED_POINT_TOL_DEG = 1e-7
@@ -152,9 +152,96 @@ def relaxed_state(joints: SectionJoints, act_g: np.ndarray,
     return step_sections(joints, start, act, clamp)
 
 
+def _take_rows(joints: SectionJoints, rows: np.ndarray) -> SectionJoints:
+    """The robots ``rows`` of a batch (their joints, in the same order)."""
+    jsets = []
+    for j, js in enumerate(joints.jsets):
+        n = joints.layout.units_per_section[j]
+        per_joint = {fl.name: np.asarray(getattr(js, fl.name)).reshape(joints.batch, n)[rows]
+                     .reshape(-1) for fl in fields(js)
+                     if isinstance(getattr(js, fl.name), np.ndarray)}
+        jsets.append(replace(js, **per_joint))
+    return SectionJoints(joints.layout, tuple(jsets), joints.mu[rows], len(rows))
+
+
+def _state_rows(state: SectionState, rows: np.ndarray) -> SectionState:
+    return SectionState(*(getattr(state, fl.name)[rows] for fl in fields(state)))
+
+
+def _where_rows(pick: np.ndarray, a: SectionState, b: SectionState) -> SectionState:
+    """Row by row, ``a`` where ``pick`` (R,) else ``b``."""
+    def mix(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return np.where(pick.reshape((-1,) + (1,) * (x.ndim - 1)), x, y)
+    return SectionState(*(mix(getattr(a, fl.name), getattr(b, fl.name)) for fl in fields(a)))
+
+
+def _located_step(joints: SectionJoints, state: SectionState, act_g: np.ndarray,
+                  plain: SectionState, clamp: np.ndarray | None, locate_g: float
+                  ) -> SectionState:
+    """The increment from ``state`` to ``act_g`` with each slip located (``plain``: the
+    increment taken whole; its rows in which nothing slipped are kept as they are).
+
+    In every row that slipped (all such rows together), the fraction ``u`` of the rest of the
+    increment at which the first joint breaks away is bracketed by probing ``locate_g``, twice,
+    four times ... that [gf] of tension travel (a joint that slips again at once costs one
+    probe, as a sub-increment of ``locate_g`` would) and bisected until the bracket is at most
+    ``locate_g``; the row is stepped to the bracket's slipping end (the slip happens there) and
+    the rest of the increment is taken the same way, ending with a probe at its end.
+    """
+    out = {fl.name: getattr(plain, fl.name).copy() for fl in fields(plain)}
+    idx = np.flatnonzero(plain.slipped.any(axis=1))
+    sj = _take_rows(joints, idx)
+    cur, end = _state_rows(state, idx), _state_rows(plain, idx)
+    act = act_g[idx]
+    cl = None if clamp is None else clamp[idx]
+
+    def at(u: np.ndarray) -> SectionState:
+        load = np.where(u[:, None, None] >= 1.0, act, cur.act_g + u[:, None, None] * delta)
+        return step_sections(sj, cur, load, cl)
+
+    while idx.size:
+        delta = act - cur.act_g
+        travel = np.max(np.abs(delta).reshape(len(idx), -1), axis=1)
+        lo, hi = np.zeros(len(idx)), np.ones(len(idx))
+        at_hi, at_lo = end, end  # the states at ``hi`` (a joint slips in it) and at ``lo``
+        known = end.slipped.any(axis=1)  # the rows known to slip at u = 1 (the first round)
+        reach = np.minimum(locate_g / travel, 1.0)  # probe at locate_g, 2 locate_g, ...
+        gallop = ~known | (reach < 1.0)
+        while gallop.any():
+            u = np.where(gallop, reach, hi)
+            probe = at(u)
+            slip = gallop & probe.slipped.any(axis=1)
+            quiet = gallop & ~slip
+            hi, lo = np.where(slip, u, hi), np.where(quiet, u, lo)
+            at_hi, at_lo = _where_rows(slip, probe, at_hi), _where_rows(quiet, probe, at_lo)
+            reach = np.minimum(2.0 * reach, 1.0)
+            gallop = quiet & (u < 1.0) & ~(known & (reach >= 1.0))
+        wide = (lo < 1.0) & (travel * (hi - lo) > locate_g)
+        while wide.any():
+            mid = 0.5 * (lo + hi)
+            probe = at(mid)
+            slip = wide & probe.slipped.any(axis=1)
+            hi, lo = np.where(slip, mid, hi), np.where(wide & ~slip, mid, lo)
+            at_hi = _where_rows(slip, probe, at_hi)
+            wide = travel * (hi - lo) > locate_g
+        done = (hi >= 1.0) | (lo >= 1.0)  # the end reached: slipping into it, or quietly
+        last = _where_rows(lo >= 1.0, at_lo, at_hi)
+        for fl in fields(plain):
+            out[fl.name][idx[done]] = getattr(last, fl.name)[done]
+        go = np.flatnonzero(~done)
+        idx, act = idx[go], act[go]
+        sj = _take_rows(sj, go)
+        cl = None if cl is None else cl[go]
+        cur = _state_rows(at_hi, go)
+        end = SectionState(cur.theta_deg, act, cur.haul, cur.tension_g,
+                           np.zeros_like(cur.slipped))  # the end: not yet known to slip
+    return SectionState(**out)
+
+
 def move_sections(joints: SectionJoints, state: SectionState, act_g: np.ndarray, *,
                   step_g: float = 1.0, clamp: np.ndarray | None = None,
-                  refine_g: float | None = None) -> SectionState:
+                  refine_g: float | None = None, locate_g: float | None = None
+                  ) -> SectionState:
     """Move every tension from ``state.act_g`` to ``act_g`` along a straight line, in
     increments of at most ``step_g`` [gf] in every tension.
 
@@ -165,12 +252,20 @@ def move_sections(joints: SectionJoints, state: SectionState, act_g: np.ndarray,
     increments"); quiet increments keep ``step_g``. It must lie in (0, ``step_g``], as in
     the sweeps (:func:`~bendmap.twin.section_sweeps.section_sweeps_from_twin`) and the twin
     (:class:`~bendmap.twin.section_robot.MultiSectionTwin`).
+
+    ``locate_g`` (opt-in, default None; not with ``refine_g``): in an increment in which a
+    joint slips, each robot that slipped is bisected for the fraction of the increment at which
+    its first joint breaks away, to within ``locate_g`` [gf] of tension travel, stepped there
+    (the slip happens) and moved on over the rest of the increment, each further slip located
+    the same way (``docs/multisection.md``, "Locating the slips"). It must lie in
+    (0, ``step_g``].
     """
     if not step_g > 0:
         raise DataError(f"step_g must be > 0, got {step_g!r}")
     if refine_g is not None and not 0 < refine_g <= step_g:
         raise DataError(f"refine_g must be in (0, step_g = {step_g:g}] g (or None), got "
                         f"{refine_g!r}")
+    check_locate_g(locate_g, step_g, refine_g)
     target = np.broadcast_to(np.asarray(act_g, float), state.act_g.shape)
     start = state.act_g
     k = max(1, int(np.ceil(np.max(np.abs(target - start), initial=0.0) / step_g)))
@@ -178,5 +273,19 @@ def move_sections(joints: SectionJoints, state: SectionState, act_g: np.ndarray,
         new = step_sections(joints, state, start + f * (target - start), clamp)
         if refine_g is not None and refine_g < step_g and new.slipped.any():
             new = move_sections(joints, state, new.act_g, step_g=refine_g, clamp=clamp)
+        elif locate_g is not None and new.slipped.any():
+            new = _located_step(joints, state, new.act_g, new, clamp, locate_g)
         state = new
     return state
+
+
+def check_locate_g(locate_g: float | None, step_g: float, refine_g: float | None) -> None:
+    """DataError unless ``locate_g`` is None or in (0, ``step_g``] g, without ``refine_g``."""
+    if locate_g is None:
+        return
+    if isinstance(locate_g, bool) or not 0 < locate_g <= step_g:
+        raise DataError(f"locate_g must be in (0, step_g = {step_g:g}] g (or None), got "
+                        f"{locate_g!r}")
+    if refine_g is not None:
+        raise DataError(f"locate_g={locate_g:g} and refine_g={refine_g:g} were both given: "
+                        "choose one (locate_g locates each slip, refine_g sub-steps uniformly)")

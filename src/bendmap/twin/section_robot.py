@@ -12,6 +12,7 @@ from bendmap.sweeps.table import TENSION_RANGE_G
 from bendmap.twin.multisection import (
     SectionJoints,
     SectionState,
+    check_locate_g,
     joints_from_description,
     move_sections,
     relaxed_state,
@@ -59,13 +60,18 @@ class MultiSectionTwin:
         (:func:`bendmap.twin.multisection.move_sections`): the states converge as with fine
         increments, refined only where something slips (``docs/multisection.md``, "The twin's
         increments").
+    locate_g : float, optional
+        Opt-in (default None: off; not with ``refine_g``): each slip inside an increment is
+        located by bisection to within ``locate_g`` [gf] of tension travel
+        (:func:`bendmap.twin.multisection.move_sections`; ``docs/multisection.md``, "Locating
+        the slips").
     """
 
     def __init__(self, description: RobotDescription | None = None,
                  params: TwinParams | None = None, *,
                  propagation: PropagationParams | None = None, noise: NoiseModel = NOISE_FREE,
                  seed: int | None = None, step_g: float = 2.0,
-                 refine_g: float | None = None) -> None:
+                 refine_g: float | None = None, locate_g: float | None = None) -> None:
         self._desc = default_robot() if description is None else description
         self._params = params
         self._prop = PropagationParams() if propagation is None else propagation
@@ -78,6 +84,8 @@ class MultiSectionTwin:
             raise DataError(f"refine_g must be in (0, step_g = {self._step_g:g}] g (or None), "
                             f"got {refine_g!r}")
         self._refine_g = None if refine_g is None else float(refine_g)
+        check_locate_g(locate_g, self._step_g, refine_g)
+        self._locate_g = None if locate_g is None else float(locate_g)
         self._act = np.zeros((self._desc.n_sections, 2))
         self._joints: SectionJoints
         self._state: SectionState
@@ -109,7 +117,7 @@ class MultiSectionTwin:
         target = np.stack([check_section_tensions(tl_g, n, "tl_g"),
                            check_section_tensions(ts_g, n, "ts_g")], axis=1)
         self._state = move_sections(self._joints, self._state, target[None], step_g=self._step_g,
-                                    refine_g=self._refine_g)
+                                    refine_g=self._refine_g, locate_g=self._locate_g)
         self._act = target
 
     def true_theta_deg(self) -> dict[str, float]:
