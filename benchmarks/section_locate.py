@@ -11,10 +11,11 @@
   ``step_g`` 2 g, every step's reached angles.
 
 Each variant (plain, ``refine_g`` R, ``locate_g`` L) is compared with uniform 1/32 g
-increments: the largest per-joint difference [deg] (over every step's reached angles for the
-plan). CPU seconds (process time) are measured in ``--repeats`` interleaved rounds (every
-variant once per round); the table gives the median CPU and the median over rounds of the
-ratio to the reference baseline (``--baseline``, a ``refine_g`` value).
+increments (``--ref-refine G``: with ``step_g`` refined to G, cheaper on the plan): the
+largest per-joint difference [deg] (over every step's reached angles for the plan). CPU
+seconds (process time) are measured in ``--repeats`` interleaved rounds (every variant once
+per round); the table gives the median CPU and the median over rounds of the ratio to the
+baseline (``--baseline``, a ``refine_g`` value).
 
 ``--scan N`` (``--scan-only``: without the table): is "some joint slips in the step from the
 state to a fraction u of the increment" monotone in u? For every increment of the plain
@@ -130,13 +131,19 @@ def main() -> int:
     ap.add_argument("--locate", type=float, nargs="+", default=[0.125, 0.03125])
     ap.add_argument("--baseline", type=float, default=0.125,
                     help="the refine_g value the ratios are taken against")
+    ap.add_argument("--cases", default="ramp,plan", help="comma-separated: ramp, plan")
+    ap.add_argument("--ref-refine", type=float, default=None,
+                    help="a cheaper reference: the case's step_g refined to this value instead "
+                    "of uniform 1/32 g increments (docs: 2 g refined to 1/32 g is within 0.01 "
+                    "deg of uniform 1/32 g on the plan)")
     ap.add_argument("--scan", type=int, default=0)
     ap.add_argument("--scan-only", action="store_true", help="the --scan count, no table")
     args = ap.parse_args()
     plan = plan_from_json(args.plan)
     cases = {"ramp": (ramp_deg, 10.0), "plan": (plan_runner(plan), 2.0)}
-    print(f"load average at the start {os.getloadavg()[0]:.2f}; reference uniform "
-          f"{REF_G:g} g; {args.repeats} interleaved rounds")
+    cases = {k: v for k, v in cases.items() if k in args.cases.split(",")}
+    print(f"load average at the start {os.getloadavg()[0]:.2f}; {args.repeats} interleaved "
+          "rounds")
     for name, (run, step_g) in cases.items():
         variants: dict[str, dict[str, float | None]] = {"plain": {}}
         variants.update({f"refine_g {r:g}": {"refine_g": r} for r in args.refine})
@@ -149,7 +156,13 @@ def main() -> int:
                   f"slipping increments (rows), {bad} not an upper interval (largest quiet u "
                   f"after the first slip {gap:.3f})", flush=True)
             continue
-        ref, ref_cpu = timed(lambda run=run: run(REF_G))
+        if args.ref_refine is None:
+            ref_label = f"uniform {REF_G:g} g"
+            ref, ref_cpu = timed(lambda run=run: run(REF_G))
+        else:
+            ref_label = f"{step_g:g} g refined to {args.ref_refine:g} g"
+            ref, ref_cpu = timed(lambda run=run, step_g=step_g: run(step_g,
+                                                                    refine_g=args.ref_refine))
         err: dict[str, float] = {}
         cpu: dict[str, list[float]] = {k: [] for k in variants}
         for _ in range(args.repeats):
@@ -157,8 +170,8 @@ def main() -> int:
                 got, c = timed(lambda run=run, kw=kw, step_g=step_g: run(step_g, **kw))
                 cpu[label].append(c)
                 err[label] = float(np.max(np.abs(got - ref)))
-        print(f"\n{name}: step_g {step_g:g} g; uniform {REF_G:g} g took {ref_cpu:.2f} s CPU")
-        print(f"| variant | largest difference from {REF_G:g} g [deg] | CPU median [s] | "
+        print(f"\n{name}: step_g {step_g:g} g; reference {ref_label} took {ref_cpu:.2f} s CPU")
+        print(f"| variant | largest difference from the reference [deg] | CPU median [s] | "
               f"CPU / {base} (median of rounds) |")
         print("| --- | ---: | ---: | ---: |")
         for label in variants:

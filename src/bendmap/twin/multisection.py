@@ -205,7 +205,7 @@ def _located_step(joints: SectionJoints, state: SectionState, act_g: np.ndarray,
         lo, hi = np.zeros(len(idx)), np.ones(len(idx))
         at_hi, at_lo = end, end  # the states at ``hi`` (a joint slips in it) and at ``lo``
         known = end.slipped.any(axis=1)  # the rows known to slip at u = 1 (the first round)
-        reach = np.minimum(locate_g / travel, 1.0)  # probe at locate_g, 2 locate_g, ...
+        reach = locate_g / np.maximum(travel, locate_g)  # probe at locate_g, 2 locate_g, ...
         gallop = ~known | (reach < 1.0)
         while gallop.any():
             u = np.where(gallop, reach, hi)
@@ -254,8 +254,8 @@ def move_sections(joints: SectionJoints, state: SectionState, act_g: np.ndarray,
     (:class:`~bendmap.twin.section_robot.MultiSectionTwin`).
 
     ``locate_g`` (opt-in, default None; not with ``refine_g``): in an increment in which a
-    joint slips, each robot that slipped is bisected for the fraction of the increment at which
-    its first joint breaks away, to within ``locate_g`` [gf] of tension travel, stepped there
+    joint slips, each robot that slipped searches the fraction of the increment at which its
+    first joint breaks away, to within ``locate_g`` [gf] of tension travel, is stepped there
     (the slip happens) and moved on over the rest of the increment, each further slip located
     the same way (``docs/multisection.md``, "Locating the slips"). It must lie in
     (0, ``step_g``].
