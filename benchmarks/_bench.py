@@ -19,6 +19,22 @@ if str(SRC) not in sys.path:
     sys.path.insert(0, str(SRC))
 
 
+def refine_g_arg(text: str) -> float | None:
+    """An argparse ``type`` for the multi-section twin's ``--refine-g`` style options: a
+    sub-increment > 0 [gf], or ``off`` / ``none`` (None: not refined)."""
+    import argparse
+
+    if text.lower() in ("off", "none"):
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"refine_g must be > 0 or 'off', got {text!r}")
+    return value
+
+
 def best_time_s(fn: Callable[[], object], *, repeat: int = 5, number: int = 1) -> float:
     """Best wall time of ``number`` calls of ``fn`` over ``repeat`` rounds, per call [s]."""
     best = float("inf")

@@ -27,6 +27,8 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "src"))
 
+from _bench import refine_g_arg  # noqa: E402
+
 from bendmap.planning.paths import arc_path, read_path_csv, s_curve_path  # noqa: E402
 from bendmap.planning.sections_bound import sections_free_joint_bound  # noqa: E402
 from bendmap.planning.sections_registry import (  # noqa: E402
@@ -87,11 +89,6 @@ def history_options(args):
     if args.seed:
         out["seed"] = args.seed
     return out
-
-
-def refine_of(text):
-    """``--refine-g``: a sub-increment [g], or ``off``."""
-    return None if text == "off" else float(text)
 
 
 def refine_label(refine_g):
@@ -182,7 +179,7 @@ def main() -> int:
                     help="sections-history's seed (its random moves and its sections-ftl seed)")
     ap.add_argument("--n-sub", type=int, default=0,
                     help="sections-history's sub-steps per ramp (default: the planner's, 8)")
-    ap.add_argument("--refine-g", type=refine_of, default=VERIFY_REFINE_G,
+    ap.add_argument("--refine-g", type=refine_g_arg, default=VERIFY_REFINE_G,
                     help="verification's sub-increment for an increment in which a joint slips "
                     "[g], or off (verify_sections_plan's refine_g; default: its default)")
     ap.add_argument("--step-g", type=float, default=VERIFY_STEP_G,

@@ -27,7 +27,8 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 import _bench  # noqa: E402,F401  (puts this tree's src first)
-from bench_plan_sections import PATHS, refine_label, refine_of  # noqa: E402
+from _bench import refine_g_arg  # noqa: E402
+from bench_plan_sections import PATHS, refine_label  # noqa: E402
 
 from bendmap.planning.sections_bound import (  # noqa: E402
     sections_free_joint_bound,
@@ -63,7 +64,7 @@ def main() -> int:
                     "(default: bendmap plan's)")
     ap.add_argument("--scales", default="", help="the search's move sizes [g], comma-separated "
                     "(default: sections_oracle.SCALES_G)")
-    ap.add_argument("--refine-g", type=refine_of, default=VERIFY_REFINE_G,
+    ap.add_argument("--refine-g", type=refine_g_arg, default=VERIFY_REFINE_G,
                     help="the verifier's refine_g [g] or off (the floor's re-runs and carried "
                     "state, and the start plan's reached; default: verify_sections_plan's)")
     ap.add_argument("--step-g", type=float, default=VERIFY_STEP_G,

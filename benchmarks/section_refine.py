@@ -28,6 +28,7 @@ import time
 
 import _bench  # noqa: F401  (puts src on sys.path)
 import numpy as np
+from _bench import refine_g_arg
 
 from bendmap.errors import InfeasibleError
 from bendmap.robot import default_robot
@@ -41,14 +42,6 @@ from bendmap.validation.sections import COMMANDED, run_section_validation, ts_fo
 #: A row counts as off when it is further than this from the finest stepping's [deg].
 OFF_DEG = 0.3
 
-
-def _refine(text: str) -> float | None:
-    if text.lower() in ("off", "none"):
-        return None
-    value = float(text)
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"refine_g must be > 0 or 'off', got {text!r}")
-    return value
 
 
 def _trials(smap: SectionsMap, n_sections: int, seeds: list[int], refine_g: float | None
@@ -87,12 +80,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("study", choices=("trials", "sweeps"))
     ap.add_argument("--sections", type=int, default=1)
-    ap.add_argument("--refine", type=_refine, nargs="+", required=True,
+    ap.add_argument("--refine", type=refine_g_arg, nargs="+", required=True,
                     help="refine_g values [gf] or 'off', the finest last (the reference)")
     ap.add_argument("--calibration-seed", type=int, default=REFERENCE_SEED)
-    ap.add_argument("--calibration-refine-g", type=_refine, default=None,
+    ap.add_argument("--calibration-refine-g", type=refine_g_arg, default=None,
                     help="trials: the calibration sweeps' refine_g (default off)")
-    ap.add_argument("--trial-refine-g", type=_refine, default=None,
+    ap.add_argument("--trial-refine-g", type=refine_g_arg, default=None,
                     help="sweeps: the trials' refine_g (default off)")
     ap.add_argument("--seeds", type=int, nargs="+", default=list(range(10)))
     args = ap.parse_args()

@@ -49,6 +49,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
+from _bench import refine_g_arg
+
 from bendmap.robot import default_robot
 from bendmap.validation.section_breakdown import RatioBreakdown, ratio_breakdown_from_results
 from bendmap.validation.section_calibration import (
@@ -57,16 +59,6 @@ from bendmap.validation.section_calibration import (
     calibrated_sections_release,
 )
 from bendmap.validation.sections import COMMANDED, TRIAL_REFINE_G, run_section_validation
-
-
-def _refine(text: str) -> float | None:
-    """``--refine-g`` value: a sub-increment > 0 [gf], or ``off``."""
-    if text.lower() in ("off", "none"):
-        return None
-    value = float(text)
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"refine_g must be > 0 or 'off', got {text!r}")
-    return value
 
 
 def main() -> None:
@@ -84,10 +76,10 @@ def main() -> None:
                     help="calibration sweeps per T_l level (seeds from --calibration-seed on)")
     ap.add_argument("--breakdown", action="store_true",
                     help="where the composed error goes against 1.5 x S = 1 (needs S = 1)")
-    ap.add_argument("--refine-g", type=_refine, default=TRIAL_REFINE_G,
+    ap.add_argument("--refine-g", type=refine_g_arg, default=TRIAL_REFINE_G,
                     help="trial twin's sub-increment where a joint slips [gf] or 'off' "
                          f"(default {TRIAL_REFINE_G})")
-    ap.add_argument("--calibration-refine-g", type=_refine, default=CALIBRATION_REFINE_G,
+    ap.add_argument("--calibration-refine-g", type=refine_g_arg, default=CALIBRATION_REFINE_G,
                     help="calibration sweeps' sub-increment where a joint slips [gf] or 'off' "
                          f"(default {CALIBRATION_REFINE_G})")
     args = ap.parse_args()
