@@ -138,6 +138,16 @@ def _ramp_end_deg(**stepping):
     return move_sections(joints, state, target, **stepping).theta_deg[0]
 
 
+def _twin_ramp_deg(**stepping):
+    """:func:`_ramp_end_deg`'s path on a :class:`MultiSectionTwin` of 10 g increments and the
+    given ``refine_g`` / ``locate_g``: every unit's true angle [deg]."""
+    r = MultiSectionTwin(default_robot(2), propagation=PropagationParams(mu_sd=0.0),
+                         step_g=10.0, **stepping)
+    r.apply(400, 400)  # straight from rest: nothing moves
+    r.apply(400, [850, 500])
+    return np.array(list(r.true_theta_deg().values()))
+
+
 def test_the_end_state_converges_as_the_increments_shrink():
     ref = _ramp_end_deg(step_g=0.125)
     errors = [np.max(np.abs(_ramp_end_deg(step_g=h) - ref)) for h in (10.0, 2.0, 0.5)]
@@ -156,13 +166,7 @@ def test_refined_slips_land_where_fine_increments_do():
 
 
 def test_refine_is_opt_in_on_the_twin_and_checked():
-    th = {}
-    for refine in (None, 0.25):
-        r = MultiSectionTwin(default_robot(2), propagation=PropagationParams(mu_sd=0.0),
-                             step_g=10.0, refine_g=refine)
-        r.apply(400, 400)  # straight from rest: nothing moves
-        r.apply(400, [850, 500])
-        th[refine] = np.array(list(r.true_theta_deg().values()))
+    th = {refine: _twin_ramp_deg(refine_g=refine) for refine in (None, 0.25)}
     np.testing.assert_array_equal(th[None], _ramp_end_deg(step_g=10.0))
     np.testing.assert_allclose(th[0.25], _ramp_end_deg(step_g=0.25), atol=0.01)
     with pytest.raises(DataError, match=r"refine_g must be in \(0, step_g = 2\] g \(or None\), "
@@ -243,13 +247,7 @@ def test_slips_are_located_row_by_row_in_a_batch():
 
 
 def test_locate_is_opt_in_on_the_twin_and_checked():
-    th = {}
-    for locate in (None, 0.25):
-        r = MultiSectionTwin(default_robot(2), propagation=PropagationParams(mu_sd=0.0),
-                             step_g=10.0, locate_g=locate)
-        r.apply(400, 400)
-        r.apply(400, [850, 500])
-        th[locate] = np.array(list(r.true_theta_deg().values()))
+    th = {locate: _twin_ramp_deg(locate_g=locate) for locate in (None, 0.25)}
     np.testing.assert_array_equal(th[None], _ramp_end_deg(step_g=10.0))
     np.testing.assert_array_equal(th[0.25], _ramp_end_deg(step_g=10.0, locate_g=0.25))
     with pytest.raises(DataError, match=r"locate_g must be in \(0, step_g = 2\] g \(or None\), "
