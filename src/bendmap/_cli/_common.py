@@ -70,15 +70,29 @@ def sizes_from_text(text: str, what: str = "--units") -> tuple[int, ...]:
     return ints_from_text(text, what, lo=1, hi=MAX_UNITS)
 
 
-def statics_map_from_arg(path: str | None) -> Any:
-    """The statics map in ``path`` (``bendmap fit`` JSON), or the embedded reference map."""
+def statics_map_from_arg(path: str | None, *, sections_hint: str | None = None) -> Any:
+    """The statics map in ``path`` (``bendmap fit`` JSON), or the embedded reference map.
+
+    ``sections_hint`` (e.g. ``"plan it with --sections {n}"``): a multi-section map in
+    ``path`` is refused in one line, ``"<path>: a multi-section map (S sections); <hint>"``
+    with ``{n}`` the map's sections; without it such a file fails the statics map's schema
+    check, as any other file does."""
     if path is None:
         from bendmap.reference import reference_map
 
         return reference_map()
-    from bendmap.statics.io import load_map
+    if sections_hint is None:
+        from bendmap.statics.io import load_map
 
-    return load_map(path)
+        return load_map(path)
+    from bendmap.statics.io_sections import load_any_map
+    from bendmap.statics.sections import SectionsMap
+
+    got = load_any_map(path)
+    if isinstance(got, SectionsMap):
+        raise DataError(f"{path}: a multi-section map ({got.n_sections} sections); "
+                        + sections_hint.format(n=got.n_sections))
+    return got
 
 
 # --- one spelling per concept (docs/cli.md) -------------------------------------------------

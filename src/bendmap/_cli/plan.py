@@ -197,21 +197,6 @@ def _check_map_sizes(statics: Any, map_name: str, n_units: int) -> None:
 _load_statics = statics_map_from_arg
 
 
-def _one_section_map(path: str | None) -> Any:
-    """The statics map of ``path`` (the reference map without one); a multi-section map is
-    refused in one line that says to add ``--sections`` (its schema error said nothing of it)."""
-    if path is None:
-        return _load_statics(None)
-    from bendmap.statics.io_sections import load_any_map
-    from bendmap.statics.sections import SectionsMap
-
-    got = load_any_map(path)
-    if isinstance(got, SectionsMap):
-        raise DataError(f"{path}: a multi-section map ({got.n_sections} sections); plan it with "
-                        f"--sections {got.n_sections}")
-    return got
-
-
 def _figure_bytes(plan: Any, path: Any, fig_path: str) -> bytes:
     """Figure 11 as file content: the insertion steps, four per panel (dashed: reached on the
     twin); ``.png``, ``.svg`` or ``.pdf`` from ``fig_path``."""
@@ -312,7 +297,7 @@ def run(args: argparse.Namespace) -> int:
                         f"S, or one of {', '.join(PLANNER_NAMES)}")
     planner = get_planner(args.planner or "algorithm1")
     path = _reference_path(args)
-    statics = _one_section_map(ops[0] if ops else None)
+    statics = _load_statics(ops[0] if ops else None, sections_hint="plan it with --sections {n}")
     _check_map_sizes(statics, ops[0] if ops else "the reference map", args.units)
     plan = planner(path, statics, n_units=args.units, step_mm=args.step_mm)
     plan, note = _verified(plan, path, args)
