@@ -14,6 +14,8 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from bendmap.errors import DataError
+from bendmap.fileio import csv_text, finite_cell, read_numbered_rows
+from bendmap.geometry import PAPER_UNIT
 from bendmap.naming import check_n_sections
 
 if TYPE_CHECKING:
@@ -86,8 +88,6 @@ def targets_for_robot(description: RobotDescription,
     units at the paper unit's stop), rounded to 0.1 deg. T_l is kept. A section of three paper
     units keeps its bends exactly, so the default robot's grid is :func:`targets_for`'s; a
     section of two paper units takes two thirds of them (20 deg -> 13.3 deg)."""
-    from bendmap.geometry import PAPER_UNIT
-
     base = targets_for(description.n_sections, targets)
     ref = 3 * PAPER_UNIT.max_bend_deg
     scale = [s.n_units * s.unit.max_bend_deg / ref for s in description.sections]
@@ -111,8 +111,6 @@ def targets_from_csv(path: str | os.PathLike[str], n_sections: int
     Targets keep the order of their first row; the file's ``target`` ids only group the rows
     (the validation numbers the targets 0, 1, .. in that order). Errors name the file, line,
     column and value."""
-    from bendmap.fileio import finite_cell, read_numbered_rows
-
     n = check_n_sections(n_sections)
     name, header_line, header, rows = read_numbered_rows(
         path, what="section grid", empty_hint=f"; expected a header {','.join(GRID_COLUMNS)}")
@@ -163,8 +161,6 @@ def targets_from_csv(path: str | os.PathLike[str], n_sections: int
 def csv_text_from_targets(targets: Sequence[SectionTarget]) -> str:
     """``targets`` as the text of a section-grid file (:func:`targets_from_csv` reads it back
     exactly: floats are written with ``repr``)."""
-    from bendmap.fileio import csv_text
-
     rows = [(i, j + 1, b, t) for i, tgt in enumerate(targets)
             for j, (b, t) in enumerate(zip(tgt.section_bend_deg, tgt.tl_g, strict=True))]
     return csv_text(GRID_COLUMNS, rows)
