@@ -32,7 +32,7 @@ from bendmap.twin.propagation import (
 )
 
 __all__ = ["SectionJoints", "SectionState", "joints_from_description", "relaxed_state",
-           "step_sections", "move_sections", "check_locate_g"]
+           "step_sections", "move_sections", "check_refine_g", "check_locate_g"]
 
 _FIXED_POINT_ITER = 8
 _FIXED_POINT_TOL_DEG = 1e-7
@@ -262,9 +262,7 @@ def move_sections(joints: SectionJoints, state: SectionState, act_g: np.ndarray,
     """
     if not step_g > 0:
         raise DataError(f"step_g must be > 0, got {step_g!r}")
-    if refine_g is not None and not 0 < refine_g <= step_g:
-        raise DataError(f"refine_g must be in (0, step_g = {step_g:g}] g (or None), got "
-                        f"{refine_g!r}")
+    check_refine_g(refine_g, step_g)
     check_locate_g(locate_g, step_g, refine_g)
     target = np.broadcast_to(np.asarray(act_g, float), state.act_g.shape)
     start = state.act_g
@@ -277,6 +275,15 @@ def move_sections(joints: SectionJoints, state: SectionState, act_g: np.ndarray,
             new = _located_step(joints, state, new.act_g, new, clamp, locate_g)
         state = new
     return state
+
+
+def check_refine_g(refine_g: float | None, step_g: float) -> None:
+    """DataError unless ``refine_g`` is None or in (0, ``step_g``] g: the one rule of
+    :func:`move_sections`, the sweeps and :class:`~bendmap.twin.section_robot.MultiSectionTwin`
+    (a larger value would never refine)."""
+    if refine_g is not None and not 0 < refine_g <= step_g:
+        raise DataError(f"refine_g must be in (0, step_g = {step_g:g}] g (or None), got "
+                        f"{refine_g!r}")
 
 
 def check_locate_g(locate_g: float | None, step_g: float, refine_g: float | None) -> None:

@@ -13,6 +13,7 @@ from bendmap.twin.multisection import (
     SectionJoints,
     SectionState,
     check_locate_g,
+    check_refine_g,
     joints_from_description,
     move_sections,
     relaxed_state,
@@ -80,9 +81,7 @@ class MultiSectionTwin:
         if not 0 < step_g <= 50:
             raise DataError(f"step_g must be in (0, 50] g, got {step_g!r}")
         self._step_g = float(step_g)
-        if refine_g is not None and not 0 < refine_g <= self._step_g:
-            raise DataError(f"refine_g must be in (0, step_g = {self._step_g:g}] g (or None), "
-                            f"got {refine_g!r}")
+        check_refine_g(refine_g, self._step_g)
         self._refine_g = None if refine_g is None else float(refine_g)
         check_locate_g(locate_g, self._step_g, refine_g)
         self._locate_g = None if locate_g is None else float(locate_g)

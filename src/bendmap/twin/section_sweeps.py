@@ -33,6 +33,7 @@ from bendmap.twin.generate import REFERENCE_SEED
 from bendmap.twin.multisection import (
     SectionJoints,
     SectionState,
+    check_refine_g,
     joints_from_description,
     move_sections,
     relaxed_state,
@@ -117,9 +118,7 @@ def section_sweeps_from_twin(desc: RobotDescription, params: TwinParams | None =
     """
     if step_g <= 0 or record_every_g < step_g:
         raise DataError(f"need 0 < step_g <= record_every_g, got {step_g!r}, {record_every_g!r}")
-    if refine_g is not None and not 0 < refine_g <= step_g:
-        raise DataError(f"refine_g must be in (0, step_g = {step_g:g}] g (or None), "
-                        f"got {refine_g!r}")
+    check_refine_g(refine_g, step_g)
     sims = _plan(desc, tuple(coupling_tl_g), float(coupling_bias_g), tuple(experiments))
     rng = np.random.default_rng(seed)
     b, n_sec = len(sims), desc.n_sections
