@@ -82,9 +82,10 @@ def run_sections(args: argparse.Namespace) -> int:
                             f"({desc.n_sections} sections)")
     else:
         desc = default_robot(check_n_sections(args.sections))
-    from bendmap.validation.section_targets import targets_for_robot, targets_from_csv
+    from bendmap.validation.section_targets import targets_from_csv
 
-    targets = targets_for_robot(desc) if args.section_grid is None else \
+    # no --section-grid: the validation's own default, the grid scaled to the robot
+    targets = None if args.section_grid is None else \
         targets_from_csv(args.section_grid, desc.n_sections)
     smap = calibrated_sections_map(desc)
     result = run_section_validation(smap, method, description=desc, targets=targets,
