@@ -14,9 +14,9 @@ import os
 import numpy as np
 
 from bendmap.errors import DataError
+from bendmap.fileio import finite_cell, read_numbered_rows
 from bendmap.geometry import PAPER_UNIT, UnitGeometry
 from bendmap.naming import check_n_units
-from bendmap.planning._csv import finite_cell, read_numbered_rows
 from bendmap.planning.insertion import (
     column_index_from_role,
     insertion_steps,

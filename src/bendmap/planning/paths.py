@@ -17,7 +17,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from bendmap.errors import DataError
-from bendmap.planning._csv import finite_cell, read_numbered_rows
+from bendmap.fileio import finite_cell, read_numbered_rows
 
 __all__ = [
     "ReferencePath",
