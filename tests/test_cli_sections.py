@@ -84,6 +84,40 @@ def test_forward_then_inverse_on_the_5x2_robot(capsys, fitted):
                                atol=0.01)
 
 
+def test_forward_warns_above_a_sections_calibrated_range(capsys, fitted):
+    """As the single-section forward does: one warning line naming the section, the value and
+    the range; ``--json`` says it per section. It gave the held angles without a word."""
+    _, mp = fitted
+    smap = load_sections_map(mp)
+    top = smap.ts_calibrated_max_g(300.0)
+    ts = [700.0, 650.0, 9000.0, 550.0, 500.0]
+    code, out, err = _run(capsys, "forward", mp, "--tl", "300", "--ts", ",".join(map(str, ts)))
+    assert code == 0 and "bend s3 = " in out
+    assert re.fullmatch(rf"bendmap forward: warning: s3: T_s=9000 g is above the calibrated "
+                        rf"range at T_l=300 g \(up to {top[2]:.0f} g\): the map's angles "
+                        rf"there are extrapolated, not measured\n", err), err
+    d = json.loads(_run(capsys, "forward", mp, "--tl", "300", "--ts",
+                        ",".join(map(str, ts)), "--json")[1])
+    assert d["status"] == "above_calibrated_range" and d["extrapolated"] is True
+    assert d["section_status"] == ["ok", "ok", "above_calibrated_range", "ok", "ok"]
+    np.testing.assert_allclose(d["ts_calibrated_max_g"], top)
+    code, out, err = _run(capsys, "forward", mp, "--tl", "4000,300,300,300,300", "--ts",
+                          "300,650,600,550,500")  # s1 bent the other way, T_l the larger
+    assert code == 0 and re.search(r"warning: s1: T_l=4000 g is above the calibrated range "
+                                   r"at T_s=300 g \(up to \d+ g; the section bends the other way\)",
+                                   err), err
+    code, out, err = _run(capsys, "forward", mp, "--tl", "300,300,300,300,50", "--ts",
+                          "700,650,600,550,500")  # the joints' pairs inside the levels
+    assert code == 0 and re.search(r"warning: s5: T_l=50 g is outside the section's calibrated "
+                                   r"T_l levels \(100\.\.\d+ g\)", err), err
+    code, out, err = _run(capsys, "forward", mp, "--tl", "300", "--ts", "700,650,600,550,500")
+    assert code == 0 and err == ""
+    d = json.loads(_run(capsys, "forward", mp, "--tl", "300", "--ts", "700,650,600,550,500",
+                        "--json")[1])
+    assert d["status"] == "ok" and d["extrapolated"] is False
+    assert d["section_status"] == ["ok"] * 5
+
+
 def test_bad_input_is_one_line(capsys, fitted, tmp_path):
     sw, mp = fitted
     cases = []

@@ -84,6 +84,19 @@ def test_forward_below_onset_is_straight_and_saturates_at_stop(smap):
     assert out["unit"][1] == pytest.approx(np.interp(500.0, um.levels_g, um.theta_max_deg))
 
 
+def test_ts_calibrated_max_is_where_the_last_unit_saturates(smap):
+    """Above it every unit is at its largest calibrated angle: the forward is held there."""
+    top = smap.ts_calibrated_max_g(500.0, n_units=3)
+    held = smap.theta_from_ts(500.0, [top, top + 1.0, 2.0 * top], n_units=3)
+    for u in unit_names(3):
+        assert held[u][0] == held[u][1] == held[u][2]
+    below = smap.theta_from_ts(500.0, top - 20.0, n_units=3)
+    assert any(below[u] < held[u][0] for u in unit_names(3))
+    assert smap.ts_calibrated_max_g(500.0, n_units=1) < top  # one unit saturates sooner
+    with pytest.raises(InfeasibleError, match="T_l=1100 g is outside the calibrated levels"):
+        smap.ts_calibrated_max_g(1100.0, n_units=3)
+
+
 def test_theta_range_raises_outside_the_levels_unless_extrapolating(smap):
     um = smap.unit_map(3, "distal")
     with pytest.raises(InfeasibleError, match=r"n_units=3, unit=distal, direction=bend: "

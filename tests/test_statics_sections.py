@@ -61,6 +61,21 @@ def test_infeasible_and_bad_input(smap):
         smap.forward(50, [900, 900])
 
 
+def test_ts_calibrated_max_is_each_sections_own(smap):
+    """Each section's largest calibrated T_s at its T_l (its own map's); NaN outside its
+    levels. Above it the forward still answers (the command line warns)."""
+    top = smap.ts_calibrated_max_g([300.0, 500.0])
+    for j, t in enumerate((300.0, 500.0)):
+        m = smap.section_maps[j]
+        assert top[j] == m.ts_calibrated_max_g(t, n_units=m.sizes()[0])
+    np.testing.assert_array_equal(smap.ts_calibrated_max_g(300.0),
+                                  smap.ts_calibrated_max_g([300.0, 300.0]))
+    assert np.isnan(smap.ts_calibrated_max_g([50.0, 300.0])).tolist() == [True, False]
+    assert np.isfinite(smap.forward(300.0, [2.0 * top[0], 800.0]).theta_deg).all()
+    with pytest.raises(DataError, match=r"tl_g: 3 values given for a map of 2 sections"):
+        smap.ts_calibrated_max_g([300.0] * 3)
+
+
 def _sq_residual(smap, tl, ts, target):
     """Newton's objective at ``ts``: the sum of squared section-bend residuals [deg^2]."""
     b = smap.forward(tl, ts, errors="nan").section_bend_deg

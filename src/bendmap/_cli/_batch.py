@@ -127,22 +127,12 @@ def _forward(smap: Any, q: Queries, direction: str) -> dict[str, list]:
         for u, v in got.items():
             theta[u][rows] = v
         bad = ~np.isfinite(np.asarray(next(iter(got.values()))))
-        top = {t: ts_reached_g(smap, n, direction, t) for t in set(tl[~bad].tolist())}
+        top = {t: smap.ts_calibrated_max_g(t, n_units=n, direction=direction)
+               for t in set(tl[~bad].tolist())}
         above = np.array([not b and s > top[t] for t, s, b in zip(tl, ts, bad, strict=True)])
         status[rows] = np.where(bad, "tl_range", np.where(above, "above_calibrated_range", "ok"))
     return {**{f"theta_{u}_deg": v.tolist() for u, v in theta.items()},
             "status": status.tolist()}
-
-
-def ts_reached_g(smap: Any, n: int, direction: str, tl: float) -> float:
-    """The largest T_s [g] the calibration reached at ``tl`` (any unit at its largest angle):
-    beyond it every answer is a saturated extrapolation, not a measurement."""
-    out = 0.0
-    for u in unit_names(n):
-        um = smap.unit_map(n, u, direction)
-        hi = um.theta_range_deg(tl)[1]
-        out = max(out, float(um.ts_from_theta(hi, tl, extrapolate=True)))
-    return out
 
 
 def _csv_text(q: Queries, answers: dict[str, list]) -> str:

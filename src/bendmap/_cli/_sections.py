@@ -13,6 +13,7 @@ Per-section values are comma-separated, distal first (``docs/multisection.md``).
 from __future__ import annotations
 
 import argparse
+import logging
 from typing import Any
 
 import numpy as np
@@ -22,6 +23,8 @@ from bendmap.errors import DataError
 
 __all__ = ["robot_from_args", "run_simulate_sections", "fit_sections", "forward_sections",
            "inverse_sections"]
+
+log = logging.getLogger("bendmap.cli")
 
 
 def robot_from_args(args: argparse.Namespace) -> Any:
@@ -118,16 +121,47 @@ def forward_sections(args: argparse.Namespace, smap: Any) -> int:
     tl = _per_section(args.tl, "--tl", n, one_for_all=True)
     ts = _per_section(args.ts, "--ts", n, one_for_all=False)
     fw = smap.forward(tl, ts)
+    top, above = _calibrated_range(smap, tl, ts)
     theta = dict(zip(smap.unit_names, fw.theta_deg.tolist(), strict=True))
     if args.json:
         print_json({"theta_deg": theta, "section_bend_deg": fw.section_bend_deg.tolist(),
-                    "tl_g": tl, "ts_g": ts})
+                    "tl_g": tl, "ts_g": ts,
+                    "status": "above_calibrated_range" if any(above) else "ok",
+                    "extrapolated": any(above), "ts_calibrated_max_g": top.tolist(),
+                    "section_status": ["above_calibrated_range" if a else "ok" for a in above]})
         return 0
     for u, v in theta.items():
         print(f"theta_{u} = {v:.3f} deg")
     for j, b in enumerate(fw.section_bend_deg.tolist()):
         print(f"bend s{j + 1} = {b:.3f} deg  (T_l = {tl[j]:g} g, T_s = {ts[j]:g} g)")
+    if any(above):
+        log.warning("warning: " + "; ".join(_beyond_text(smap, j, tl[j], ts[j], top[j])
+                                            for j in range(n) if above[j])
+                    + ": the map's angles there are extrapolated, not measured")
     return 0
+
+
+def _calibrated_range(smap: Any, tl: list[float], ts: list[float]
+                      ) -> tuple[np.ndarray, list[bool]]:
+    """Each section's largest calibrated tension at the smaller of its pair (T_l, or T_s
+    where the section bends the other way; :meth:`SectionsMap.ts_calibrated_max_g`), and
+    whether the larger of its pair lies above it (or the smaller outside its levels: NaN)."""
+    lo, hi = np.minimum(tl, ts), np.maximum(tl, ts)
+    top = smap.ts_calibrated_max_g(lo)
+    return top, [not bool(h <= t) for h, t in zip(hi, top, strict=True)]
+
+
+def _beyond_text(smap: Any, j: int, tl: float, ts: float, top: float) -> str:
+    """One section's part of the warning line: the value, and the range it is beyond."""
+    if not np.isfinite(top):
+        lv = smap.section_maps[j].unit_maps[0].levels_g
+        return (f"s{j + 1}: T_{'s' if ts < tl else 'l'}={min(tl, ts):g} g is outside the "
+                f"section's calibrated T_l levels ({lv[0]:g}..{lv[-1]:g} g)")
+    if ts >= tl:
+        return (f"s{j + 1}: T_s={ts:g} g is above the calibrated range at T_l={tl:g} g "
+                f"(up to {top:.0f} g)")
+    return (f"s{j + 1}: T_l={tl:g} g is above the calibrated range at T_s={ts:g} g (up to "
+            f"{top:.0f} g; the section bends the other way)")
 
 
 def inverse_sections(args: argparse.Namespace, smap: Any) -> int:

@@ -13,7 +13,6 @@ import logging
 
 import numpy as np
 
-from bendmap._cli._batch import ts_reached_g
 from bendmap._cli._common import (
     add_map,
     add_out,
@@ -275,7 +274,7 @@ def cmd_forward(args) -> int:
     tl = _check_tension(tl, "--tl")
     ts = _check_tension(ts, "--ts")
     theta = smap.theta_from_ts(tl, ts, n_units=n, direction=args.direction)
-    ts_max = ts_reached_g(smap, n, args.direction, tl)
+    ts_max = smap.ts_calibrated_max_g(tl, n_units=n, direction=args.direction)
     extrapolated = ts > ts_max
     if args.json:
         print_json({"theta_deg": theta, "tl_g": tl, "ts_g": ts, "n_units": n,

@@ -162,6 +162,22 @@ class StaticsMap:
         return {m.unit: m.forward_solve(tl_c, ts_c, bad, intervals).reshape(shape)
                 for m in maps}
 
+    def ts_calibrated_max_g(self, tl_g: float, *, n_units: int, direction: str = "bend"
+                            ) -> float:
+        """The largest T_s [gf] the calibration reached at ``tl_g`` [gf]: the largest of the
+        T_s at which each unit of the ``n_units`` chain reaches its largest calibrated angle.
+
+        Above it :meth:`theta_from_ts` holds the angles at the largest calibrated ones (a
+        saturated extrapolation, not a measurement; ``bendmap forward`` warns). Raises
+        :class:`~bendmap.errors.InfeasibleError` (``tl_range``) outside the levels.
+        """
+        out = 0.0
+        for u in unit_names(check_n_units(n_units)):
+            um = self.unit_map(n_units, u, direction)
+            hi = um.theta_range_deg(tl_g)[1]
+            out = max(out, float(um.ts_from_theta(hi, tl_g, extrapolate=True)))
+        return out
+
     def solve(self, n_units: int, given: Mapping[str, Any] | None = None,
               **kwargs: Any) -> Solution:
         """Control modes (Section 3.3): two of thetas / T_l / T_s given, the rest solved.

@@ -126,7 +126,9 @@ class SectionsMap:
         """Every unit's angle at the tensions ``tl_g``, ``ts_g`` (..., S) [gf].
 
         Raises :class:`InfeasibleError` (``tl_range``) where a joint's equivalent pair falls
-        outside its section's calibrated levels, unless ``errors="nan"``.
+        outside its section's calibrated levels, unless ``errors="nan"``. A section's T_s above
+        what its sweeps reached (:meth:`ts_calibrated_max_g`) is not refused: the angles there
+        rest on the units' saturation, not on measurements (``bendmap forward`` warns).
         """
         tl, ts = np.broadcast_arrays(self._check(tl_g, "tl_g"), self._check(ts_g, "ts_g"))
         shape = tl.shape[:-1]
@@ -142,6 +144,22 @@ class SectionsMap:
         bends = np.add.reduceat(theta, np.asarray(self.chain.starts), axis=1)
         return SectionsForward(theta.reshape(shape + theta.shape[-1:]),
                                bends.reshape(shape + (self.n_sections,)))
+
+    def ts_calibrated_max_g(self, tl_g: ArrayLike) -> np.ndarray:
+        """The largest T_s [gf] (S,) each section's own sweeps reached at its ``tl_g`` (S, or
+        one for all) [gf] (:meth:`StaticsMap.ts_calibrated_max_g`); NaN outside its levels.
+        Those sweeps give the pair at the section's entry; the composition's capstan losses
+        change what its joints see, so this bounds the sweeps' coverage, not each joint's."""
+        tl = self._check(tl_g, "tl_g").astype(float)
+        if tl.ndim != 1:
+            raise DataError("ts_calibrated_max_g takes one T_l per section (S,)")
+        out = []
+        for m, k, t in zip(self.section_maps, self.units_per_section, tl.tolist(), strict=True):
+            try:
+                out.append(m.ts_calibrated_max_g(t, n_units=k) if math.isfinite(t) else math.nan)
+            except InfeasibleError:
+                out.append(math.nan)
+        return np.asarray(out, float)
 
     def ts_from_section_bend(self, section_bend_deg: ArrayLike, tl_g: ArrayLike, *,
                              tol_deg: float = 1e-5, ts_start_g: ArrayLike | None = None
@@ -277,8 +295,6 @@ class SectionsMap:
         if seen is not None:
             seen.append(ts)
         return None
-
-
 
 
 def sections_map_from_sweeps(sweeps: Sweeps, arm_mm: tuple[float, ...], *,
