@@ -40,7 +40,8 @@ def test_fit_prints_tables_and_r2_and_writes_map(capsys, small_csv, tmp_path):
     code, out, err = run(capsys, "fit", str(small_csv), "-o", str(out_path))
     assert code == 0, err
     assert "Onset of bending, n_units=1" in out
-    assert "paper T_s" in out
+    head = next(line for line in out.splitlines() if "paper T_s" in line)
+    assert head.split()[:6] == ["T_l", "[gf]", "unit", "T_s", "[gf]", "theta"]  # as every table
     row_200 = next(line for line in out.splitlines() if line.strip().startswith("200  unit"))
     assert row_200.split()[-2:] == ["273", "2.5"]  # Table 1, T_l = 200 g
     row_100 = next(line for line in out.splitlines() if line.strip().startswith("100  unit"))

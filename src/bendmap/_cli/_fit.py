@@ -106,7 +106,7 @@ def cmd_fit(args) -> int:
     for n, t in onsets.items():
         published = _published_onsets(int(n))
         print(f"Onset of bending, n_units={n} (paper: Table {n})")
-        print(f"  {'T_l [g]':>8}  {'unit':<9} {'T_s [g]':>8} {'theta [deg]':>11}   "
+        print(f"  {'T_l [gf]':>8}  {'unit':<9} {'T_s [gf]':>8} {'theta [deg]':>11}   "
               f"{'paper T_s':>9} {'theta':>6}")
         for tl, u, ts, th in zip(t["tl_g"], t["unit"], t["ts_onset_g"], t["theta_after_deg"],
                                  strict=True):
