@@ -155,17 +155,29 @@ def test_validate_sections_refuses_the_options_it_does_not_use(capsys, argv, giv
     assert err.count("\n") == 1
 
 
-def test_validate_sections_unused_options_have_the_parsers_defaults():
-    from bendmap._cli._validate_sections import UNUSED
+def test_validate_sections_unused_options_are_the_parsers_own():
+    """The refused options' spellings and defaults are read from the parser (they were a copy
+    by hand): every one is the parser's default, and a changed default follows."""
+    from bendmap._cli._validate_sections import UNUSED_DESTS, unused_options
     from bendmap.cli import build_parser
+    from bendmap.errors import DataError
 
     parser = build_parser()
     args = parser.parse_args(["validate", "--sections", "2"])
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    spellings = {s for a in sub.choices["validate"]._actions for s in a.option_strings}
-    for attr, spelling, default in UNUSED:
-        assert getattr(args, attr) == default, attr
+    validate = sub.choices["validate"]
+    spellings = {s for a in validate._actions for s in a.option_strings}
+    assert [u[0] for u in args.unused_options] == list(UNUSED_DESTS)
+    for attr, spelling, default in args.unused_options:
+        assert default == validate.get_default(attr) == getattr(args, attr), attr
         assert spelling == "MAP.json" or spelling in spellings
+    assert dict((a, d) for a, _, d in args.unused_options)["repetitions"] == 1
+    validate.set_defaults(repetitions=3)  # a changed default is the one refused against
+    assert dict((a, d) for a, _, d in unused_options(validate))["repetitions"] == 3
+    bare = argparse.ArgumentParser()
+    bare.add_argument("--units")
+    with pytest.raises(DataError, match="validate parser: no option for map, unit, grid"):
+        unused_options(bare)
 
 
 def test_validate_help_says_where_the_bendmap_method_reads_its_releasing_branches(capsys):

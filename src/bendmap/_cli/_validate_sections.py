@@ -10,23 +10,36 @@ from bendmap.errors import DataError
 
 log = logging.getLogger("bendmap.cli")
 
-#: Options of ``bendmap validate`` that the section-bend validation does not use, with their
-#: defaults: given with --sections or --robot-file they are refused (they were ignored).
-UNUSED = (("map", "MAP.json", None), ("units", "--units", None), ("unit", "--unit", None),
-          ("grid", "--grid", None), ("approach", "--approach", "bend"),
-          ("sweeps", "--sweeps", None), ("no_recentre", "--no-recentre", False),
-          ("config", "--config", None), ("sim", "--sim", False),
-          ("noise_scale", "--noise-scale", 1.0), ("repetitions", "--repetitions", 1),
-          ("overshoot_deg", "--overshoot-deg", 3.0), ("settle_s", "--settle-s", 0.0),
-          ("settle_samples", "--settle-samples", 5), ("tolerance_deg", "--tolerance-deg", 0.1),
-          ("max_commands", "--max-commands", 8))
+#: Options of ``bendmap validate`` (their ``dest``) that the section-bend validation does not
+#: use: given with --sections or --robot-file they are refused (they were ignored). Their
+#: spellings and defaults are read from the parser (:func:`unused_options`).
+UNUSED_DESTS = ("map", "units", "unit", "grid", "approach", "sweeps", "no_recentre", "config",
+                "sim", "noise_scale", "repetitions", "overshoot_deg", "settle_s",
+                "settle_samples", "tolerance_deg", "max_commands")
+
+
+def unused_options(parser: argparse.ArgumentParser) -> tuple[tuple[str, str, Any], ...]:
+    """``(dest, spelling, default)`` of every option of :data:`UNUSED_DESTS`, from the
+    ``validate`` parser itself (a changed default cannot diverge); the spelling is the first
+    long option, or the metavar of a positional (``MAP.json``)."""
+    actions = {a.dest: a for a in parser._actions}
+    missing = [d for d in UNUSED_DESTS if d not in actions]
+    if missing:
+        raise DataError(f"validate parser: no option for {', '.join(missing)} (UNUSED_DESTS)")
+    out = []
+    for dest in UNUSED_DESTS:
+        a = actions[dest]
+        longs = [s for s in a.option_strings if s.startswith("--")]
+        out.append((dest, longs[0] if longs else str(a.metavar), parser.get_default(dest)))
+    return tuple(out)
 
 
 def check_unused(args: argparse.Namespace) -> None:
     """Refuse, in one line, the options of one-section validation given with --sections or
     --robot-file: the composed map is calibrated from the twin's own simulated sweeps and the
-    targets are the grid of ``validation.section_targets``."""
-    given = [spelling for attr, spelling, default in UNUSED
+    targets are the grid of ``validation.section_targets``. ``args.unused_options`` is what
+    :func:`unused_options` read from the parser (``validate.register`` sets it)."""
+    given = [spelling for attr, spelling, default in args.unused_options
              if getattr(args, attr, default) != default]
     if given:
         raise DataError(

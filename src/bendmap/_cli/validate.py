@@ -108,7 +108,9 @@ def register(subparsers: Any) -> None:
     p.add_argument("--json", action="store_true", help="machine-readable output")
     add_out(p, "DIR", "write CSV, JSON and Markdown here")
     add_progress(p)
-    p.set_defaults(func=run)
+    from bendmap._cli._validate_sections import unused_options
+
+    p.set_defaults(func=run, unused_options=unused_options(p))
 
 
 def run(args: argparse.Namespace) -> int:
