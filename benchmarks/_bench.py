@@ -13,6 +13,7 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 if str(SRC) not in sys.path:
@@ -33,6 +34,19 @@ def refine_g_arg(text: str) -> float | None:
     if not value > 0:
         raise argparse.ArgumentTypeError(f"refine_g must be > 0 or 'off', got {text!r}")
     return value
+
+
+def add_verification_args(ap: Any) -> None:
+    """``--refine-g G|off`` and ``--step-g G``: the multi-section twin's increments when a plan
+    is verified (defaults: :data:`~bendmap.planning.sections_verify.VERIFY_REFINE_G` and
+    :data:`~bendmap.planning.sections_verify.VERIFY_STEP_G`, the verifier's own)."""
+    from bendmap.planning.sections_verify import VERIFY_REFINE_G, VERIFY_STEP_G
+
+    ap.add_argument("--refine-g", type=refine_g_arg, default=VERIFY_REFINE_G,
+                    help="verification's sub-increment for an increment in which a joint slips "
+                    "[g], or off (verify_sections_plan's refine_g; default: its default)")
+    ap.add_argument("--step-g", type=float, default=VERIFY_STEP_G,
+                    help="verification's largest tension increment [g] (default: its default)")
 
 
 def best_time_s(fn: Callable[[], object], *, repeat: int = 5, number: int = 1) -> float:

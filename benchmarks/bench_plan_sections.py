@@ -27,7 +27,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "src"))
 
-from _bench import refine_g_arg  # noqa: E402
+from _bench import add_verification_args  # noqa: E402
 
 from bendmap.planning.paths import arc_path, read_path_csv, s_curve_path  # noqa: E402
 from bendmap.planning.sections_bound import sections_free_joint_bound  # noqa: E402
@@ -41,8 +41,6 @@ from bendmap.planning.sections_registry import (  # noqa: E402
 )
 from bendmap.planning.sections_verify import (  # noqa: E402
     APPROACHES,
-    VERIFY_REFINE_G,
-    VERIFY_STEP_G,
     verify_sections_plan,
 )
 from bendmap.robot import default_robot  # noqa: E402
@@ -179,11 +177,7 @@ def main() -> int:
                     help="sections-history's seed (its random moves and its sections-ftl seed)")
     ap.add_argument("--n-sub", type=int, default=0,
                     help="sections-history's sub-steps per ramp (default: the planner's, 8)")
-    ap.add_argument("--refine-g", type=refine_g_arg, default=VERIFY_REFINE_G,
-                    help="verification's sub-increment for an increment in which a joint slips "
-                    "[g], or off (verify_sections_plan's refine_g; default: its default)")
-    ap.add_argument("--step-g", type=float, default=VERIFY_STEP_G,
-                    help="verification's largest tension increment [g] (default: its default)")
+    add_verification_args(ap)
     ap.add_argument("--approaches", default="all",
                     help="comma-separated approaches to verify with (the planner's own always; "
                     "default all)")

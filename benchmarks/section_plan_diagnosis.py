@@ -2,6 +2,7 @@
 cause on one path, for one or more planners.
 
     python benchmarks/section_plan_diagnosis.py [--path transoral] [--planners sections-ftl,sections-history]
+        [--step-g G] [--refine-g G|off]
 
 For each planner (mean ``rss_mm`` over the steps with a unit outside [mm]):
 
@@ -21,8 +22,10 @@ For each planner (mean ``rss_mm`` over the steps with a unit outside [mm]):
   the same schedule (:func:`predicted_theta_from_plan`): what a planner that knows the
   releasing branches predicts.
 
-The map and its releasing branches are fitted from twin sweeps once and cached (``BENDMAP_CACHE``,
-else ``~/.cache``).
+The twin moves in the verifier's increments, ``--step-g`` and ``--refine-g`` (default
+``planning.sections_verify.VERIFY_STEP_G`` and ``VERIFY_REFINE_G``; the twin from rest was a
+fixed 10 g). The map and its releasing branches are fitted from twin sweeps once and cached
+(``BENDMAP_CACHE``, else ``~/.cache``).
 """
 
 from __future__ import annotations
@@ -38,7 +41,8 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "src"))
 sys.path.insert(0, str(HERE))
 
-from bench_plan_sections import PATHS  # noqa: E402
+from _bench import add_verification_args  # noqa: E402
+from bench_plan_sections import PATHS, refine_label  # noqa: E402
 
 from bendmap.planning.scoring import scores_from_theta  # noqa: E402
 from bendmap.planning.sections_history import HISTORY_APPROACHES, predicted_theta_from_plan  # noqa: E402
@@ -55,8 +59,9 @@ from bendmap.twin.noise import NOISE_FREE  # noqa: E402
 from bendmap.twin.propagation import PropagationParams  # noqa: E402
 
 
-def from_rest_rss(plan, steps, desc, unit):
-    """Each step reached from rest on a fresh noise-free twin (no history, no mu scatter)."""
+def from_rest_rss(plan, steps, desc, unit, step_g, refine_g):
+    """Each step reached from rest on a fresh noise-free twin (no history, no mu scatter), in
+    increments of ``step_g`` refined to ``refine_g`` [gf] (None: not refined)."""
     out = []
     for st, ps in zip(steps, plan.steps, strict=True):
         joints = joints_from_description(desc, propagation=PropagationParams(mu_sd=0.0),
@@ -67,7 +72,8 @@ def from_rest_rss(plan, steps, desc, unit):
         mid = new.copy()
         mid[..., 1] = mid[..., 0]
         for target in (mid, new):
-            state = move_sections(joints, state, target, step_g=10.0, clamp=clamp)
+            state = move_sections(joints, state, target, step_g=step_g, clamp=clamp,
+                                  refine_g=refine_g)
         theta = np.where(st.outside, state.theta_deg[0], 0.0)
         out.append(scores_from_theta(theta, st.insertion, unit=unit).rss_mm)
     return np.array(out)
@@ -93,6 +99,7 @@ def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--path", default="transoral", choices=sorted(PATHS))
     ap.add_argument("--planners", default="sections-ftl,sections-history")
+    add_verification_args(ap)
     args = ap.parse_args()
     cache = Path(os.environ.get("BENDMAP_CACHE", Path.home() / ".cache")) / "bendmap"
     desc = default_robot(4)
@@ -101,7 +108,8 @@ def main() -> int:
     steps = sections_insertion_steps(path, desc)
     unit = unit_of(desc)
     out = np.array([st.n_outside > 0 for st in steps])
-    print(f"path {args.path}, 4 sections x 3 units, {int(out.sum())} steps with a unit outside")
+    print(f"path {args.path}, 4 sections x 3 units, {int(out.sum())} steps with a unit outside; "
+          f"twin step_g {args.step_g:g} g, refine_g {refine_label(args.refine_g)}")
     models = HISTORY_APPROACHES
     head = (["planned", "model from rest", "twin from rest"] + list(APPROACHES)
             + [f"model {a}" for a in models])
@@ -115,9 +123,11 @@ def main() -> int:
         mono = ~(((x[:, s:] - prev[:, s:]) < -1e-6).any(1) | ((x[:, :s] - prev[:, :s]) > 1e-6).any(1))
         cols = {"planned": np.array([p.rss_mm for p in plan.steps]),
                 "model from rest": model_from_rest_rss(rel, steps, x, unit),
-                "twin from rest": from_rest_rss(plan, steps, desc, unit)}
+                "twin from rest": from_rest_rss(plan, steps, desc, unit, args.step_g,
+                                                args.refine_g)}
         for a in APPROACHES:
-            v = verify_sections_plan(plan, path, desc, approach=a)
+            v = verify_sections_plan(plan, path, desc, approach=a, step_g=args.step_g,
+                                     refine_g=args.refine_g)
             cols[a] = np.array([p.reached.rss_mm for p in v.steps])
         for a in models:
             cols[f"model {a}"] = model_rss(rel, steps, x, unit, a)

@@ -2,6 +2,7 @@
 
     python benchmarks/section_plan_joints.py [--path transoral] [--planner sections-history]
         [--from-step 25] [--min-deg 2] [--schedule X.npy] [--calibration-wrap on|off]
+        [--step-g G] [--refine-g G|off]
     python benchmarks/section_plan_joints.py --onsets
     python benchmarks/section_plan_joints.py --reached [--min-deg 3]
 
@@ -16,15 +17,17 @@ and the twin's own pair at the joint (its tendons' tensions there). Then a summa
 angle error split by the map's regime (dead band: ``|theta_map| < 0.5 deg``) and by the number
 of sections whose tendons cross the joint. ``--onsets``: every unit's observed onset ratio
 ``T_s / T_l`` over its levels, at its section's entry (as the map holds it) and at the joint
-(the calibration's in-section wrap taken off: ``statics.section_wrap``).
+(the calibration's in-section wrap taken off: ``statics.section_wrap``). The twin moves in
+the verifier's increments, ``--step-g`` and ``--refine-g`` (default
+``planning.sections_verify.VERIFY_STEP_G`` and ``VERIFY_REFINE_G``; they were a fixed 10 g).
 """
 
 from __future__ import annotations
 
 import argparse
 
-import _bench  # noqa: F401  (puts the tree's src first)
 import numpy as np
+from _bench import add_verification_args  # (puts the tree's src first)
 from bench_plan_sections import PATHS  # noqa: E402
 
 from bendmap.naming import N_PER_G  # noqa: E402
@@ -47,13 +50,14 @@ from bendmap.twin.propagation import loads_from_tensions  # noqa: E402
 DEAD_DEG = 0.5
 
 
-def twin_from_rest(desc, st, x, joints):
-    """Angles (J,) and the twin's (lo, hi) pair at every joint (J,) [gf] after the ramp from rest."""
+def twin_from_rest(desc, st, x, joints, step_g, refine_g):
+    """Angles (J,) and the twin's (lo, hi) pair at every joint (J,) [gf] after the ramp from
+    rest, in increments of ``step_g`` refined to ``refine_g`` [gf] (None: not refined)."""
     s = desc.n_sections
     clamp = ~st.outside[None]
     state = relaxed_state(joints, np.full((1, s, 2), REST_TL_G), clamp)
     new = np.stack([x[:s], x[s:]], axis=1)[None]
-    state = move_sections(joints, state, new, step_g=10.0, clamp=clamp)
+    state = move_sections(joints, state, new, step_g=step_g, clamp=clamp, refine_g=refine_g)
     m, n = loads_from_tensions(joints.layout, state.tension_g)
     arm = joints.layout.arm_mm[joints.layout.section_of_joint]
     mg, ng = m[0] / N_PER_G / arm, n[0] / N_PER_G
@@ -77,14 +81,16 @@ def onset_ratios(rel):
             print(f"| s{j + 1} | {u} | {r.min():.2f}-{r.max():.2f} | {rj.min():.2f}-{rj.max():.2f} |")
 
 
-def reached_against_predicted(rel, path, desc, steps, plan, from_step, min_deg):
+def reached_against_predicted(rel, path, desc, steps, plan, from_step, min_deg, step_g,
+                              refine_g):
     """The plan verified on the twin (relax-insert): every outside joint whose reached angle is
     off its predicted one (the plan's, history-aware) by more than ``min_deg``, and the squared
     error split by whether the prediction holds the joint off its bending branch."""
     from bendmap.planning.sections_verify import verify_sections_plan
 
     s = desc.n_sections
-    ver = verify_sections_plan(plan, path, desc, approach="relax-insert")
+    ver = verify_sections_plan(plan, path, desc, approach="relax-insert", step_g=step_g,
+                               refine_g=refine_g)
     print(f"reached (relax-insert) {ver.summary()['reached_mean_rss_mm']:.2f} mm")
     print("| step | joint | predicted [deg] | reached [deg] | bending forward [deg] |")
     print("| --- | --- | --- | --- | --- |")
@@ -123,6 +129,7 @@ def main() -> int:
                     "prediction (with its history), then stop")
     ap.add_argument("--onsets", action="store_true",
                     help="print the units' onset ratios at the entry and at the joint, and stop")
+    add_verification_args(ap)
     args = ap.parse_args()
     cache = default_cache_folder()
     desc = default_robot(4)
@@ -144,7 +151,8 @@ def main() -> int:
         if args.save:
             np.save(args.save, x)
         if args.reached:
-            reached_against_predicted(rel, path, desc, steps, plan, args.from_step, args.min_deg)
+            reached_against_predicted(rel, path, desc, steps, plan, args.from_step, args.min_deg,
+                                      args.step_g, args.refine_g)
             return 0
     joints = twin_joints(desc)
     maps = rel.smap.chain.joint_maps()
@@ -153,7 +161,8 @@ def main() -> int:
     rows = []
     rss = []
     print(f"path {args.path}, planner {args.planner}; joints off by > {args.min_deg} deg from "
-          f"step {args.from_step}")
+          f"step {args.from_step}; twin step_g {args.step_g:g} g, refine_g "
+          f"{'off' if args.refine_g is None else f'{args.refine_g:g} g'}")
     print("| step | joint | crossing | map [deg] | twin [deg] | map lo / hi [g] | map onset T_s "
           "at lo [g] | twin lo / hi [g] |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
@@ -164,7 +173,7 @@ def main() -> int:
         th_map = np.nan_to_num(rel.forward_free(xi[None, :s], xi[None, s:], st.n_outside)[0])
         lo, d = excess_from_tensions(rel.smap, xi[None, :s], xi[None, s:], th_map[None])
         lo, hi = lo[0], lo[0] + np.abs(d[0])
-        th_twin, tlo, thi = twin_from_rest(desc, st, xi, joints)
+        th_twin, tlo, thi = twin_from_rest(desc, st, xi, joints, args.step_g, args.refine_g)
         th_twin = np.where(st.outside, th_twin, 0.0)
         rss.append((k + 1, scores_from_theta(th_map, st.insertion, unit=unit).rss_mm,
                     scores_from_theta(th_twin, st.insertion, unit=unit).rss_mm))

@@ -123,3 +123,45 @@ def test_scripts_and_benchmarks_import_names_that_exist():
             except ImportError:
                 missing.append(f"{path.name}:{line}: {module}.{name}")
     assert not missing, "imports of names that do not exist: " + ", ".join(missing)
+
+
+def test_benchmarks_move_the_twin_in_the_verifiers_increments():
+    """No benchmark moves the multi-section twin or verifies a plan at a hard-coded increment
+    (two did, at 10 g): ``step_g`` is a name (``VERIFY_STEP_G``, ``--step-g``), not a number."""
+    root = PKG.parent.parent / "benchmarks"
+    literal = []
+    for path in sorted(root.glob("*.py")):
+        for n in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if not (isinstance(n, ast.Call) and getattr(n.func, "id", getattr(n.func, "attr", ""))
+                    in ("move_sections", "verify_sections_plan")):
+                continue
+            literal += [f"{path.name}:{n.lineno}" for k in n.keywords
+                        if k.arg == "step_g" and isinstance(k.value, ast.Constant)]
+    assert not literal, "hard-coded step_g: " + ", ".join(literal)
+
+
+def test_plan_verifying_benchmarks_take_the_verifiers_increments():
+    """They share ``_bench.add_verification_args``: --step-g and --refine-g, defaults the
+    verifier's own."""
+    import argparse
+    import sys
+
+    root = PKG.parent.parent / "benchmarks"
+    for name in ("bench_plan_sections.py", "section_plan_joints.py",
+                 "section_plan_diagnosis.py"):
+        text = (root / name).read_text(encoding="utf-8")
+        assert "add_verification_args(ap)" in text, name
+    sys.path.insert(0, str(root))
+    try:
+        from _bench import add_verification_args
+
+        from bendmap.planning.sections_verify import VERIFY_REFINE_G, VERIFY_STEP_G
+    finally:
+        sys.path.remove(str(root))
+    ap = argparse.ArgumentParser()
+    add_verification_args(ap)
+    args = ap.parse_args([])
+    assert (args.step_g, args.refine_g) == (VERIFY_STEP_G, VERIFY_REFINE_G)
+    args = ap.parse_args(["--step-g", "2", "--refine-g", "0.125"])
+    assert (args.step_g, args.refine_g) == (2.0, 0.125)
+    assert ap.parse_args(["--refine-g", "off"]).refine_g is None
