@@ -1,6 +1,7 @@
 """Subcommands of the statics core: ``fit``, ``inverse``, ``forward``, ``solve``.
 
-``fit`` runs in :mod:`bendmap._cli._fit`.
+``fit`` runs in :mod:`bendmap._cli._fit`; which options a query takes, for each kind of map,
+is checked in :mod:`bendmap._cli._query_options`.
 
 Where ``MAP.json`` is left out, the map built from the embedded reference data
 (:func:`bendmap.reference.reference_map`) is used. ``--json`` output has units in the names.
@@ -11,48 +12,22 @@ from __future__ import annotations
 import argparse
 import logging
 
-import numpy as np
-
-from bendmap._cli._common import (
-    add_map,
-    add_out,
-    add_units,
-    floats_from_text,
-    print_json,
-    statics_map_from_arg,
-)
+from bendmap._cli._common import add_map, add_out, add_units, print_json
 from bendmap._cli._fit import cmd_fit
+from bendmap._cli._query_options import (
+    batch_or_check,
+    check_tension,
+    load_any_map_arg,
+    refuse_other_kind,
+    single_values,
+    unit_for,
+)
 from bendmap.errors import DataError
-from bendmap.naming import DIRECTIONS, check_n_units, check_unit, unit_names
+from bendmap.naming import DIRECTIONS, check_n_units, unit_names
 
 __all__ = ["register"]
 
 log = logging.getLogger("bendmap.cli")
-
-
-_load = statics_map_from_arg
-
-
-def _load_any(path: str | None):
-    """The map in ``path``: a statics map or a sections map (None: the reference map)."""
-    if path is None:
-        return statics_map_from_arg(None)
-    from bendmap.statics.io_sections import load_any_map
-
-    return load_any_map(path)
-
-
-def _single(args, *names: str) -> tuple[int, list[float]]:
-    """``--units`` and the single-section values of ``names`` (one number each)."""
-    if args.units is None:
-        raise DataError("--units N is required for a statics map of single-section robots")
-    vals = []
-    for name in names:
-        v = floats_from_text(str(getattr(args, name)), f"--{name}")
-        if len(v) != 1:
-            raise DataError(f"--{name}: one value for a single-section map, got {len(v)}")
-        vals.append(v[0])
-    return check_n_units(args.units), vals
 
 
 def _add_map_args(p: argparse.ArgumentParser, units_help: str = "robot size, number of units "
@@ -144,80 +119,18 @@ def register(subparsers) -> None:
     p.set_defaults(func=cmd_solve)
 
 
-def _unit_for(n: int, unit: str | None) -> str:
-    if unit is None:
-        if n == 1:
-            return "unit"
-        raise DataError(f"--unit is required for --units {n}; valid: {', '.join(unit_names(n))}")
-    return check_unit(n, unit)
-
-
-def _check_tension(value: float, option: str) -> float:
-    """A tension given on the command line: finite and >= 0 g (tendons only pull)."""
-    if not (np.isfinite(value) and value >= 0.0):
-        raise DataError(f"{option} {value:g}: a tendon tension must be a finite number >= 0 g")
-    return value
-
-
-def _batch_or_check(args, smap, kind: str, needed: tuple[str, ...]) -> int | None:
-    """With ``--input``: answer the query file (exit code); else check the single query's
-    options are there (None)."""
-    from bendmap.statics.sections import SectionsMap
-
-    single = ("units", "unit", "theta", "section_bend", "tl", "ts")
-    if args.input is None:
-        if args.out is not None:
-            raise DataError("-o/--out writes the answers of --input QUERIES.csv; give --input, "
-                            "or leave -o out for a single query")
-        for name in needed:
-            if getattr(args, name) is None:
-                raise DataError(f"--{name} G is required (or --input QUERIES.csv for a table "
-                                "of queries)")
-        return None
-    if isinstance(smap, SectionsMap):
-        raise DataError("--input: batch queries need a statics map of single-section robots")
-    given = [f"--{n.replace('_', '-')}" for n in single if getattr(args, n, None) is not None]
-    if given:
-        raise DataError(f"--input: the query file gives every value; drop {', '.join(given)}")
-    from bendmap._cli._batch import run_batch
-
-    return run_batch(args, smap, kind)
-
-
-def _refuse_other_kind(args, smap) -> None:
-    """Refuse the options of the other kind of map (they were ignored): ``--units``, ``--unit``,
-    ``--theta``, ``--extrapolate`` and ``--direction release`` with a sections map,
-    ``--section-bend`` with a statics map."""
-    from bendmap.statics.sections import SectionsMap
-
-    if isinstance(smap, SectionsMap):
-        given = [flag for flag, on in (
-            ("--units", getattr(args, "units", None) is not None),
-            ("--unit", getattr(args, "unit", None) is not None),
-            ("--theta", getattr(args, "theta", None) is not None),
-            ("--extrapolate", bool(getattr(args, "extrapolate", False))),
-            ("--direction", getattr(args, "direction", "bend") != "bend")) if on]
-        if given:
-            raise DataError(f"{', '.join(given)}: not used with a sections map ({args.map}): "
-                            "give one value per section, distal first (--section-bend, --tl, "
-                            "--ts); leave them out")
-    elif getattr(args, "section_bend", None) is not None:
-        raise DataError("--section-bend: only for a sections map (bendmap fit of multi-section "
-                        "sweeps); for a statics map give --units, --unit and --theta")
-
-
 def cmd_inverse(args) -> int:
     from bendmap.statics.sections import SectionsMap
 
-    smap = _load_any(args.map)
+    smap = load_any_map_arg(args.map)
     if not isinstance(smap, SectionsMap):
         for flag, given in (("--from-state", args.from_state is not None),
                             ("--from-rest", args.from_rest), ("--state-out", args.state_out)):
             if given:
                 raise DataError(f"{flag}: only for a multi-section map (bendmap fit of "
                                 "multi-section sweeps)")
-    _refuse_other_kind(args, smap)
-    done = _batch_or_check(args, smap, "inverse", ("tl",))
+    refuse_other_kind(args, smap)
+    done = batch_or_check(args, smap, "inverse", ("tl",))
     if done is not None:
         return done
     if isinstance(smap, SectionsMap):
@@ -226,9 +139,9 @@ def cmd_inverse(args) -> int:
         return inverse_sections(args, smap)
     if args.theta is None:
         raise DataError("--theta DEG is required for a statics map of single-section robots")
-    n, (tl,) = _single(args, "tl")
-    unit = _unit_for(n, args.unit)
-    tl = _check_tension(tl, "--tl")
+    n, (tl,) = single_values(args, "tl")
+    unit = unit_for(n, args.unit)
+    tl = check_tension(tl, "--tl")
     um = smap.unit_map(n, unit, args.direction)
     ts = um.ts_from_theta(args.theta, tl, extrapolate=args.extrapolate)
     extrapolated = bool(um.feasibility(args.theta, tl) != 0)
@@ -261,18 +174,18 @@ def _print_state(theta: dict, tl: float, ts: float) -> None:
 def cmd_forward(args) -> int:
     from bendmap.statics.sections import SectionsMap
 
-    smap = _load_any(args.map)
-    _refuse_other_kind(args, smap)
-    done = _batch_or_check(args, smap, "forward", ("tl", "ts"))
+    smap = load_any_map_arg(args.map)
+    refuse_other_kind(args, smap)
+    done = batch_or_check(args, smap, "forward", ("tl", "ts"))
     if done is not None:
         return done
     if isinstance(smap, SectionsMap):
         from bendmap._cli._sections import forward_sections
 
         return forward_sections(args, smap)
-    n, (tl, ts) = _single(args, "tl", "ts")
-    tl = _check_tension(tl, "--tl")
-    ts = _check_tension(ts, "--ts")
+    n, (tl, ts) = single_values(args, "tl", "ts")
+    tl = check_tension(tl, "--tl")
+    ts = check_tension(ts, "--ts")
     theta = smap.theta_from_ts(tl, ts, n_units=n, direction=args.direction)
     ts_max = smap.ts_calibrated_max_g(tl, n_units=n, direction=args.direction)
     extrapolated = ts > ts_max
@@ -311,7 +224,7 @@ def cmd_solve(args) -> int:
     n = check_n_units(args.units)
     given = given_from_pairs(args.given, n)  # NAME=VALUE format first
     _check_given_count(args.given, n)
-    smap = _load_any(args.map)
+    smap = load_any_map_arg(args.map)
     if not hasattr(smap, "solve"):
         raise DataError(f"{args.map}: a multi-section map; solve takes a single-section statics "
                         "map (for sections use inverse --section-bend or forward)")

@@ -5,6 +5,9 @@ Forms (the positional operands come together, before or after the options)::
     bendmap plan [MAP.json] (--arc-radius MM [--arc-angle DEG] | --path PATH.csv) [options]
     bendmap plan evaluate CONFIG.csv (--arc-radius MM [--arc-angle DEG] | --path PATH.csv)
     bendmap plan --list-planners
+
+The one-section plan's verification on the twin and its output are in
+:mod:`bendmap._cli._plan_output`; the multi-section form in :mod:`bendmap._cli._plan_sections`.
 """
 
 from __future__ import annotations
@@ -12,13 +15,8 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from bendmap._cli._common import (
-    OneLineParser,
-    add_out,
-    add_units,
-    print_json,
-    statics_map_from_arg,
-)
+from bendmap._cli._common import OneLineParser, add_out, add_units, statics_map_from_arg
+from bendmap._cli._plan_output import emit, verified
 from bendmap.errors import DataError
 
 USAGE = """bendmap plan [MAP.json] (--arc-radius MM [--arc-angle DEG] | --path PATH.csv) [options]
@@ -194,79 +192,6 @@ def _check_map_sizes(statics: Any, map_name: str, n_units: int) -> None:
             "units)")
 
 
-_load_statics = statics_map_from_arg
-
-
-def _figure_bytes(plan: Any, path: Any, fig_path: str) -> bytes:
-    """Figure 11 as file content: the insertion steps, four per panel (dashed: reached on the
-    twin); ``.png``, ``.svg`` or ``.pdf`` from ``fig_path``."""
-    from bendmap.viz.common import figure_bytes, figure_format_of
-    from bendmap.viz.data import plan_points
-    from bendmap.viz.results import plot_plan_grid
-
-    suffix = figure_format_of(fig_path)
-
-    path_xy, planned, reached = plan_points(plan, path)
-    steps = sorted(planned)
-    groups = [steps[i:i + 4] for i in range(0, len(steps), 4)]
-    axes = plot_plan_grid(path_xy, planned, reached=reached, groups=groups, planner=plan.planner)
-    fig = axes[0].figure
-    fig.suptitle(f"{plan.planner}: insertion steps")
-    return figure_bytes(fig, suffix, dpi=150)
-
-
-def _verified(plan: Any, path: Any, args: argparse.Namespace) -> tuple[Any, str]:
-    """The plan verified on a fresh noise-free twin (open loop, or closed on the measured
-    angles with ``--execute closed-loop``), or unchanged with the reason why not."""
-    if args.no_twin:
-        if args.execute == "closed-loop":
-            raise DataError("--execute closed-loop runs the plan on the twin; it cannot be "
-                            "combined with --no-twin")
-        return plan, "not verified (--no-twin)"
-    from bendmap.twin.robot import TwinRobot
-
-    if args.execute == "closed-loop":
-        from bendmap.control.path import execute_plan_closed_loop
-        from bendmap.validation.runs import methods_for_sweeps
-
-        bm = methods_for_sweeps()[1]  # the hysteresis map of the embedded reference sweeps
-        return execute_plan_closed_loop(plan, path, TwinRobot, bm.hmap, recentre=bm.recentre,
-                                        step_mm=args.step_mm), ""
-    from bendmap.planning.verify import verify_plan
-
-    return verify_plan(plan, path, TwinRobot, approach=args.approach), ""
-
-
-def _emit(plan: Any, args: argparse.Namespace, path: Any, *, evaluate: bool,
-          note: str = "") -> None:
-    from bendmap.fileio import atomic_write_many
-
-    files = []  # rendered first, written together: a failure leaves none of them
-    if args.out:
-        files.append((args.out, plan.to_csv_text().encode("utf-8")))
-    if args.figure:
-        files.append((args.figure, _figure_bytes(plan, path, args.figure)))
-    atomic_write_many(files)
-    if args.json:
-        data = plan.to_dict()
-        if evaluate:
-            keep = ("step", "depth_mm", "n_outside", "theta_deg", "rss_mm", "mean_mm", "max_mm",
-                    "mean_pct", "max_pct")
-            data = {"steps": [{k: s[k] for k in keep} for s in data["steps"]],
-                    "summary": data["summary"]}
-        else:
-            approach = args.approach or plan.info.get("approach", "direct")
-            data["verification"] = note or (
-                "digital twin, closed loop on the measured angles" if args.execute ==
-                "closed-loop" else f"digital twin, approach {approach}")
-        print_json(data)
-    else:
-        print(f"planner: {plan.planner}" if not evaluate else "evaluated configuration")
-        print(plan.format_table())
-        if note:
-            print(f"reached: {note}")
-
-
 def run(args: argparse.Namespace) -> int:
     """Run ``bendmap plan`` or ``bendmap plan evaluate``."""
     from bendmap.planning.registry import get_planner, planner_names
@@ -297,11 +222,11 @@ def run(args: argparse.Namespace) -> int:
                         f"S, or one of {', '.join(PLANNER_NAMES)}")
     planner = get_planner(args.planner or "algorithm1")
     path = _reference_path(args)
-    statics = _load_statics(ops[0] if ops else None, sections_hint="plan it with --sections {n}")
+    statics = statics_map_from_arg(ops[0] if ops else None, sections_hint="plan it with --sections {n}")
     _check_map_sizes(statics, ops[0] if ops else "the reference map", args.units)
     plan = planner(path, statics, n_units=args.units, step_mm=args.step_mm)
-    plan, note = _verified(plan, path, args)
-    _emit(plan, args, path, evaluate=False, note=note)
+    plan, note = verified(plan, path, args)
+    emit(plan, args, path, evaluate=False, note=note)
     return 0
 
 
@@ -318,6 +243,6 @@ def _evaluate(args: argparse.Namespace) -> int:
     path = _reference_path(args)
     config = read_config_csv(args.configs[0], n_units=args.units)
     step_mm = PAPER_UNIT.height_mm / 4 if args.step_mm is None else args.step_mm
-    _emit(plan_from_columns(config, path, n_units=args.units, step_mm=step_mm), args, path,
-          evaluate=True)
+    emit(plan_from_columns(config, path, n_units=args.units, step_mm=step_mm), args, path,
+         evaluate=True)
     return 0
