@@ -261,3 +261,42 @@ def test_locate_is_opt_in_on_the_twin_and_checked():
     state = relaxed_state(joints, np.full((1, 2, 2), 400.0))
     with pytest.raises(DataError, match=r"locate_g must be in \(0, step_g = 10\] g .*got 20"):
         move_sections(joints, state, state.act_g, step_g=10.0, locate_g=20.0)
+
+
+def test_a_straight_sections_joints_share_their_loads_and_the_weakest_slips_first():
+    """The S-bend's inflection section (target 4's s3, docs/multisection.md, issue 12's
+    fourteenth pass): while its joints are straight they carry the same tendon tensions (so the
+    same moment and normal force) whatever the command, and its first slip is at its joint of
+    the lowest friction arm, whichever of them that is."""
+    from dataclasses import replace
+
+    from bendmap.twin.multisection import joints_from_description, relaxed_state, step_sections
+
+    desc, b = default_robot(4), 12
+    joints = joints_from_description(desc, noise=DEFAULT_NOISE, rng=np.random.default_rng(3),
+                                     batch=b)
+    arm = np.full((b, 3), 1.10)  # s3's friction arms [mm]; row r weakest at joint r % 3
+    arm[np.arange(b), np.arange(b) % 3] = 1.00 - 0.01 * np.arange(b)
+    jsets = list(joints.jsets)
+    jsets[2] = replace(jsets[2], fric_mm=arm.reshape(-1))
+    joints = replace(joints, jsets=tuple(jsets))
+    tl = np.array([1000.0, 500.0, 1000.0, 1000.0])
+    ts = np.array([670.0, 540.0, 2970.0, 1200.0])  # the S-bend, s3 against s1 and s2
+    s3 = joints.layout.section_slice(2)
+    state = relaxed_state(joints, np.stack([tl, tl], 1)[None])
+    start, end = state.act_g, np.stack([tl, ts], 1)[None]
+    first = np.full((b, 3), False)
+    checked = 0
+    for f in np.arange(1, 496) / 495:  # 4 g increments
+        new = step_sections(joints, state, start + f * (end - start))
+        straight = ~(state.theta_deg[:, s3] != 0).any(1)  # before this increment
+        tension = new.tension_g[..., s3]  # (B, S, 2, 3)
+        before = straight & ~(new.theta_deg[:, s3] != 0).any(1)
+        np.testing.assert_allclose(tension[before], np.broadcast_to(
+            tension[before][..., :1], tension[before].shape), rtol=1e-12)
+        checked += int(before.sum())
+        moved = straight[:, None] & (new.theta_deg[:, s3] != 0)
+        first |= moved
+        state = new
+    assert first.any(1).all() and checked > b
+    np.testing.assert_array_equal(first, np.eye(3, dtype=bool)[np.arange(b) % 3])
