@@ -7,9 +7,10 @@ by the composed inverse of one calibration draw's map, is ramped on the twin fro
 (``--refine-g``: as ``MultiSectionTwin(refine_g=)``). Diagnosis only: it reads the twin's
 internal state (tendon tensions at the joints, joint parameters).
 
-``ramp`` (one trial: the noise-free twin, or ``--trial-seed N``, the validation's trial of seed
-N for target 4): every ``--every``-th increment, every increment in which the joint moves, and
-the last, for joint ``--joint`` (default 6, s3's distal joint: the inflection):
+``ramp`` (one trial: the noise-free twin, ``--trial-seed N`` the validation's trial of seed N
+for target 4, or ``--mc-row R`` row R of the ``mc`` batch): every ``--every``-th increment,
+every increment in which the joint moves, and the last, for joint ``--joint`` (default 6, s3's
+distal joint: the inflection):
 
 - the twin: the joint's angle, moment ``M_t`` and normal force ``N`` [N mm, N], the out-of-
   balance moment ``M_t - M_d``, its static limit (Eq. 1, times the break-loose ratio before the
@@ -30,7 +31,8 @@ relative to the noise-free twin's, s3's units at the end and s3's error.
 ``mc`` (``--trials`` fresh trials of the default scatter in one batch, ``--rng``): how often
 s3's distal unit ends loose (> 1 deg), how often it is the first of s3 to slip, how often it has
 the lowest friction arm of s3 (the order of the first slip at equal loads), and s3's error of
-each group.
+each group, the rows of each exception, target 4's mean section-bend error and s3's error
+percentiles. ``--ts-shift`` adds offsets to the composed T_s (a what-if, every mode).
 
     python3 benchmarks/section_inflection.py ramp --calibration-seed 20250631
     python3 benchmarks/section_inflection.py ramp --calibration-seed 20250630 --trial-seed 4
@@ -296,7 +298,14 @@ def run_mc(ts_cmd: np.ndarray, args: argparse.Namespace) -> None:
     q = np.percentile(err, [1, 5, 25, 50, 75, 95, 99])
     print("  s3 error percentiles 1 5 25 50 75 95 99 [deg]: " + " ".join(f"{v:+.2f}" for v in q))
     same = first == np.argmin(joints.jsets[2].fric_mm.reshape(b, 3), 1)
-    print(f"  first of s3 to slip is its lowest friction arm in {100 * same.mean():.1f} % of trials")
+    tie = (np.abs(each - np.nanmin(each, 1, keepdims=True)) < 1e-9).sum(1) > 1
+    print(f"  first of s3 to slip is its lowest friction arm in {100 * same.mean():.1f} % of trials"
+          f" ({(~same).sum()} not; of them {(~same & tie).sum()} with two of s3's joints first "
+          "slipping in the same increment, counted distal first)")
+    for r in np.flatnonzero(~same)[:args.list]:
+        print(f"    {r:5d}: first {int(first[r])}, first slips at T_s3 "
+              + " ".join(f"{v:6.0f}" for v in each[r]) + " | friction arms / noise-free "
+              + " ".join(f"{v:5.3f}" for v in rel[r]))
 
 
 def main() -> None:
