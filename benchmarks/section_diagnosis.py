@@ -49,7 +49,7 @@ from bendmap.twin.propagation import PropagationParams
 from bendmap.twin.section_robot import MultiSectionTwin
 from bendmap.validation.section_calibration import calibrated_sections_map
 from bendmap.validation.section_targets import targets_for
-from bendmap.validation.sections import _target_seed, ts_for_target
+from bendmap.validation.sections import trial_seed_from_seed, ts_for_target
 
 
 def _bends(desc, tl, ts, prop, noise, seed, start=None):  # type: ignore[no-untyped-def]
@@ -81,7 +81,7 @@ def scatter(desc, smap, seeds):  # type: ignore[no-untyped-def]
     signed = {}
     print("| twin | mean abs. error [deg] | per section [deg] |\n| --- | ---: | --- |")
     for name, prop, noise, ss in cases:
-        e = np.array([[_bends(desc, t.tl_g, ts, prop, noise, _target_seed(s, i))[1]
+        e = np.array([[_bends(desc, t.tl_g, ts, prop, noise, trial_seed_from_seed(s, i))[1]
                        - np.array(t.section_bend_deg)
                        for i, (t, ts) in enumerate(zip(grid, sols, strict=True))] for s in ss])
         signed[name] = e  # (seeds, targets, sections), measured - target
@@ -241,7 +241,7 @@ def decomposition(desc, smap):  # type: ignore[no-untyped-def]
             print(f"| {i} | infeasible on this map |")
             continue
         tw = MultiSectionTwin(desc, propagation=PropagationParams(mu_sd=0.0), noise=NOISE_FREE,
-                              seed=_target_seed(0, i))
+                              seed=trial_seed_from_seed(0, i))
         tw.apply(t.tl_g, t.tl_g)
         tw.relax()
         tw.apply(t.tl_g, ts.tolist())
@@ -296,7 +296,7 @@ def staircase(desc, smap, seeds, targets=(0, 1)):  # type: ignore[no-untyped-def
         th_map = smap.forward(tl, ts).theta_deg
         th_tw, at_tw, eq = [], [], []
         for seed in seeds:
-            tw = MultiSectionTwin(desc, noise=DEFAULT_NOISE, seed=_target_seed(seed, i))
+            tw = MultiSectionTwin(desc, noise=DEFAULT_NOISE, seed=trial_seed_from_seed(seed, i))
             tw.apply(t.tl_g, t.tl_g)
             tw.relax()
             tw.apply(t.tl_g, ts.tolist())

@@ -69,7 +69,7 @@ from bendmap.twin.propagation import PropagationParams, loads_from_tensions
 from bendmap.twin.section_robot import MultiSectionTwin
 from bendmap.validation.section_calibration import calibrated_sections_map
 from bendmap.validation.section_targets import SECTION_TARGETS
-from bendmap.validation.sections import SOLVE_TOL_DEG, _target_seed
+from bendmap.validation.sections import SOLVE_TOL_DEG, trial_seed_from_seed
 
 TARGET = 4
 S3 = slice(6, 9)  # s3's joints (distal, middle, proximal) in the default 4 x 3 robot
@@ -147,9 +147,9 @@ def trial_twin(trial_seed: int | None, refine_g: float | None) -> MultiSectionTw
     desc, tgt = default_robot(4), SECTION_TARGETS[TARGET]
     if trial_seed is None:
         twin = MultiSectionTwin(desc, propagation=PropagationParams(mu_sd=0.0), noise=NOISE_FREE,
-                                seed=_target_seed(0, TARGET), refine_g=refine_g)
+                                seed=trial_seed_from_seed(0, TARGET), refine_g=refine_g)
     else:
-        twin = MultiSectionTwin(desc, noise=DEFAULT_NOISE, seed=_target_seed(trial_seed, TARGET),
+        twin = MultiSectionTwin(desc, noise=DEFAULT_NOISE, seed=trial_seed_from_seed(trial_seed, TARGET),
                                 refine_g=refine_g)
     twin.apply(tgt.tl_g, tgt.tl_g)
     twin.relax()

@@ -42,7 +42,7 @@ from bendmap.validation.section_targets import SectionTarget, targets_for_robot
 
 __all__ = ["SECTION_METHODS", "SectionValidationRow", "SectionValidationResult", "ts_for_target",
            "run_section_validation", "check_section_method", "SOLVE_TOL_DEG", "RAMP_SUB_STEPS",
-           "COMMANDED", "TRIAL_REFINE_G"]
+           "COMMANDED", "TRIAL_REFINE_G", "trial_seed_from_seed"]
 
 #: Methods accepted by ``bendmap validate --sections S --method``.
 SECTION_METHODS: tuple[str, ...] = ("composed", "isolated")
@@ -160,7 +160,8 @@ def _refused(exc: InfeasibleError, n: int, closest: bool) -> tuple[np.ndarray, s
     return np.full(n, np.nan), exc.reason
 
 
-def _target_seed(seed: int, index: int) -> int:
+def trial_seed_from_seed(seed: int, index: int) -> int:
+    """The seed of the trial twin of the ``index``-th target of a run of ``seed``."""
     return int(np.random.SeedSequence([int(seed), int(index)]).generate_state(1)[0])
 
 
@@ -202,7 +203,7 @@ def run_section_validation(smap: SectionsMap, method: str, *,
         measured = np.full(len(tl), np.nan)
         if status in COMMANDED:
             twin = MultiSectionTwin(desc, propagation=prop, noise=noise,
-                                    seed=_target_seed(seed, i), refine_g=refine_g)
+                                    seed=trial_seed_from_seed(seed, i), refine_g=refine_g)
             twin.apply(tgt.tl_g, tgt.tl_g)
             twin.relax()
             twin.apply(tgt.tl_g, ts.tolist())
