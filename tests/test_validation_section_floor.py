@@ -55,6 +55,12 @@ def test_floor_is_never_above_the_start_and_is_scored_as_the_validation(sections
     seeds = [trial_seed_from_seed(s, i) for s in SEEDS]
     e = errors_from_commands(robot, tgt, np.array([start, fl.ts_g]), seeds).mean(axis=(1, 2))
     assert e == pytest.approx([fl.start_error_deg, fl.error_deg])
+    # from the composed command: its error is the validation's mean over the same trials
+    comp = floor_from_target(robot, tgt, _commands(runs, i), SEEDS, i, scales_g=(25.0,),
+                             n_random=1, max_rounds=1)
+    want = np.mean([r.abs_error_deg for res in runs for r in res.rows if r.target == i])
+    assert comp.start_error_deg == pytest.approx(want, abs=1e-12)
+    assert comp.error_deg <= comp.start_error_deg
 
 
 def test_the_start_is_kept_when_nothing_improves(sections2, runs):
