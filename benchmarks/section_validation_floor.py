@@ -13,9 +13,10 @@ deviation from each (target, section) cell's median over the report seeds). ``--
 a second search from the composed command plus a normal offset of G [gf] per section.
 ``--scan HALF STEP``: at S = 1 (one tension, so a scan is cheap) every ``T_s`` within +-HALF of
 the composed command in steps of STEP [gf] is scored first, and the search starts from the
-best of them.
-``--out FILE.json``: the commands and figures; ``--commands FILE.json``: no search, the commands
-of an earlier ``--out`` (its search figures are reused).
+best of them. ``--start-from FILE.json ..``: the commands of earlier ``--out`` files join the
+start (the search starts from the best of them on the search seeds). ``--out FILE.json``: the
+commands and figures; ``--commands FILE.json``: no search, the commands of an earlier
+``--out`` (its search figures are reused).
 
     python3 benchmarks/section_validation_floor.py --sections 1 4
     python3 benchmarks/section_validation_floor.py --sections 4 --search-seeds $(seq 1000 1039) \
@@ -79,6 +80,9 @@ def main() -> None:
     ap.add_argument("--scan", type=float, nargs=2, default=None, metavar=("HALF", "STEP"),
                     help="at S = 1: first every T_s within +-HALF of the composed command in "
                          "steps of STEP [gf], the search then started from the best")
+    ap.add_argument("--start-from", type=Path, nargs="+", default=[],
+                    help="earlier --out files: their commands join the start candidates, the "
+                         "search starts from the best of them on the search seeds")
     ap.add_argument("--report-refine-g", type=refine_g_arg, default=None,
                     help="also report on trials refined to G where a joint slips [gf]")
     ap.add_argument("--commands", type=Path, default=None, help="an earlier --out: no search")
@@ -116,6 +120,15 @@ def main() -> None:
                     e = np.abs(section_bends_from_commands(desc, tgt.tl_g, grid_ts[:, None],
                                                            seeds) - tgt.section_bend_deg[0])
                     start = grid_ts[[int(np.argmin(e.mean(axis=(1, 2))))]]
+                extra = [json.loads(f.read_text()).get(str(s), {}).get(str(i), {})
+                         for f in args.start_from]
+                starts = np.array([start] + [e[k] for e in extra
+                                             for k in ("floor_ts_g", "perturbed_ts_g") if k in e])
+                if len(starts) > 1:
+                    seeds = [trial_seed_from_seed(v, i) for v in args.search_seeds]
+                    e = np.abs(section_bends_from_commands(desc, tgt.tl_g, starts, seeds)
+                               - np.array(tgt.section_bend_deg)).mean(axis=(1, 2))
+                    start = starts[int(np.argmin(e))]
                 fl = floor_from_target(desc, tgt, start, args.search_seeds, i,
                                        scales_g=args.scales, n_random=args.n_random,
                                        max_rounds=args.max_rounds, rng_seed=args.rng_seed)
