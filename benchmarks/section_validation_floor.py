@@ -206,8 +206,9 @@ def main() -> None:
             print(f"\ncomposed(4) / composed(1) {m4['composed'] / m1['composed']:.2f}; "
                   f"floor(4) / composed(1) {m4['floor'] / m1['composed']:.2f}; "
                   f"floor(4) / floor(1) {m4['floor'] / m1['floor']:.2f}; "
-                  f"scatter at floor(4) / floor(1) {m4['scatter_floor'] / m1['floor']:.2f} "
-                  "(target 1.5)")
+                  f"scatter at floor(4) / composed(1) "
+                  f"{m4['scatter_floor'] / m1['composed']:.2f}, / floor(1) "
+                  f"{m4['scatter_floor'] / m1['floor']:.2f} (target 1.5)")
     if args.out:
         args.out.write_text(json.dumps(out, indent=1))
 
