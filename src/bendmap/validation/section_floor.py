@@ -7,8 +7,9 @@ grid's) scores every candidate on the validation's own trial twins
 protocol, every section's ``T_s`` ramped together from ``T_s = T_l`` relaxed to the command, then
 ``window_samples`` readings). A candidate's score is the mean abs. section-bend error over
 the given trials, the same trials for every candidate (common random numbers). No lab could
-search like this; the figure bounds what a better map could gain (``docs/multisection.md``,
-issue 12's fifteenth pass).
+search like this. The search is local, so the floor found bounds the best command's error from
+above: a better map could gain at least what it shows (``docs/multisection.md``, issue 12's
+fifteenth pass).
 
 The trials are batched (:func:`section_bends_from_commands`): one batch of the twin
 (:func:`~bendmap.twin.multisection.move_sections`) per number of increments, so every row takes
