@@ -4,7 +4,7 @@ bound and ``sections-history``'s planned and reached figures.
 
     OMP_NUM_THREADS=1 python benchmarks/section_plan_floor.py [--paths transoral,arc60,arc100,s100]
         [--variants history,rest,static] [--start sections-history] [--scales 400,200,...]
-        [--refine-g G|off] [--step-g G]
+        [--refine-g G|off] [--step-g G] [--n-global N] [--extra none|map|map-both]
 
 Mean ``rss_mm`` over the steps with a unit outside [mm]. ``floor history``: per step the best
 command the search finds on copies of the verification twin, from the state the chosen schedule
@@ -12,7 +12,13 @@ left, executed ``relax-insert`` (it equals :func:`verify_sections_plan` of that 
 ``floor rest``: each step's best from the relaxed robot (no history); ``floor static``: the same
 search also started from 64 points spread over the tension box; ``start from rest``: the start
 plan's own commands from rest; ``uniform-section bound``: the free-joint bound with one angle per
-section (:func:`sections_uniform_bound`). The maps are fitted from twin sweeps once and cached.
+section (:func:`sections_uniform_bound`); ``floor global``: ``history`` plus, at every step,
+``--n-global`` scrambled Sobol commands over the whole box and a pattern search from the best of
+them (never above ``history``, which it computes too: ``floor global`` alone is the cheaper run),
+with ``--extra map`` also the map's global floor's tensions of that step
+(:func:`map_floor_from_path`, 65536 samples, the planners' box; ``map-both`` also its both-sides
+floor). Every floor's split over steps 1-24 / 25-48 is printed below the table. The maps are
+fitted from twin sweeps once and cached.
 """
 
 from __future__ import annotations
@@ -24,6 +30,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 import _bench  # noqa: E402,F401  (puts this tree's src first)
@@ -34,7 +42,13 @@ from bendmap.planning.sections_bound import (  # noqa: E402
     sections_free_joint_bound,
     sections_uniform_bound,
 )
-from bendmap.planning.sections_oracle import ORACLE_VARIANTS, SCALES_G, floor_from_plan  # noqa: E402
+from bendmap.planning.sections_map_floor import map_floor_from_path  # noqa: E402
+from bendmap.planning.sections_oracle import (  # noqa: E402
+    N_GLOBAL,
+    ORACLE_VARIANTS,
+    SCALES_G,
+    floor_from_plan,
+)
 from bendmap.planning.sections_registry import (  # noqa: E402
     PLANNING_CALIBRATION_WRAP,
     cached_sections_release,
@@ -69,6 +83,12 @@ def main() -> int:
                     "state, and the start plan's reached; default: verify_sections_plan's)")
     ap.add_argument("--step-g", type=float, default=VERIFY_STEP_G,
                     help="the verifier's step_g [g] (also the batched search's increment)")
+    ap.add_argument("--n-global", type=int, default=N_GLOBAL,
+                    help="the global variant's Sobol commands per step")
+    ap.add_argument("--extra", choices=("none", "map", "map-both"), default="none",
+                    help="the global variant also scores the map floor's tensions")
+    ap.add_argument("--map-samples", type=int, default=65536,
+                    help="Sobol samples per step of the map floor given with --extra")
     args = ap.parse_args()
     dump: dict[str, dict[str, list[float]]] = {}
     cache = Path(os.environ.get("BENDMAP_CACHE", Path.home() / ".cache")) / "bendmap"
@@ -80,6 +100,7 @@ def main() -> int:
     print(f"{args.sections} sections, {len(desc.unit_names)} units; start plan {args.start}; "
           f"search scales {', '.join(f'{v:g}' for v in scales)} g; "
           f"verification step_g {args.step_g:g} g, refine_g {refine_label(args.refine_g)}; "
+          f"global: {args.n_global} Sobol per step, extra {args.extra}; "
           f"load average {os.getloadavg()[0]:.1f}")
     head = ["bound", "uniform-section bound", "planned", "reached (relax-insert)"]
     for v in variants:
@@ -103,11 +124,17 @@ def main() -> int:
         dump[pname] = {"bound": [s.bound_rss_mm for s in plan.steps], "uniform": uniform,
                        "planned": [s.rss_mm for s in plan.steps],
                        "reached": [s.reached.rss_mm for s in ver.steps if s.reached]}
+        extra = None
+        if "global" in variants and args.extra != "none":
+            sides = [False] + ([True] if args.extra == "map-both" else [])
+            extra = [map_floor_from_path(rel, path, desc, n_samples=args.map_samples,
+                                         both_sides=b).tensions_g for b in sides]
         c0 = time.process_time()
         floors = {}
         for v in variants:
             floors[v], _ = floor_from_plan(plan, path, desc, variant=v, scales_g=scales,
-                                           step_g=args.step_g, refine_g=args.refine_g)
+                                           step_g=args.step_g, refine_g=args.refine_g,
+                                           n_global=args.n_global, extra_g=extra)
             cells.append(floors[v].mean_rss_mm)
             dump[pname][v] = floors[v].rss_mm.tolist()
             dump[pname][f"{v} tensions"] = floors[v].tensions_g.tolist()
@@ -119,6 +146,18 @@ def main() -> int:
         fell = [v for v, f in floors.items() if f.fell_back]
         print(f"| {pname} | " + " | ".join(f"{c:.2f}" for c in cells) + " |"
               + (f" (fell back: {', '.join(fell)})" if fell else ""), flush=True)
+        h = len(out) // 2
+        got = np.array([s.reached.rss_mm if s.reached and o else np.nan
+                        for s, o in zip(ver.steps, out, strict=True)])
+        print(f"  {pname} reached: steps 1-{h} / {h + 1}-{len(out)} {np.nanmean(got[:h]):.2f}"
+              f" / {np.nanmean(got[h:]):.2f}", flush=True)
+        for v, f in floors.items():
+            halves = [np.mean(f.rss_mm[sl][np.array(out[sl])]) for sl in (slice(0, h),
+                                                                           slice(h, None))]
+            local = (f"; history floor inside {f.local_mean_rss_mm:.2f}"
+                     if v == "global" else "")
+            print(f"  {pname} floor {v}: steps 1-{h} / {h + 1}-{len(out)} "
+                  f"{halves[0]:.2f} / {halves[1]:.2f}{local}; {f.n_ramps} ramps", flush=True)
         if args.json:
             args.json.write_text(json.dumps(dump))
     print(f"load average at the end {os.getloadavg()[0]:.1f}")

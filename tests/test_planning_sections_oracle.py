@@ -97,3 +97,52 @@ def test_refined_history_floor_is_the_refined_verification_of_its_schedule(start
                                      approach="relax-insert", refine_g=None)
     assert unrefined.summary()["reached_mean_rss_mm"] != pytest.approx(
         floor.start_mean_rss_mm, abs=1e-6)  # the refinement is in effect
+
+
+@pytest.fixture(scope="module")
+def global_floor(start, sections2_release):
+    desc, _ = sections2_release
+    return floor_from_plan(start, ARC, desc, variant="global", step_mm=STEP_MM, step_g=STEP_G,
+                           scales_g=SCALES_G, n_global=16)
+
+
+def test_global_floor_is_never_worse_than_the_local_floor_and_is_its_verification(
+        start, floors, global_floor, sections2_release):
+    """``global`` is at most the ``history`` floor (computed inside, the same figure) and its
+    figures are the verifier's (relax-insert) on its own schedule, step by step."""
+    desc, _ = sections2_release
+    floor, plan = global_floor
+    local, _ = floors["history"]
+    assert floor.variant == "global" and floor.n_global == 16
+    assert floor.local_mean_rss_mm == pytest.approx(local.mean_rss_mm, abs=1e-12)
+    assert floor.mean_rss_mm <= local.mean_rss_mm + 1e-12
+    assert floor.n_ramps > local.n_ramps  # the Sobol rounds were run
+    again = verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, step_g=STEP_G,
+                                 approach="relax-insert")
+    got = np.array([s.reached.rss_mm for s in again.steps])
+    out = np.isfinite(floor.rss_mm)
+    assert got[out] == pytest.approx(floor.rss_mm[out], abs=1e-9)
+    assert plan.summary()["reached_mean_rss_mm"] == pytest.approx(floor.mean_rss_mm, abs=1e-9)
+    assert plan.planner == "oracle-global"
+    for s, x in zip(plan.steps, floor.tensions_g, strict=True):
+        assert s.tl_g + s.ts_g == tuple(x.tolist())
+
+
+def test_global_floor_takes_extra_commands_and_refuses_bad_ones(start, global_floor,
+                                                               sections2_release):
+    """The commands of ``extra_g`` are scored and re-run at every step: given the global
+    floor's own schedule (no Sobol points, no pattern rounds), the first step out starts from
+    the same state and is at most that schedule's there."""
+    desc, _ = sections2_release
+    floor, _ = global_floor
+    again, _ = floor_from_plan(start, ARC, desc, variant="global", step_mm=STEP_MM,
+                               step_g=STEP_G, scales_g=(), n_global=0,
+                               extra_g=floor.tensions_g[None])
+    assert again.n_global == 0 and not again.fell_back
+    k = int(np.flatnonzero(np.isfinite(floor.rss_mm))[0])
+    assert again.rss_mm[k] <= floor.rss_mm[k] + 1e-9
+    with pytest.raises(DataError, match=r"extra_g has shape \(3, 4\)"):
+        floor_from_plan(start, ARC, desc, variant="global", step_mm=STEP_MM,
+                        extra_g=np.zeros((3, 4)))
+    with pytest.raises(DataError, match="n_global=-1"):
+        floor_from_plan(start, ARC, desc, variant="global", step_mm=STEP_MM, n_global=-1)

@@ -20,6 +20,17 @@ so ``history``'s figures are exactly :func:`verify_sections_plan` of its schedul
 ``relax-insert`` (tested). The start plan's command is always among the re-run ones, so every
 ``rest`` or ``static`` step is at most the start plan's from rest; a ``history`` schedule whose mean is above
 the start plan's reached is replaced by the start plan (``fell_back``).
+
+``variant="global"`` (opt-in, issue 13's "is 1.5x reachable?"): ``history`` with a global
+search added at every step, from the same carried state: ``n_global`` scrambled Sobol commands
+over the step's whole tension box (and, when given, ``extra_g``: e.g. the map's global floor,
+:mod:`bendmap.planning.sections_map_floor`) scored in one batched twin ramp, a second pattern
+search started from the best of them, and the best few of each re-run alone with the verifier's
+increments beside the local search's; the best re-run is kept. Per step its candidates are a
+superset of the local search's, but a better step leaves another state, so the ``history``
+floor is computed too and kept when it is lower (``fell_back``; ``local_mean_rss_mm``): the
+``global`` floor is never above the ``history`` floor, and is exactly what
+:func:`verify_sections_plan` reaches with its schedule.
 """
 
 from __future__ import annotations
@@ -56,14 +67,18 @@ __all__ = ["OracleFloor", "floor_from_plan", "ORACLE_VARIANTS", "SCALES_G"]
 
 #: ``history``: each step from the state the chosen schedule left; ``rest``: from rest;
 #: ``static``: from rest, the search also started from ``N_SOBOL`` points spread over the box.
-ORACLE_VARIANTS = ("history", "rest", "static")
+#: ``global``: ``history`` plus a Sobol search over the whole box at every step (docstring).
+ORACLE_VARIANTS = ("history", "rest", "static", "global")
 #: Scrambled Sobol starts of the ``static`` variant, per step.
 N_SOBOL = 64
+#: Scrambled Sobol commands of the ``global`` variant, per step.
+N_GLOBAL = 512
 #: Move sizes of the pattern search's rounds [gf].
 SCALES_G = (400.0, 200.0, 100.0, 50.0, 25.0)
 _BLEND = (0.25, 0.5, 0.75)
 _N_RANDOM = 24
 _N_RECHECK = 3
+_N_GLOBAL_STARTS = 6
 
 
 @dataclass(frozen=True)
@@ -74,6 +89,8 @@ class OracleFloor:
     (K,) the twin's score per step, ``mean_rss_mm`` over the steps with a unit outside, and the
     start plan's ``start_rss_mm`` (K,) and ``start_mean_rss_mm`` (reached with
     ``relax-insert`` for ``history``, each step from rest for ``rest``); NaN with no unit out.
+    ``global`` also gives the ``history`` floor's mean (``local_mean_rss_mm``; NaN otherwise)
+    and its Sobol count per step (``n_global``).
     """
 
     variant: str
@@ -84,6 +101,8 @@ class OracleFloor:
     start_mean_rss_mm: float
     fell_back: bool
     n_ramps: int
+    local_mean_rss_mm: float = float("nan")
+    n_global: int = 0
 
 
 def _tile(state: SectionState, q: int) -> SectionState:
@@ -127,7 +146,8 @@ class _Twin:
 
 
 def _search(cost: Callable[[np.ndarray], np.ndarray], starts: np.ndarray, lo: np.ndarray,
-            hi: np.ndarray, rng: np.random.Generator, scales_g: tuple[float, ...]) -> np.ndarray:
+            hi: np.ndarray, rng: np.random.Generator, scales_g: tuple[float, ...]
+            ) -> np.ndarray:
     """Candidates (<= ``_N_RECHECK``, 2 S) with the lowest batched cost, best first."""
     free = np.flatnonzero(hi - lo > 1e-9)
     seen = np.clip(starts, lo, hi)
@@ -155,11 +175,28 @@ def _spread(lo: np.ndarray, hi: np.ndarray, rng: np.random.Generator, n: int) ->
     return lo + box * (hi - lo)
 
 
+def _global(cost: Callable[[np.ndarray], np.ndarray], lo: np.ndarray, hi: np.ndarray,
+            rng: np.random.Generator, scales_g: tuple[float, ...], n_global: int,
+            extra: np.ndarray) -> np.ndarray:
+    """The ``global`` variant's candidates to re-run: the best Sobol (and ``extra``) commands
+    of one batched ramp, and the best of a pattern search started from them, best first."""
+    free = np.flatnonzero(hi - lo > 1e-9)
+    if not len(free):
+        return np.clip(extra, lo, hi)
+    cands = np.vstack([_spread(lo, hi, rng, n_global) if n_global else np.zeros((0, len(lo))),
+                       np.clip(extra, lo, hi)])
+    if not len(cands):
+        return cands
+    first = cands[np.argsort(cost(cands), kind="stable")[:_N_GLOBAL_STARTS]]
+    return np.vstack([_search(cost, first, lo, hi, rng, scales_g), first[:_N_RECHECK]])
+
+
 def _step(twin: _Twin, st: SectionsStep, start: SectionState, x_start: np.ndarray,
           x_prev: np.ndarray, lo: np.ndarray, hi: np.ndarray, rng: np.random.Generator,
-          scales_g: tuple[float, ...], n_spread: int = 0
-          ) -> tuple[np.ndarray, SectionState, float]:
-    """The chosen command (2 S,), its state (one robot) and score from ``start``."""
+          scales_g: tuple[float, ...], n_spread: int = 0, n_global: int = -1,
+          extra: np.ndarray | None = None) -> tuple[np.ndarray, SectionState, float]:
+    """The chosen command (2 S,), its state (one robot) and score from ``start``; with
+    ``n_global >= 0`` also the ``global`` variant's candidates (:func:`_global`)."""
     clamp = ~st.outside
     unit = unit_of(twin.desc)
 
@@ -169,6 +206,9 @@ def _step(twin: _Twin, st: SectionsStep, start: SectionState, x_start: np.ndarra
     base = np.vstack([x_start, x_prev] + [x_prev + a * (x_start - x_prev) for a in _BLEND]
                      + ([_spread(lo, hi, rng, n_spread)] if n_spread else []))
     top = _search(cost, base, lo, hi, rng, scales_g)
+    if n_global >= 0:
+        more = np.zeros((0, len(lo))) if extra is None else np.atleast_2d(extra)
+        top = np.vstack([top, _global(cost, lo, hi, rng, scales_g, n_global, more)])
     best: tuple[np.ndarray, SectionState, float] | None = None
     for x in np.vstack([np.clip(x_start, lo, hi)[None], top]):
         state = twin.ramp(start, x[None], clamp)
@@ -180,7 +220,8 @@ def _step(twin: _Twin, st: SectionsStep, start: SectionState, x_start: np.ndarra
 
 
 def _floor_steps(twin: _Twin, steps: tuple[SectionsStep, ...], x0: np.ndarray,
-                 variant: str, seed: int, scales_g: tuple[float, ...], n_spread: int
+                 variant: str, seed: int, scales_g: tuple[float, ...], n_spread: int,
+                 n_global: int = 0, extra_g: np.ndarray | None = None
                  ) -> tuple[np.ndarray, np.ndarray]:
     """The chosen schedule (K, 2 S) and its twin scores (K,) (NaN with no unit outside)."""
     s = twin.desc.n_sections
@@ -192,14 +233,17 @@ def _floor_steps(twin: _Twin, steps: tuple[SectionsStep, ...], x0: np.ndarray,
     xs, rss = x0.copy(), np.full(len(steps), np.nan)
     x_prev = np.full(2 * s, REST_TL_G)
     for k, st in enumerate(steps):
-        if variant != "history":
+        if variant in ("rest", "static"):
             start = relaxed_state(twin.one, rest, ~st.outside[None])
         else:
             start = move_sections(twin.one, state, rest, step_g=twin.step_g, clamp=before[None],
                                   refine_g=twin.refine_g)
         if st.n_outside:
-            xs[k], state, rss[k] = _step(twin, st, start, x0[k], x_prev, lo[k], hi[k], rng,
-                                         scales_g, n_spread if variant == "static" else 0)
+            xs[k], state, rss[k] = _step(
+                twin, st, start, x0[k], x_prev, lo[k], hi[k], rng, scales_g,
+                n_spread if variant == "static" else 0,
+                n_global if variant == "global" else -1,
+                None if extra_g is None else extra_g[:, k])
         else:
             state = twin.ramp(start, x0[k][None], ~st.outside)
         x_prev, before = xs[k], ~st.outside
@@ -221,22 +265,45 @@ def _from_rest(twin: _Twin, steps: tuple[SectionsStep, ...], x: np.ndarray) -> n
 def floor_from_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescription, *,
                     variant: str = "history", step_mm: float | None = None, seed: int = 0,
                     step_g: float = VERIFY_STEP_G, scales_g: tuple[float, ...] = SCALES_G,
-                    n_spread: int = N_SOBOL, refine_g: float | None = VERIFY_REFINE_G
+                    n_spread: int = N_SOBOL, refine_g: float | None = VERIFY_REFINE_G,
+                    n_global: int = N_GLOBAL, extra_g: np.ndarray | None = None
                     ) -> tuple[OracleFloor, SectionsPlan]:
     """The twin-in-the-loop floor started from ``plan`` (module docstring) and its schedule as
-    a plan (for ``history`` verified ``relax-insert``: ``reached`` filled in); ``scales_g``
-    the search's move sizes, one batched round each [gf]; ``n_spread`` the ``static``
-    variant's spread starts per step; ``step_g``, ``refine_g`` the verifier's increments
+    a plan (for ``history`` and ``global`` verified ``relax-insert``: ``reached`` filled in);
+    ``scales_g`` the search's move sizes, one batched round each [gf]; ``n_spread`` the
+    ``static`` variant's spread starts per step; ``n_global`` the ``global`` variant's Sobol
+    commands per step and ``extra_g`` (C, K, 2 S) or (K, 2 S) more commands it scores per step
+    (e.g. the map floor's tensions); ``step_g``, ``refine_g`` the verifier's increments
     (:func:`verify_sections_plan`)."""
     if variant not in ORACLE_VARIANTS:
         raise DataError(f"unknown oracle variant {variant!r}; valid: {', '.join(ORACLE_VARIANTS)}")
+    if int(n_global) < 0:
+        raise DataError(f"n_global={n_global!r} must be >= 0")
     steps = steps_of_plan(plan, path, desc, step_mm)
+    extra = None if extra_g is None else np.array(extra_g, float, ndmin=3)
+    if extra is not None and extra.shape[1:] != (len(steps), 2 * desc.n_sections):
+        raise DataError(f"extra_g has shape {np.asarray(extra_g).shape}; expected (C, "
+                        f"{len(steps)}, {2 * desc.n_sections}) or ({len(steps)}, "
+                        f"{2 * desc.n_sections}) (steps, T_l then T_s of every section)")
     twin = _Twin(desc, seed, step_g, refine_g)
     x0 = np.array([p.tl_g + p.ts_g for p in plan.steps], float)
     xs, rss = _floor_steps(twin, steps, x0, variant, seed, tuple(scales_g),
-                           int(n_spread))
+                           int(n_spread), int(n_global), extra)
     out = np.array([st.n_outside > 0 for st in steps])
-    if variant == "history":
+    local_mean = float("nan")
+    if variant == "global":
+        local, _ = floor_from_plan(plan, path, desc, variant="history", step_mm=step_mm,
+                                   seed=seed, step_g=step_g, scales_g=scales_g,
+                                   refine_g=refine_g)
+        local_mean = local.mean_rss_mm
+        if float(np.mean(rss[out])) > local_mean:
+            floor = dataclasses.replace(local, variant=variant, fell_back=True,
+                                        n_ramps=local.n_ramps + twin.n_ramps,
+                                        local_mean_rss_mm=local_mean, n_global=int(n_global))
+            return floor, _as_plan(plan, steps, local.tensions_g, local.rss_mm, variant, path,
+                                   desc, step_mm, seed, step_g, refine_g)
+        twin.n_ramps += local.n_ramps
+    if variant in ("history", "global"):
         ref = verify_sections_plan(plan, path, desc, step_mm=step_mm, seed=seed, step_g=step_g,
                                    approach="relax-insert", refine_g=refine_g)
         start_rss = np.array([p.reached.rss_mm if p.reached and o else np.nan
@@ -244,11 +311,13 @@ def floor_from_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescript
     else:
         start_rss = _from_rest(twin, steps, x0)
     start_mean = float(np.mean(start_rss[out]))
-    fell_back = variant == "history" and float(np.mean(rss[out])) > start_mean
+    fell_back = variant != "rest" and variant != "static" and float(
+        np.mean(rss[out])) > start_mean
     if fell_back:
         xs, rss = x0, start_rss
     floor = OracleFloor(variant, xs, rss, float(np.mean(rss[out])), start_rss, start_mean,
-                        fell_back, twin.n_ramps)
+                        fell_back, twin.n_ramps, local_mean,
+                        int(n_global) if variant == "global" else 0)
     return floor, _as_plan(plan, steps, xs, rss, variant, path, desc, step_mm, seed, step_g,
                            refine_g)
 
@@ -264,7 +333,7 @@ def _as_plan(plan: SectionsPlan, steps: tuple[SectionsStep, ...], xs: np.ndarray
     info: dict[str, float | str] = {"oracle": variant, "start": plan.planner,
                                     "approach": "relax-insert"}
     out = dataclasses.replace(plan, planner=f"oracle-{variant}", steps=rows, info=info)
-    if variant == "history":
+    if variant in ("history", "global"):
         return verify_sections_plan(out, path, desc, step_mm=step_mm, seed=seed, step_g=step_g,
                                     approach="relax-insert", refine_g=refine_g)
     return out
