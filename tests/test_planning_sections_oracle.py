@@ -146,3 +146,22 @@ def test_global_floor_takes_extra_commands_and_refuses_bad_ones(start, global_fl
                         extra_g=np.zeros((3, 4)))
     with pytest.raises(DataError, match="n_global=-1"):
         floor_from_plan(start, ARC, desc, variant="global", step_mm=STEP_MM, n_global=-1)
+
+
+def test_beam_floor_is_the_verification_of_its_schedule_and_refuses_a_beam_from_rest(
+        start, sections2_release):
+    """With a beam of 2 the chosen schedule is still exactly what the verifier reaches with
+    it (relax-insert); a beam means nothing without history and is refused there."""
+    desc, _ = sections2_release
+    floor, plan = floor_from_plan(start, ARC, desc, variant="history", step_mm=STEP_MM,
+                                  step_g=STEP_G, scales_g=SCALES_G, beam=2)
+    assert floor.beam == 2 and floor.mean_rss_mm <= floor.start_mean_rss_mm + 1e-12
+    again = verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, step_g=STEP_G,
+                                 approach="relax-insert")
+    got = np.array([s.reached.rss_mm for s in again.steps])
+    out = np.isfinite(floor.rss_mm)
+    assert got[out] == pytest.approx(floor.rss_mm[out], abs=1e-9)
+    for bad in ({"variant": "rest", "beam": 2}, {"variant": "history", "beam": 0},
+                {"variant": "global", "beam": 9}):
+        with pytest.raises(DataError, match="beam="):
+            floor_from_plan(start, ARC, desc, step_mm=STEP_MM, **bad)

@@ -31,6 +31,10 @@ superset of the local search's, but a better step leaves another state, so the `
 floor is computed too and kept when it is lower (``fell_back``; ``local_mean_rss_mm``): the
 ``global`` floor is never above the ``history`` floor, and is exactly what
 :func:`verify_sections_plan` reaches with its schedule.
+
+``beam`` (opt-in, ``history`` and ``global``): instead of the greedy choice, the ``beam``
+schedules of lowest summed score so far are carried from step to step, each extended by its
+re-run commands (the chosen one and the others), so greediness is not what holds a floor up.
 """
 
 from __future__ import annotations
@@ -79,6 +83,7 @@ _BLEND = (0.25, 0.5, 0.75)
 _N_RANDOM = 24
 _N_RECHECK = 3
 _N_GLOBAL_STARTS = 6
+_MAX_BEAM = 8
 
 
 @dataclass(frozen=True)
@@ -90,7 +95,7 @@ class OracleFloor:
     start plan's ``start_rss_mm`` (K,) and ``start_mean_rss_mm`` (reached with
     ``relax-insert`` for ``history``, each step from rest for ``rest``); NaN with no unit out.
     ``global`` also gives the ``history`` floor's mean (``local_mean_rss_mm``; NaN otherwise)
-    and its Sobol count per step (``n_global``).
+    and its Sobol count per step (``n_global``); ``beam`` the schedules carried per step.
     """
 
     variant: str
@@ -103,6 +108,7 @@ class OracleFloor:
     n_ramps: int
     local_mean_rss_mm: float = float("nan")
     n_global: int = 0
+    beam: int = 1
 
 
 def _tile(state: SectionState, q: int) -> SectionState:
@@ -194,9 +200,11 @@ def _global(cost: Callable[[np.ndarray], np.ndarray], lo: np.ndarray, hi: np.nda
 def _step(twin: _Twin, st: SectionsStep, start: SectionState, x_start: np.ndarray,
           x_prev: np.ndarray, lo: np.ndarray, hi: np.ndarray, rng: np.random.Generator,
           scales_g: tuple[float, ...], n_spread: int = 0, n_global: int = -1,
-          extra: np.ndarray | None = None) -> tuple[np.ndarray, SectionState, float]:
-    """The chosen command (2 S,), its state (one robot) and score from ``start``; with
-    ``n_global >= 0`` also the ``global`` variant's candidates (:func:`_global`)."""
+          extra: np.ndarray | None = None
+          ) -> list[tuple[np.ndarray, SectionState, float]]:
+    """The re-run commands (2 S,) with their states (one robot) and scores from ``start``, the
+    chosen one first, the others by score; with ``n_global >= 0`` also the ``global``
+    variant's candidates (:func:`_global`)."""
     clamp = ~st.outside
     unit = unit_of(twin.desc)
 
@@ -209,45 +217,71 @@ def _step(twin: _Twin, st: SectionsStep, start: SectionState, x_start: np.ndarra
     if n_global >= 0:
         more = np.zeros((0, len(lo))) if extra is None else np.atleast_2d(extra)
         top = np.vstack([top, _global(cost, lo, hi, rng, scales_g, n_global, more)])
-    best: tuple[np.ndarray, SectionState, float] | None = None
+    runs, best = [], 0
     for x in np.vstack([np.clip(x_start, lo, hi)[None], top]):
         state = twin.ramp(start, x[None], clamp)
-        c = float(_scores(st, state, unit)[0])
-        if best is None or c < best[2] - 1e-12:
-            best = (x, state, c)
-    assert best is not None
-    return best
+        runs.append((x, state, float(_scores(st, state, unit)[0])))
+        if runs[-1][2] < runs[best][2] - 1e-12:
+            best = len(runs) - 1
+    rest = sorted((r for i, r in enumerate(runs) if i != best), key=lambda r: r[2])
+    return [runs[best]] + rest
+
+
+@dataclass
+class _Member:
+    """One schedule of the beam: its commands and scores so far, state and summed score."""
+
+    xs: np.ndarray
+    rss: np.ndarray
+    state: SectionState
+    total: float
 
 
 def _floor_steps(twin: _Twin, steps: tuple[SectionsStep, ...], x0: np.ndarray,
                  variant: str, seed: int, scales_g: tuple[float, ...], n_spread: int,
-                 n_global: int = 0, extra_g: np.ndarray | None = None
+                 n_global: int = 0, extra_g: np.ndarray | None = None, beam: int = 1
                  ) -> tuple[np.ndarray, np.ndarray]:
-    """The chosen schedule (K, 2 S) and its twin scores (K,) (NaN with no unit outside)."""
+    """The chosen schedule (K, 2 S) and its twin scores (K,) (NaN with no unit outside); with
+    ``beam`` > 1 the ``beam`` schedules of lowest summed score are carried from step to step
+    (each member's re-run commands are its candidates) and the lowest at the end is chosen."""
     s = twin.desc.n_sections
     lo, hi = bounds_of_steps(twin.desc, steps, TENSION_LIMIT_G)
     rng = np.random.default_rng(seed)
     rest = np.full((1, s, 2), REST_TL_G)
-    state = relaxed_state(twin.one, rest, ~steps[0].outside[None])
+    members = [_Member(x0.copy(), np.full(len(steps), np.nan),
+                       relaxed_state(twin.one, rest, ~steps[0].outside[None]), 0.0)]
     before = ~steps[0].outside
-    xs, rss = x0.copy(), np.full(len(steps), np.nan)
-    x_prev = np.full(2 * s, REST_TL_G)
     for k, st in enumerate(steps):
-        if variant in ("rest", "static"):
-            start = relaxed_state(twin.one, rest, ~st.outside[None])
-        else:
-            start = move_sections(twin.one, state, rest, step_g=twin.step_g, clamp=before[None],
-                                  refine_g=twin.refine_g)
-        if st.n_outside:
-            xs[k], state, rss[k] = _step(
-                twin, st, start, x0[k], x_prev, lo[k], hi[k], rng, scales_g,
-                n_spread if variant == "static" else 0,
-                n_global if variant == "global" else -1,
-                None if extra_g is None else extra_g[:, k])
-        else:
-            state = twin.ramp(start, x0[k][None], ~st.outside)
-        x_prev, before = xs[k], ~st.outside
-    return xs, rss
+        grown: list[_Member] = []
+        seen: set[bytes] = set()
+        for m in members:
+            x_prev = m.xs[k - 1] if k else np.full(2 * s, REST_TL_G)
+            if variant in ("rest", "static"):
+                start = relaxed_state(twin.one, rest, ~st.outside[None])
+            else:
+                start = move_sections(twin.one, m.state, rest, step_g=twin.step_g,
+                                      clamp=before[None], refine_g=twin.refine_g)
+            if not st.n_outside:
+                m.state = twin.ramp(start, x0[k][None], ~st.outside)
+                grown.append(m)
+                continue
+            runs = _step(twin, st, start, x0[k], x_prev, lo[k], hi[k], rng, scales_g,
+                         n_spread if variant == "static" else 0,
+                         n_global if variant == "global" else -1,
+                         None if extra_g is None else extra_g[:, k])
+            for x, state, c in runs[:beam]:
+                xs = m.xs.copy()
+                xs[k] = x
+                key = np.round(xs[:k + 1], 6).tobytes()
+                if key in seen:
+                    continue
+                seen.add(key)
+                rss = m.rss.copy()
+                rss[k] = c
+                grown.append(_Member(xs, rss, state, m.total + c))
+        members = sorted(grown, key=lambda m: m.total)[:beam] if beam > 1 else grown[:1]
+        before = ~st.outside
+    return members[0].xs, members[0].rss
 
 
 def _from_rest(twin: _Twin, steps: tuple[SectionsStep, ...], x: np.ndarray) -> np.ndarray:
@@ -266,19 +300,23 @@ def floor_from_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescript
                     variant: str = "history", step_mm: float | None = None, seed: int = 0,
                     step_g: float = VERIFY_STEP_G, scales_g: tuple[float, ...] = SCALES_G,
                     n_spread: int = N_SOBOL, refine_g: float | None = VERIFY_REFINE_G,
-                    n_global: int = N_GLOBAL, extra_g: np.ndarray | None = None
-                    ) -> tuple[OracleFloor, SectionsPlan]:
+                    n_global: int = N_GLOBAL, extra_g: np.ndarray | None = None,
+                    beam: int = 1) -> tuple[OracleFloor, SectionsPlan]:
     """The twin-in-the-loop floor started from ``plan`` (module docstring) and its schedule as
     a plan (for ``history`` and ``global`` verified ``relax-insert``: ``reached`` filled in);
     ``scales_g`` the search's move sizes, one batched round each [gf]; ``n_spread`` the
     ``static`` variant's spread starts per step; ``n_global`` the ``global`` variant's Sobol
     commands per step and ``extra_g`` (C, K, 2 S) or (K, 2 S) more commands it scores per step
-    (e.g. the map floor's tensions); ``step_g``, ``refine_g`` the verifier's increments
+    (e.g. the map floor's tensions); ``beam`` (``history``, ``global``) the schedules carried
+    from step to step (1: greedy); ``step_g``, ``refine_g`` the verifier's increments
     (:func:`verify_sections_plan`)."""
     if variant not in ORACLE_VARIANTS:
         raise DataError(f"unknown oracle variant {variant!r}; valid: {', '.join(ORACLE_VARIANTS)}")
     if int(n_global) < 0:
         raise DataError(f"n_global={n_global!r} must be >= 0")
+    if not 1 <= int(beam) <= _MAX_BEAM or (int(beam) > 1 and variant in ("rest", "static")):
+        raise DataError(f"beam={beam!r} must be in 1..{_MAX_BEAM}, and 1 for the variants "
+                        "without history (rest, static)")
     steps = steps_of_plan(plan, path, desc, step_mm)
     extra = None if extra_g is None else np.array(extra_g, float, ndmin=3)
     if extra is not None and extra.shape[1:] != (len(steps), 2 * desc.n_sections):
@@ -288,7 +326,7 @@ def floor_from_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescript
     twin = _Twin(desc, seed, step_g, refine_g)
     x0 = np.array([p.tl_g + p.ts_g for p in plan.steps], float)
     xs, rss = _floor_steps(twin, steps, x0, variant, seed, tuple(scales_g),
-                           int(n_spread), int(n_global), extra)
+                           int(n_spread), int(n_global), extra, int(beam))
     out = np.array([st.n_outside > 0 for st in steps])
     local_mean = float("nan")
     if variant == "global":
@@ -299,7 +337,8 @@ def floor_from_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescript
         if float(np.mean(rss[out])) > local_mean:
             floor = dataclasses.replace(local, variant=variant, fell_back=True,
                                         n_ramps=local.n_ramps + twin.n_ramps,
-                                        local_mean_rss_mm=local_mean, n_global=int(n_global))
+                                        local_mean_rss_mm=local_mean, n_global=int(n_global),
+                                        beam=int(beam))
             return floor, _as_plan(plan, steps, local.tensions_g, local.rss_mm, variant, path,
                                    desc, step_mm, seed, step_g, refine_g)
         twin.n_ramps += local.n_ramps
@@ -317,7 +356,7 @@ def floor_from_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescript
         xs, rss = x0, start_rss
     floor = OracleFloor(variant, xs, rss, float(np.mean(rss[out])), start_rss, start_mean,
                         fell_back, twin.n_ramps, local_mean,
-                        int(n_global) if variant == "global" else 0)
+                        int(n_global) if variant == "global" else 0, int(beam))
     return floor, _as_plan(plan, steps, xs, rss, variant, path, desc, step_mm, seed, step_g,
                            refine_g)
 
