@@ -4,7 +4,7 @@ bound and ``sections-history``'s planned and reached figures.
 
     OMP_NUM_THREADS=1 python benchmarks/section_plan_floor.py [--paths transoral,arc60,arc100,s100]
         [--variants history,rest,static] [--start sections-history] [--scales 400,200,...]
-        [--refine-g G|off] [--step-g G] [--n-global N] [--extra none|map|map-both]
+        [--refine-g G|off] [--step-g G] [--n-global N] [--extra none|map|map-both] [--beam B]
 
 Mean ``rss_mm`` over the steps with a unit outside [mm]. ``floor history``: per step the best
 command the search finds on copies of the verification twin, from the state the chosen schedule
@@ -16,9 +16,10 @@ section (:func:`sections_uniform_bound`); ``floor global``: ``history`` plus, at
 ``--n-global`` scrambled Sobol commands over the whole box and a pattern search from the best of
 them (never above ``history``, which it computes too: ``floor global`` alone is the cheaper run),
 with ``--extra map`` also the map's global floor's tensions of that step
-(:func:`map_floor_from_path`, 65536 samples, the planners' box; ``map-both`` also its both-sides
-floor). Every floor's split over steps 1-24 / 25-48 is printed below the table. The maps are
-fitted from twin sweeps once and cached.
+(:func:`map_floor_from_path`, ``--map-samples`` samples, the planners' box; ``map-both`` also its both-sides
+floor); ``--beam B`` carries the B schedules of lowest summed score from step to step in the
+``history`` and ``global`` floors (1: greedy). Every floor's split over steps 1-24 / 25-48 is
+printed below the table. The maps are fitted from twin sweeps once and cached.
 """
 
 from __future__ import annotations
@@ -87,6 +88,8 @@ def main() -> int:
                     help="the global variant's Sobol commands per step")
     ap.add_argument("--extra", choices=("none", "map", "map-both"), default="none",
                     help="the global variant also scores the map floor's tensions")
+    ap.add_argument("--beam", type=int, default=1,
+                    help="schedules carried per step by the history and global floors")
     ap.add_argument("--map-samples", type=int, default=65536,
                     help="Sobol samples per step of the map floor given with --extra")
     args = ap.parse_args()
@@ -100,7 +103,7 @@ def main() -> int:
     print(f"{args.sections} sections, {len(desc.unit_names)} units; start plan {args.start}; "
           f"search scales {', '.join(f'{v:g}' for v in scales)} g; "
           f"verification step_g {args.step_g:g} g, refine_g {refine_label(args.refine_g)}; "
-          f"global: {args.n_global} Sobol per step, extra {args.extra}; "
+          f"global: {args.n_global} Sobol per step, extra {args.extra}; beam {args.beam}; "
           f"load average {os.getloadavg()[0]:.1f}")
     head = ["bound", "uniform-section bound", "planned", "reached (relax-insert)"]
     for v in variants:
@@ -134,7 +137,9 @@ def main() -> int:
         for v in variants:
             floors[v], _ = floor_from_plan(plan, path, desc, variant=v, scales_g=scales,
                                            step_g=args.step_g, refine_g=args.refine_g,
-                                           n_global=args.n_global, extra_g=extra)
+                                           n_global=args.n_global, extra_g=extra,
+                                           beam=args.beam if v in ("history", "global")
+                                           else 1)
             cells.append(floors[v].mean_rss_mm)
             dump[pname][v] = floors[v].rss_mm.tolist()
             dump[pname][f"{v} tensions"] = floors[v].tensions_g.tolist()
