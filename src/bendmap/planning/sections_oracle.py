@@ -40,34 +40,32 @@ re-run commands (the chosen one and the others), so greediness is not what holds
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from bendmap.errors import DataError
 from bendmap.planning.paths import ReferencePath
-from bendmap.planning.scoring import rss_from_outside_theta
 from bendmap.planning.sections_ftl import bounds_of_steps
-from bendmap.planning.sections_history import pattern_moves
 from bendmap.planning.sections_insertion import (
     REST_TL_G,
     TENSION_LIMIT_G,
     SectionsStep,
     unit_of,
 )
+from bendmap.planning.sections_oracle_step import OracleTwin, scores, step_runs
 from bendmap.planning.sections_result import SectionsPlan
 from bendmap.planning.sections_verify import (
     VERIFY_REFINE_G,
     VERIFY_STEP_G,
     steps_of_plan,
-    twin_joints,
     verify_sections_plan,
 )
 from bendmap.robot import RobotDescription
-from bendmap.twin.multisection import SectionJoints, SectionState, move_sections, relaxed_state
+from bendmap.twin.multisection import SectionState, move_sections, relaxed_state
 
-__all__ = ["OracleFloor", "floor_from_plan", "ORACLE_VARIANTS", "SCALES_G"]
+__all__ = ["OracleFloor", "floor_from_plan", "ORACLE_VARIANTS", "SCALES_G",
+           "N_GLOBAL"]
 
 #: ``history``: each step from the state the chosen schedule left; ``rest``: from rest;
 #: ``static``: from rest, the search also started from ``N_SOBOL`` points spread over the box.
@@ -79,10 +77,6 @@ N_SOBOL = 64
 N_GLOBAL = 512
 #: Move sizes of the pattern search's rounds [gf].
 SCALES_G = (400.0, 200.0, 100.0, 50.0, 25.0)
-_BLEND = (0.25, 0.5, 0.75)
-_N_RANDOM = 24
-_N_RECHECK = 3
-_N_GLOBAL_STARTS = 6
 _MAX_BEAM = 8
 
 
@@ -111,122 +105,6 @@ class OracleFloor:
     beam: int = 1
 
 
-def _tile(state: SectionState, q: int) -> SectionState:
-    return SectionState(*(np.repeat(a[:1], q, axis=0) for a in dataclasses.astuple(state)))
-
-
-def _row(state: SectionState, i: int) -> SectionState:
-    return SectionState(*(a[i:i + 1].copy() for a in dataclasses.astuple(state)))
-
-
-def _acts(x: np.ndarray) -> np.ndarray:
-    """Tensions (Q, 2 S) -> the twin's (Q, S, 2)."""
-    s = x.shape[1] // 2
-    return np.stack([x[:, :s], x[:, s:]], axis=2)
-
-
-class _Twin:
-    """The verification twin, one copy and batches of copies of the same joints; one robot is
-    moved as the verifier moves it (``refine_g``), a batch without refinement."""
-
-    def __init__(self, desc: RobotDescription, seed: int, step_g: float,
-                 refine_g: float | None) -> None:
-        self.desc, self.seed, self.step_g, self.refine_g = desc, seed, step_g, refine_g
-        self.one = twin_joints(desc, seed=seed)
-        self._many: dict[int, SectionJoints] = {}
-        self.n_ramps = 0
-
-    def batch(self, q: int) -> SectionJoints:
-        if q not in self._many:
-            self._many[q] = twin_joints(self.desc, seed=self.seed, batch=q)
-        return self._many[q]
-
-    def ramp(self, start: SectionState, x: np.ndarray, clamp: np.ndarray) -> SectionState:
-        """Every candidate (Q, 2 S) ramped from ``start`` (one robot)."""
-        q = len(x)
-        joints = self.one if q == 1 else self.batch(q)
-        self.n_ramps += 1
-        return move_sections(joints, _tile(start, q) if q > 1 else start, _acts(x),
-                             step_g=self.step_g, clamp=np.broadcast_to(clamp, (q, len(clamp))),
-                             refine_g=self.refine_g if q == 1 else None)
-
-
-def _search(cost: Callable[[np.ndarray], np.ndarray], starts: np.ndarray, lo: np.ndarray,
-            hi: np.ndarray, rng: np.random.Generator, scales_g: tuple[float, ...]
-            ) -> np.ndarray:
-    """Candidates (<= ``_N_RECHECK``, 2 S) with the lowest batched cost, best first."""
-    free = np.flatnonzero(hi - lo > 1e-9)
-    seen = np.clip(starts, lo, hi)
-    costs = cost(seen)
-    if len(free):
-        for scale in scales_g:
-            best = seen[int(np.argmin(costs))]
-            cands = np.clip(pattern_moves(best, free, scale, _N_RANDOM, rng), lo, hi)
-            seen, costs = np.vstack([seen, cands]), np.concatenate([costs, cost(cands)])
-    _, first = np.unique(np.round(seen, 6), axis=0, return_index=True)
-    order = first[np.argsort(costs[first], kind="stable")]
-    return seen[order[:_N_RECHECK]]
-
-
-def _scores(st: SectionsStep, state: SectionState, unit: object) -> np.ndarray:
-    return rss_from_outside_theta(state.theta_deg[:, :st.n_outside], st.insertion,
-                                  unit=unit)  # type: ignore[arg-type]
-
-
-def _spread(lo: np.ndarray, hi: np.ndarray, rng: np.random.Generator, n: int) -> np.ndarray:
-    """``n`` scrambled Sobol points (n, 2 S) in the box ``[lo, hi]``."""
-    from scipy.stats import qmc
-
-    box = qmc.Sobol(len(lo), scramble=True, seed=rng).random(n)
-    return lo + box * (hi - lo)
-
-
-def _global(cost: Callable[[np.ndarray], np.ndarray], lo: np.ndarray, hi: np.ndarray,
-            rng: np.random.Generator, scales_g: tuple[float, ...], n_global: int,
-            extra: np.ndarray) -> np.ndarray:
-    """The ``global`` variant's candidates to re-run: the best Sobol (and ``extra``) commands
-    of one batched ramp, and the best of a pattern search started from them, best first."""
-    free = np.flatnonzero(hi - lo > 1e-9)
-    if not len(free):
-        return np.clip(extra, lo, hi)
-    cands = np.vstack([_spread(lo, hi, rng, n_global) if n_global else np.zeros((0, len(lo))),
-                       np.clip(extra, lo, hi)])
-    if not len(cands):
-        return cands
-    first = cands[np.argsort(cost(cands), kind="stable")[:_N_GLOBAL_STARTS]]
-    return np.vstack([_search(cost, first, lo, hi, rng, scales_g), first[:_N_RECHECK]])
-
-
-def _step(twin: _Twin, st: SectionsStep, start: SectionState, x_start: np.ndarray,
-          x_prev: np.ndarray, lo: np.ndarray, hi: np.ndarray, rng: np.random.Generator,
-          scales_g: tuple[float, ...], n_spread: int = 0, n_global: int = -1,
-          extra: np.ndarray | None = None
-          ) -> list[tuple[np.ndarray, SectionState, float]]:
-    """The re-run commands (2 S,) with their states (one robot) and scores from ``start``, the
-    chosen one first, the others by score; with ``n_global >= 0`` also the ``global``
-    variant's candidates (:func:`_global`)."""
-    clamp = ~st.outside
-    unit = unit_of(twin.desc)
-
-    def cost(x: np.ndarray) -> np.ndarray:
-        return _scores(st, twin.ramp(start, x, clamp), unit)
-
-    base = np.vstack([x_start, x_prev] + [x_prev + a * (x_start - x_prev) for a in _BLEND]
-                     + ([_spread(lo, hi, rng, n_spread)] if n_spread else []))
-    top = _search(cost, base, lo, hi, rng, scales_g)
-    if n_global >= 0:
-        more = np.zeros((0, len(lo))) if extra is None else np.atleast_2d(extra)
-        top = np.vstack([top, _global(cost, lo, hi, rng, scales_g, n_global, more)])
-    runs, best = [], 0
-    for x in np.vstack([np.clip(x_start, lo, hi)[None], top]):
-        state = twin.ramp(start, x[None], clamp)
-        runs.append((x, state, float(_scores(st, state, unit)[0])))
-        if runs[-1][2] < runs[best][2] - 1e-12:
-            best = len(runs) - 1
-    rest = sorted((r for i, r in enumerate(runs) if i != best), key=lambda r: r[2])
-    return [runs[best]] + rest
-
-
 @dataclass
 class _Member:
     """One schedule of the beam: its commands and scores so far, state and summed score."""
@@ -237,7 +115,7 @@ class _Member:
     total: float
 
 
-def _floor_steps(twin: _Twin, steps: tuple[SectionsStep, ...], x0: np.ndarray,
+def _floor_steps(twin: OracleTwin, steps: tuple[SectionsStep, ...], x0: np.ndarray,
                  variant: str, seed: int, scales_g: tuple[float, ...], n_spread: int,
                  n_global: int = 0, extra_g: np.ndarray | None = None, beam: int = 1
                  ) -> tuple[np.ndarray, np.ndarray]:
@@ -265,7 +143,7 @@ def _floor_steps(twin: _Twin, steps: tuple[SectionsStep, ...], x0: np.ndarray,
                 m.state = twin.ramp(start, x0[k][None], ~st.outside)
                 grown.append(m)
                 continue
-            runs = _step(twin, st, start, x0[k], x_prev, lo[k], hi[k], rng, scales_g,
+            runs = step_runs(twin, st, start, x0[k], x_prev, lo[k], hi[k], rng, scales_g,
                          n_spread if variant == "static" else 0,
                          n_global if variant == "global" else -1,
                          None if extra_g is None else extra_g[:, k])
@@ -284,7 +162,7 @@ def _floor_steps(twin: _Twin, steps: tuple[SectionsStep, ...], x0: np.ndarray,
     return members[0].xs, members[0].rss
 
 
-def _from_rest(twin: _Twin, steps: tuple[SectionsStep, ...], x: np.ndarray) -> np.ndarray:
+def _from_rest(twin: OracleTwin, steps: tuple[SectionsStep, ...], x: np.ndarray) -> np.ndarray:
     """Each step's command ramped from the relaxed robot at its depth, alone (K,)."""
     rest = np.full((1, twin.desc.n_sections, 2), REST_TL_G)
     unit = unit_of(twin.desc)
@@ -292,7 +170,7 @@ def _from_rest(twin: _Twin, steps: tuple[SectionsStep, ...], x: np.ndarray) -> n
     for k, st in enumerate(steps):
         if st.n_outside:
             start = relaxed_state(twin.one, rest, ~st.outside[None])
-            out[k] = _scores(st, twin.ramp(start, x[k][None], ~st.outside), unit)[0]
+            out[k] = scores(st, twin.ramp(start, x[k][None], ~st.outside), unit)[0]
     return out
 
 
@@ -323,7 +201,7 @@ def floor_from_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescript
         raise DataError(f"extra_g has shape {np.asarray(extra_g).shape}; expected (C, "
                         f"{len(steps)}, {2 * desc.n_sections}) or ({len(steps)}, "
                         f"{2 * desc.n_sections}) (steps, T_l then T_s of every section)")
-    twin = _Twin(desc, seed, step_g, refine_g)
+    twin = OracleTwin(desc, seed, step_g, refine_g)
     x0 = np.array([p.tl_g + p.ts_g for p in plan.steps], float)
     xs, rss = _floor_steps(twin, steps, x0, variant, seed, tuple(scales_g),
                            int(n_spread), int(n_global), extra, int(beam))
