@@ -41,7 +41,7 @@ from bendmap.planning.sections_insertion import (
 from bendmap.robot import RobotDescription
 from bendmap.statics.section_release import SectionsRelease
 
-__all__ = ["MapFloor", "map_floor_from_path", "N_SAMPLES", "N_REFINE"]
+__all__ = ["MapFloor", "map_floor_from_path", "rss_on_map", "N_SAMPLES", "N_REFINE"]
 
 #: Scrambled Sobol samples per step (a power of two).
 N_SAMPLES = 2 ** 13
