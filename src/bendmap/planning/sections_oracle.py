@@ -3,8 +3,9 @@
 It answers "how close can ANY open-loop tension schedule come on this twin?", which the map-only
 and history-aware planners cannot: it scores its candidates on copies of the verification twin
 itself (:func:`bendmap.planning.sections_verify.twin_joints`, the same joints and tendon
-friction draw, with its state). No lab robot can be searched like this; the figure bounds what a
-better map or planner could gain.
+friction draw, with its state). No lab robot can be searched like this. The search is local, so
+its figure is an upper estimate of the true floor: a better map or planner could gain at least
+what it shows over a plan's reached figure (more if a better search finds a lower floor).
 
 Per step, from the state the chosen schedule left (``variant="history"``; executed
 ``relax-insert``: every section relaxed at the previous depth, the robot advanced, a straight ramp
