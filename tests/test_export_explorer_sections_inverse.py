@@ -48,14 +48,14 @@ def page(sections2_page):
 def _python(smap, target, tl, monkeypatch):
     """``(status, ts or closest ts, searches tried and whether each found it)``."""
     tried = []
-    search = sections_module.SectionsMap._search
+    search = sections_module.search_ts
 
     def spy(self, *args, **kw):
         found = search(self, *args, **kw)
         tried.append(found is not None)
         return found
 
-    monkeypatch.setattr(sections_module.SectionsMap, "_search", spy)
+    monkeypatch.setattr(sections_module, "search_ts", spy)
     try:
         return "ok", smap.ts_from_section_bend(target, tl).tolist(), tuple(tried)
     except InfeasibleError as exc:

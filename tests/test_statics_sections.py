@@ -95,7 +95,7 @@ def test_closest_is_the_best_point_newton_or_the_searches_stood_at(smap, monkeyp
     from bendmap.statics.section_newton import newton_scalar
 
     seen: list[np.ndarray] = []
-    search = sections_module.SectionsMap._search
+    search = sections_module.search_ts
 
     def spy(self, target, tl, ts, tol_deg, into=None):
         mine: list[np.ndarray] = []
@@ -105,7 +105,7 @@ def test_closest_is_the_best_point_newton_or_the_searches_stood_at(smap, monkeyp
             into.extend(mine)
         return found
 
-    monkeypatch.setattr(sections_module.SectionsMap, "_search", spy)
+    monkeypatch.setattr(sections_module, "search_ts", spy)
     with pytest.raises(InfeasibleError) as info:
         smap.ts_from_section_bend(target, tl)
     closest = info.value.closest["ts_g"]

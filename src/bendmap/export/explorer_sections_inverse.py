@@ -107,7 +107,7 @@ function search(target, tl, ts, tol, seen) {
   return null;
 }
 // the point of seen nearest the target by Newton's objective, the sum of squared residuals
-// (NaN: none), the first of equals (SectionsMap._best_seen)
+// (NaN: none), the first of equals (statics.section_search.best_seen)
 function bestSeen(target, tl, seen) {
   let best = 0, bestNorm = Infinity;
   seen.forEach((ts, q) => {
@@ -121,7 +121,8 @@ function unitMaps(j) {
   for (let u = 0; u < s.n_units; ++u) out.push(E[j].mapIndex(s.n_units, u, BEND));
   return out;
 }
-// each section's T_s bending it alone to its target, coupling ignored (_isolated_starts)
+// each section's T_s bending it alone to its target, coupling ignored
+// (statics.section_search.isolated_starts)
 function isolatedStarts(target, tl) {
   return SEC.map((s, j) => {
     const e = E[j], ms = unitMaps(j), bend = target[j], tlj = tl[j];

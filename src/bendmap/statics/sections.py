@@ -28,15 +28,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.optimize import brentq, minimize_scalar
+from scipy.optimize import minimize_scalar
 
 from bendmap.errors import DataError, InfeasibleError
 from bendmap.naming import section_unit_names, unit_names
 from bendmap.statics.map import StaticsMap, map_from_sweeps
 from bendmap.statics.section_chain import SectionChain, theta_from_chain
 from bendmap.statics.section_chain_scalar import start_ts_scalar
-from bendmap.statics.section_newton import MAX_ITER, newton_scalar, ts_from_bends_batched
-from bendmap.statics.unitmap import UnitMap
+from bendmap.statics.section_newton import newton_scalar, ts_from_bends_batched
+from bendmap.statics.section_search import best_seen, isolated_starts, search_ts
 from bendmap.sweeps.sections import coupling_samples, section_sweeps, units_per_section_of
 from bendmap.sweeps.table import Sweeps
 
@@ -190,24 +190,14 @@ class SectionsMap:
         if bends is not None:
             return np.asarray(ts)
         seen = [np.asarray(ts, float)]  # Newton's last iterate: its best (its norm never rises)
-        for start in (np.asarray(ts0, float), self._isolated_starts(target, tl)):
-            found = self._search(target, tl, start, tol_deg, seen)
+        for start in (np.asarray(ts0, float), isolated_starts(self, target, tl)):
+            found = search_ts(self, target, tl, start, tol_deg, seen)
             if found is not None:
                 return found
-        best = self._best_seen(target, tl, seen)
+        best = best_seen(self, target, tl, seen)
         raise InfeasibleError(f"section bends {target.tolist()} deg at tl_g={tl.tolist()} g: no "
                               "T_s of the sections reaches them on the calibrated branches",
                               reason="infeasible", closest={"ts_g": best, "tl_g": tl.tolist()})
-
-    def _best_seen(self, target: np.ndarray, tl: np.ndarray, seen: list[np.ndarray]
-                   ) -> list[float]:
-        """The point of ``seen`` (T_s (S,) [gf] each) whose section bends are nearest
-        ``target`` by Newton's objective, the sum of squared residuals [deg^2] (NaN: none);
-        the first of equals (Newton's last iterate leads)."""
-        pts = np.asarray(seen, float)
-        b = self.forward(np.broadcast_to(tl, pts.shape), pts, errors="nan").section_bend_deg
-        norm = np.sum((b - target) ** 2, axis=1)
-        return [float(v) for v in pts[int(np.argmin(np.where(np.isnan(norm), np.inf, norm)))]]
 
     def ts_from_section_bends(self, section_bend_deg: ArrayLike, tl_g: ArrayLike, *,
                               tol_deg: float = 1e-5, errors: str = "raise") -> np.ndarray:
@@ -238,63 +228,6 @@ class SectionsMap:
                     raise
                 ts[q] = np.nan
         return ts
-
-    def _isolated_starts(self, target: np.ndarray, tl: np.ndarray) -> np.ndarray:
-        """Each section's T_s [gf] bending it alone to its target (coupling ignored; T_l where
-        it cannot): a start on the right side of T_l for bends either way."""
-        out = []
-        for j, (smap, k) in enumerate(zip(self.section_maps, self.units_per_section,
-                                          strict=True)):
-            ums = [smap.unit_map(k, u) for u in unit_names(k)]
-            bend, tl_j = float(target[j]), float(tl[j])
-
-            def miss(x: float, ums: list[UnitMap] = ums, bend: float = bend,
-                     tl_j: float = tl_j) -> float:
-                lo, hi = min(tl_j, x), max(tl_j, x)
-                v = float(np.sign(x - tl_j) * sum(um.theta_from_ts(lo, hi, errors="nan")
-                                                  for um in ums)) - bend
-                return v if math.isfinite(v) else (1e3 if bend >= 0 else -1e3)
-
-            lo, hi = (tl_j, 20000.0) if bend >= 0 else (float(ums[0].levels_g[0]), tl_j)
-            ok = hi > lo and miss(lo) * miss(hi) <= 0
-            out.append(brentq(miss, lo, hi, xtol=1e-6) if ok else tl_j)
-        return np.asarray(out, float)
-
-    def _search(self, target: np.ndarray, tl: np.ndarray, ts: np.ndarray,
-                tol_deg: float, seen: list[np.ndarray] | None = None) -> np.ndarray | None:
-        """The slower, more forgiving solve where Newton on the exact Jacobian stalls: batched
-        finite-difference Jacobians (0.5 g), sections in their dead band walked towards the
-        target, and a backtracking line search that takes the longest halving of the step
-        lowering the residual (the maps jump where a unit passes its onset, so full steps can
-        2-cycle). None when it finds nothing within ``tol_deg``; every iterate is appended
-        to ``seen`` (the inverse's ``closest`` is the best of them)."""
-        eye = np.eye(self.n_sections)
-        for _ in range(MAX_ITER):
-            if seen is not None:
-                seen.append(ts)
-            pts = np.vstack([ts, ts + 0.5 * eye])
-            b = self.forward(np.broadcast_to(tl, pts.shape), pts, errors="nan").section_bend_deg
-            r = b[0] - target
-            if np.isfinite(r).all() and np.max(np.abs(r)) < tol_deg:
-                return ts
-            jac = (b[1:] - b[0]).T / 0.5
-            dead = np.isfinite(r) & (np.abs(r) > tol_deg) & ~(jac != 0).any(1)
-            if dead.any():
-                ts = np.maximum(ts - 100.0 * dead * np.sign(r), 0.0)
-                continue
-            if not np.isfinite(jac).all() or np.linalg.cond(jac) > 1e8:
-                return None
-            step = np.clip(np.linalg.solve(jac, -r), -200.0, 200.0)
-            cand = np.maximum(ts + step * 0.5 ** np.arange(8)[:, None], 0.0)
-            rc = np.abs(self.forward(np.broadcast_to(tl, cand.shape), cand, errors="nan")
-                        .section_bend_deg - target).max(1)
-            better = np.isfinite(rc) & (rc < np.max(np.abs(r)))
-            if not better.any():
-                return None
-            ts = cand[int(np.argmax(better))]
-        if seen is not None:
-            seen.append(ts)
-        return None
 
 
 def sections_map_from_sweeps(sweeps: Sweeps, arm_mm: tuple[float, ...], *,
