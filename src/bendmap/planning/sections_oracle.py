@@ -209,19 +209,21 @@ def floor_from_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescript
     out = np.array([st.n_outside > 0 for st in steps])
     local_mean = float("nan")
     if variant == "global":
-        local, _ = floor_from_plan(plan, path, desc, variant="history", step_mm=step_mm,
-                                   seed=seed, step_g=step_g, scales_g=scales_g,
-                                   refine_g=refine_g)
+        local, local_plan = floor_from_plan(plan, path, desc, variant="history",
+                                            step_mm=step_mm, seed=seed, step_g=step_g,
+                                            scales_g=scales_g, refine_g=refine_g)
         local_mean = local.mean_rss_mm
         if float(np.mean(rss[out])) > local_mean:
             floor = dataclasses.replace(local, variant=variant, fell_back=True,
                                         n_ramps=local.n_ramps + twin.n_ramps,
                                         local_mean_rss_mm=local_mean, n_global=int(n_global),
                                         beam=int(beam))
-            return floor, _as_plan(plan, steps, local.tensions_g, local.rss_mm, variant, path,
-                                   desc, step_mm, seed, step_g, refine_g)
+            # the history floor's plan is already verified relax-insert: relabelled only
+            return floor, dataclasses.replace(local_plan, planner=f"oracle-{variant}",
+                                              info={**local_plan.info, "oracle": variant})
         twin.n_ramps += local.n_ramps
-    if variant in ("history", "global"):
+        start_rss = local.start_rss_mm  # the start plan verified relax-insert, as below
+    elif variant == "history":
         ref = verify_sections_plan(plan, path, desc, step_mm=step_mm, seed=seed, step_g=step_g,
                                    approach="relax-insert", refine_g=refine_g)
         start_rss = np.array([p.reached.rss_mm if p.reached and o else np.nan
@@ -229,8 +231,7 @@ def floor_from_plan(plan: SectionsPlan, path: ReferencePath, desc: RobotDescript
     else:
         start_rss = _from_rest(twin, steps, x0)
     start_mean = float(np.mean(start_rss[out]))
-    fell_back = variant != "rest" and variant != "static" and float(
-        np.mean(rss[out])) > start_mean
+    fell_back = variant in ("history", "global") and float(np.mean(rss[out])) > start_mean
     if fell_back:
         xs, rss = x0, start_rss
     floor = OracleFloor(variant, xs, rss, float(np.mean(rss[out])), start_rss, start_mean,

@@ -10,6 +10,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from bendmap.geometry import UnitGeometry
 from bendmap.planning.scoring import rss_from_outside_theta
 from bendmap.planning.sections_history import pattern_moves
 from bendmap.planning.sections_insertion import SectionsStep, unit_of
@@ -25,10 +26,6 @@ _N_GLOBAL_STARTS = 6
 
 def tile(state: SectionState, q: int) -> SectionState:
     return SectionState(*(np.repeat(a[:1], q, axis=0) for a in dataclasses.astuple(state)))
-
-
-def _row(state: SectionState, i: int) -> SectionState:
-    return SectionState(*(a[i:i + 1].copy() for a in dataclasses.astuple(state)))
 
 
 def acts(x: np.ndarray) -> np.ndarray:
@@ -80,9 +77,9 @@ def search(cost: Callable[[np.ndarray], np.ndarray], starts: np.ndarray, lo: np.
     return seen[order[:_N_RECHECK]]
 
 
-def scores(st: SectionsStep, state: SectionState, unit: object) -> np.ndarray:
-    return rss_from_outside_theta(state.theta_deg[:, :st.n_outside], st.insertion,
-                                  unit=unit)  # type: ignore[arg-type]
+def scores(st: SectionsStep, state: SectionState, unit: UnitGeometry) -> np.ndarray:
+    """``rss_mm`` (Q,) of every robot of ``state`` at the step ``st``."""
+    return rss_from_outside_theta(state.theta_deg[:, :st.n_outside], st.insertion, unit=unit)
 
 
 def spread(lo: np.ndarray, hi: np.ndarray, rng: np.random.Generator, n: int) -> np.ndarray:
