@@ -22,7 +22,10 @@ from bendmap.twin.noise import NOISE_FREE, NoiseModel, theta_readings_deg
 from bendmap.twin.params import TwinParams
 from bendmap.twin.propagation import PropagationParams
 
-__all__ = ["MultiSectionTwin", "check_section_tensions"]
+__all__ = ["MultiSectionTwin", "check_section_tensions", "TWIN_STEP_G"]
+
+#: The tension increment the twin moves its tendons in by default [gf].
+TWIN_STEP_G = 2.0
 
 
 def check_section_tensions(values: Sequence[float] | float, n_sections: int, name: str
@@ -71,7 +74,7 @@ class MultiSectionTwin:
     def __init__(self, description: RobotDescription | None = None,
                  params: TwinParams | None = None, *,
                  propagation: PropagationParams | None = None, noise: NoiseModel = NOISE_FREE,
-                 seed: int | None = None, step_g: float = 2.0,
+                 seed: int | None = None, step_g: float = TWIN_STEP_G,
                  refine_g: float | None = None, locate_g: float | None = None) -> None:
         self._desc = default_robot() if description is None else description
         self._params = params

@@ -35,8 +35,9 @@ from bendmap.twin.multisection import (
     move_sections,
     relaxed_state,
 )
-from bendmap.twin.noise import DEFAULT_NOISE
+from bendmap.twin.noise import DEFAULT_NOISE, theta_readings_deg
 from bendmap.twin.propagation import PropagationParams
+from bendmap.twin.section_robot import TWIN_STEP_G
 from bendmap.validation.section_targets import SectionTarget
 from bendmap.validation.sections import trial_seed_from_seed
 
@@ -51,7 +52,6 @@ N_RANDOM = 4
 MAX_ROUNDS = 4
 #: Gain [deg] a candidate must make on the best to be moved to (not float noise).
 MIN_GAIN_DEG = 1e-9
-_STEP_G = 2.0
 
 
 @dataclass(frozen=True)
@@ -82,18 +82,19 @@ def _concat_joints(parts: Sequence[SectionJoints]) -> SectionJoints:
 
 def _trials(desc: RobotDescription, trial_seeds: Sequence[int], n_readings: int
             ) -> tuple[list[SectionJoints], np.ndarray]:
-    """Each trial's joints and its readings' mean standard normal (N, J), drawn as
-    :class:`~bendmap.twin.section_robot.MultiSectionTwin` draws them in the validation (one
-    draw at construction, the trial's at its ``relax``, then the readings)."""
+    """Each trial's joints and its readings' noise (N, J) [deg] (the readings of zero angles),
+    drawn as :class:`~bendmap.twin.section_robot.MultiSectionTwin` draws them in the validation
+    (one draw at construction, the trial's at its ``relax``, then the readings)."""
     prop = PropagationParams()
-    joints, z = [], []
+    zero = np.zeros(sum(desc.units_per_section))
+    joints, noise = [], []
     for s in trial_seeds:
         rng = np.random.default_rng(int(s))
         joints_from_description(desc, propagation=prop, noise=DEFAULT_NOISE, rng=rng)
         joints.append(joints_from_description(desc, propagation=prop, noise=DEFAULT_NOISE,
                                               rng=rng))
-        z.append(rng.standard_normal((n_readings, sum(desc.units_per_section))).mean(axis=0))
-    return joints, np.array(z)
+        noise.append(theta_readings_deg(DEFAULT_NOISE, rng, zero, n_readings))
+    return joints, np.array(noise)
 
 
 def section_bends_from_commands(desc: RobotDescription, tl_g: Sequence[float],
@@ -119,20 +120,20 @@ def section_bends_from_commands(desc: RobotDescription, tl_g: Sequence[float],
         raise DataError("trial_seeds: give at least one trial seed")
     if int(window_samples) < 1:
         raise DataError(f"window_samples must be >= 1, got {window_samples!r}")
-    joints, z = _trials(desc, trial_seeds, int(window_samples))
+    joints, noise = _trials(desc, trial_seeds, int(window_samples))
     n = len(joints)
     starts = np.cumsum((0,) + desc.units_per_section)[:-1]
     out = np.empty((len(ts), n, s))
-    k = np.maximum(1, np.ceil(np.max(np.abs(ts - tl), axis=1) / _STEP_G)).astype(int)
+    k = np.maximum(1, np.ceil(np.max(np.abs(ts - tl), axis=1) / TWIN_STEP_G)).astype(int)
     for kk in np.unique(k):
         q = np.flatnonzero(k == kk)
         batch = _concat_joints([joints[i] for _ in q for i in range(n)])
         rest = np.broadcast_to(np.stack([tl, tl], axis=1), (batch.batch, s, 2))
         state = relaxed_state(batch, rest)
         act = np.stack([np.broadcast_to(tl, (len(q), s)), ts[q]], axis=2)
-        state = move_sections(batch, state, np.repeat(act, n, axis=0), step_g=_STEP_G,
+        state = move_sections(batch, state, np.repeat(act, n, axis=0), step_g=TWIN_STEP_G,
                               refine_g=refine_g)
-        theta = state.theta_deg + DEFAULT_NOISE.theta_sd_deg * np.tile(z, (len(q), 1))
+        theta = state.theta_deg + np.tile(noise, (len(q), 1))
         out[q] = np.add.reduceat(theta, starts, axis=1).reshape(len(q), n, s)
     return out
 
