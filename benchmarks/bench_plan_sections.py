@@ -4,7 +4,8 @@ the free-joint bound, with its planning time; and how planning time grows with t
     python benchmarks/bench_plan_sections.py [--sections 4] [--paths transoral,arc60,arc100,s100]
     python benchmarks/bench_plan_sections.py --scaling 1,2,4,8 [--planners sections-ftl,...]
 
-The maps are fitted from twin sweeps once and cached (``BENDMAP_CACHE``, else ``~/.cache``).
+The maps are fitted from twin sweeps once and cached in ``bendmap plan``'s cache
+(``BENDMAP_CACHE``, else ``XDG_CACHE_HOME``, else ``~/.cache``).
 The default T_l levels stop at 5 kg (``robot.MAX_DEFAULT_LEVEL_G``), so 8 sections fit too. Planning
 time is one run per planner and path: wall time and CPU time of this process (the planner
 alone, single-threaded: run with ``OMP_NUM_THREADS=1``). "reached" is the twin's mean rss
@@ -35,6 +36,7 @@ from bendmap.planning.sections_registry import (  # noqa: E402
     PLANNING_CALIBRATION_WRAP,
     SECTIONS_PLANNERS,
     cached_sections_release,
+    default_cache_folder,
     get_sections_planner,
     needs_release,
     with_calibration_wrap,
@@ -182,7 +184,7 @@ def main() -> int:
                     help="comma-separated approaches to verify with (the planner's own always; "
                     "default all)")
     args = ap.parse_args()
-    cache = Path(os.environ.get("BENDMAP_CACHE", Path.home() / ".cache")) / "bendmap"
+    cache = default_cache_folder()
     if args.scaling:
         scaling_table(args, cache)
     else:

@@ -25,13 +25,12 @@ For each planner (mean ``rss_mm`` over the steps with a unit outside [mm]):
 The twin moves in the verifier's increments, ``--step-g`` and ``--refine-g`` (default
 ``planning.sections_verify.VERIFY_STEP_G`` and ``VERIFY_REFINE_G``; the twin from rest was a
 fixed 10 g). The map and its releasing branches are fitted from twin sweeps once and cached
-(``BENDMAP_CACHE``, else ``~/.cache``).
+(``BENDMAP_CACHE``, else ``XDG_CACHE_HOME``, else ``~/.cache``: ``bendmap plan``'s cache).
 """
 
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
@@ -49,6 +48,7 @@ from bendmap.planning.sections_history import HISTORY_APPROACHES, predicted_thet
 from bendmap.planning.sections_insertion import REST_TL_G, sections_insertion_steps, unit_of  # noqa: E402
 from bendmap.planning.sections_registry import (  # noqa: E402
     cached_sections_release,
+    default_cache_folder,
     get_sections_planner,
     needs_release,
 )
@@ -101,7 +101,7 @@ def main() -> int:
     ap.add_argument("--planners", default="sections-ftl,sections-history")
     add_verification_args(ap)
     args = ap.parse_args()
-    cache = Path(os.environ.get("BENDMAP_CACHE", Path.home() / ".cache")) / "bendmap"
+    cache = default_cache_folder()
     desc = default_robot(4)
     rel = cached_sections_release(desc, cache)
     path = PATHS[args.path]()

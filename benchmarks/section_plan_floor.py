@@ -53,6 +53,7 @@ from bendmap.planning.sections_oracle import (  # noqa: E402
 from bendmap.planning.sections_registry import (  # noqa: E402
     PLANNING_CALIBRATION_WRAP,
     cached_sections_release,
+    default_cache_folder,
     get_sections_planner,
     needs_release,
     with_calibration_wrap,
@@ -94,7 +95,7 @@ def main() -> int:
                     help="Sobol samples per step of the map floor given with --extra")
     args = ap.parse_args()
     dump: dict[str, dict[str, list[float]]] = {}
-    cache = Path(os.environ.get("BENDMAP_CACHE", Path.home() / ".cache")) / "bendmap"
+    cache = default_cache_folder()
     desc = default_robot(args.sections)
     rel = with_calibration_wrap(cached_sections_release(desc, cache),
                                 args.calibration_wrap == "on")

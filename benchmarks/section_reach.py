@@ -41,6 +41,7 @@ from bendmap.planning.sections_insertion import sections_insertion_steps  # noqa
 from bendmap.planning.sections_map_floor import N_REFINE, map_floor_from_path  # noqa: E402
 from bendmap.planning.sections_registry import (  # noqa: E402
     cached_sections_release,
+    default_cache_folder,
     with_calibration_wrap,
 )
 from bendmap.robot import default_robot  # noqa: E402
@@ -67,7 +68,7 @@ def main() -> int:
     ap.add_argument("--json", type=Path, help="also write every step's figures here")
     args = ap.parse_args()
     desc = default_robot(args.sections)
-    cache = Path(os.environ.get("BENDMAP_CACHE", Path.home() / ".cache")) / "bendmap"
+    cache = default_cache_folder()
     rel = with_calibration_wrap(cached_sections_release(desc, cache), True)
     counts = [int(v) for v in args.samples.split(",")]
     sides = args.sides.split(",")
