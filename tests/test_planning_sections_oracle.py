@@ -14,6 +14,17 @@ SCALES_G = (200.0,)
 STEP_G = 25.0  # coarser tension increments than the verifier's default: a fast test
 
 
+def _assert_is_its_verification(floor, plan, desc, refine_g=None):
+    """The floor's figures are the verifier's (relax-insert) on its own schedule, step by
+    step; the verifier's default refinement unless ``refine_g``."""
+    kw = {} if refine_g is None else {"refine_g": refine_g}
+    again = verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, step_g=STEP_G,
+                                 approach="relax-insert", **kw)
+    got = np.array([s.reached.rss_mm for s in again.steps])
+    out = np.isfinite(floor.rss_mm)
+    assert got[out] == pytest.approx(floor.rss_mm[out], abs=1e-9)
+
+
 @pytest.fixture(scope="module")
 def start(sections2_release):
     desc, rel = sections2_release
@@ -38,11 +49,7 @@ def test_history_floor_is_never_worse_than_the_plan_it_starts_from(start, floors
                                    approach="relax-insert")
     assert floor.start_mean_rss_mm == pytest.approx(reached.summary()["reached_mean_rss_mm"])
     assert floor.mean_rss_mm <= floor.start_mean_rss_mm + 1e-12
-    again = verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, step_g=STEP_G,
-                                 approach="relax-insert")
-    got = np.array([s.reached.rss_mm for s in again.steps])
-    out = np.isfinite(floor.rss_mm)
-    assert got[out] == pytest.approx(floor.rss_mm[out], abs=1e-9)
+    _assert_is_its_verification(floor, plan, desc)
     assert plan.summary()["reached_mean_rss_mm"] == pytest.approx(floor.mean_rss_mm, abs=1e-9)
     assert plan.planner == "oracle-history" and plan.info["start"] == "sections-history"
 
@@ -88,11 +95,7 @@ def test_refined_history_floor_is_the_refined_verification_of_its_schedule(start
     reached = verify_sections_plan(start, ARC, desc, step_mm=STEP_MM, step_g=STEP_G,
                                    approach="relax-insert", refine_g=12.5)
     assert floor.start_mean_rss_mm == pytest.approx(reached.summary()["reached_mean_rss_mm"])
-    again = verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, step_g=STEP_G,
-                                 approach="relax-insert", refine_g=12.5)
-    got = np.array([s.reached.rss_mm for s in again.steps])
-    out = np.isfinite(floor.rss_mm)
-    assert got[out] == pytest.approx(floor.rss_mm[out], abs=1e-9)
+    _assert_is_its_verification(floor, plan, desc, refine_g=12.5)
     unrefined = verify_sections_plan(start, ARC, desc, step_mm=STEP_MM, step_g=STEP_G,
                                      approach="relax-insert", refine_g=None)
     assert unrefined.summary()["reached_mean_rss_mm"] != pytest.approx(
@@ -117,11 +120,7 @@ def test_global_floor_is_never_worse_than_the_local_floor_and_is_its_verificatio
     assert floor.local_mean_rss_mm == pytest.approx(local.mean_rss_mm, abs=1e-12)
     assert floor.mean_rss_mm <= local.mean_rss_mm + 1e-12
     assert floor.n_ramps > local.n_ramps  # the Sobol rounds were run
-    again = verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, step_g=STEP_G,
-                                 approach="relax-insert")
-    got = np.array([s.reached.rss_mm for s in again.steps])
-    out = np.isfinite(floor.rss_mm)
-    assert got[out] == pytest.approx(floor.rss_mm[out], abs=1e-9)
+    _assert_is_its_verification(floor, plan, desc)
     assert plan.summary()["reached_mean_rss_mm"] == pytest.approx(floor.mean_rss_mm, abs=1e-9)
     assert plan.planner == "oracle-global"
     for s, x in zip(plan.steps, floor.tensions_g, strict=True):
@@ -156,11 +155,7 @@ def test_beam_floor_is_the_verification_of_its_schedule_and_refuses_a_beam_from_
     floor, plan = floor_from_plan(start, ARC, desc, variant="history", step_mm=STEP_MM,
                                   step_g=STEP_G, scales_g=SCALES_G, beam=2)
     assert floor.beam == 2 and floor.mean_rss_mm <= floor.start_mean_rss_mm + 1e-12
-    again = verify_sections_plan(plan, ARC, desc, step_mm=STEP_MM, step_g=STEP_G,
-                                 approach="relax-insert")
-    got = np.array([s.reached.rss_mm for s in again.steps])
-    out = np.isfinite(floor.rss_mm)
-    assert got[out] == pytest.approx(floor.rss_mm[out], abs=1e-9)
+    _assert_is_its_verification(floor, plan, desc)
     for bad in ({"variant": "rest", "beam": 2}, {"variant": "history", "beam": 0},
                 {"variant": "global", "beam": 9}):
         with pytest.raises(DataError, match="beam="):

@@ -156,13 +156,19 @@ def test_the_end_state_converges_as_the_increments_shrink():
     assert errors[2] < 0.1
 
 
+def _assert_lands_on_fine(run, fine_g, option, value, gap_deg, atol_deg):
+    """``run`` in 10 g increments with ``option=value`` lands within ``atol_deg`` of uniform
+    ``fine_g`` increments, where plain 10 g is more than ``gap_deg`` off; ``option=None`` is
+    the plain stepping, bit for bit."""
+    fine = run(step_g=fine_g)
+    coarse = run(step_g=10.0)
+    assert np.max(np.abs(coarse - fine)) > gap_deg
+    np.testing.assert_allclose(run(step_g=10.0, **{option: value}), fine, atol=atol_deg)
+    np.testing.assert_array_equal(run(step_g=10.0, **{option: None}), coarse)
+
+
 def test_refined_slips_land_where_fine_increments_do():
-    fine = _ramp_end_deg(step_g=0.25)
-    coarse = _ramp_end_deg(step_g=10.0)
-    refined = _ramp_end_deg(step_g=10.0, refine_g=0.25)
-    assert np.max(np.abs(coarse - fine)) > 0.2
-    np.testing.assert_allclose(refined, fine, atol=0.01)
-    np.testing.assert_array_equal(_ramp_end_deg(step_g=10.0, refine_g=None), coarse)
+    _assert_lands_on_fine(_ramp_end_deg, 0.25, "refine_g", 0.25, gap_deg=0.2, atol_deg=0.01)
 
 
 def test_refine_is_opt_in_on_the_twin_and_checked():
@@ -189,12 +195,7 @@ def test_located_slips_land_where_fine_increments_do():
     """Each slip of the 10 g increments located to 0.25 g lands where uniform 0.25 g
     increments put it, to 0.02 deg (both are 0.02 deg from 1/32 g; plain 10 g: 0.5 deg);
     None is the plain stepping, bit for bit."""
-    fine = _ramp_end_deg(step_g=0.25)
-    coarse = _ramp_end_deg(step_g=10.0)
-    located = _ramp_end_deg(step_g=10.0, locate_g=0.25)
-    assert np.max(np.abs(coarse - fine)) > 0.2
-    np.testing.assert_allclose(located, fine, atol=0.02)
-    np.testing.assert_array_equal(_ramp_end_deg(step_g=10.0, locate_g=None), coarse)
+    _assert_lands_on_fine(_ramp_end_deg, 0.25, "locate_g", 0.25, gap_deg=0.2, atol_deg=0.02)
     # a bisection bracket of 1/32 g from 2 g increments probes the uniform 1/32 g grid
     np.testing.assert_allclose(_ramp_end_deg(step_g=2.0, locate_g=1 / 32),
                                _ramp_end_deg(step_g=1 / 32), atol=1e-9)
@@ -227,12 +228,7 @@ def test_located_slips_follow_fine_increments_over_a_short_schedule():
     """Over four sections' bend, further bend and part release, 10 g increments with located
     slips stay within 0.05 deg of uniform 1/8 g increments after every leg (plain 10 g: more
     than 0.5 deg off); None is the plain stepping, bit for bit."""
-    fine = _schedule_deg(step_g=0.125)
-    coarse = _schedule_deg(step_g=10.0)
-    located = _schedule_deg(step_g=10.0, locate_g=0.125)
-    assert np.max(np.abs(coarse - fine)) > 0.5
-    np.testing.assert_allclose(located, fine, atol=0.05)
-    np.testing.assert_array_equal(_schedule_deg(step_g=10.0, locate_g=None), coarse)
+    _assert_lands_on_fine(_schedule_deg, 0.125, "locate_g", 0.125, gap_deg=0.5, atol_deg=0.05)
 
 
 def test_slips_are_located_row_by_row_in_a_batch():
